@@ -1,0 +1,68 @@
+//! The registry: `make("CartPole-v1", &options)` builds an env by id, wrapped in its
+//! [`TimeLimit`], as Gymnasium's `gym.make` does.
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use super::{CartPole, Env, EnvError, TimeLimit};
+
+/// What the registry knows of an env before building it.
+#[derive(Clone, Debug, Serialize)]
+pub struct EnvSpec {
+    pub id: &'static str,
+    /// One paragraph, in Portuguese, for the playground's env picker.
+    pub description: &'static str,
+    pub max_episode_steps: u32,
+    /// The mean return at which the env counts as solved, where one is defined.
+    pub reward_threshold: Option<f64>,
+    #[serde(skip)]
+    build: fn(&Map<String, Value>) -> Result<Box<dyn Env>, EnvError>,
+}
+
+/// Options for [`make`]: Gymnasium's `max_episode_steps` override and env keyword arguments.
+#[derive(Clone, Debug, Default)]
+pub struct MakeOptions {
+    pub max_episode_steps: Option<u32>,
+    pub kwargs: Map<String, Value>,
+}
+
+fn boxed<E: Env + 'static>(env: Result<E, EnvError>) -> Result<Box<dyn Env>, EnvError> {
+    env.map(|e| Box::new(e) as Box<dyn Env>)
+}
+
+static REGISTRY: &[EnvSpec] = &[EnvSpec {
+    id: "CartPole-v1",
+    description: "Equilibrar uma haste sobre um carrinho empurrando-o para a esquerda ou para a \
+                  direita. O ambiente clássico do Gymnasium, reproduzido exatamente: +1 por passo \
+                  com a haste de pé, até 500 passos.",
+    max_episode_steps: 500,
+    reward_threshold: Some(475.0),
+    build: |kw| boxed(CartPole::from_kwargs(kw)),
+}];
+
+/// Every registered env, in the order the playground lists them.
+pub fn registry() -> &'static [EnvSpec] {
+    REGISTRY
+}
+
+/// The spec of `id`, or an error listing the ids that exist.
+pub fn spec(id: &str) -> Result<&'static EnvSpec, EnvError> {
+    REGISTRY.iter().find(|s| s.id == id).ok_or_else(|| {
+        let ids: Vec<_> = REGISTRY.iter().map(|s| s.id).collect();
+        EnvError::UnknownEnv(id.to_string(), ids.join(", "))
+    })
+}
+
+/// Builds the env `id` inside a [`TimeLimit`] of its registered length (or the override).
+pub fn make(id: &str, options: &MakeOptions) -> Result<Box<dyn Env>, EnvError> {
+    let spec = spec(id)?;
+    let inner = (spec.build)(&options.kwargs)?;
+    let steps = options.max_episode_steps.unwrap_or(spec.max_episode_steps);
+    if steps == 0 {
+        return Err(EnvError::InvalidOption {
+            env: id.to_string(),
+            message: "max_episode_steps precisa ser pelo menos 1".into(),
+        });
+    }
+    Ok(Box::new(TimeLimit::new(inner, steps)))
+}
