@@ -151,13 +151,8 @@ impl Space {
 fn sample_interval(rng: &mut EnvRng, lo: f32, hi: f32) -> f32 {
     use rand_distr::{Distribution, Exp1, StandardNormal};
     match (lo.is_finite(), hi.is_finite()) {
-        (true, true) => {
-            if lo == hi {
-                lo
-            } else {
-                rng.random_range(lo..=hi)
-            }
-        }
+        // In f64, so that boxes as wide as ±f32::MAX do not overflow.
+        (true, true) => (lo as f64 + (hi as f64 - lo as f64) * rng.random::<f64>()) as f32,
         (false, false) => StandardNormal.sample(rng),
         (true, false) => lo + Distribution::<f32>::sample(&Exp1, rng),
         (false, true) => hi - Distribution::<f32>::sample(&Exp1, rng),

@@ -7,8 +7,8 @@
 //! - **Observation space** `Box(4)` of `f32`: cart position `x` (−4.8..4.8 m), cart velocity
 //!   (unbounded), pole angle `θ` (−0.418..0.418 rad, about ±24°), pole angular velocity (unbounded).
 //!   The internal state is `f64`; the observation is that state cast to `f32`.
-//! - **Reward** 1.0 for every step, the terminating one included. After termination, further steps
-//!   return 0.0 (Gymnasium warns there; so does [`crate::rl::env::check`]). With the option
+//! - **Reward** 1.0 for every step, the terminating one included. Steps taken after termination
+//!   (without a reset) return 0.0, where Gymnasium also logs a warning. With the option
 //!   `sutton_barto_reward`, 0.0 per step and −1.0 on termination instead.
 //! - **Start** every state variable uniform in (−0.05, 0.05), drawn from the env's own seeded RNG;
 //!   reset options `low`/`high` change those bounds (as Gymnasium's), and `init_state`

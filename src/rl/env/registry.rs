@@ -4,7 +4,7 @@
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::{CartPole, Env, EnvError, TimeLimit};
+use super::{CartPole, Env, EnvError, ReachGoalV0, ReachGoalV1, TimeLimit};
 
 /// What the registry knows of an env before building it.
 #[derive(Clone, Debug, Serialize)]
@@ -20,7 +20,8 @@ pub struct EnvSpec {
 }
 
 /// Options for [`make`]: Gymnasium's `max_episode_steps` override and env keyword arguments.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct MakeOptions {
     pub max_episode_steps: Option<u32>,
     pub kwargs: Map<String, Value>,
@@ -30,15 +31,39 @@ fn boxed<E: Env + 'static>(env: Result<E, EnvError>) -> Result<Box<dyn Env>, Env
     env.map(|e| Box::new(e) as Box<dyn Env>)
 }
 
-static REGISTRY: &[EnvSpec] = &[EnvSpec {
-    id: "CartPole-v1",
-    description: "Equilibrar uma haste sobre um carrinho empurrando-o para a esquerda ou para a \
+static REGISTRY: &[EnvSpec] = &[
+    EnvSpec {
+        id: "CartPole-v1",
+        description:
+            "Equilibrar uma haste sobre um carrinho empurrando-o para a esquerda ou para a \
                   direita. O ambiente clássico do Gymnasium, reproduzido exatamente: +1 por passo \
                   com a haste de pé, até 500 passos.",
-    max_episode_steps: 500,
-    reward_threshold: Some(475.0),
-    build: |kw| boxed(CartPole::from_kwargs(kw)),
-}];
+        max_episode_steps: 500,
+        reward_threshold: Some(475.0),
+        build: |kw| boxed(CartPole::from_kwargs(kw)),
+    },
+    EnvSpec {
+        id: "ReachGoal-v0",
+        description: "O robô do curso (RoboAlcancaObjetivo, Parte 3.2), reproduzido fielmente: um \
+                  robô diferencial precisa chegar a um ponto do plano. Observa [x, y, θ, x do \
+                  objetivo, y do objetivo]; recompensa -distância - 0,1 por passo, +100 ao chegar \
+                  (a menos de 0,3 m), -50 ao sair da arena, até 200 passos. Com as configurações \
+                  do curso, o PPO não aprende: 0 % de sucesso.",
+        max_episode_steps: super::reach_goal::MAX_EPISODE_STEPS,
+        reward_threshold: None,
+        build: |kw| boxed(ReachGoalV0::from_kwargs(kw)),
+    },
+    EnvSpec {
+        id: "ReachGoal-v1",
+        description: "O mesmo robô, arena e objetivos do ReachGoal-v0, redesenhado para que o PPO \
+                  aprenda: observa a distância ao objetivo e o erro de direção (cosseno e seno), \
+                  e ganha a distância percorrida em direção ao objetivo a cada passo, +10 ao \
+                  chegar e -10 ao sair da arena. O PPO passa de 94 % de sucesso.",
+        max_episode_steps: super::reach_goal::MAX_EPISODE_STEPS,
+        reward_threshold: None,
+        build: |kw| boxed(ReachGoalV1::from_kwargs(kw)),
+    },
+];
 
 /// Every registered env, in the order the playground lists them.
 pub fn registry() -> &'static [EnvSpec] {

@@ -1,0 +1,95 @@
+//! The commands of the `reforco` binary. Each lives in its own module; `run` dispatches.
+
+mod bench;
+mod eval;
+mod replay;
+mod train;
+
+use clap::{Parser, Subcommand};
+
+pub use bench::BenchArgs;
+pub use eval::EvalArgs;
+pub use replay::ReplayArgs;
+pub use train::TrainArgs;
+
+/// Reforço: a playground for "Introdução a Aprendizado por Reforço" — Gymnasium-exact envs and
+/// SB3-faithful PPO, fast on a laptop CPU.
+#[derive(Parser, Debug)]
+#[command(name = "reforco", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Train PPO on an env and save the model.
+    Train(TrainArgs),
+    /// Evaluate a saved model (or a baseline policy) and print a JSON summary.
+    Eval(EvalArgs),
+    /// Run the env checker and print its report.
+    CheckEnv(CheckEnvArgs),
+    /// Step an env with given actions and print one JSON line per step.
+    Replay(ReplayArgs),
+    /// Measure env stepping and training throughput.
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CheckEnvArgs {
+    /// Env id, e.g. ReachGoal-v0.
+    #[arg(long)]
+    pub env: String,
+    /// Env keyword arguments as a JSON object, e.g. '{"unseeded_rng": true}'.
+    #[arg(long)]
+    pub kwargs: Option<String>,
+    /// Print the report as JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Errors of the CLI: a message for the terminal.
+pub type CliResult = Result<(), Box<dyn std::error::Error>>;
+
+pub fn run(cli: Cli) -> CliResult {
+    match cli.command {
+        None => {
+            use clap::CommandFactory;
+            Cli::command().print_help()?;
+            println!();
+            Ok(())
+        }
+        Some(Command::Train(a)) => train::run(a),
+        Some(Command::Eval(a)) => eval::run(a),
+        Some(Command::CheckEnv(a)) => check_env(a),
+        Some(Command::Replay(a)) => replay::run(a),
+        Some(Command::Bench(a)) => bench::run(a),
+    }
+}
+
+/// Parses `--kwargs` JSON into make options.
+pub(crate) fn make_options(kwargs: Option<&str>) -> Result<crate::rl::env::MakeOptions, Box<dyn std::error::Error>> {
+    let mut opts = crate::rl::env::MakeOptions::default();
+    if let Some(k) = kwargs {
+        match serde_json::from_str(k)? {
+            serde_json::Value::Object(m) => opts.kwargs = m,
+            other => return Err(format!("--kwargs precisa ser um objeto JSON, recebeu {other}").into()),
+        }
+    }
+    Ok(opts)
+}
+
+fn check_env(a: CheckEnvArgs) -> CliResult {
+    let mut env = crate::rl::env::make(&a.env, &make_options(a.kwargs.as_deref())?)?;
+    let report = crate::rl::env::check::check_env(env.as_mut());
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("{}", report.to_text());
+    }
+    if report.is_ok() {
+        Ok(())
+    } else {
+        Err(format!("{} não passou na verificação", a.env).into())
+    }
+}

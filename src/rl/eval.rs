@@ -1,0 +1,175 @@
+//! `evaluate_policy` (SB3's `stable_baselines3.common.evaluation.evaluate_policy`) and the agents
+//! it can evaluate: a trained policy, or the random baseline on the same seeds.
+//!
+//! Episode `k` of an evaluation resets with `seed + k`, so two agents evaluated with the same seed
+//! meet exactly the same start states.
+
+use serde::Serialize;
+use serde_json::Value;
+
+use super::env::{make, Env, EnvError, MakeOptions};
+use super::ppo::policy::{ActorCritic, Workspace};
+use super::rng::{seeded, EnvRng};
+use super::space::{Action, OwnedAction, Space};
+
+/// Something that picks actions: a policy, a controller, or chance.
+pub trait Agent {
+    /// Writes the action for `obs` into `action` (an index as `f32` for `Discrete`).
+    fn act(&mut self, env: &dyn Env, obs: &[f32], action: &mut [f32]);
+}
+
+/// A trained policy, deterministic (argmax / mean) or sampling.
+pub struct PolicyAgent<'a> {
+    pub policy: &'a ActorCritic,
+    pub deterministic: bool,
+    rng: EnvRng,
+    ws: Workspace,
+}
+
+impl<'a> PolicyAgent<'a> {
+    pub fn new(policy: &'a ActorCritic, deterministic: bool, seed: u64) -> Self {
+        Self { policy, deterministic, rng: seeded(seed), ws: Workspace::default() }
+    }
+}
+
+impl Agent for PolicyAgent<'_> {
+    fn act(&mut self, _env: &dyn Env, obs: &[f32], action: &mut [f32]) {
+        self.policy.predict(obs, self.deterministic, &mut self.rng, &mut self.ws, action);
+    }
+}
+
+/// Uniformly random actions from the action space (the course's "robô aleatório").
+pub struct RandomAgent {
+    rng: EnvRng,
+}
+
+impl RandomAgent {
+    pub fn new(seed: u64) -> Self {
+        Self { rng: seeded(seed) }
+    }
+}
+
+impl Agent for RandomAgent {
+    fn act(&mut self, env: &dyn Env, _obs: &[f32], action: &mut [f32]) {
+        match env.action_space().sample(&mut self.rng) {
+            OwnedAction::Discrete(a) => action[0] = a as f32,
+            OwnedAction::Box(v) => action.copy_from_slice(&v),
+        }
+    }
+}
+
+/// The per-step pictures of one evaluated episode.
+#[derive(Clone, Debug, Serialize)]
+pub struct Trajectory {
+    pub seed: u64,
+    pub ep_return: f64,
+    pub success: Option<bool>,
+    /// `render_state()` after reset and after every step.
+    pub states: Vec<Value>,
+}
+
+/// The outcome of an evaluation.
+#[derive(Clone, Debug, Serialize)]
+pub struct EvalResult {
+    pub mean_reward: f64,
+    pub std_reward: f64,
+    /// Fraction of episodes whose last `info.is_success` was true; `None` if the env reports none.
+    pub success_rate: Option<f64>,
+    /// Fraction of episodes with a collision, where the env reports collisions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collision_rate: Option<f64>,
+    pub episode_rewards: Vec<f64>,
+    pub episode_lengths: Vec<u32>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub trajectories: Vec<Trajectory>,
+}
+
+/// Runs `n_eval_episodes` episodes of `agent` on `env_id`, episode `k` reset with `seed + k`,
+/// and records the first `record` of them step by step.
+pub fn evaluate_policy(
+    agent: &mut dyn Agent,
+    env_id: &str,
+    options: &MakeOptions,
+    n_eval_episodes: usize,
+    seed: u64,
+    record: usize,
+) -> Result<EvalResult, EnvError> {
+    let mut env = make(env_id, options)?;
+    let obs_dim = env.observation_space().flat_dim();
+    let act_dim = match env.action_space() {
+        Space::Discrete { .. } => 1,
+        s => s.flat_dim(),
+    };
+    let discrete = matches!(env.action_space(), Space::Discrete { .. });
+    let mut obs = vec![0.0f32; obs_dim];
+    let mut action = vec![0.0f32; act_dim];
+    let (mut rewards, mut lengths) = (Vec::new(), Vec::new());
+    let (mut successes, mut collisions) = (Vec::new(), Vec::new());
+    let mut trajectories = Vec::new();
+    for k in 0..n_eval_episodes {
+        let ep_seed = seed.wrapping_add(k as u64);
+        env.reset_into(Some(ep_seed), None, &mut obs)?;
+        let recording = k < record;
+        let mut states = if recording { vec![env.render_state()] } else { Vec::new() };
+        let (mut ret, mut len) = (0.0, 0u32);
+        let mut collided = None;
+        loop {
+            agent.act(env.as_ref(), &obs, &mut action);
+            let a = if discrete { Action::Discrete(action[0] as usize) } else { Action::Box(&action) };
+            let t = env.step_into(a, &mut obs)?;
+            ret += t.reward;
+            len += 1;
+            if let Some(c) = t.info.collision {
+                collided = Some(collided.unwrap_or(false) || c);
+            }
+            if recording {
+                states.push(env.render_state());
+            }
+            if t.terminated || t.truncated {
+                if let Some(s) = t.info.is_success {
+                    successes.push(s);
+                }
+                if let Some(c) = collided {
+                    collisions.push(c);
+                }
+                if recording {
+                    trajectories.push(Trajectory { seed: ep_seed, ep_return: ret, success: t.info.is_success, states: std::mem::take(&mut states) });
+                }
+                break;
+            }
+        }
+        rewards.push(ret);
+        lengths.push(len);
+    }
+    let n = rewards.len().max(1) as f64;
+    let mean = rewards.iter().sum::<f64>() / n;
+    let std = (rewards.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let rate = |v: &[bool]| (!v.is_empty()).then(|| v.iter().filter(|s| **s).count() as f64 / v.len() as f64);
+    Ok(EvalResult {
+        mean_reward: mean,
+        std_reward: std,
+        success_rate: rate(&successes),
+        collision_rate: rate(&collisions),
+        episode_rewards: rewards,
+        episode_lengths: lengths,
+        trajectories,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn random_baseline_on_cartpole_is_short_and_reproducible() {
+        let opts = MakeOptions::default();
+        let a = evaluate_policy(&mut RandomAgent::new(1), "CartPole-v1", &opts, 20, 100, 2).unwrap();
+        let b = evaluate_policy(&mut RandomAgent::new(1), "CartPole-v1", &opts, 20, 100, 0).unwrap();
+        assert_eq!(a.episode_rewards, b.episode_rewards);
+        // A random CartPole policy lasts about 22 steps on average.
+        assert!(a.mean_reward > 10.0 && a.mean_reward < 40.0, "{}", a.mean_reward);
+        assert_eq!(a.trajectories.len(), 2);
+        assert_eq!(a.trajectories[0].states.len(), a.episode_lengths[0] as usize + 1);
+        assert_eq!(a.success_rate, None);
+    }
+}
