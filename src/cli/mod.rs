@@ -2,6 +2,7 @@
 
 mod bench;
 mod eval;
+mod predict;
 mod replay;
 mod train;
 
@@ -9,6 +10,7 @@ use clap::{Parser, Subcommand};
 
 pub use bench::BenchArgs;
 pub use eval::EvalArgs;
+pub use predict::PredictArgs;
 pub use replay::ReplayArgs;
 pub use train::TrainArgs;
 
@@ -29,6 +31,8 @@ pub enum Command {
     Eval(EvalArgs),
     /// Run the env checker and print its report.
     CheckEnv(CheckEnvArgs),
+    /// Print a saved policy's action, value and distribution for given observations.
+    Predict(PredictArgs),
     /// Step an env with given actions and print one JSON line per step.
     Replay(ReplayArgs),
     /// Measure env stepping and training throughput.
@@ -62,6 +66,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Train(a)) => train::run(a),
         Some(Command::Eval(a)) => eval::run(a),
         Some(Command::CheckEnv(a)) => check_env(a),
+        Some(Command::Predict(a)) => predict::run(a),
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Bench(a)) => bench::run(a),
     }

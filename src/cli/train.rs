@@ -102,7 +102,7 @@ impl Observer for Console {
         let rew = r.get("rollout/ep_rew_mean").map(|v| format!("{v:.1}")).unwrap_or_else(|| "—".into());
         self.bar.set_message(format!("{} fps, ep_rew_mean {rew}", r.get("time/fps").unwrap_or(0.0)));
         let it = r.get("time/iterations").unwrap_or(0.0) as u64;
-        if self.log_interval > 0 && it % self.log_interval == 0 {
+        if self.log_interval > 0 && it.is_multiple_of(self.log_interval) {
             self.bar.println(r.to_table());
         }
     }

@@ -240,7 +240,7 @@ mod tests {
             let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
             assert_eq!(st.tensor("mlp_extractor.policy_net.0.weight").unwrap().shape(), &[64, obs.flat_dim()]);
             assert_eq!(st.tensor("value_net.bias").unwrap().shape(), &[1]);
-            assert_eq!(st.names().iter().any(|n| *n == "log_std"), matches!(act, Space::Box { .. }));
+            assert_eq!(st.names().contains(&"log_std"), matches!(act, Space::Box { .. }));
         }
     }
 

@@ -255,7 +255,11 @@ mod tests {
     }
 
     fn take<'a>(buf: &mut &'a [u8], n: usize) -> &'a [u8] {
-        assert!(buf.len() >= n, "truncated: want {n} bytes, have {}", buf.len());
+        assert!(
+            buf.len() >= n,
+            "truncated: want {n} bytes, have {}",
+            buf.len()
+        );
         let (head, tail) = buf.split_at(n);
         *buf = tail;
         head
@@ -339,7 +343,8 @@ mod tests {
                                 (f, v) => panic!("unexpected Value field {f}: {v:?}"),
                             }
                         }
-                        e.values.push((tag.expect("tag"), simple.expect("simple_value")));
+                        e.values
+                            .push((tag.expect("tag"), simple.expect("simple_value")));
                     }
                 }
                 (f, v) => panic!("unexpected Event field {f}: {v:?}"),
@@ -392,7 +397,9 @@ mod tests {
         assert_eq!(b.run_dir(), log.join("PPO_2"));
 
         // Unrelated names are ignored, and so is a file that looks like a run.
-        for d in ["PPO_abc", "PPO_", "PPO_3_1", "PPO_x9", "A2C_9", "PPOX_8", "PPO-7"] {
+        for d in [
+            "PPO_abc", "PPO_", "PPO_3_1", "PPO_x9", "A2C_9", "PPOX_8", "PPO-7",
+        ] {
             fs::create_dir(log.join(d)).unwrap();
         }
         fs::write(log.join("PPO_40"), b"not a run").unwrap();
@@ -423,7 +430,11 @@ mod tests {
         assert_eq!(&parts[..3], &["events", "out", "tfevents"], "{name}");
         assert_eq!(parts[3].len(), 10, "{name}");
         assert!(parts[3].parse::<u64>().unwrap() > 1_600_000_000, "{name}");
-        assert_eq!(parts[parts.len() - 2], std::process::id().to_string(), "{name}");
+        assert_eq!(
+            parts[parts.len() - 2],
+            std::process::id().to_string(),
+            "{name}"
+        );
         assert!(parts[parts.len() - 1].parse::<u64>().is_ok(), "{name}");
         assert_eq!(w.events_path().parent().unwrap(), w.run_dir());
 

@@ -208,6 +208,7 @@ impl Env for CartPole {
         self.state = Some([x, x_dot, theta, theta_dot]);
 
         // Written as Gymnasium writes it, so that a NaN state does not terminate there either.
+        #[allow(clippy::manual_range_contains)]
         let terminated = x < -X_THRESHOLD
             || x > X_THRESHOLD
             || theta < -THETA_THRESHOLD_RADIANS

@@ -492,8 +492,8 @@ fn check_action_space_bounds(c: &mut Checker, space: &Space) {
     );
 }
 
-/// Actions for the rollout and the determinism check, from a seeded RNG. `Space::sample` can
-/// panic on bounds whose width overflows (e.g. ±f32::MAX), so it is guarded too.
+/// Actions for the rollout and the determinism check, from a seeded RNG. Sampling is guarded
+/// too: a space the env declares is the env's code, and a student's may still break the sampler.
 fn sample_actions(c: &mut Checker, space: &Space) -> Option<Vec<OwnedAction>> {
     let sampled = catch_unwind(AssertUnwindSafe(|| {
         let mut rng = seeded(SEED);
@@ -508,10 +508,8 @@ fn sample_actions(c: &mut Checker, space: &Space) -> Option<Vec<OwnedAction>> {
                 "action_space",
                 format!(
                     "Não consegui sortear ações do action_space ({}): Space::sample entrou em \
-                     pânico com «{}». Isso acontece com limites finitos mas gigantes, como \
-                     ±f32::MAX, cuja largura (high − low) estoura para infinito. Para dizer \"sem \
-                     limite\" use f32::INFINITY; melhor ainda, use limites de verdade. As \
-                     verificações que chamam step() foram puladas.",
+                     pânico com «{}». Confira se os limites low/high do espaço são números \
+                     finitos e com low <= high. As verificações que chamam step() foram puladas.",
                     space_text(space),
                     panic_text(payload.as_ref())
                 ),
@@ -1717,9 +1715,10 @@ mod tests {
         assert_eq!(codes(&report.errors), vec!["action_space"]);
         assert_eq!(report.passed, vec!["observation_space".to_string()]);
 
+        // As wide as a Box gets: sampled in f64, so it must not trip the sampler.
         let huge = Space::uniform_box(-f32::MAX, f32::MAX, 1);
         let report = check_env(&mut Toy::with_actions(Bug::None, huge));
-        assert!(message(&report.errors, "action_space").contains("f32::INFINITY"));
+        assert!(!codes(&report.errors).contains(&"action_space"), "{}", report.to_text());
     }
 
     #[test]

@@ -550,6 +550,68 @@ mod tests {
     }
 
     #[test]
+    fn trajectory_matches_the_python_reference() {
+        // Printed by bench/reach_goal_reference.py (ReachGoalV0/V1, same start, goal and actions;
+        // the last-but-one action is clipped to [1, -1]).
+        let actions: [[f32; 2]; 5] = [
+            [1.0, 0.5],
+            [0.3, -1.0],
+            [-0.7, 0.2],
+            [2.0, -3.0],
+            [1.0, 1.0],
+        ];
+        let v0: [(f64, [f32; 3]); 5] = [
+            (-7.894975509519803, [0.479_192_64, -0.954_535_1, 2.05]),
+            (-7.886233547048411, [0.472_276_57, -0.941_224_7, 1.95]),
+            (-7.909392640875137, [0.485_232_9, -0.973_738_25, 1.97]),
+            (-7.87709374841911, [0.465_798_65, -0.927_669_76, 1.87]),
+            (-7.841309493463821, [0.451_060_68, -0.879_891_16, 1.97]),
+        ];
+        let v1: [(f64, [f32; 3]); 5] = [
+            (
+                0.02126241172946109,
+                [0.779_497_56, 0.583_432_85, -0.812_161_4],
+            ),
+            (
+                -0.0012580375286079717,
+                [0.778_623_3, 0.660_424_9, -0.750_892_1],
+            ),
+            (
+                -0.03315909382672654,
+                [0.780_939_3, 0.647_843_24, -0.761_773_6],
+            ),
+            (
+                0.022298892456027238,
+                [0.777_709_36, 0.717_253_15, -0.696_812_7],
+            ),
+            (
+                0.02578425495528936,
+                [0.774_130_94, 0.640_655_46, -0.767_828_5],
+            ),
+        ];
+        let start = options([0.5, -1.0, 2.0], [4.0, 6.0]);
+        let mut envs: [(Box<dyn Env>, &[(f64, [f32; 3]); 5]); 2] = [
+            (Box::new(ReachGoalV0::new()), &v0),
+            (Box::new(ReachGoalV1::new()), &v1),
+        ];
+        for (env, expected) in &mut envs {
+            env.reset(None, Some(&start)).unwrap();
+            for (a, (reward, obs)) in actions.iter().zip(expected.iter()) {
+                let s = env.step(Action::Box(a)).unwrap();
+                assert!(
+                    close(s.reward, *reward, 1e-12),
+                    "{} {} vs {reward}",
+                    env.id(),
+                    s.reward
+                );
+                for (o, e) in s.obs.iter().zip(obs) {
+                    assert!((o - e).abs() < 1e-6, "{} {:?} vs {obs:?}", env.id(), s.obs);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn seeded_reset_reproduces_and_stays_in_the_start_distribution() {
         for env in [
             &mut ReachGoalV0::new() as &mut dyn Env,

@@ -6,6 +6,9 @@ use serde_json::{Map, Value};
 
 use super::{CartPole, Env, EnvError, ReachGoalV0, ReachGoalV1, TimeLimit};
 
+/// Builds an env from its keyword arguments.
+type BuildFn = fn(&Map<String, Value>) -> Result<Box<dyn Env>, EnvError>;
+
 /// What the registry knows of an env before building it.
 #[derive(Clone, Debug, Serialize)]
 pub struct EnvSpec {
@@ -16,7 +19,7 @@ pub struct EnvSpec {
     /// The mean return at which the env counts as solved, where one is defined.
     pub reward_threshold: Option<f64>,
     #[serde(skip)]
-    build: fn(&Map<String, Value>) -> Result<Box<dyn Env>, EnvError>,
+    build: BuildFn,
 }
 
 /// Options for [`make`]: Gymnasium's `max_episode_steps` override and env keyword arguments.

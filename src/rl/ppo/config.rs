@@ -230,7 +230,7 @@ impl PpoConfig {
             }
         }
         let mut warnings = Vec::new();
-        if self.rollout_size() % self.batch_size != 0 {
+        if !self.rollout_size().is_multiple_of(self.batch_size) {
             warnings.push(ConfigWarning {
                 parameter: "batch_size".into(),
                 message: format!(
@@ -295,7 +295,7 @@ fn known_names() -> Vec<String> {
 }
 
 fn largest_divisor_at_most(n: usize, at_most: usize) -> usize {
-    (1..=at_most.min(n)).rev().find(|d| n % d == 0).unwrap_or(1)
+    (1..=at_most.min(n)).rev().find(|d| n.is_multiple_of(*d)).unwrap_or(1)
 }
 
 /// Named sets of hyperparameters.

@@ -2,12 +2,14 @@
 //!
 //! At these sizes (64-unit layers, minibatches of 64 to 256) a framework's per-op overhead costs
 //! more than the arithmetic, so training runs through this hand-written pass over one flat
-//! parameter vector; the matrix products go to `matrixmultiply`'s SIMD kernels. candle remains the
+//! parameter vector, in loops the compiler vectorises (for AVX2/AVX-512 where the CPU has them). candle remains the
 //! model's reference: a test checks these gradients against candle's autograd
 //! (`policy::tests`), and candle tensors are what the model saves and loads.
 //!
 //! Layout: a layer's weight is `[n_out, n_in]` row-major (PyTorch's `nn.Linear.weight`), its bias
 //! `[n_out]`; activations are `[batch, n]` row-major.
+
+use multiversion::multiversion;
 
 /// One `nn.Linear` inside the flat parameter vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,6 +37,7 @@ pub struct Tape {
     outs: Vec<Vec<f32>>,
     delta: Vec<f32>,
     delta_in: Vec<f32>,
+    wt: Vec<f32>,
 }
 
 impl Tape {
@@ -44,39 +47,89 @@ impl Tape {
     }
 }
 
-/// `c[m×n] = a[m×k] · b[k×n]` with explicit strides (row stride, column stride) for a and b.
-#[allow(clippy::too_many_arguments)]
-fn gemm(
-    m: usize,
-    k: usize,
-    n: usize,
-    a: &[f32],
-    (rsa, csa): (usize, usize),
-    b: &[f32],
-    (rsb, csb): (usize, usize),
-    c: &mut [f32],
-) {
-    debug_assert!(a.len() > (m - 1) * rsa + (k - 1) * csa);
-    debug_assert!(b.len() > (k - 1) * rsb + (n - 1) * csb);
-    debug_assert!(c.len() >= m * n);
-    // SAFETY: the asserts above bound every index the kernel reads; c is m×n row-major.
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            rsa as isize,
-            csa as isize,
-            b.as_ptr(),
-            rsb as isize,
-            csb as isize,
-            0.0,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
+/// `out = init + Σ_k coefs[k·stride] · rows[k]`, with `rows` the consecutive `n`-long rows of a
+/// matrix. Every layer's products reduce to this; with `n` known at compile time (the 64-unit
+/// hidden layers) the accumulator stays in vector registers.
+#[inline(always)]
+fn combine(n: usize, out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
+    #[inline(always)]
+    fn fixed<const N: usize>(out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
+        let mut acc = [0.0f32; N];
+        if let Some(b) = init {
+            acc.copy_from_slice(b);
+        }
+        for (k, row) in rows.chunks_exact(N).enumerate() {
+            let c = coefs[k * stride];
+            let row: &[f32; N] = row.try_into().expect("rows of N");
+            for j in 0..N {
+                acc[j] += c * row[j];
+            }
+        }
+        out.copy_from_slice(&acc);
+    }
+    match n {
+        64 => fixed::<64>(out, init, coefs, stride, rows),
+        _ => {
+            match init {
+                Some(b) => out.copy_from_slice(b),
+                None => out.fill(0.0),
+            }
+            for (k, row) in rows.chunks_exact(n).enumerate() {
+                let c = coefs[k * stride];
+                for (o, r) in out.iter_mut().zip(row) {
+                    *o += c * r;
+                }
+            }
+        }
+    }
+}
+
+/// `out[r, :] = act(b + Σ_i x[r, i] · Wᵀ[i, :])` for every row `r`, with `wt` = Wᵀ (`[n_in, n_out]`).
+/// `multiversion` compiles the kernels for AVX2/AVX-512 too and picks the best at run time.
+#[multiversion(targets = "simd")]
+fn dense_forward(x: &[f32], wt: &[f32], b: &[f32], n_in: usize, n_out: usize, out: &mut [f32], tanh: bool) {
+    for (xr, or) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
+        combine(n_out, or, Some(b), xr, 1, wt);
+        if tanh {
+            for o in or.iter_mut() {
+                *o = fast_tanh(*o);
+            }
+        }
+    }
+}
+
+/// `dw[o, :] = Σ_r delta[r, o] · x[r, :]` and `db[o] = Σ_r delta[r, o]`.
+#[multiversion(targets = "simd")]
+fn dense_grad_params(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &mut [f32], db: &mut [f32]) {
+    for (o, dwrow) in dw.chunks_exact_mut(n_in).enumerate() {
+        combine(n_in, dwrow, None, &delta[o..], n_out, x);
+    }
+    db.fill(0.0);
+    for dr in delta.chunks_exact(n_out) {
+        for (g, d) in db.iter_mut().zip(dr) {
+            *g += d;
+        }
+    }
+}
+
+/// `dx[r, :] = (Σ_o delta[r, o] · W[o, :]) ⊙ (1 − h[r, :]²)`: back through the layer and the tanh
+/// that produced its input `h`.
+#[multiversion(targets = "simd")]
+fn dense_grad_input(delta: &[f32], w: &[f32], h: &[f32], n_in: usize, n_out: usize, dx: &mut [f32]) {
+    for ((dr, hr), xr) in delta.chunks_exact(n_out).zip(h.chunks_exact(n_in)).zip(dx.chunks_exact_mut(n_in)) {
+        combine(n_in, xr, None, dr, 1, w);
+        for (x, hv) in xr.iter_mut().zip(hr) {
+            *x *= 1.0 - hv * hv;
+        }
+    }
+}
+
+fn transpose_into(w: &[f32], n_out: usize, n_in: usize, wt: &mut Vec<f32>) {
+    wt.resize(n_in * n_out, 0.0);
+    for o in 0..n_out {
+        for i in 0..n_in {
+            wt[i * n_out + o] = w[o * n_in + i];
+        }
     }
 }
 
@@ -90,7 +143,7 @@ pub fn fast_tanh(x: f32) -> f32 {
     const A3: f32 = 6.372_619_3e-4;
     const A5: f32 = 1.485_722_4e-5;
     const A7: f32 = 5.122_297e-8;
-    const A9: f32 = -8.604_671_5e-11;
+    const A9: f32 = -8.604_672e-11;
     const A11: f32 = 2.000_188e-13;
     const A13: f32 = -2.760_768_5e-16;
     const B0: f32 = 4.893_525e-3;
@@ -99,16 +152,17 @@ pub fn fast_tanh(x: f32) -> f32 {
     const B6: f32 = 1.198_258_4e-6;
     let x = x.clamp(-CLAMP, CLAMP);
     let x2 = x * x;
-    let mut p = x2.mul_add(A13, A11);
-    p = x2.mul_add(p, A9);
-    p = x2.mul_add(p, A7);
-    p = x2.mul_add(p, A5);
-    p = x2.mul_add(p, A3);
-    p = x2.mul_add(p, A1);
+    // Plain multiply-add: `mul_add` becomes a libm call on targets built without FMA.
+    let mut p = x2 * A13 + A11;
+    p = x2 * p + A9;
+    p = x2 * p + A7;
+    p = x2 * p + A5;
+    p = x2 * p + A3;
+    p = x2 * p + A1;
     p *= x;
-    let mut q = x2.mul_add(B6, B4);
-    q = x2.mul_add(q, B2);
-    q = x2.mul_add(q, B0);
+    let mut q = x2 * B6 + B4;
+    q = x2 * q + B2;
+    q = x2 * q + B0;
     p / q
 }
 
@@ -152,15 +206,8 @@ impl Mlp {
             out.resize(batch * layer.n_out, 0.0);
             let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
             let b = &params[layer.b..layer.b + layer.n_out];
-            // out = input · Wᵀ: W is [n_out, n_in] row-major, so Wᵀ has strides (1, n_in).
-            gemm(batch, layer.n_in, layer.n_out, input, (layer.n_in, 1), w, (1, layer.n_in), out);
-            for row in out.chunks_exact_mut(layer.n_out) {
-                if l == last {
-                    row.iter_mut().zip(b).for_each(|(o, b)| *o += b);
-                } else {
-                    row.iter_mut().zip(b).for_each(|(o, b)| *o = fast_tanh(*o + b));
-                }
-            }
+            transpose_into(w, layer.n_out, layer.n_in, &mut tape.wt);
+            dense_forward(input, &tape.wt, b, layer.n_in, layer.n_out, out, l != last);
         }
         tape.output()
     }
@@ -175,33 +222,15 @@ impl Mlp {
         for l in (0..self.layers.len()).rev() {
             let layer = self.layers[l];
             let input: &[f32] = if l == 0 { x } else { &tape.outs[l - 1] };
-            let delta = &tape.delta;
-            // dW = deltaᵀ · input: deltaᵀ is [n_out, batch] with strides (1, n_out).
-            gemm(
-                layer.n_out,
-                batch,
-                layer.n_in,
-                delta,
-                (1, layer.n_out),
-                input,
-                (layer.n_in, 1),
-                &mut grads[layer.w..layer.w + layer.n_in * layer.n_out],
-            );
-            let db = &mut grads[layer.b..layer.b + layer.n_out];
-            db.fill(0.0);
-            for row in delta.chunks_exact(layer.n_out) {
-                db.iter_mut().zip(row).for_each(|(g, d)| *g += d);
-            }
+            let (dw, rest) = grads[layer.w..].split_at_mut(layer.n_in * layer.n_out);
+            debug_assert_eq!(layer.b, layer.w + layer.n_in * layer.n_out);
+            dense_grad_params(input, &tape.delta, layer.n_in, layer.n_out, dw, &mut rest[..layer.n_out]);
             if l == 0 {
                 break;
             }
-            // delta_in = delta · W, then through tanh: ∂tanh = 1 − tanh².
             tape.delta_in.resize(batch * layer.n_in, 0.0);
             let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
-            gemm(batch, layer.n_out, layer.n_in, delta, (layer.n_out, 1), w, (layer.n_in, 1), &mut tape.delta_in);
-            for (d, h) in tape.delta_in.iter_mut().zip(input) {
-                *d *= 1.0 - h * h;
-            }
+            dense_grad_input(&tape.delta, w, input, layer.n_in, layer.n_out, &mut tape.delta_in);
             std::mem::swap(&mut tape.delta, &mut tape.delta_in);
         }
     }

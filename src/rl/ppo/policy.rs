@@ -247,7 +247,13 @@ impl ActorCritic {
         &self.params[slot.offset..slot.offset + slot.len()]
     }
 
-    fn log_std_values(&self) -> &[f32] {
+    /// The action head's output for one observation: logits, or the Gaussian's mean.
+    pub fn head(&self, obs: &[f32]) -> Vec<f32> {
+        self.pi.forward(&self.params, obs, 1, &mut Tape::default()).to_vec()
+    }
+
+    /// `log_std` of a Gaussian policy (empty for categorical).
+    pub fn log_std_values(&self) -> &[f32] {
         match self.log_std {
             Some(o) => &self.params[o..o + self.kind.head_dim()],
             None => &[],
@@ -410,8 +416,7 @@ impl ActorCritic {
 
         let values = self.vf.forward(&self.params, mb.obs, b, &mut ws.vf_tape);
         ws.d_value.resize(b, 0.0);
-        for i in 0..b {
-            let (v, old) = (values[i], mb.old_values[i]);
+        for (i, (&v, &old)) in values.iter().zip(mb.old_values).enumerate() {
             let (pred, passes) = match c.clip_range_vf {
                 None => (v, true),
                 Some(cv) => {
@@ -502,8 +507,7 @@ fn sample_categorical(logits: &[f32], lse: f32, rng: &mut EnvRng) -> usize {
 /// Log-probability and entropy of an action under the policy's distribution in `obs`
 /// (SB3's `evaluate_actions` for one sample), for tests and for the lessons.
 pub fn log_prob_and_entropy(policy: &ActorCritic, obs: &[f32], action: &[f32]) -> (f32, f32) {
-    let mut tape = Tape::default();
-    let head = policy.pi.forward(&policy.params, obs, 1, &mut tape).to_vec();
+    let head = policy.head(obs);
     match &policy.kind {
         ActionKind::Categorical { .. } => {
             let lse = log_sum_exp(&head);
@@ -543,8 +547,11 @@ mod tests {
         }
     }
 
+    /// Owned minibatch data: obs, actions, old log-probs, old values, advantages, returns.
+    type Batch = (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>);
+
     /// A minibatch whose old log-probs put some ratios inside and some outside the clip range.
-    fn batch(policy: &ActorCritic, b: usize, seed: u64) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
+    fn batch(policy: &ActorCritic, b: usize, seed: u64) -> Batch {
         let mut rng = seeded(seed);
         let obs: Vec<f32> = (0..b * policy.obs_dim).map(|_| rng.random_range(-2.0..2.0)).collect();
         let ad = policy.kind.action_dim();

@@ -223,10 +223,10 @@ impl Ppo {
             // A truncated episode could have gone on: bootstrap with γ·V(terminal observation).
             rewards.copy_from_slice(&self.env.rewards);
             let d = self.policy.obs_dim;
-            for i in 0..n_envs {
+            for (i, r) in rewards.iter_mut().enumerate() {
                 if self.env.truncated[i] && !self.env.terminated[i] {
                     self.policy.values(&self.env.terminal_obs[i * d..(i + 1) * d], &mut tape, &mut terminal_value);
-                    rewards[i] += gamma * terminal_value[0];
+                    *r += gamma * terminal_value[0];
                 }
             }
             for (i, o) in out.iter().enumerate() {
@@ -365,5 +365,70 @@ impl Ppo {
     /// The spaces of the env the policy acts in.
     pub fn policy_spaces(&self) -> (crate::rl::space::Space, crate::rl::space::Space) {
         (self.env.observation_space().clone(), self.env.action_space().clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::logger::NoObserver;
+
+    fn first_rollout(seed: u64) -> RolloutBuffer {
+        let config = PpoConfig { n_steps: 128, n_envs: 2, batch_size: 64, seed, ..Default::default() };
+        let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
+        ppo.env.reset(Some(seed)).unwrap();
+        ppo.needs_reset = false;
+        assert!(ppo.collect_rollout(&mut NoObserver, &CancelToken::new()).unwrap());
+        ppo.buffer
+    }
+
+    #[test]
+    fn same_seed_gives_identical_first_rollouts() {
+        let (a, b) = (first_rollout(11), first_rollout(11));
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.obs), bits(&b.obs));
+        assert_eq!(bits(&a.actions), bits(&b.actions));
+        assert_eq!(bits(&a.log_probs), bits(&b.log_probs));
+        assert_eq!(bits(&a.values), bits(&b.values));
+        assert_eq!(bits(&a.advantages), bits(&b.advantages));
+        let c = first_rollout(12);
+        assert_ne!(bits(&a.obs), bits(&c.obs));
+    }
+
+    #[test]
+    fn same_seed_gives_the_same_curve_and_cancel_stops_at_once() {
+        let run = |cancel_after: Option<usize>| {
+            struct Rec(Vec<ProgressRecord>, Option<(usize, CancelToken)>);
+            impl Observer for Rec {
+                fn on_progress(&mut self, r: &ProgressRecord) {
+                    self.0.push(r.clone());
+                    if let Some((n, c)) = &self.1 {
+                        if self.0.len() >= *n {
+                            c.cancel();
+                        }
+                    }
+                }
+            }
+            let config = PpoConfig { n_steps: 64, n_envs: 4, batch_size: 64, n_epochs: 4, seed: 3, ..Default::default() };
+            let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
+            let cancel = CancelToken::new();
+            let mut rec = Rec(Vec::new(), cancel_after.map(|n| (n, cancel.clone())));
+            let outcome = ppo.learn(2048, &mut rec, &cancel, None).unwrap();
+            (outcome, rec.0, ppo.num_timesteps)
+        };
+        let (o1, a, _) = run(None);
+        let (_, b, _) = run(None);
+        assert_eq!(o1, LearnOutcome::Finished);
+        assert_eq!(a.len(), 8);
+        let strip = |r: &ProgressRecord| {
+            let mut r = r.clone();
+            r.0.retain(|k, _| !k.starts_with("time/fps") && !k.starts_with("time/time_elapsed"));
+            r
+        };
+        assert_eq!(a.iter().map(strip).collect::<Vec<_>>(), b.iter().map(strip).collect::<Vec<_>>());
+        let (o3, c, steps) = run(Some(2));
+        assert_eq!(o3, LearnOutcome::Cancelled);
+        assert_eq!(c.len(), 2);
+        assert_eq!(steps, 2 * 256, "stopped at the first step of the third rollout");
     }
 }
