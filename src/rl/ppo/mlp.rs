@@ -10,6 +10,7 @@
 //! `[n_out]`; activations are `[batch, n]` row-major.
 
 use multiversion::multiversion;
+use multiversion::target::selected_target;
 
 /// One `nn.Linear` inside the flat parameter vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,9 +52,9 @@ impl Tape {
 /// matrix. Every layer's products reduce to this; with `n` known at compile time (the 64-unit
 /// hidden layers) the accumulator stays in vector registers.
 #[inline(always)]
-fn combine(n: usize, out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
+fn combine<const FMA: bool>(n: usize, out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
     #[inline(always)]
-    fn fixed<const N: usize>(out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
+    fn fixed<const N: usize, const FMA: bool>(out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
         let mut acc = [0.0f32; N];
         if let Some(b) = init {
             acc.copy_from_slice(b);
@@ -62,13 +63,13 @@ fn combine(n: usize, out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], strid
             let c = coefs[k * stride];
             let row: &[f32; N] = row.try_into().expect("rows of N");
             for j in 0..N {
-                acc[j] += c * row[j];
+                acc[j] = madd::<FMA>(c, row[j], acc[j]);
             }
         }
         out.copy_from_slice(&acc);
     }
     match n {
-        64 => fixed::<64>(out, init, coefs, stride, rows),
+        64 => fixed::<64, FMA>(out, init, coefs, stride, rows),
         _ => {
             match init {
                 Some(b) => out.copy_from_slice(b),
@@ -77,7 +78,7 @@ fn combine(n: usize, out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], strid
             for (k, row) in rows.chunks_exact(n).enumerate() {
                 let c = coefs[k * stride];
                 for (o, r) in out.iter_mut().zip(row) {
-                    *o += c * r;
+                    *o = madd::<FMA>(c, *r, *o);
                 }
             }
         }
@@ -86,10 +87,20 @@ fn combine(n: usize, out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], strid
 
 /// `out[r, :] = act(b + Σ_i x[r, i] · Wᵀ[i, :])` for every row `r`, with `wt` = Wᵀ (`[n_in, n_out]`).
 /// `multiversion` compiles the kernels for AVX2/AVX-512 too and picks the best at run time.
+/// Narrow layers (the heads: 1 or 2 outputs) are computed as dot products with `w` instead, so
+/// that the accumulator is the long side.
 #[multiversion(targets = "simd")]
-fn dense_forward(x: &[f32], wt: &[f32], b: &[f32], n_in: usize, n_out: usize, out: &mut [f32], tanh: bool) {
+#[allow(clippy::too_many_arguments)]
+fn dense_forward(x: &[f32], w: &[f32], wt: &[f32], b: &[f32], n_in: usize, n_out: usize, out: &mut [f32], tanh: bool) {
+    const FMA: bool = selected_target!().supports_feature_str("fma");
     for (xr, or) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
-        combine(n_out, or, Some(b), xr, 1, wt);
+        if n_out < NARROW {
+            for ((o, wrow), bias) in or.iter_mut().zip(w.chunks_exact(n_in)).zip(b) {
+                *o = bias + dot(xr, wrow);
+            }
+        } else {
+            combine::<FMA>(n_out, or, Some(b), xr, 1, wt);
+        }
         if tanh {
             for o in or.iter_mut() {
                 *o = fast_tanh(*o);
@@ -98,11 +109,23 @@ fn dense_forward(x: &[f32], wt: &[f32], b: &[f32], n_in: usize, n_out: usize, ou
     }
 }
 
-/// `dw[o, :] = Σ_r delta[r, o] · x[r, :]` and `db[o] = Σ_r delta[r, o]`.
+/// `dw[o, :] = Σ_r delta[r, o] · x[r, :]` and `db[o] = Σ_r delta[r, o]`. A layer with few inputs
+/// (the first: one per observation) is computed as `dwᵀ[i, :] = Σ_r x[r, i] · delta[r, :]` in
+/// `scratch` and transposed, so that the accumulator is again the long side.
 #[multiversion(targets = "simd")]
-fn dense_grad_params(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &mut [f32], db: &mut [f32]) {
-    for (o, dwrow) in dw.chunks_exact_mut(n_in).enumerate() {
-        combine(n_in, dwrow, None, &delta[o..], n_out, x);
+#[allow(clippy::too_many_arguments)]
+fn dense_grad_params(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &mut [f32], db: &mut [f32], scratch: &mut Vec<f32>) {
+    const FMA: bool = selected_target!().supports_feature_str("fma");
+    if n_in < NARROW && n_out >= NARROW {
+        scratch.resize(n_in * n_out, 0.0);
+        for (i, row) in scratch.chunks_exact_mut(n_out).enumerate() {
+            combine::<FMA>(n_out, row, None, &x[i..], n_in, delta);
+        }
+        transpose(scratch, n_in, n_out, dw);
+    } else {
+        for (o, dwrow) in dw.chunks_exact_mut(n_in).enumerate() {
+            combine::<FMA>(n_in, dwrow, None, &delta[o..], n_out, x);
+        }
     }
     db.fill(0.0);
     for dr in delta.chunks_exact(n_out) {
@@ -116,19 +139,48 @@ fn dense_grad_params(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &m
 /// that produced its input `h`.
 #[multiversion(targets = "simd")]
 fn dense_grad_input(delta: &[f32], w: &[f32], h: &[f32], n_in: usize, n_out: usize, dx: &mut [f32]) {
+    const FMA: bool = selected_target!().supports_feature_str("fma");
     for ((dr, hr), xr) in delta.chunks_exact(n_out).zip(h.chunks_exact(n_in)).zip(dx.chunks_exact_mut(n_in)) {
-        combine(n_in, xr, None, dr, 1, w);
+        combine::<FMA>(n_in, xr, None, dr, 1, w);
         for (x, hv) in xr.iter_mut().zip(hr) {
             *x *= 1.0 - hv * hv;
         }
     }
 }
 
-fn transpose_into(w: &[f32], n_out: usize, n_in: usize, wt: &mut Vec<f32>) {
-    wt.resize(n_in * n_out, 0.0);
-    for o in 0..n_out {
-        for i in 0..n_in {
-            wt[i * n_out + o] = w[o * n_in + i];
+/// `a·b + c`, fused where the CPU has FMA (in the clones compiled for it) and plain otherwise:
+/// `mul_add` without FMA hardware is a slow library call.
+#[inline(always)]
+fn madd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// Layers narrower than this are handled by their long side (see `dense_forward`).
+const NARROW: usize = 16;
+
+/// `Σ a[i]·b[i]` with 16 independent lanes, which the compiler vectorises.
+#[inline(always)]
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 16];
+    let (ca, cb) = (a.chunks_exact(16), b.chunks_exact(16));
+    let tail: f32 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for j in 0..16 {
+            acc[j] += x[j] * y[j];
+        }
+    }
+    acc.iter().sum::<f32>() + tail
+}
+
+/// `dst[c, r] = src[r, c]` for a `rows × cols` row-major `src`.
+fn transpose(src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) {
+    for r in 0..rows {
+        for c in 0..cols {
+            dst[c * rows + r] = src[r * cols + c];
         }
     }
 }
@@ -206,8 +258,11 @@ impl Mlp {
             out.resize(batch * layer.n_out, 0.0);
             let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
             let b = &params[layer.b..layer.b + layer.n_out];
-            transpose_into(w, layer.n_out, layer.n_in, &mut tape.wt);
-            dense_forward(input, &tape.wt, b, layer.n_in, layer.n_out, out, l != last);
+            if layer.n_out >= NARROW {
+                tape.wt.resize(layer.n_in * layer.n_out, 0.0);
+                transpose(w, layer.n_out, layer.n_in, &mut tape.wt);
+            }
+            dense_forward(input, w, &tape.wt, b, layer.n_in, layer.n_out, out, l != last);
         }
         tape.output()
     }
@@ -224,7 +279,7 @@ impl Mlp {
             let input: &[f32] = if l == 0 { x } else { &tape.outs[l - 1] };
             let (dw, rest) = grads[layer.w..].split_at_mut(layer.n_in * layer.n_out);
             debug_assert_eq!(layer.b, layer.w + layer.n_in * layer.n_out);
-            dense_grad_params(input, &tape.delta, layer.n_in, layer.n_out, dw, &mut rest[..layer.n_out]);
+            dense_grad_params(input, &tape.delta, layer.n_in, layer.n_out, dw, &mut rest[..layer.n_out], &mut tape.wt);
             if l == 0 {
                 break;
             }

@@ -199,13 +199,15 @@ impl Ppo {
         let mut finished = Vec::new();
         let mut tape = Tape::default();
         let mut terminal_value = [0.0f32];
+        let mut obs = Vec::with_capacity(self.env.obs.len());
         self.buffer.reset();
         while !self.buffer.is_full() {
             if cancel.is_cancelled() {
                 return Ok(false);
             }
             // Sample a ~ π(·|s) and V(s) for every env.
-            let obs = self.env.obs.clone();
+            obs.clear();
+            obs.extend_from_slice(&self.env.obs);
             self.policy.act(&obs, false, &mut self.rngs.action, &mut self.ws, &mut actions, &mut out);
             // Gaussian actions are clipped to the action space for the env; the buffer keeps the sample.
             clipped.copy_from_slice(&actions);
