@@ -20,9 +20,10 @@ pub struct TrainArgs {
     /// Starting hyperparameters: course (the module's values) or tuned (known to work for the env).
     #[arg(long, default_value = "course")]
     pub preset: String,
-    /// Total env steps to reach (absolute, also when resuming).
-    #[arg(long, default_value_t = 100_000)]
-    pub timesteps: u64,
+    /// Total env steps to reach (absolute, also when resuming) [default: 100000, or the
+    /// checkpoint's own total when resuming].
+    #[arg(long)]
+    pub timesteps: Option<u64>,
     #[arg(long)]
     pub seed: Option<u64>,
     /// Where to save the trained model.
@@ -49,11 +50,78 @@ pub struct TrainArgs {
     /// Env keyword arguments as a JSON object.
     #[arg(long)]
     pub kwargs: Option<String>,
-    /// Hyperparameters with SB3's names: --learning_rate 3e-4 (or lin_1e-3), --n_steps 2048,
-    /// --batch_size, --n_epochs, --gamma, --gae_lambda, --clip_range, --clip_range_vf, --ent_coef,
-    /// --vf_coef, --max_grad_norm, --target_kl, --n_envs, --normalize_advantage.
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
-    pub hyperparameters: Vec<String>,
+    #[command(flatten)]
+    pub hyperparameters: Hyperparameters,
+}
+
+/// SB3's hyperparameters, by SB3's names; each overrides the preset. Schedules as
+/// rl-baselines3-zoo writes them: `lin_1e-3` is linear from 1e-3 to 0.
+#[derive(clap::Args, Debug, Default)]
+pub struct Hyperparameters {
+    /// Adam step size, e.g. 3e-4 or lin_1e-3.
+    #[arg(long = "learning_rate", alias = "learning-rate", value_name = "V")]
+    pub learning_rate: Option<String>,
+    /// Steps per env per rollout.
+    #[arg(long = "n_steps", alias = "n-steps", value_name = "N")]
+    pub n_steps: Option<String>,
+    /// Minibatch size; should divide n_steps × n_envs.
+    #[arg(long = "batch_size", alias = "batch-size", value_name = "N")]
+    pub batch_size: Option<String>,
+    /// Passes over each rollout.
+    #[arg(long = "n_epochs", alias = "n-epochs", value_name = "N")]
+    pub n_epochs: Option<String>,
+    /// Discount factor, in (0, 1].
+    #[arg(long, value_name = "V")]
+    pub gamma: Option<String>,
+    /// GAE λ, in [0, 1].
+    #[arg(long = "gae_lambda", alias = "gae-lambda", value_name = "V")]
+    pub gae_lambda: Option<String>,
+    /// PPO's clip ε, e.g. 0.2 or lin_0.2.
+    #[arg(long = "clip_range", alias = "clip-range", value_name = "V")]
+    pub clip_range: Option<String>,
+    /// Clip of the value update (unset: none).
+    #[arg(long = "clip_range_vf", alias = "clip-range-vf", value_name = "V")]
+    pub clip_range_vf: Option<String>,
+    /// Entropy bonus weight.
+    #[arg(long = "ent_coef", alias = "ent-coef", value_name = "V")]
+    pub ent_coef: Option<String>,
+    /// Value loss weight.
+    #[arg(long = "vf_coef", alias = "vf-coef", value_name = "V")]
+    pub vf_coef: Option<String>,
+    /// Global gradient-norm clip.
+    #[arg(long = "max_grad_norm", alias = "max-grad-norm", value_name = "V")]
+    pub max_grad_norm: Option<String>,
+    /// Early-stop an update past 1.5 × this approximate KL (unset: never).
+    #[arg(long = "target_kl", alias = "target-kl", value_name = "V")]
+    pub target_kl: Option<String>,
+    /// Normalise advantages per minibatch (true/false).
+    #[arg(long = "normalize_advantage", alias = "normalize-advantage", value_name = "B")]
+    pub normalize_advantage: Option<String>,
+    /// Envs stepped together.
+    #[arg(long = "n_envs", alias = "n-envs", value_name = "N")]
+    pub n_envs: Option<String>,
+}
+
+impl Hyperparameters {
+    fn pairs(&self) -> Vec<(&'static str, &str)> {
+        let all = [
+            ("learning_rate", &self.learning_rate),
+            ("n_steps", &self.n_steps),
+            ("batch_size", &self.batch_size),
+            ("n_epochs", &self.n_epochs),
+            ("gamma", &self.gamma),
+            ("gae_lambda", &self.gae_lambda),
+            ("clip_range", &self.clip_range),
+            ("clip_range_vf", &self.clip_range_vf),
+            ("ent_coef", &self.ent_coef),
+            ("vf_coef", &self.vf_coef),
+            ("max_grad_norm", &self.max_grad_norm),
+            ("target_kl", &self.target_kl),
+            ("normalize_advantage", &self.normalize_advantage),
+            ("n_envs", &self.n_envs),
+        ];
+        all.into_iter().filter_map(|(k, v)| v.as_deref().map(|v| (k, v))).collect()
+    }
 }
 
 /// Parses a value as SB3 configs write it: a number, `lin_<v>` (linear schedule), true/false.
@@ -76,16 +144,10 @@ fn parse_value(name: &str, raw: &str) -> Result<Value, String> {
         .map_err(|_| format!("--{name} {raw}: esperado um número (ou lin_<número>)"))
 }
 
-/// Applies `--name value` pairs (SB3 names; dashes accepted for underscores) to `config`.
-pub(crate) fn apply_overrides(config: &mut PpoConfig, args: &[String]) -> Result<(), Box<dyn std::error::Error>> {
-    let mut it = args.iter();
-    while let Some(flag) = it.next() {
-        let name = flag
-            .strip_prefix("--")
-            .ok_or_else(|| format!("argumento inesperado {flag}: hiperparâmetros vêm como --nome valor"))?
-            .replace('-', "_");
-        let raw = it.next().ok_or_else(|| format!("--{name} precisa de um valor"))?;
-        config.set(&name, &parse_value(&name, raw)?)?;
+/// Applies the hyperparameters given on the command line to `config`.
+fn apply_overrides(config: &mut PpoConfig, h: &Hyperparameters) -> Result<(), Box<dyn std::error::Error>> {
+    for (name, raw) in h.pairs() {
+        config.set(name, &parse_value(name, raw)?)?;
     }
     Ok(())
 }
@@ -128,8 +190,7 @@ pub fn run(a: TrainArgs) -> CliResult {
         Some(path) => {
             let (ppo, saved_total) = Ppo::from_checkpoint(path)?;
             eprintln!("retomando {} de {} passos ({})", ppo.env_id, ppo.num_timesteps, path.display());
-            let total = if a.timesteps == 100_000 && saved_total != 100_000 { saved_total } else { a.timesteps };
-            (ppo, total)
+            (ppo, a.timesteps.unwrap_or(saved_total))
         }
         None => {
             let env = a.env.as_deref().ok_or("informe o ambiente com --env (por exemplo --env CartPole-v1)")?;
@@ -141,7 +202,7 @@ pub fn run(a: TrainArgs) -> CliResult {
             for w in config.validate()? {
                 eprintln!("aviso: {}", w.message);
             }
-            (Ppo::new(env, super::make_options(a.kwargs.as_deref())?, config)?, a.timesteps)
+            (Ppo::new(env, super::make_options(a.kwargs.as_deref())?, config)?, a.timesteps.unwrap_or(100_000))
         }
     };
     eprintln!("treinando PPO em {} com {}", ppo.env_id, describe(&ppo.config));
