@@ -303,11 +303,12 @@ PRESETS = {
         n_envs=1, learning_rate=3e-4, n_steps=2048, batch_size=64, n_epochs=10,
         gamma=0.99, gae_lambda=0.95, clip_range=0.2,
     ),
-    # Same PPO, 8 envs x 256 steps (the same 2,048-step rollout), minibatches of 256 and a higher
-    # learning rate: 8 times fewer policy calls per step (faster wall clock) and larger, less
-    # noisy minibatches. Measured: 95.4 / 94.7 / 95.1 % at 200k (seeds 0 / 1 / 2), >= 91.8 % at 25k.
+    # 8 envs x 64 steps (rollouts of 512, so 4 times more updates per step than the course's 2,048),
+    # minibatches of 128, lr 1e-3. Measured on the 1,000 eval seeds, seeds 0 / 1 / 2: 80.3 / 94.8 /
+    # 95.0 % at 10k steps, 95.1 / 95.1 / 95.3 % from 50k to 200k. The course settings need ~25-50k
+    # (1.8 % / 0.3 % at 10k) and end at 95.1-95.3 %; 8 x 256 with batch 256 behaves like the course.
     "tuned": dict(
-        n_envs=8, learning_rate=1e-3, n_steps=256, batch_size=256, n_epochs=10,
+        n_envs=8, learning_rate=1e-3, n_steps=64, batch_size=128, n_epochs=10,
         gamma=0.99, gae_lambda=0.95, clip_range=0.2,
     ),
 }

@@ -8,10 +8,7 @@ use reforco::rl::space::Action;
 use serde_json::{json, Map, Value};
 
 fn fixture() -> Value {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/cartpole_gymnasium.json"
-    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/cartpole_gymnasium.json");
     let text = std::fs::read_to_string(path)
         .unwrap_or_else(|e| panic!("cannot read {path}: {e}; run tests/fixtures/gen_cartpole.py"));
     serde_json::from_str(&text).expect("fixture is valid JSON")
@@ -96,10 +93,7 @@ fn fixture_covers_what_it_should() {
             .any(|t| t["obs"][0] == json!("nan") && t["terminated"] == json!(false))
     }));
     for key in ["sutton_barto_reward", "kinematics_integrator"] {
-        assert!(
-            cases.iter().any(|c| c["kwargs"].get(key).is_some()),
-            "{key}"
-        );
+        assert!(cases.iter().any(|c| c["kwargs"].get(key).is_some()), "{key}");
     }
 }
 
@@ -120,10 +114,7 @@ fn matches_gymnasium_bit_for_bit() {
         let decimals = case["init_state"].as_array().unwrap();
         for (s, d) in state.iter().zip(decimals) {
             let d = d.as_f64().unwrap();
-            assert!(
-                s.to_bits().abs_diff(d.to_bits()) <= 1,
-                "{name}: init_state {s} vs {d}"
-            );
+            assert!(s.to_bits().abs_diff(d.to_bits()) <= 1, "{name}: init_state {s} vs {d}");
         }
         let options = json!({ "init_state": state });
         let (obs, _) = env.reset(Some(0), Some(&options)).unwrap();
@@ -149,11 +140,7 @@ fn matches_gymnasium_bit_for_bit() {
                 want["terminated"].as_bool().unwrap(),
                 "{what}: terminated"
             );
-            assert_eq!(
-                got.truncated,
-                want["truncated"].as_bool().unwrap(),
-                "{what}: truncated"
-            );
+            assert_eq!(got.truncated, want["truncated"].as_bool().unwrap(), "{what}: truncated");
             total_steps += 1;
         }
     }
@@ -171,9 +158,7 @@ fn invalid_action_is_an_error_where_gymnasium_asserts() {
     let mut env = make_cartpole(&Map::new());
     let (obs0, _) = env.reset(Some(1), None).unwrap();
     match env.step(Action::Discrete(a)) {
-        Err(EnvError::InvalidAction {
-            env: id, action, ..
-        }) => {
+        Err(EnvError::InvalidAction { env: id, action, .. }) => {
             assert_eq!(id, "CartPole-v1");
             assert_eq!(action, a.to_string());
         }

@@ -7,8 +7,15 @@ use std::process::Command;
 use serde_json::Value;
 
 fn reforco(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_reforco")).args(args).output().expect("binary runs");
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    let out = Command::new(env!("CARGO_BIN_EXE_reforco"))
+        .args(args)
+        .output()
+        .expect("binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 fn p(path: &Path) -> &str {
@@ -22,16 +29,38 @@ fn train_writes_model_logs_checkpoints_and_tensorboard_then_resumes() {
     let log = dir.path().join("log.jsonl");
     let tb = dir.path().join("tb");
     let ckpt = dir.path().join("ckpt");
-    let common = ["--env", "CartPole-v1", "--timesteps", "2048", "--seed", "1", "--log-interval", "0"];
+    let common = [
+        "--env",
+        "CartPole-v1",
+        "--timesteps",
+        "2048",
+        "--seed",
+        "1",
+        "--log-interval",
+        "0",
+    ];
     let mut args: Vec<&str> = vec!["train"];
     args.extend(common);
     args.extend(["--out", p(&model), "--log-json", p(&log), "--tensorboard-log", p(&tb)]);
-    args.extend(["--checkpoint-every", "1024", "--checkpoint-dir", p(&ckpt), "--n_steps", "256", "--batch_size", "64"]);
+    args.extend([
+        "--checkpoint-every",
+        "1024",
+        "--checkpoint-dir",
+        p(&ckpt),
+        "--n_steps",
+        "256",
+        "--batch_size",
+        "64",
+    ]);
     let (ok, _, err) = reforco(&args);
     assert!(ok, "{err}");
     assert!(model.exists());
 
-    let lines: Vec<Value> = std::fs::read_to_string(&log).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let lines: Vec<Value> = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
     assert_eq!(lines.len(), 8, "one record per rollout of 256 steps");
     for key in [
         "time/total_timesteps",
@@ -50,24 +79,52 @@ fn train_writes_model_logs_checkpoints_and_tensorboard_then_resumes() {
     }
     assert_eq!(lines[7]["time/total_timesteps"], 2048.0);
     assert!(tb.join("PPO_1").is_dir());
-    assert!(std::fs::read_dir(tb.join("PPO_1")).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().starts_with("events.out.tfevents.")));
+    assert!(std::fs::read_dir(tb.join("PPO_1")).unwrap().any(|e| e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .starts_with("events.out.tfevents.")));
 
     let first = ckpt.join("ppo_model_1024_steps.safetensors");
     assert!(first.exists() && ckpt.join("ppo_model_2048_steps.safetensors").exists());
     let resumed_log = dir.path().join("resumed.jsonl");
     let resumed_model = dir.path().join("r.safetensors");
     let (ok, _, err) = reforco(&[
-        "train", "--resume", p(&first), "--timesteps", "2048", "--log-interval", "0", "--out", p(&resumed_model), "--log-json", p(&resumed_log),
+        "train",
+        "--resume",
+        p(&first),
+        "--timesteps",
+        "2048",
+        "--log-interval",
+        "0",
+        "--out",
+        p(&resumed_model),
+        "--log-json",
+        p(&resumed_log),
     ]);
     assert!(ok, "{err}");
-    let resumed: Vec<Value> = std::fs::read_to_string(&resumed_log).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    assert_eq!(resumed.first().unwrap()["time/total_timesteps"], 1280.0, "the curve goes on from the checkpoint");
+    let resumed: Vec<Value> = std::fs::read_to_string(&resumed_log)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(
+        resumed.first().unwrap()["time/total_timesteps"],
+        1280.0,
+        "the curve goes on from the checkpoint"
+    );
     assert_eq!(resumed.first().unwrap()["time/iterations"], 5.0);
 
     let (ok, out, err) = reforco(&["eval", "--model", p(&model), "--episodes", "3", "--seed", "5"]);
     assert!(ok, "{err}");
     let summary: Value = serde_json::from_str(&out).unwrap();
-    for key in ["mean_reward", "std_reward", "success_rate", "episode_rewards", "episode_lengths"] {
+    for key in [
+        "mean_reward",
+        "std_reward",
+        "success_rate",
+        "episode_rewards",
+        "episode_lengths",
+    ] {
         assert!(summary.get(key).is_some(), "missing {key}");
     }
     assert_eq!(summary["episode_rewards"].as_array().unwrap().len(), 3);
@@ -78,7 +135,15 @@ fn invalid_hyperparameters_are_refused_by_name() {
     let (ok, _, err) = reforco(&["train", "--env", "CartPole-v1", "--gamma", "1.5", "--timesteps", "10"]);
     assert!(!ok);
     assert!(err.contains("gamma"), "{err}");
-    let (ok, _, err) = reforco(&["train", "--env", "CartPole-v1", "--batch_size", "4096", "--timesteps", "10"]);
+    let (ok, _, err) = reforco(&[
+        "train",
+        "--env",
+        "CartPole-v1",
+        "--batch_size",
+        "4096",
+        "--timesteps",
+        "10",
+    ]);
     assert!(!ok);
     assert!(err.contains("batch_size") && err.contains("2048"), "{err}");
     let (ok, _, err) = reforco(&["train", "--env", "Nope-v0"]);
@@ -88,7 +153,15 @@ fn invalid_hyperparameters_are_refused_by_name() {
 
 #[test]
 fn replay_prints_one_line_per_step_from_the_given_state() {
-    let (ok, out, err) = reforco(&["replay", "--env", "CartPole-v1", "--init-state", "0,0,0.2,0", "--actions", "0,0,0,0,0,0"]);
+    let (ok, out, err) = reforco(&[
+        "replay",
+        "--env",
+        "CartPole-v1",
+        "--init-state",
+        "0,0,0.2,0",
+        "--actions",
+        "0,0,0,0,0,0",
+    ]);
     assert!(ok, "{err}");
     let lines: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
     assert_eq!(lines[0]["obs"][2], 0.2f32 as f64);
@@ -102,8 +175,22 @@ fn replay_prints_one_line_per_step_from_the_given_state() {
 fn check_env_passes_cartpole_and_fails_the_course_original() {
     let (ok, out, _) = reforco(&["check-env", "--env", "CartPole-v1"]);
     assert!(ok, "{out}");
-    let (ok, out, _) = reforco(&["check-env", "--env", "ReachGoal-v0", "--kwargs", r#"{"unseeded_rng": true}"#, "--json"]);
+    let (ok, out, _) = reforco(&[
+        "check-env",
+        "--env",
+        "ReachGoal-v0",
+        "--kwargs",
+        r#"{"unseeded_rng": true}"#,
+        "--json",
+    ]);
     assert!(!ok);
     let report: Value = serde_json::from_str(&out).unwrap();
-    assert!(report["errors"].as_array().unwrap().iter().any(|e| e["check"] == "reset_determinism"), "{report}");
+    assert!(
+        report["errors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["check"] == "reset_determinism"),
+        "{report}"
+    );
 }

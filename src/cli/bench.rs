@@ -50,7 +50,13 @@ fn env_stepping(env_id: &str, steps: u64) -> Result<Row, Box<dyn std::error::Err
     }
     let seconds = start.elapsed().as_secs_f64();
     std::hint::black_box(&obs);
-    Ok(Row { what: "env.step".into(), env: env_id.into(), steps, seconds, steps_per_second: steps as f64 / seconds })
+    Ok(Row {
+        what: "env.step".into(),
+        env: env_id.into(),
+        steps,
+        seconds,
+        steps_per_second: steps as f64 / seconds,
+    })
 }
 
 fn training(env_id: &str, p: Preset, steps: u64) -> Result<Row, Box<dyn std::error::Error>> {
@@ -62,12 +68,22 @@ fn training(env_id: &str, p: Preset, steps: u64) -> Result<Row, Box<dyn std::err
         Preset::Course => "train course",
         Preset::Tuned => "train tuned",
     };
-    Ok(Row { what: name.into(), env: env_id.into(), steps: ppo.num_timesteps, seconds, steps_per_second: ppo.num_timesteps as f64 / seconds })
+    Ok(Row {
+        what: name.into(),
+        env: env_id.into(),
+        steps: ppo.num_timesteps,
+        seconds,
+        steps_per_second: ppo.num_timesteps as f64 / seconds,
+    })
 }
 
 pub fn run(a: BenchArgs) -> CliResult {
     let mut rows = vec![env_stepping("CartPole-v1", a.env_steps)?];
-    for id in crate::rl::env::registry().iter().map(|s| s.id).filter(|id| *id != "CartPole-v1") {
+    for id in crate::rl::env::registry()
+        .iter()
+        .map(|s| s.id)
+        .filter(|id| *id != "CartPole-v1")
+    {
         rows.push(env_stepping(id, a.env_steps / 5)?);
     }
     rows.push(training("CartPole-v1", Preset::Course, a.timesteps)?);
@@ -75,9 +91,15 @@ pub fn run(a: BenchArgs) -> CliResult {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!("{:<14} {:<16} {:>10} {:>9} {:>14}", "what", "env", "steps", "seconds", "steps/s");
+        println!(
+            "{:<14} {:<16} {:>10} {:>9} {:>14}",
+            "what", "env", "steps", "seconds", "steps/s"
+        );
         for r in &rows {
-            println!("{:<14} {:<16} {:>10} {:>9.3} {:>14.0}", r.what, r.env, r.steps, r.seconds, r.steps_per_second);
+            println!(
+                "{:<14} {:<16} {:>10} {:>9.3} {:>14.0}",
+                r.what, r.env, r.steps, r.seconds, r.steps_per_second
+            );
         }
     }
     Ok(())

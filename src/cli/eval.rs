@@ -3,9 +3,10 @@
 use std::path::PathBuf;
 
 use super::CliResult;
+use crate::rl::baselines::{baseline, BASELINES};
 use crate::rl::checkpoint::load_model;
-use crate::rl::eval::{evaluate_policy, Agent, PolicyAgent, RandomAgent};
 use crate::rl::env::MakeOptions;
+use crate::rl::eval::{evaluate_policy, Agent, PolicyAgent};
 
 #[derive(clap::Args, Debug)]
 pub struct EvalArgs {
@@ -15,7 +16,7 @@ pub struct EvalArgs {
     /// The env to evaluate on (default: the model's).
     #[arg(long)]
     pub env: Option<String>,
-    /// A baseline in place of --model: random.
+    /// A baseline in place of --model: random, proportional, proportional-reverse (robots).
     #[arg(long)]
     pub policy: Option<String>,
     #[arg(long, default_value_t = 10)]
@@ -40,11 +41,22 @@ pub fn run(a: EvalArgs) -> CliResult {
     };
     let mut agent: Box<dyn Agent + '_> = match (&loaded, a.policy.as_deref()) {
         (Some((policy, _)), _) => Box::new(PolicyAgent::new(policy, a.deterministic, a.seed)),
-        (None, Some("random")) => Box::new(RandomAgent::new(a.seed)),
-        (None, Some(other)) => return Err(format!("política desconhecida \"{other}\"; use random").into()),
+        (None, Some(name)) => baseline(name, &env, a.seed).ok_or_else(|| {
+            format!(
+                "a política \"{name}\" não existe para {env}; as de referência são: {}",
+                BASELINES.join(", ")
+            )
+        })?,
         (None, None) => return Err("informe --model ou --policy".into()),
     };
-    let result = evaluate_policy(agent.as_mut(), &env, &MakeOptions::default(), a.episodes, a.seed, a.trajectories)?;
+    let result = evaluate_policy(
+        agent.as_mut(),
+        &env,
+        &MakeOptions::default(),
+        a.episodes,
+        a.seed,
+        a.trajectories,
+    )?;
     println!("{}", serde_json::to_string_pretty(&result)?);
     Ok(())
 }

@@ -26,7 +26,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Train PPO on an env and save the model.
-    Train(TrainArgs),
+    Train(Box<TrainArgs>),
     /// Evaluate a saved model (or a baseline policy) and print a JSON summary.
     Eval(EvalArgs),
     /// Run the env checker and print its report.
@@ -63,7 +63,7 @@ pub fn run(cli: Cli) -> CliResult {
             println!();
             Ok(())
         }
-        Some(Command::Train(a)) => train::run(a),
+        Some(Command::Train(a)) => train::run(*a),
         Some(Command::Eval(a)) => eval::run(a),
         Some(Command::CheckEnv(a)) => check_env(a),
         Some(Command::Predict(a)) => predict::run(a),

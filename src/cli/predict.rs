@@ -30,7 +30,12 @@ pub fn run(a: PredictArgs) -> CliResult {
             .map(|v| v.trim().parse::<f32>().map_err(|_| format!("\"{v}\" não é um número")))
             .collect::<Result<_, _>>()?;
         if obs.len() != policy.obs_dim {
-            return Err(format!("a observação tem {} números; o modelo espera {}", obs.len(), policy.obs_dim).into());
+            return Err(format!(
+                "a observação tem {} números; o modelo espera {}",
+                obs.len(),
+                policy.obs_dim
+            )
+            .into());
         }
         let mut action = vec![0.0f32; policy.kind.action_dim()];
         policy.predict(&obs, true, &mut seeded(0), &mut ws, &mut action);
@@ -41,7 +46,10 @@ pub fn run(a: PredictArgs) -> CliResult {
             ActionKind::Categorical { .. } => json!({ "logits": head }),
             ActionKind::Gaussian { .. } => json!({ "mean": head, "log_std": policy.log_std_values() }),
         };
-        println!("{}", json!({ "obs": obs, "action": action, "value": value[0], "distribution": dist }));
+        println!(
+            "{}",
+            json!({ "obs": obs, "action": action, "value": value[0], "distribution": dist })
+        );
     }
     Ok(())
 }

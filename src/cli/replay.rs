@@ -32,11 +32,20 @@ fn floats(s: &str) -> Result<Vec<f64>, String> {
 
 pub fn run(a: ReplayArgs) -> CliResult {
     let mut env = make(&a.env, &super::make_options(a.kwargs.as_deref())?)?;
-    let options = a.init_state.as_deref().map(floats).transpose()?.map(|s| json!({ "init_state": s }));
+    let options = a
+        .init_state
+        .as_deref()
+        .map(floats)
+        .transpose()?
+        .map(|s| json!({ "init_state": s }));
     let (obs, _) = env.reset(a.seed, options.as_ref())?;
     println!("{}", json!({ "obs": obs, "reset": true }));
     let discrete = matches!(env.action_space(), Space::Discrete { .. });
-    let steps: Vec<&str> = if discrete { a.actions.split(',').collect() } else { a.actions.split(';').collect() };
+    let steps: Vec<&str> = if discrete {
+        a.actions.split(',').collect()
+    } else {
+        a.actions.split(';').collect()
+    };
     for raw in steps.iter().map(|s| s.trim()).filter(|s| !s.is_empty()) {
         let step = if discrete {
             let i: usize = raw.parse().map_err(|_| format!("ação \"{raw}\" não é um inteiro"))?;

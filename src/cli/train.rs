@@ -120,14 +120,18 @@ impl Hyperparameters {
             ("normalize_advantage", &self.normalize_advantage),
             ("n_envs", &self.n_envs),
         ];
-        all.into_iter().filter_map(|(k, v)| v.as_deref().map(|v| (k, v))).collect()
+        all.into_iter()
+            .filter_map(|(k, v)| v.as_deref().map(|v| (k, v)))
+            .collect()
     }
 }
 
 /// Parses a value as SB3 configs write it: a number, `lin_<v>` (linear schedule), true/false.
 fn parse_value(name: &str, raw: &str) -> Result<Value, String> {
     if let Some(v) = raw.strip_prefix("lin_") {
-        let v: f64 = v.parse().map_err(|_| format!("--{name} {raw}: depois de lin_ vem um número"))?;
+        let v: f64 = v
+            .parse()
+            .map_err(|_| format!("--{name} {raw}: depois de lin_ vem um número"))?;
         return Ok(serde_json::json!({ "linear": v }));
     }
     if let Ok(b) = raw.parse::<bool>() {
@@ -161,8 +165,12 @@ struct Console {
 impl Observer for Console {
     fn on_progress(&mut self, r: &ProgressRecord) {
         self.bar.set_position(r.total_timesteps());
-        let rew = r.get("rollout/ep_rew_mean").map(|v| format!("{v:.1}")).unwrap_or_else(|| "—".into());
-        self.bar.set_message(format!("{} fps, ep_rew_mean {rew}", r.get("time/fps").unwrap_or(0.0)));
+        let rew = r
+            .get("rollout/ep_rew_mean")
+            .map(|v| format!("{v:.1}"))
+            .unwrap_or_else(|| "—".into());
+        self.bar
+            .set_message(format!("{} fps, ep_rew_mean {rew}", r.get("time/fps").unwrap_or(0.0)));
         let it = r.get("time/iterations").unwrap_or(0.0) as u64;
         if self.log_interval > 0 && it.is_multiple_of(self.log_interval) {
             self.bar.println(r.to_table());
@@ -189,11 +197,19 @@ pub fn run(a: TrainArgs) -> CliResult {
     let (mut ppo, total) = match &a.resume {
         Some(path) => {
             let (ppo, saved_total) = Ppo::from_checkpoint(path)?;
-            eprintln!("retomando {} de {} passos ({})", ppo.env_id, ppo.num_timesteps, path.display());
+            eprintln!(
+                "retomando {} de {} passos ({})",
+                ppo.env_id,
+                ppo.num_timesteps,
+                path.display()
+            );
             (ppo, a.timesteps.unwrap_or(saved_total))
         }
         None => {
-            let env = a.env.as_deref().ok_or("informe o ambiente com --env (por exemplo --env CartPole-v1)")?;
+            let env = a
+                .env
+                .as_deref()
+                .ok_or("informe o ambiente com --env (por exemplo --env CartPole-v1)")?;
             let mut config = preset(a.preset.parse::<Preset>()?, env);
             apply_overrides(&mut config, &a.hyperparameters)?;
             if let Some(seed) = a.seed {
@@ -202,7 +218,10 @@ pub fn run(a: TrainArgs) -> CliResult {
             for w in config.validate()? {
                 eprintln!("aviso: {}", w.message);
             }
-            (Ppo::new(env, super::make_options(a.kwargs.as_deref())?, config)?, a.timesteps.unwrap_or(100_000))
+            (
+                Ppo::new(env, super::make_options(a.kwargs.as_deref())?, config)?,
+                a.timesteps.unwrap_or(100_000),
+            )
         }
     };
     eprintln!("treinando PPO em {} com {}", ppo.env_id, describe(&ppo.config));
@@ -213,8 +232,15 @@ pub fn run(a: TrainArgs) -> CliResult {
             .expect("valid template"),
     );
     bar.set_position(ppo.num_timesteps);
-    let mut console = Console { bar: bar.clone(), log_interval: a.log_interval };
-    let mut json = a.log_json.as_ref().map(|p| File::create(p).map(|f| JsonLog(BufWriter::new(f)))).transpose()?;
+    let mut console = Console {
+        bar: bar.clone(),
+        log_interval: a.log_interval,
+    };
+    let mut json = a
+        .log_json
+        .as_ref()
+        .map(|p| File::create(p).map(|f| JsonLog(BufWriter::new(f))))
+        .transpose()?;
     let mut tb = match &a.tensorboard_log {
         Some(dir) => Some(crate::rl::logger::TensorBoardObserver::create(dir)?),
         None => None,
@@ -224,12 +250,18 @@ pub fn run(a: TrainArgs) -> CliResult {
         observers.push(j);
     }
     if let Some(t) = tb.as_mut() {
-        eprintln!("TensorBoard: tensorboard --logdir {}", a.tensorboard_log.as_ref().expect("set").display());
+        eprintln!(
+            "TensorBoard: tensorboard --logdir {}",
+            a.tensorboard_log.as_ref().expect("set").display()
+        );
         observers.push(t);
     }
     let schedule = a.checkpoint_every.map(|every| CheckpointSchedule {
         every,
-        dir: a.checkpoint_dir.clone().unwrap_or_else(|| a.out.parent().unwrap_or(Path::new(".")).join("checkpoints")),
+        dir: a
+            .checkpoint_dir
+            .clone()
+            .unwrap_or_else(|| a.out.parent().unwrap_or(Path::new(".")).join("checkpoints")),
         prefix: "ppo_model".into(),
     });
     let cancel = CancelToken::new();

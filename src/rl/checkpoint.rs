@@ -59,7 +59,12 @@ fn tensors_of(policy: &ActorCritic) -> Result<Vec<(String, Tensor)>, TrainError>
     policy
         .tensors()
         .iter()
-        .map(|s| Ok((s.name.clone(), Tensor::from_slice(policy.tensor(s), s.shape.as_slice(), &Device::Cpu).map_err(err)?)))
+        .map(|s| {
+            Ok((
+                s.name.clone(),
+                Tensor::from_slice(policy.tensor(s), s.shape.as_slice(), &Device::Cpu).map_err(err)?,
+            ))
+        })
         .collect()
 }
 
@@ -114,14 +119,34 @@ fn policy_from(loaded: &Loaded, path: &Path) -> Result<(ActorCritic, ModelMeta),
         .metadata
         .get("reforco")
         .and_then(|s| serde_json::from_str(s).ok())
-        .ok_or_else(|| err(format!("{} não tem os metadados de um modelo do Reforço (env, espaços, hiperparâmetros)", path.display())))?;
-    let mut policy = ActorCritic::zeros(meta.observation_space.flat_dim(), ActionKind::from_space(&meta.action_space));
+        .ok_or_else(|| {
+            err(format!(
+                "{} não tem os metadados de um modelo do Reforço (env, espaços, hiperparâmetros)",
+                path.display()
+            ))
+        })?;
+    let mut policy = ActorCritic::zeros(
+        meta.observation_space.flat_dim(),
+        ActionKind::from_space(&meta.action_space),
+    );
     for slot in policy.tensors().to_vec() {
-        let t = loaded.tensors.get(&slot.name).ok_or_else(|| err(format!("falta o tensor {} em {}", slot.name, path.display())))?;
+        let t = loaded
+            .tensors
+            .get(&slot.name)
+            .ok_or_else(|| err(format!("falta o tensor {} em {}", slot.name, path.display())))?;
         if t.dims() != slot.shape.as_slice() {
-            return Err(err(format!("o tensor {} tem forma {:?}; esperado {:?}", slot.name, t.dims(), slot.shape)));
+            return Err(err(format!(
+                "o tensor {} tem forma {:?}; esperado {:?}",
+                slot.name,
+                t.dims(),
+                slot.shape
+            )));
         }
-        let values = t.flatten_all().and_then(|t| t.to_dtype(candle_core::DType::F32)).and_then(|t| t.to_vec1::<f32>()).map_err(err)?;
+        let values = t
+            .flatten_all()
+            .and_then(|t| t.to_dtype(candle_core::DType::F32))
+            .and_then(|t| t.to_vec1::<f32>())
+            .map_err(err)?;
         policy.params[slot.offset..slot.offset + slot.len()].copy_from_slice(&values);
     }
     Ok((policy, meta))
@@ -154,7 +179,8 @@ impl Ppo {
         for slot in self.policy.tensors() {
             let range = slot.offset..slot.offset + slot.len();
             for (prefix, moments) in [("exp_avg", &self.adam.exp_avg), ("exp_avg_sq", &self.adam.exp_avg_sq)] {
-                let t = Tensor::from_slice(&moments[range.clone()], slot.shape.as_slice(), &Device::Cpu).map_err(err)?;
+                let t =
+                    Tensor::from_slice(&moments[range.clone()], slot.shape.as_slice(), &Device::Cpu).map_err(err)?;
                 tensors.push((format!("optimizer.{prefix}.{}", slot.name), t));
             }
         }
@@ -168,7 +194,10 @@ impl Ppo {
             episodes: self.ep_info_buffer.iter().cloned().collect(),
         };
         let mut metadata = model_metadata(&self.model_meta(), CHECKPOINT_FORMAT);
-        metadata.insert("run_state".into(), serde_json::to_string(&state).expect("state serialises"));
+        metadata.insert(
+            "run_state".into(),
+            serde_json::to_string(&state).expect("state serialises"),
+        );
         save(path, tensors, metadata)
     }
 
@@ -176,7 +205,10 @@ impl Ppo {
     pub fn from_checkpoint(path: &Path) -> Result<(Ppo, u64), TrainError> {
         let loaded = read(path)?;
         if loaded.metadata.get("format").map(String::as_str) != Some(CHECKPOINT_FORMAT) {
-            return Err(err(format!("{} não é um checkpoint (é um modelo salvo? use-o com eval)", path.display())));
+            return Err(err(format!(
+                "{} não é um checkpoint (é um modelo salvo? use-o com eval)",
+                path.display()
+            )));
         }
         let (policy, meta) = policy_from(&loaded, path)?;
         let state: RunState = loaded
@@ -196,7 +228,15 @@ impl Ppo {
         }
         meta.hyperparameters.validate()?;
         let env = VecEnv::make(&meta.env_id, &state.make_options, meta.hyperparameters.n_envs)?;
-        let mut ppo = Ppo::assemble(&meta.env_id, state.make_options, meta.hyperparameters, policy, adam, state.rngs, env);
+        let mut ppo = Ppo::assemble(
+            &meta.env_id,
+            state.make_options,
+            meta.hyperparameters,
+            policy,
+            adam,
+            state.rngs,
+            env,
+        );
         ppo.num_timesteps = meta.num_timesteps;
         ppo.iteration = state.iteration;
         ppo.n_updates = state.n_updates;
@@ -234,11 +274,18 @@ mod tests {
             let (back, meta_back) = load_model(&path).unwrap();
             assert_eq!(meta_back, meta);
             assert_eq!(back.params.len(), policy.params.len());
-            assert!(back.params.iter().zip(&policy.params).all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert!(back
+                .params
+                .iter()
+                .zip(&policy.params)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
             // The file carries SB3's names, shapes and the metadata.
             let bytes = std::fs::read(&path).unwrap();
             let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
-            assert_eq!(st.tensor("mlp_extractor.policy_net.0.weight").unwrap().shape(), &[64, obs.flat_dim()]);
+            assert_eq!(
+                st.tensor("mlp_extractor.policy_net.0.weight").unwrap().shape(),
+                &[64, obs.flat_dim()]
+            );
             assert_eq!(st.tensor("value_net.bias").unwrap().shape(), &[1]);
             assert_eq!(st.names().contains(&"log_std"), matches!(act, Space::Box { .. }));
         }
@@ -247,10 +294,22 @@ mod tests {
     #[test]
     fn resuming_from_a_checkpoint_continues_the_same_run() {
         let dir = tempfile::tempdir().unwrap();
-        let config = PpoConfig { n_steps: 64, batch_size: 32, n_epochs: 2, n_envs: 2, seed: 4, ..Default::default() };
-        let schedule = crate::rl::ppo::CheckpointSchedule { every: 256, dir: dir.path().to_path_buf(), prefix: "ppo".into() };
+        let config = PpoConfig {
+            n_steps: 64,
+            batch_size: 32,
+            n_epochs: 2,
+            n_envs: 2,
+            seed: 4,
+            ..Default::default()
+        };
+        let schedule = crate::rl::ppo::CheckpointSchedule {
+            every: 256,
+            dir: dir.path().to_path_buf(),
+            prefix: "ppo".into(),
+        };
         let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
-        ppo.learn(512, &mut NoObserver, &CancelToken::new(), Some(&schedule)).unwrap();
+        ppo.learn(512, &mut NoObserver, &CancelToken::new(), Some(&schedule))
+            .unwrap();
         let path = dir.path().join("ppo_256_steps.safetensors");
         let (resumed, total) = Ppo::from_checkpoint(&path).unwrap();
         assert_eq!(total, 512);
@@ -260,7 +319,12 @@ mod tests {
         assert!(!resumed.ep_info_buffer.is_empty());
         let at_end = dir.path().join("ppo_512_steps.safetensors");
         let (finished, _) = Ppo::from_checkpoint(&at_end).unwrap();
-        assert!(finished.policy.params.iter().zip(&ppo.policy.params).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(finished
+            .policy
+            .params
+            .iter()
+            .zip(&ppo.policy.params)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
         assert_eq!(finished.adam, ppo.adam);
     }
 }

@@ -28,13 +28,19 @@ pub struct PolicyAgent<'a> {
 
 impl<'a> PolicyAgent<'a> {
     pub fn new(policy: &'a ActorCritic, deterministic: bool, seed: u64) -> Self {
-        Self { policy, deterministic, rng: seeded(seed), ws: Workspace::default() }
+        Self {
+            policy,
+            deterministic,
+            rng: seeded(seed),
+            ws: Workspace::default(),
+        }
     }
 }
 
 impl Agent for PolicyAgent<'_> {
     fn act(&mut self, _env: &dyn Env, obs: &[f32], action: &mut [f32]) {
-        self.policy.predict(obs, self.deterministic, &mut self.rng, &mut self.ws, action);
+        self.policy
+            .predict(obs, self.deterministic, &mut self.rng, &mut self.ws, action);
     }
 }
 
@@ -110,12 +116,20 @@ pub fn evaluate_policy(
         let ep_seed = seed.wrapping_add(k as u64);
         env.reset_into(Some(ep_seed), None, &mut obs)?;
         let recording = k < record;
-        let mut states = if recording { vec![env.render_state()] } else { Vec::new() };
+        let mut states = if recording {
+            vec![env.render_state()]
+        } else {
+            Vec::new()
+        };
         let (mut ret, mut len) = (0.0, 0u32);
         let mut collided = None;
         loop {
             agent.act(env.as_ref(), &obs, &mut action);
-            let a = if discrete { Action::Discrete(action[0] as usize) } else { Action::Box(&action) };
+            let a = if discrete {
+                Action::Discrete(action[0] as usize)
+            } else {
+                Action::Box(&action)
+            };
             let t = env.step_into(a, &mut obs)?;
             ret += t.reward;
             len += 1;
@@ -133,7 +147,12 @@ pub fn evaluate_policy(
                     collisions.push(c);
                 }
                 if recording {
-                    trajectories.push(Trajectory { seed: ep_seed, ep_return: ret, success: t.info.is_success, states: std::mem::take(&mut states) });
+                    trajectories.push(Trajectory {
+                        seed: ep_seed,
+                        ep_return: ret,
+                        success: t.info.is_success,
+                        states: std::mem::take(&mut states),
+                    });
                 }
                 break;
             }

@@ -118,7 +118,9 @@ pub struct TensorBoardObserver {
 impl TensorBoardObserver {
     /// Opens the next run folder `PPO_<n>` under `log_dir`.
     pub fn create(log_dir: &Path) -> std::io::Result<Self> {
-        Ok(Self { writer: super::tensorboard::TensorBoardWriter::create_run(log_dir, "PPO")? })
+        Ok(Self {
+            writer: super::tensorboard::TensorBoardWriter::create_run(log_dir, "PPO")?,
+        })
     }
 
     pub fn run_dir(&self) -> &Path {

@@ -1,6 +1,7 @@
 //! The RL core: spaces, environments, vectorised envs, PPO, evaluation, checkpoints.
 //! Synchronous and free of any web or async dependency: usable as a library and from the CLI.
 
+pub mod baselines;
 pub mod checkpoint;
 pub mod env;
 pub mod eval;
@@ -8,5 +9,5 @@ pub mod logger;
 pub mod ppo;
 pub mod rng;
 pub mod space;
-pub mod vec_env;
 pub mod tensorboard;
+pub mod vec_env;

@@ -71,10 +71,7 @@ impl TensorBoardWriter {
             FILE_COUNTER.fetch_add(1, Ordering::Relaxed)
         );
         let events_path = run_dir.join(name);
-        let file = fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&events_path)?;
+        let file = fs::OpenOptions::new().write(true).create_new(true).open(&events_path)?;
         let mut writer = Self {
             run_dir,
             events_path,
@@ -166,9 +163,7 @@ fn latest_run_id(log_dir: &Path, prefix: &str) -> io::Result<u64> {
 
 /// Unix time as whole seconds and as fractional seconds.
 fn now() -> (u64, f64) {
-    let d = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .unwrap_or_default();
+    let d = SystemTime::now().duration_since(UNIX_EPOCH).unwrap_or_default();
     (d.as_secs(), d.as_secs_f64())
 }
 
@@ -255,11 +250,7 @@ mod tests {
     }
 
     fn take<'a>(buf: &mut &'a [u8], n: usize) -> &'a [u8] {
-        assert!(
-            buf.len() >= n,
-            "truncated: want {n} bytes, have {}",
-            buf.len()
-        );
+        assert!(buf.len() >= n, "truncated: want {n} bytes, have {}", buf.len());
         let (head, tail) = buf.split_at(n);
         *buf = tail;
         head
@@ -343,8 +334,7 @@ mod tests {
                                 (f, v) => panic!("unexpected Value field {f}: {v:?}"),
                             }
                         }
-                        e.values
-                            .push((tag.expect("tag"), simple.expect("simple_value")));
+                        e.values.push((tag.expect("tag"), simple.expect("simple_value")));
                     }
                 }
                 (f, v) => panic!("unexpected Event field {f}: {v:?}"),
@@ -354,10 +344,7 @@ mod tests {
     }
 
     fn read_events(path: &Path) -> Vec<Event> {
-        records(&fs::read(path).unwrap())
-            .iter()
-            .map(|r| event(r))
-            .collect()
+        records(&fs::read(path).unwrap()).iter().map(|r| event(r)).collect()
     }
 
     #[test]
@@ -397,9 +384,7 @@ mod tests {
         assert_eq!(b.run_dir(), log.join("PPO_2"));
 
         // Unrelated names are ignored, and so is a file that looks like a run.
-        for d in [
-            "PPO_abc", "PPO_", "PPO_3_1", "PPO_x9", "A2C_9", "PPOX_8", "PPO-7",
-        ] {
+        for d in ["PPO_abc", "PPO_", "PPO_3_1", "PPO_x9", "A2C_9", "PPOX_8", "PPO-7"] {
             fs::create_dir(log.join(d)).unwrap();
         }
         fs::write(log.join("PPO_40"), b"not a run").unwrap();
@@ -430,11 +415,7 @@ mod tests {
         assert_eq!(&parts[..3], &["events", "out", "tfevents"], "{name}");
         assert_eq!(parts[3].len(), 10, "{name}");
         assert!(parts[3].parse::<u64>().unwrap() > 1_600_000_000, "{name}");
-        assert_eq!(
-            parts[parts.len() - 2],
-            std::process::id().to_string(),
-            "{name}"
-        );
+        assert_eq!(parts[parts.len() - 2], std::process::id().to_string(), "{name}");
         assert!(parts[parts.len() - 1].parse::<u64>().is_ok(), "{name}");
         assert_eq!(w.events_path().parent().unwrap(), w.run_dir());
 

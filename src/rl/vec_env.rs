@@ -92,7 +92,11 @@ impl VecEnv {
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         let d = self.obs_dim;
         for (i, env) in self.envs.iter_mut().enumerate() {
-            env.reset_into(seed.map(|s| s.wrapping_add(i as u64)), None, &mut self.obs[i * d..(i + 1) * d])?;
+            env.reset_into(
+                seed.map(|s| s.wrapping_add(i as u64)),
+                None,
+                &mut self.obs[i * d..(i + 1) * d],
+            )?;
             self.ep_return[i] = 0.0;
             self.ep_len[i] = 0;
         }
@@ -108,7 +112,11 @@ impl VecEnv {
         let ad = if discrete { 1 } else { self.action_space().flat_dim() };
         for (i, env) in self.envs.iter_mut().enumerate() {
             let a = &actions[i * ad..(i + 1) * ad];
-            let action = if discrete { Action::Discrete(a[0] as usize) } else { Action::Box(a) };
+            let action = if discrete {
+                Action::Discrete(a[0] as usize)
+            } else {
+                Action::Box(a)
+            };
             let obs = &mut self.obs[i * d..(i + 1) * d];
             let t = env.step_into(action, obs)?;
             self.ep_return[i] += t.reward;
@@ -161,7 +169,10 @@ mod tests {
         assert_eq!(ep.ep_return, steps as f64);
         let i = ep.env_index;
         let term = &v.terminal_obs[i * 4..i * 4 + 4];
-        assert!(term[2].abs() > 0.2 || term[0].abs() > 2.4, "terminal obs is past a threshold: {term:?}");
+        assert!(
+            term[2].abs() > 0.2 || term[0].abs() > 2.4,
+            "terminal obs is past a threshold: {term:?}"
+        );
         assert!(v.obs[i * 4 + 2].abs() <= 0.05, "current obs is a fresh start");
     }
 }

@@ -83,9 +83,7 @@ impl CartPole {
             match (key.as_str(), value) {
                 ("sutton_barto_reward", Value::Bool(b)) => env.sutton_barto_reward = *b,
                 ("kinematics_integrator", Value::String(s)) if s == "euler" => {}
-                ("kinematics_integrator", Value::String(s)) if s == "semi-implicit euler" => {
-                    env.semi_implicit = true
-                }
+                ("kinematics_integrator", Value::String(s)) if s == "semi-implicit euler" => env.semi_implicit = true,
                 _ => {
                     return Err(option_error(format!(
                         "{key} = {value} não é aceito; use sutton_barto_reward (true/false) ou \
@@ -163,12 +161,7 @@ impl Env for CartPole {
         &self.action_space
     }
 
-    fn reset_into(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-        obs: &mut [f32],
-    ) -> Result<Info, EnvError> {
+    fn reset_into(&mut self, seed: Option<u64>, options: Option<&Value>, obs: &mut [f32]) -> Result<Info, EnvError> {
         if let Some(seed) = seed {
             self.rng = seeded(seed);
         }
@@ -209,10 +202,8 @@ impl Env for CartPole {
 
         // Written as Gymnasium writes it, so that a NaN state does not terminate there either.
         #[allow(clippy::manual_range_contains)]
-        let terminated = x < -X_THRESHOLD
-            || x > X_THRESHOLD
-            || theta < -THETA_THRESHOLD_RADIANS
-            || theta > THETA_THRESHOLD_RADIANS;
+        let terminated =
+            x < -X_THRESHOLD || x > X_THRESHOLD || theta < -THETA_THRESHOLD_RADIANS || theta > THETA_THRESHOLD_RADIANS;
 
         let reward = match (terminated, self.steps_beyond_terminated) {
             (false, _) => {

@@ -80,11 +80,7 @@ impl CheckReport {
                 out.push_str(&format!("   {}\n", f.message));
             }
         }
-        let checks = plural(
-            self.passed.len(),
-            "verificação passou",
-            "verificações passaram",
-        );
+        let checks = plural(self.passed.len(), "verificação passou", "verificações passaram");
         let warnings = plural(self.warnings.len(), "aviso", "avisos");
         if self.is_ok() {
             out.push_str(&format!(
@@ -121,9 +117,7 @@ fn describe(code: &str) -> &'static str {
         "reset_obs_length" => "reset() preenche a observação inteira, do tamanho declarado",
         "reset_obs_finite" => "a observação de reset() não tem NaN nem infinito",
         "reset_obs_in_space" => "a observação de reset() está dentro do espaço de observações",
-        "step_valid_actions" => {
-            "step() aceita ações sorteadas do espaço de ações, por vários episódios"
-        }
+        "step_valid_actions" => "step() aceita ações sorteadas do espaço de ações, por vários episódios",
         "step_obs_length" => "step() preenche a observação inteira, do tamanho declarado",
         "step_obs_finite" => "as observações de step() não têm NaN nem infinito",
         "step_obs_in_space" => "as observações de step() estão dentro do espaço de observações",
@@ -300,8 +294,7 @@ const PANIC_WHY: &str = "Um panic dentro do ambiente derruba quem o chamou: no t
 /// [`PANIC_WHY`], plus a hint when the panic message looks like a size mismatch.
 fn panic_advice(msg: &str, obs_len: usize) -> String {
     let lower = msg.to_lowercase();
-    if lower.contains("index out of bounds") || lower.contains("slice") || lower.contains("length")
-    {
+    if lower.contains("index out of bounds") || lower.contains("slice") || lower.contains("length") {
         format!(
             "{PANIC_WHY} A mensagem fala de índice ou tamanho: confira se a observação que o \
              ambiente escreve tem os {obs_len} números do observation_space, e se ele lê a ação \
@@ -359,11 +352,7 @@ fn space_text(space: &Space) -> String {
     match space {
         Space::Discrete { n } => format!("Discrete({n})"),
         Space::Box { low, high, shape } => {
-            format!(
-                "Box(forma {shape:?}, low = {}, high = {})",
-                nums(low),
-                nums(high)
-            )
+            format!("Box(forma {shape:?}, low = {}, high = {})", nums(low), nums(high))
         }
     }
 }
@@ -497,9 +486,7 @@ fn check_action_space_bounds(c: &mut Checker, space: &Space) {
 fn sample_actions(c: &mut Checker, space: &Space) -> Option<Vec<OwnedAction>> {
     let sampled = catch_unwind(AssertUnwindSafe(|| {
         let mut rng = seeded(SEED);
-        (0..ROLLOUT_STEPS)
-            .map(|_| space.sample(&mut rng))
-            .collect::<Vec<_>>()
+        (0..ROLLOUT_STEPS).map(|_| space.sample(&mut rng)).collect::<Vec<_>>()
     }));
     match sampled {
         Ok(actions) => Some(actions),
@@ -532,9 +519,7 @@ struct ObsIssues {
 }
 
 fn inspect_obs(space: &Space, obs: &[f32]) -> ObsIssues {
-    let unwritten: Vec<usize> = (0..obs.len())
-        .filter(|&i| obs[i].to_bits() == SENTINEL_BITS)
-        .collect();
+    let unwritten: Vec<usize> = (0..obs.len()).filter(|&i| obs[i].to_bits() == SENTINEL_BITS).collect();
     let written = |i: &usize| obs[*i].to_bits() != SENTINEL_BITS;
     let non_finite = (0..obs.len())
         .filter(written)
@@ -723,13 +708,7 @@ fn check_reset(c: &mut Checker, env: &mut dyn Env, space: &Space) -> bool {
             return false;
         }
     }
-    report_obs(
-        c,
-        &RESET_OBS,
-        space,
-        &buf,
-        &format!("Com seed = Some({SEED})"),
-    );
+    report_obs(c, &RESET_OBS, space, &buf, &format!("Com seed = Some({SEED})"));
 
     // The owned form is a default method an env may override; its length must agree too.
     if let Outcome::Done((obs, _)) = guarded(|| env.reset(Some(SEED), None)) {
@@ -752,21 +731,10 @@ fn check_reset(c: &mut Checker, env: &mut dyn Env, space: &Space) -> bool {
 
 /// Steps with the sampled actions across episodes. Returns whether `step` works with valid
 /// actions (no `Err`, no panic), which the later checks need.
-fn check_rollout(
-    c: &mut Checker,
-    env: &mut dyn Env,
-    space: &Space,
-    actions: &[OwnedAction],
-) -> bool {
+fn check_rollout(c: &mut Checker, env: &mut dyn Env, space: &Space, actions: &[OwnedAction]) -> bool {
     const CODE: &str = "step_valid_actions";
     const REWARD: &str = "step_reward_finite";
-    for code in [
-        CODE,
-        STEP_OBS.length,
-        STEP_OBS.finite,
-        STEP_OBS.in_space,
-        REWARD,
-    ] {
+    for code in [CODE, STEP_OBS.length, STEP_OBS.finite, STEP_OBS.in_space, REWARD] {
         c.ran(code);
     }
     let n = space.flat_dim();
@@ -863,13 +831,7 @@ fn check_rollout(
                     return true;
                 }
             }
-            report_obs(
-                c,
-                &RESET_OBS,
-                space,
-                &buf,
-                &format!("{when}, no reset seguinte"),
-            );
+            report_obs(c, &RESET_OBS, space, &buf, &format!("{when}, no reset seguinte"));
         }
     }
 
@@ -912,11 +874,7 @@ struct Trajectory {
 }
 
 /// `reset(Some(SEED))` then the actions until the episode ends or `max_steps`.
-fn trajectory(
-    env: &mut dyn Env,
-    actions: &[OwnedAction],
-    max_steps: usize,
-) -> Result<Trajectory, String> {
+fn trajectory(env: &mut dyn Env, actions: &[OwnedAction], max_steps: usize) -> Result<Trajectory, String> {
     let mut buf = vec![0.0; env.observation_space().flat_dim()];
     match reset_into(env, Some(SEED), &mut buf) {
         Outcome::Done(_) => {}
@@ -981,10 +939,7 @@ fn check_determinism(c: &mut Checker, env: &mut dyn Env, actions: &[OwnedAction]
     const STEP: &str = "step_determinism";
     c.ran(RESET);
     let max_steps = if steps_ok { DETERMINISM_STEPS } else { 0 };
-    let (a, b) = match (
-        trajectory(env, actions, max_steps),
-        trajectory(env, actions, max_steps),
-    ) {
+    let (a, b) = match (trajectory(env, actions, max_steps), trajectory(env, actions, max_steps)) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {
             c.error(
@@ -1121,9 +1076,7 @@ fn try_invalid(
         Outcome::Panicked(msg) => {
             c.error(
                 code,
-                format!(
-                    "Não deu para testar: reset(seed = Some({SEED})) entrou em pânico: «{msg}»."
-                ),
+                format!("Não deu para testar: reset(seed = Some({SEED})) entrou em pânico: «{msg}»."),
             );
             return;
         }
@@ -1396,21 +1349,13 @@ mod tests {
             Ok(Info::default())
         }
 
-        fn step_into(
-            &mut self,
-            action: Action<'_>,
-            obs: &mut [f32],
-        ) -> Result<Transition, EnvError> {
+        fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<Transition, EnvError> {
             if self.bug == Bug::PanicInStep {
                 panic!("boom no step");
             }
             let lax = self.bug == Bug::AcceptsAnything;
             if !lax && !self.act_space.contains(action) {
-                return Err(super::super::invalid_action(
-                    self.id(),
-                    action,
-                    &self.act_space,
-                ));
+                return Err(super::super::invalid_action(self.id(), action, &self.act_space));
             }
             let push = match action {
                 Action::Discrete(a) => {
@@ -1487,10 +1432,7 @@ mod tests {
             "invalid_action_discrete",
             "invalid_action_kind",
         ] {
-            assert!(
-                report.passed.iter().any(|p| p == code),
-                "{code} did not pass"
-            );
+            assert!(report.passed.iter().any(|p| p == code), "{code} did not pass");
         }
         assert!(env.step(Action::Discrete(0)).is_ok(), "env not left reset");
         let text = report.to_text();
@@ -1500,16 +1442,9 @@ mod tests {
 
     #[test]
     fn a_correct_toy_passes_both_kinds() {
-        for mut env in [
-            Toy::discrete(Bug::None),
-            Toy::continuous(Bug::None, -1.0, 1.0),
-        ] {
+        for mut env in [Toy::discrete(Bug::None), Toy::continuous(Bug::None, -1.0, 1.0)] {
             let report = check_env(&mut env);
-            assert!(
-                report.is_ok() && report.warnings.is_empty(),
-                "{}",
-                report.to_text()
-            );
+            assert!(report.is_ok() && report.warnings.is_empty(), "{}", report.to_text());
         }
         let report = check_env(&mut Toy::continuous(Bug::None, -1.0, 1.0));
         for code in [
@@ -1517,10 +1452,7 @@ mod tests {
             "invalid_action_box_length",
             "invalid_action_nan",
         ] {
-            assert!(
-                report.passed.iter().any(|p| p == code),
-                "{code} did not pass"
-            );
+            assert!(report.passed.iter().any(|p| p == code), "{code} did not pass");
         }
     }
 
@@ -1557,18 +1489,10 @@ mod tests {
         ) -> Result<Info, EnvError> {
             self.0.reset_into(seed, options, obs)
         }
-        fn step_into(
-            &mut self,
-            action: Action<'_>,
-            obs: &mut [f32],
-        ) -> Result<Transition, EnvError> {
+        fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<Transition, EnvError> {
             self.0.step_into(action, obs)
         }
-        fn reset(
-            &mut self,
-            seed: Option<u64>,
-            options: Option<&Value>,
-        ) -> Result<(Vec<f32>, Info), EnvError> {
+        fn reset(&mut self, seed: Option<u64>, options: Option<&Value>) -> Result<(Vec<f32>, Info), EnvError> {
             let mut obs = vec![0.0; 5];
             let info = self.0.reset_into(seed, options, &mut obs[..4])?;
             Ok((obs, info))
@@ -1578,12 +1502,7 @@ mod tests {
     #[test]
     fn overridden_reset_of_the_wrong_length_is_an_error() {
         let report = check_env(&mut LongOwned(CartPole::new()));
-        assert_eq!(
-            codes(&report.errors),
-            vec!["reset_obs_length"],
-            "{}",
-            report.to_text()
-        );
+        assert_eq!(codes(&report.errors), vec!["reset_obs_length"], "{}", report.to_text());
         assert!(message(&report.errors, "reset_obs_length").contains("5 números"));
     }
 
@@ -1611,12 +1530,7 @@ mod tests {
     #[test]
     fn unseeded_start_is_the_determinism_error() {
         let report = check_env(&mut Toy::discrete(Bug::UnseededStart));
-        assert_eq!(
-            codes(&report.errors),
-            vec!["reset_determinism"],
-            "{}",
-            report.to_text()
-        );
+        assert_eq!(codes(&report.errors), vec!["reset_determinism"], "{}", report.to_text());
         let msg = message(&report.errors, "reset_determinism");
         assert!(
             msg.contains("np.random") && msg.contains("self.rng = seeded(s)"),
@@ -1629,12 +1543,7 @@ mod tests {
     #[test]
     fn unseeded_step_noise_is_the_step_determinism_error() {
         let report = check_env(&mut Toy::discrete(Bug::UnseededStep));
-        assert_eq!(
-            codes(&report.errors),
-            vec!["step_determinism"],
-            "{}",
-            report.to_text()
-        );
+        assert_eq!(codes(&report.errors), vec!["step_determinism"], "{}", report.to_text());
         assert!(message(&report.errors, "step_determinism").contains("no passo 1"));
     }
 
@@ -1653,12 +1562,7 @@ mod tests {
     #[test]
     fn panic_before_reset_is_an_error_but_the_rest_passes() {
         let report = check_env(&mut Toy::discrete(Bug::PanicBeforeReset));
-        assert_eq!(
-            codes(&report.errors),
-            vec!["step_before_reset"],
-            "{}",
-            report.to_text()
-        );
+        assert_eq!(codes(&report.errors), vec!["step_before_reset"], "{}", report.to_text());
     }
 
     #[test]
@@ -1677,10 +1581,7 @@ mod tests {
         let warnings = codes(&report.warnings);
         assert!(errors.contains(&"invalid_action_box_length"), "{errors:?}");
         assert!(errors.contains(&"invalid_action_kind"), "{errors:?}");
-        assert!(
-            warnings.contains(&"invalid_action_box_bounds"),
-            "{warnings:?}"
-        );
+        assert!(warnings.contains(&"invalid_action_box_bounds"), "{warnings:?}");
         assert!(warnings.contains(&"invalid_action_nan"), "{warnings:?}");
         assert!(!warnings.contains(&"action_space_bounds"), "{warnings:?}");
     }
@@ -1690,22 +1591,12 @@ mod tests {
         let report = check_env(&mut Toy::continuous(Bug::None, 0.0, 10.0));
         assert!(report.is_ok(), "{}", report.to_text());
         let msg = message(&report.warnings, "action_space_bounds");
-        assert!(
-            msg.contains("gaussiana") && msg.contains("simétricos"),
-            "{msg}"
-        );
+        assert!(msg.contains("gaussiana") && msg.contains("simétricos"), "{msg}");
 
-        let report = check_env(&mut Toy::continuous(
-            Bug::None,
-            f32::NEG_INFINITY,
-            f32::INFINITY,
-        ));
+        let report = check_env(&mut Toy::continuous(Bug::None, f32::NEG_INFINITY, f32::INFINITY));
         assert!(message(&report.warnings, "action_space_bounds").contains("sem limite"));
         // No finite bound to step beyond: that check does not run.
-        assert!(!report
-            .passed
-            .iter()
-            .any(|p| p == "invalid_action_box_bounds"));
+        assert!(!report.passed.iter().any(|p| p == "invalid_action_box_bounds"));
     }
 
     #[test]

@@ -66,11 +66,7 @@ pub struct Step {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EnvError {
     #[error("ação inválida para o ambiente {env}: {action}; o espaço de ações é {space}")]
-    InvalidAction {
-        env: String,
-        action: String,
-        space: String,
-    },
+    InvalidAction { env: String, action: String, space: String },
     #[error("ambiente desconhecido \"{0}\"; os disponíveis são: {1}")]
     UnknownEnv(String, String),
     #[error("opção inválida para {env}: {message}")]
@@ -91,12 +87,7 @@ pub trait Env: Send {
     /// Starts a new episode. With `Some(seed)`, the env's own RNG is re-seeded first, so the same
     /// seed gives the same initial state; with `None` it continues its current stream.
     /// `options` are env-specific (e.g. CartPole's `{"init_state": [x, x_dot, theta, theta_dot]}`).
-    fn reset_into(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-        obs: &mut [f32],
-    ) -> Result<Info, EnvError>;
+    fn reset_into(&mut self, seed: Option<u64>, options: Option<&Value>, obs: &mut [f32]) -> Result<Info, EnvError>;
 
     /// Advances one step with `action`, writing the next observation into `obs`.
     fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<Transition, EnvError>;
@@ -107,11 +98,7 @@ pub trait Env: Send {
     }
 
     /// Gymnasium's `reset`.
-    fn reset(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-    ) -> Result<(Vec<f32>, Info), EnvError> {
+    fn reset(&mut self, seed: Option<u64>, options: Option<&Value>) -> Result<(Vec<f32>, Info), EnvError> {
         let mut obs = vec![0.0; self.observation_space().flat_dim()];
         let info = self.reset_into(seed, options, &mut obs)?;
         Ok((obs, info))
@@ -141,12 +128,7 @@ impl<E: Env + ?Sized> Env for Box<E> {
     fn action_space(&self) -> &Space {
         (**self).action_space()
     }
-    fn reset_into(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-        obs: &mut [f32],
-    ) -> Result<Info, EnvError> {
+    fn reset_into(&mut self, seed: Option<u64>, options: Option<&Value>, obs: &mut [f32]) -> Result<Info, EnvError> {
         (**self).reset_into(seed, options, obs)
     }
     fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<Transition, EnvError> {

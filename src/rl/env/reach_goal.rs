@@ -40,40 +40,55 @@
 //!   same episode. With the kwarg, the env draws from an entropy-seeded RNG that `reset(Some(seed))`
 //!   leaves alone, and the env checker shows the bug. Default `false`.
 //!
-//! Measured with SB3 PPO, course settings (lr 3e-4, n_steps 2048, batch 64, 10 epochs, γ 0.99,
-//! λ 0.95, clip 0.2, 1 env), on 1,000 evaluation episodes (reset seeds 1_000_000..1_000_999):
-//! **0 % success**, mean return about -1,400 after 100k steps, no better than the random policy
-//! (0 %, -1,466 ± 332), while [`proportional_action`] reaches 93.9 % (see the table below).
-//! Why it does not learn: the reward is dominated by `-distance` (≈ -7 per step, -1,400 per
-//! episode) which the policy cannot change much in a step, the +100 is almost never found by random
-//! exploration, the observation is in world coordinates (the policy must learn `atan2` and the
-//! angle subtraction from scratch, with an angle that jumps at ±π), and `-distance` per step also
-//! rewards *ending the episode early*, by leaving the arena (-50) when the goal is far.
+//! Measured with SB3 2.9 PPO on 1,000 evaluation episodes (reset seeds 1_000_000..1_000_999,
+//! deterministic policy): with the course's settings (lr 3e-4, n_steps 2048, batch 64, 10 epochs,
+//! γ 0.99, λ 0.95, clip 0.2, 1 env) **0 % success** at 25k, 50k and 100k steps, mean return
+//! -1,322 ± 352 at 100k; the random policy gets 0 % and -1,466 ± 332. The v1 `tuned` preset
+//! (below) learns a little and unstably: 14.7 % at 200k, 45.7 % at 300k, 1.1 % at 400k, 43.9 % at
+//! 500k steps (seed 0). Yet the task is easy: [`proportional_action`] reaches 93.9 % (-535 ± 276)
+//! on the same episodes.
+//!
+//! Why PPO does not learn it: the reward is dominated by `-distance` (≈ -7 per step, returns in
+//! the thousands, so the value function's targets are huge and noisy) and the +100 is never found
+//! by random exploration; the observation is in world coordinates, so the policy must learn
+//! `atan2` and the angle difference itself, from an angle that jumps at ±π; and per-step
+//! `-distance` makes ending an episode early by leaving the arena (-50) cheaper than staying away.
 //!
 //! # `ReachGoal-v1`: what changed from v0 and why
 //!
-//! Same robot, arena, start and goal distributions, 200-step limit and 0.3 m success radius.
+//! Same robot, action space, arena, start and goal distributions, 200-step limit and 0.3 m success
+//! radius; only the observation and the reward change.
 //!
 //! - **Observation** `[min(d / 10, 1), cos e, sin e]` in `Box([0, -1, -1], [1, 1, 1])`, with `d`
 //!   the distance to the goal and `e = wrap(atan2(gy - y, gx - x) - θ)` the bearing error, the
-//!   angle from the robot's heading to the goal. Egocentric: the policy needs no trigonometry,
-//!   `cos e`/`sin e` have no jump at ±π, and every component is bounded, so the box truly contains
-//!   every observation (the terminal one included).
-//! - **Reward** `1.0·(d_prev - d) - 0.01` per step, `+10` on the success step, `-10` on the step
-//!   that leaves the arena. Progress rewards every metre gained at once (dense, sign-correct
-//!   signal); it sums to `d_start - d_end`, so it cannot be farmed by circling, and leaving the
-//!   arena is now a loss, not an escape. The small time penalty and the discount favour short paths.
+//!   angle from the robot's heading to the goal (positive: goal to the left). Egocentric: the
+//!   policy needs no trigonometry, `cos e`/`sin e` have no jump at ±π, and every component is
+//!   bounded, so the box truly contains every observation, the terminal one included.
+//! - **Reward** `1.0·(d_prev - d) - 0.01` per step, `+10` on the success step, `-10` instead on the
+//!   step that leaves the arena. Progress pays for every centimetre gained at once (a dense,
+//!   correctly signed signal of order 0.05 per step, returns of order 15); it telescopes to
+//!   `d_start - d_end`, so it cannot be farmed by circling, and leaving the arena is now a loss,
+//!   not an escape. The time penalty and the discount favour short paths.
 //!
-//! Measured on the same 1,000 evaluation episodes (SB3 2.9, `bench/reach_goal_reference.py`):
+//! Measured on the same 1,000 evaluation episodes (`bench/reach_goal_reference.py`):
 //!
-//! | policy                                            | success | mean return     |
-//! |---------------------------------------------------|---------|-----------------|
-//! | random                                            | 0 %     | -2.01 ± 0.28    |
-//! | [`proportional_action`], forward only             | 93.9 %  | see bench       |
-//! | [`proportional_action`], `allow_reverse`          | 96.4 %  | see bench       |
-//! | SB3 PPO, course settings, 25k steps (seed 0)      | 94.3 %  | 14.86 ± 2.18    |
+//! | policy on v1                                           | 10k    | 25k    | 50k    | 200k   |
+//! |--------------------------------------------------------|--------|--------|--------|--------|
+//! | random: 0 %, return -2.01 ± 0.28                       |        |        |        |        |
+//! | [`proportional_action`] forward: 93.9 %, 14.80 ± 2.24  |        |        |        |        |
+//! | [`proportional_action`] reverse: 96.4 %, 15.14 ± 1.86  |        |        |        |        |
+//! | PPO course settings, seed 0                            | —      | 94.3 % | 95.2 % | 95.3 % |
+//! | PPO course settings, seed 1 (stopped at 100k: 95.1 %)  | 1.8 %  | 92.8 % | 95.0 % | —      |
+//! | PPO course settings, seed 2 (stopped at 100k: 95.3 %)  | 0.3 %  | 94.6 % | 95.3 % | —      |
+//! | PPO `tuned`, seed 0                                    | 80.3 % | 93.5 % | 95.1 % | 95.1 % |
+//! | PPO `tuned`, seed 1                                    | 94.8 % | 95.1 % | 95.1 % | 95.1 % |
+//! | PPO `tuned`, seed 2                                    | 95.0 % | 95.3 % | 95.3 % | 95.3 % |
 //!
-//! The `tuned` preset and its numbers are in `bench/reach_goal_reference.py`.
+//! `tuned` is the course's PPO with 8 envs × 64 steps (rollouts of 512), batch 128 and lr 1e-3.
+//! PPO's final mean return is 15.0 ± 2.0, between the two controllers. About 3 % of the
+//! evaluation goals are more than 10.3 m away, out of reach in 200 steps, so no policy can pass
+//! 97 %. On this crate's RNG stream (seeds 0..400), the Rust controller scores 93.0 % forward and
+//! 96.25 % with reverse (the unit test checks both against the Python numbers).
 
 use rand::Rng;
 use serde_json::{json, Map, Value};
@@ -204,11 +219,7 @@ impl Core {
         }
     }
 
-    fn reset(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-    ) -> Result<(Pose, [f64; 2]), EnvError> {
+    fn reset(&mut self, seed: Option<u64>, options: Option<&Value>) -> Result<(Pose, [f64; 2]), EnvError> {
         if let (Some(seed), false) = (seed, self.unseeded) {
             self.rng = seeded(seed);
         }
@@ -237,23 +248,12 @@ impl Core {
         Ok((pose, goal))
     }
 
-    fn numbers<const N: usize>(
-        &self,
-        v: &Value,
-        key: &str,
-        shape: &str,
-    ) -> Result<[f64; N], EnvError> {
-        let values: Option<Vec<f64>> = v
-            .as_array()
-            .and_then(|a| a.iter().map(Value::as_f64).collect());
+    fn numbers<const N: usize>(&self, v: &Value, key: &str, shape: &str) -> Result<[f64; N], EnvError> {
+        let values: Option<Vec<f64>> = v.as_array().and_then(|a| a.iter().map(Value::as_f64).collect());
         values
             .filter(|xs| xs.iter().all(|x| x.is_finite()))
             .and_then(|xs| <[f64; N]>::try_from(xs).ok())
-            .ok_or_else(|| {
-                self.option_error(format!(
-                    "{key} precisa de {N} números finitos {shape}; recebeu {v}"
-                ))
-            })
+            .ok_or_else(|| self.option_error(format!("{key} precisa de {N} números finitos {shape}; recebeu {v}")))
     }
 
     /// Checks and clips the action, moves the robot; returns the pose before and after, and the goal.
@@ -262,9 +262,7 @@ impl Core {
             Action::Box(a) if a.len() == 2 && a.iter().all(|v| v.is_finite()) => a,
             _ => return Err(invalid_action(self.id, action, &self.action_space)),
         };
-        let (pose, goal) = self
-            .state
-            .ok_or_else(|| EnvError::NotReset(self.id.into()))?;
+        let (pose, goal) = self.state.ok_or_else(|| EnvError::NotReset(self.id.into()))?;
         let clip = |v: f32| f64::from(v).clamp(-1.0, 1.0);
         let next = pose.step(clip(a[0]), clip(a[1]));
         self.state = Some((next, goal));
@@ -361,12 +359,7 @@ impl Env for ReachGoalV0 {
         &self.core.action_space
     }
 
-    fn reset_into(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-        obs: &mut [f32],
-    ) -> Result<Info, EnvError> {
+    fn reset_into(&mut self, seed: Option<u64>, options: Option<&Value>, obs: &mut [f32]) -> Result<Info, EnvError> {
         let (pose, goal) = self.core.reset(seed, options)?;
         write_v0_obs(pose, goal, obs);
         Ok(reset_info(pose.distance_to(goal)))
@@ -427,9 +420,9 @@ impl ReachGoalV1 {
     pub fn from_kwargs(kwargs: &Map<String, Value>) -> Result<Self, EnvError> {
         let env = Self::new();
         if let Some((key, value)) = kwargs.iter().next() {
-            return Err(env.core.option_error(format!(
-                "{key} = {value} não é aceito; ReachGoal-v1 não tem opções"
-            )));
+            return Err(env
+                .core
+                .option_error(format!("{key} = {value} não é aceito; ReachGoal-v1 não tem opções")));
         }
         Ok(env)
     }
@@ -460,12 +453,7 @@ impl Env for ReachGoalV1 {
         &self.core.action_space
     }
 
-    fn reset_into(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-        obs: &mut [f32],
-    ) -> Result<Info, EnvError> {
+    fn reset_into(&mut self, seed: Option<u64>, options: Option<&Value>, obs: &mut [f32]) -> Result<Info, EnvError> {
         let (pose, goal) = self.core.reset(seed, options)?;
         self.prev_distance = pose.distance_to(goal);
         write_v1_obs(pose, goal, obs);
@@ -553,57 +541,30 @@ mod tests {
     fn trajectory_matches_the_python_reference() {
         // Printed by bench/reach_goal_reference.py (ReachGoalV0/V1, same start, goal and actions;
         // the last-but-one action is clipped to [1, -1]).
-        let actions: [[f32; 2]; 5] = [
-            [1.0, 0.5],
-            [0.3, -1.0],
-            [-0.7, 0.2],
-            [2.0, -3.0],
-            [1.0, 1.0],
-        ];
-        let v0: [(f64, [f32; 3]); 5] = [
+        type Expected = [(f64, [f32; 3]); 5];
+        let actions: [[f32; 2]; 5] = [[1.0, 0.5], [0.3, -1.0], [-0.7, 0.2], [2.0, -3.0], [1.0, 1.0]];
+        let v0: Expected = [
             (-7.894975509519803, [0.479_192_64, -0.954_535_1, 2.05]),
             (-7.886233547048411, [0.472_276_57, -0.941_224_7, 1.95]),
             (-7.909392640875137, [0.485_232_9, -0.973_738_25, 1.97]),
             (-7.87709374841911, [0.465_798_65, -0.927_669_76, 1.87]),
             (-7.841309493463821, [0.451_060_68, -0.879_891_16, 1.97]),
         ];
-        let v1: [(f64, [f32; 3]); 5] = [
-            (
-                0.02126241172946109,
-                [0.779_497_56, 0.583_432_85, -0.812_161_4],
-            ),
-            (
-                -0.0012580375286079717,
-                [0.778_623_3, 0.660_424_9, -0.750_892_1],
-            ),
-            (
-                -0.03315909382672654,
-                [0.780_939_3, 0.647_843_24, -0.761_773_6],
-            ),
-            (
-                0.022298892456027238,
-                [0.777_709_36, 0.717_253_15, -0.696_812_7],
-            ),
-            (
-                0.02578425495528936,
-                [0.774_130_94, 0.640_655_46, -0.767_828_5],
-            ),
+        let v1: Expected = [
+            (0.02126241172946109, [0.779_497_56, 0.583_432_85, -0.812_161_4]),
+            (-0.0012580375286079717, [0.778_623_3, 0.660_424_9, -0.750_892_1]),
+            (-0.03315909382672654, [0.780_939_3, 0.647_843_24, -0.761_773_6]),
+            (0.022298892456027238, [0.777_709_36, 0.717_253_15, -0.696_812_7]),
+            (0.02578425495528936, [0.774_130_94, 0.640_655_46, -0.767_828_5]),
         ];
         let start = options([0.5, -1.0, 2.0], [4.0, 6.0]);
-        let mut envs: [(Box<dyn Env>, &[(f64, [f32; 3]); 5]); 2] = [
-            (Box::new(ReachGoalV0::new()), &v0),
-            (Box::new(ReachGoalV1::new()), &v1),
-        ];
+        let mut envs: [(Box<dyn Env>, &Expected); 2] =
+            [(Box::new(ReachGoalV0::new()), &v0), (Box::new(ReachGoalV1::new()), &v1)];
         for (env, expected) in &mut envs {
             env.reset(None, Some(&start)).unwrap();
             for (a, (reward, obs)) in actions.iter().zip(expected.iter()) {
                 let s = env.step(Action::Box(a)).unwrap();
-                assert!(
-                    close(s.reward, *reward, 1e-12),
-                    "{} {} vs {reward}",
-                    env.id(),
-                    s.reward
-                );
+                assert!(close(s.reward, *reward, 1e-12), "{} {} vs {reward}", env.id(), s.reward);
                 for (o, e) in s.obs.iter().zip(obs) {
                     assert!((o - e).abs() < 1e-6, "{} {:?} vs {obs:?}", env.id(), s.obs);
                 }
@@ -613,10 +574,7 @@ mod tests {
 
     #[test]
     fn seeded_reset_reproduces_and_stays_in_the_start_distribution() {
-        for env in [
-            &mut ReachGoalV0::new() as &mut dyn Env,
-            &mut ReachGoalV1::new(),
-        ] {
+        for env in [&mut ReachGoalV0::new() as &mut dyn Env, &mut ReachGoalV1::new()] {
             let (a, _) = env.reset(Some(7), None).unwrap();
             let s1 = env.render_state();
             env.step(Action::Box(&[1.0, 0.3])).unwrap();
@@ -663,43 +621,27 @@ mod tests {
             json!({ "x": 1.0, "y": -1.0, "theta": 0.5, "goal": [4.0, 3.0], "goal_radius": 0.3 })
         );
         let mut v1 = ReachGoalV1::new();
-        let (obs, _) = v1
-            .reset(None, Some(&options([0.0, 0.0, 0.0], [0.0, 5.0])))
-            .unwrap();
+        let (obs, _) = v1.reset(None, Some(&options([0.0, 0.0, 0.0], [0.0, 5.0]))).unwrap();
         // Goal straight to the left: d/10 = 0.5, cos e = 0, sin e = 1.
-        assert!(
-            close(obs[0] as f64, 0.5, 1e-7)
-                && obs[1].abs() < 1e-7
-                && close(obs[2] as f64, 1.0, 1e-7)
-        );
-        assert!(v1
-            .reset(None, Some(&json!({ "start": [0.0, 1.0] })))
-            .is_err());
-        assert!(v1
-            .reset(None, Some(&json!({ "goal": [0.0, "a"] })))
-            .is_err());
+        assert!(close(obs[0] as f64, 0.5, 1e-7) && obs[1].abs() < 1e-7 && close(obs[2] as f64, 1.0, 1e-7));
+        assert!(v1.reset(None, Some(&json!({ "start": [0.0, 1.0] }))).is_err());
+        assert!(v1.reset(None, Some(&json!({ "goal": [0.0, "a"] }))).is_err());
         assert_eq!(ReachGoalV1::new().render_state(), Value::Null);
     }
 
     #[test]
     fn ordinary_step_rewards() {
         let mut v0 = ReachGoalV0::new();
-        v0.reset(None, Some(&options([0.0, 0.0, 0.0], [3.0, 4.0])))
-            .unwrap();
+        v0.reset(None, Some(&options([0.0, 0.0, 0.0], [3.0, 4.0]))).unwrap();
         let s = v0.step(Action::Box(&[0.0, 0.0])).unwrap();
         assert!(close(s.reward, -5.1, 1e-12) && !s.terminated && !s.truncated);
-        assert_eq!(
-            (s.info.distance, s.info.is_success),
-            (Some(5.0), Some(false))
-        );
+        assert_eq!((s.info.distance, s.info.is_success), (Some(5.0), Some(false)));
         let mut v1 = ReachGoalV1::new();
-        v1.reset(None, Some(&options([0.0, 0.0, 0.0], [3.0, 4.0])))
-            .unwrap();
+        v1.reset(None, Some(&options([0.0, 0.0, 0.0], [3.0, 4.0]))).unwrap();
         let s = v1.step(Action::Box(&[0.0, 0.0])).unwrap();
         assert!(close(s.reward, -0.01, 1e-12) && !s.terminated);
         // Full speed straight at a goal 5 m ahead: progress 0.05 m.
-        v1.reset(None, Some(&options([0.0, 0.0, 0.0], [5.0, 0.0])))
-            .unwrap();
+        v1.reset(None, Some(&options([0.0, 0.0, 0.0], [5.0, 0.0]))).unwrap();
         let s = v1.step(Action::Box(&[1.0, 0.0])).unwrap();
         assert!(close(s.reward, 0.05 - 0.01, 1e-12), "{}", s.reward);
     }
@@ -735,28 +677,16 @@ mod tests {
         v1.reset(None, Some(&start)).unwrap();
         let s = v1.step(Action::Box(&[1.0, 0.0])).unwrap();
         assert!(s.terminated && s.info.is_success == Some(false));
-        assert!(
-            close(s.reward, (d0 - d1) - 0.01 - 10.0, 1e-9),
-            "{}",
-            s.reward
-        );
+        assert!(close(s.reward, (d0 - d1) - 0.01 - 10.0, 1e-9), "{}", s.reward);
         assert!(v1.observation_space().contains_values(&s.obs));
     }
 
     #[test]
     fn invalid_actions_are_errors_and_large_ones_are_clipped() {
         let mut env = ReachGoalV1::new();
-        assert!(matches!(
-            env.step(Action::Box(&[0.0, 0.0])),
-            Err(EnvError::NotReset(_))
-        ));
+        assert!(matches!(env.step(Action::Box(&[0.0, 0.0])), Err(EnvError::NotReset(_))));
         env.reset(Some(3), None).unwrap();
-        for bad in [
-            &[0.0f32][..],
-            &[0.0, 0.0, 0.0],
-            &[f32::NAN, 0.0],
-            &[0.0, f32::INFINITY],
-        ] {
+        for bad in [&[0.0f32][..], &[0.0, 0.0, 0.0], &[f32::NAN, 0.0], &[0.0, f32::INFINITY]] {
             assert!(matches!(
                 env.step(Action::Box(bad)),
                 Err(EnvError::InvalidAction { .. })
@@ -783,11 +713,7 @@ mod tests {
             for t in 1..=200 {
                 // Turning in place never reaches a goal 3+ m away nor leaves the arena.
                 let s = env.step(Action::Box(&[0.0, 1.0])).unwrap();
-                assert_eq!(
-                    (s.terminated, s.truncated),
-                    (false, t == 200),
-                    "{id} step {t}"
-                );
+                assert_eq!((s.terminated, s.truncated), (false, t == 200), "{id} step {t}");
             }
             // Random actions: v1 observations always lie in the box, terminal ones included.
             for seed in 0..20 {
@@ -797,11 +723,7 @@ mod tests {
                     let a = space.sample(&mut rng);
                     let s = env.step(a.as_action()).unwrap();
                     if id == "ReachGoal-v1" {
-                        assert!(
-                            env.observation_space().contains_values(&s.obs),
-                            "{:?}",
-                            s.obs
-                        );
+                        assert!(env.observation_space().contains_values(&s.obs), "{:?}", s.obs);
                     }
                     if s.terminated || s.truncated {
                         break;

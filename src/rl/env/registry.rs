@@ -37,8 +37,7 @@ fn boxed<E: Env + 'static>(env: Result<E, EnvError>) -> Result<Box<dyn Env>, Env
 static REGISTRY: &[EnvSpec] = &[
     EnvSpec {
         id: "CartPole-v1",
-        description:
-            "Equilibrar uma haste sobre um carrinho empurrando-o para a esquerda ou para a \
+        description: "Equilibrar uma haste sobre um carrinho empurrando-o para a esquerda ou para a \
                   direita. O ambiente clássico do Gymnasium, reproduzido exatamente: +1 por passo \
                   com a haste de pé, até 500 passos.",
         max_episode_steps: 500,

@@ -47,12 +47,7 @@ impl<E: Env> Env for TimeLimit<E> {
         self.inner.action_space()
     }
 
-    fn reset_into(
-        &mut self,
-        seed: Option<u64>,
-        options: Option<&Value>,
-        obs: &mut [f32],
-    ) -> Result<Info, EnvError> {
+    fn reset_into(&mut self, seed: Option<u64>, options: Option<&Value>, obs: &mut [f32]) -> Result<Info, EnvError> {
         self.elapsed = 0;
         self.inner.reset_into(seed, options, obs)
     }

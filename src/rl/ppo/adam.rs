@@ -37,7 +37,12 @@ impl Adam {
         let bc2_sqrt = (1.0 - (self.beta2 as f64).powi(t)).sqrt() as f32;
         let step_size = (lr / bc1) as f32;
         let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
-        for (((p, g), m), v) in params.iter_mut().zip(grads).zip(&mut self.exp_avg).zip(&mut self.exp_avg_sq) {
+        for (((p, g), m), v) in params
+            .iter_mut()
+            .zip(grads)
+            .zip(&mut self.exp_avg)
+            .zip(&mut self.exp_avg_sq)
+        {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
             *p -= step_size * *m / (v.sqrt() / bc2_sqrt + eps);
@@ -83,7 +88,10 @@ mod tests {
         let mut p = init.to_vec();
         for g in grads_seq {
             // loss = Σ g·θ has gradient g.
-            let loss = (var.as_tensor() * Tensor::from_slice(&g, 4, &Device::Cpu).unwrap()).unwrap().sum_all().unwrap();
+            let loss = (var.as_tensor() * Tensor::from_slice(&g, 4, &Device::Cpu).unwrap())
+                .unwrap()
+                .sum_all()
+                .unwrap();
             opt.backward_step(&loss).unwrap();
             ours.step(&mut p, &g, 1e-2);
         }

@@ -76,7 +76,15 @@ impl RolloutBuffer {
     }
 
     /// Stores one step of all envs. `rewards` already include the bootstrap of truncated episodes.
-    pub fn add(&mut self, obs: &[f32], actions: &[f32], rewards: &[f32], episode_starts: &[bool], values: &[f32], log_probs: &[f32]) {
+    pub fn add(
+        &mut self,
+        obs: &[f32],
+        actions: &[f32],
+        rewards: &[f32],
+        episode_starts: &[bool],
+        values: &[f32],
+        log_probs: &[f32],
+    ) {
         assert!(self.pos < self.n_steps, "rollout buffer is full");
         let (e, p) = (self.n_envs, self.pos);
         self.obs[p * e * self.obs_dim..(p + 1) * e * self.obs_dim].copy_from_slice(obs);
@@ -97,7 +105,13 @@ impl RolloutBuffer {
     ///
     /// where `done_{t+1}` is the next step's `episode_start` (or `last_dones` after the last step)
     /// and `last_values` are V of the observations after the last step.
-    pub fn compute_returns_and_advantage(&mut self, last_values: &[f32], last_dones: &[bool], gamma: f32, gae_lambda: f32) {
+    pub fn compute_returns_and_advantage(
+        &mut self,
+        last_values: &[f32],
+        last_dones: &[bool],
+        gamma: f32,
+        gae_lambda: f32,
+    ) {
         let e = self.n_envs;
         for env in 0..e {
             let mut last_gae_lam = 0.0f32;
@@ -208,7 +222,14 @@ mod tests {
     fn minibatches_cover_every_transition_once_per_epoch() {
         let mut buf = RolloutBuffer::new(5, 2, 1, 1);
         for t in 0..5 {
-            buf.add(&[t as f32, t as f32 + 0.5], &[0.0, 0.0], &[0.0, 0.0], &[false, false], &[0.0, 0.0], &[0.0, 0.0]);
+            buf.add(
+                &[t as f32, t as f32 + 0.5],
+                &[0.0, 0.0],
+                &[0.0, 0.0],
+                &[false, false],
+                &[0.0, 0.0],
+                &[0.0, 0.0],
+            );
         }
         buf.shuffle(&mut crate::rl::rng::seeded(1));
         assert_eq!(buf.n_minibatches(4), 3);

@@ -325,6 +325,12 @@ impl std::str::FromStr for Preset {
 /// `tuned` for `CartPole-v1` is rl-baselines3-zoo's: 8 envs, `n_steps=32`, `batch_size=256`,
 /// `gae_lambda=0.8`, `gamma=0.98`, `n_epochs=20`, `ent_coef=0`, learning rate linear from 1e-3,
 /// clip range linear from 0.2.
+///
+/// `tuned` for `ReachGoal-v1` is the course's PPO with 8 envs, `n_steps=64`, `batch_size=128` and
+/// `learning_rate=1e-3`: with SB3 it reached 95 % success on 1,000 evaluation episodes by 50k
+/// steps on 3 of 3 seeds, about three times sooner than `course` (the figures are in the env's
+/// docs). `ReachGoal-v0` has no `tuned`: no setting we tried makes PPO learn it (that is the
+/// lesson), so it gets the course's values.
 pub fn preset(preset: Preset, env_id: &str) -> PpoConfig {
     let course = PpoConfig::default();
     match (preset, env_id) {
@@ -339,6 +345,13 @@ pub fn preset(preset: Preset, env_id: &str) -> PpoConfig {
             ent_coef: 0.0,
             learning_rate: Schedule::Linear { linear: 1e-3 },
             clip_range: Schedule::Linear { linear: 0.2 },
+            ..course
+        },
+        (Preset::Tuned, "ReachGoal-v1") => PpoConfig {
+            n_envs: 8,
+            n_steps: 64,
+            batch_size: 128,
+            learning_rate: Schedule::Constant(1e-3),
             ..course
         },
         (Preset::Tuned, _) => course,

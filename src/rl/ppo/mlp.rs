@@ -52,9 +52,22 @@ impl Tape {
 /// matrix. Every layer's products reduce to this; with `n` known at compile time (the 64-unit
 /// hidden layers) the accumulator stays in vector registers.
 #[inline(always)]
-fn combine<const FMA: bool>(n: usize, out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
+fn combine<const FMA: bool>(
+    n: usize,
+    out: &mut [f32],
+    init: Option<&[f32]>,
+    coefs: &[f32],
+    stride: usize,
+    rows: &[f32],
+) {
     #[inline(always)]
-    fn fixed<const N: usize, const FMA: bool>(out: &mut [f32], init: Option<&[f32]>, coefs: &[f32], stride: usize, rows: &[f32]) {
+    fn fixed<const N: usize, const FMA: bool>(
+        out: &mut [f32],
+        init: Option<&[f32]>,
+        coefs: &[f32],
+        stride: usize,
+        rows: &[f32],
+    ) {
         let mut acc = [0.0f32; N];
         if let Some(b) = init {
             acc.copy_from_slice(b);
@@ -114,7 +127,15 @@ fn dense_forward(x: &[f32], w: &[f32], wt: &[f32], b: &[f32], n_in: usize, n_out
 /// `scratch` and transposed, so that the accumulator is again the long side.
 #[multiversion(targets = "simd")]
 #[allow(clippy::too_many_arguments)]
-fn dense_grad_params(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &mut [f32], db: &mut [f32], scratch: &mut Vec<f32>) {
+fn dense_grad_params(
+    x: &[f32],
+    delta: &[f32],
+    n_in: usize,
+    n_out: usize,
+    dw: &mut [f32],
+    db: &mut [f32],
+    scratch: &mut Vec<f32>,
+) {
     const FMA: bool = selected_target!().supports_feature_str("fma");
     if n_in < NARROW && n_out >= NARROW {
         scratch.resize(n_in * n_out, 0.0);
@@ -140,7 +161,11 @@ fn dense_grad_params(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &m
 #[multiversion(targets = "simd")]
 fn dense_grad_input(delta: &[f32], w: &[f32], h: &[f32], n_in: usize, n_out: usize, dx: &mut [f32]) {
     const FMA: bool = selected_target!().supports_feature_str("fma");
-    for ((dr, hr), xr) in delta.chunks_exact(n_out).zip(h.chunks_exact(n_in)).zip(dx.chunks_exact_mut(n_in)) {
+    for ((dr, hr), xr) in delta
+        .chunks_exact(n_out)
+        .zip(h.chunks_exact(n_in))
+        .zip(dx.chunks_exact_mut(n_in))
+    {
         combine::<FMA>(n_in, xr, None, dr, 1, w);
         for (x, hv) in xr.iter_mut().zip(hr) {
             *x *= 1.0 - hv * hv;
@@ -279,7 +304,15 @@ impl Mlp {
             let input: &[f32] = if l == 0 { x } else { &tape.outs[l - 1] };
             let (dw, rest) = grads[layer.w..].split_at_mut(layer.n_in * layer.n_out);
             debug_assert_eq!(layer.b, layer.w + layer.n_in * layer.n_out);
-            dense_grad_params(input, &tape.delta, layer.n_in, layer.n_out, dw, &mut rest[..layer.n_out], &mut tape.wt);
+            dense_grad_params(
+                input,
+                &tape.delta,
+                layer.n_in,
+                layer.n_out,
+                dw,
+                &mut rest[..layer.n_out],
+                &mut tape.wt,
+            );
             if l == 0 {
                 break;
             }

@@ -327,13 +327,7 @@ impl ActorCritic {
     ///
     /// with `r = exp(log π(a|s) − log π_old(a|s))`, `A` normalised over the minibatch (mean 0,
     /// unbiased std 1, + 1e-8) when asked, and `V` optionally clipped to `V_old ± clip_range_vf`.
-    pub fn loss_and_grad(
-        &self,
-        mb: &Minibatch<'_>,
-        c: LossCoefs,
-        ws: &mut Workspace,
-        grads: &mut [f32],
-    ) -> LossStats {
+    pub fn loss_and_grad(&self, mb: &Minibatch<'_>, c: LossCoefs, ws: &mut Workspace, grads: &mut [f32]) -> LossStats {
         let b = mb.len();
         let bf = b as f32;
         normalised_advantages(mb.advantages, c.normalize_advantage, &mut ws.adv);
@@ -409,7 +403,8 @@ impl ActorCritic {
                 }
             }
         }
-        self.pi.backward(&self.params, mb.obs, &mut ws.pi_tape, &ws.d_head, grads);
+        self.pi
+            .backward(&self.params, mb.obs, &mut ws.pi_tape, &ws.d_head, grads);
         if let Some(o) = self.log_std {
             grads[o..o + h].copy_from_slice(&d_log_std);
         }
@@ -428,7 +423,8 @@ impl ActorCritic {
             stats.value_loss += (err * err) as f64;
             ws.d_value[i] = if passes { c.vf_coef * 2.0 * err / bf } else { 0.0 };
         }
-        self.vf.backward(&self.params, mb.obs, &mut ws.vf_tape, &ws.d_value, grads);
+        self.vf
+            .backward(&self.params, mb.obs, &mut ws.vf_tape, &ws.d_value, grads);
 
         let n = b as f64;
         stats.policy_gradient_loss /= n;
@@ -436,14 +432,18 @@ impl ActorCritic {
         stats.entropy_loss /= n;
         stats.approx_kl /= n;
         stats.clip_fraction /= n;
-        stats.loss = stats.policy_gradient_loss + c.ent_coef as f64 * stats.entropy_loss + c.vf_coef as f64 * stats.value_loss;
+        stats.loss =
+            stats.policy_gradient_loss + c.ent_coef as f64 * stats.entropy_loss + c.vf_coef as f64 * stats.value_loss;
         stats
     }
 
     /// The action the policy takes in `obs` (SB3's `predict`), written into `action`:
     /// argmax or mean when `deterministic`, a sample otherwise; Gaussian actions clipped to the space.
     pub fn predict(&self, obs: &[f32], deterministic: bool, rng: &mut EnvRng, ws: &mut Workspace, action: &mut [f32]) {
-        let mut out = [ActOutput { value: 0.0, log_prob: 0.0 }];
+        let mut out = [ActOutput {
+            value: 0.0,
+            log_prob: 0.0,
+        }];
         self.act(obs, deterministic, rng, ws, action, &mut out);
         self.kind.clip(action);
     }
@@ -561,7 +561,11 @@ mod tests {
         };
         let mut old_lp = Vec::new();
         for i in 0..b {
-            let (lp, _) = log_prob_and_entropy(policy, &obs[i * policy.obs_dim..(i + 1) * policy.obs_dim], &actions[i * ad..(i + 1) * ad]);
+            let (lp, _) = log_prob_and_entropy(
+                policy,
+                &obs[i * policy.obs_dim..(i + 1) * policy.obs_dim],
+                &actions[i * ad..(i + 1) * ad],
+            );
             old_lp.push(lp + rng.random_range(-0.5..0.5));
         }
         let old_v: Vec<f32> = (0..b).map(|_| rng.random_range(-1.0..1.0)).collect();
@@ -582,38 +586,71 @@ mod tests {
         };
         let mut grads = vec![0.0; policy.params.len()];
         let stats = policy.loss_and_grad(&mb, c, &mut Workspace::default(), &mut grads);
-        assert!(stats.clip_fraction > 0.05 && stats.clip_fraction < 0.95, "test batch exercises both branches: {stats:?}");
+        assert!(
+            stats.clip_fraction > 0.05 && stats.clip_fraction < 0.95,
+            "test batch exercises both branches: {stats:?}"
+        );
 
         let (vars, loss) = candle_loss(policy, &mb, c).unwrap();
         let reference = loss.to_scalar::<f32>().unwrap() as f64;
-        assert!((stats.loss - reference).abs() < 1e-4 * (1.0 + reference.abs()), "{} vs {reference}", stats.loss);
+        assert!(
+            (stats.loss - reference).abs() < 1e-4 * (1.0 + reference.abs()),
+            "{} vs {reference}",
+            stats.loss
+        );
         let store = loss.backward().unwrap();
         for (slot, var) in policy.tensors().iter().zip(&vars) {
             let expected = store.get(var).unwrap().flatten_all().unwrap().to_vec1::<f32>().unwrap();
             let ours = &grads[slot.offset..slot.offset + slot.len()];
             let scale = expected.iter().fold(1e-3f32, |m, v| m.max(v.abs()));
             for (k, (a, e)) in ours.iter().zip(&expected).enumerate() {
-                assert!((a - e).abs() <= 2e-4 * scale, "{}[{k}]: fused {a} vs candle {e}", slot.name);
+                assert!(
+                    (a - e).abs() <= 2e-4 * scale,
+                    "{}[{k}]: fused {a} vs candle {e}",
+                    slot.name
+                );
             }
         }
     }
 
     #[test]
     fn categorical_gradients_match_candle_autograd() {
-        let policy = ActorCritic::new(&Space::uniform_box(-5.0, 5.0, 4), &Space::Discrete { n: 3 }, &mut seeded(1));
+        let policy = ActorCritic::new(
+            &Space::uniform_box(-5.0, 5.0, 4),
+            &Space::Discrete { n: 3 },
+            &mut seeded(1),
+        );
         check_against_candle(&policy, coefs());
-        check_against_candle(&policy, LossCoefs { clip_range_vf: Some(0.3), normalize_advantage: false, ..coefs() });
+        check_against_candle(
+            &policy,
+            LossCoefs {
+                clip_range_vf: Some(0.3),
+                normalize_advantage: false,
+                ..coefs()
+            },
+        );
     }
 
     #[test]
     fn gaussian_gradients_match_candle_autograd() {
-        let mut policy = ActorCritic::new(&Space::uniform_box(-5.0, 5.0, 5), &Space::uniform_box(-1.0, 1.0, 2), &mut seeded(2));
+        let mut policy = ActorCritic::new(
+            &Space::uniform_box(-5.0, 5.0, 5),
+            &Space::uniform_box(-1.0, 1.0, 2),
+            &mut seeded(2),
+        );
         // A non-zero log_std so that its gradient is exercised away from the initial point.
         let o = policy.log_std.unwrap();
         policy.params[o] = -0.3;
         policy.params[o + 1] = 0.2;
         check_against_candle(&policy, coefs());
-        check_against_candle(&policy, LossCoefs { clip_range_vf: Some(0.1), ent_coef: 0.0, ..coefs() });
+        check_against_candle(
+            &policy,
+            LossCoefs {
+                clip_range_vf: Some(0.1),
+                ent_coef: 0.0,
+                ..coefs()
+            },
+        );
     }
 
     #[test]
@@ -624,7 +661,13 @@ mod tests {
         assert!((lp - (0.25f32).ln()).abs() < 1e-6);
         assert!((ent - 4f32.ln()).abs() < 1e-6);
 
-        let mut g = ActorCritic::zeros(3, ActionKind::Gaussian { low: vec![-1.0; 2], high: vec![1.0; 2] });
+        let mut g = ActorCritic::zeros(
+            3,
+            ActionKind::Gaussian {
+                low: vec![-1.0; 2],
+                high: vec![1.0; 2],
+            },
+        );
         let o = g.log_std.unwrap();
         g.params[o] = 0.5f32.ln(); // σ₀ = 0.5
         let (lp, ent) = log_prob_and_entropy(&g, &[0.0; 3], &[0.5, -1.0]);
@@ -644,8 +687,20 @@ mod tests {
         let adv = [1.0f32, 1.0, -1.0, -1.0];
         let old_lp: Vec<f32> = ratios.iter().map(|r| -r.ln()).collect();
         let zeros = [0.0f32; 4];
-        let mb = Minibatch { obs: &zeros, actions: &zeros, old_log_prob: &old_lp, old_values: &zeros, advantages: &adv, returns: &zeros };
-        let c = LossCoefs { ent_coef: 0.0, vf_coef: 0.0, normalize_advantage: false, ..coefs() };
+        let mb = Minibatch {
+            obs: &zeros,
+            actions: &zeros,
+            old_log_prob: &old_lp,
+            old_values: &zeros,
+            advantages: &adv,
+            returns: &zeros,
+        };
+        let c = LossCoefs {
+            ent_coef: 0.0,
+            vf_coef: 0.0,
+            normalize_advantage: false,
+            ..coefs()
+        };
         let stats = policy.loss_and_grad(&mb, c, &mut Workspace::default(), &mut vec![0.0; policy.params.len()]);
         // min(A·r, A·clip(r)): 1.5→1.2 clipped: 1.2; 0.5: min(0.5, 0.8) = 0.5; −1.1 (inside);
         // −0.9 vs −0.9 (inside). Loss = −mean = −(1.2 + 0.5 − 1.1 − 0.9)/4.
@@ -655,7 +710,11 @@ mod tests {
 
     #[test]
     fn init_is_orthogonal_with_sb3_gains_and_names() {
-        let p = ActorCritic::new(&Space::uniform_box(-1.0, 1.0, 4), &Space::Discrete { n: 2 }, &mut seeded(0));
+        let p = ActorCritic::new(
+            &Space::uniform_box(-1.0, 1.0, 4),
+            &Space::Discrete { n: 2 },
+            &mut seeded(0),
+        );
         let names: Vec<_> = p.tensors().iter().map(|s| (s.name.as_str(), s.shape.clone())).collect();
         assert_eq!(names[0], ("mlp_extractor.policy_net.0.weight", vec![64, 4]));
         assert_eq!(names[2], ("mlp_extractor.policy_net.2.weight", vec![64, 64]));

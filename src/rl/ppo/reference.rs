@@ -14,7 +14,11 @@ pub fn candle_loss(policy: &ActorCritic, mb: &Minibatch<'_>, c: LossCoefs) -> Re
         .map(|s| Var::from_slice(policy.tensor(s), s.shape.as_slice(), &dev))
         .collect::<Result<_>>()?;
     let by_name = |name: &str| -> &Var {
-        let i = policy.tensors().iter().position(|s| s.name == name).expect("tensor exists");
+        let i = policy
+            .tensors()
+            .iter()
+            .position(|s| s.name == name)
+            .expect("tensor exists");
         &vars[i]
     };
     let b = mb.len();

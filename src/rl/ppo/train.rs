@@ -18,10 +18,10 @@ use serde::{Deserialize, Serialize};
 use super::adam::{clip_grad_norm, Adam};
 use super::buffer::RolloutBuffer;
 use super::config::{ConfigError, PpoConfig};
+use super::mlp::Tape;
 use super::policy::{ActOutput, ActorCritic, LossCoefs, LossStats, Workspace};
 use crate::rl::env::{EnvError, MakeOptions};
 use crate::rl::logger::{CancelToken, Observer, ProgressRecord};
-use super::mlp::Tape;
 use crate::rl::rng::{seeded, EnvRng};
 use crate::rl::vec_env::{EpisodeRecord, VecEnv};
 
@@ -105,12 +105,24 @@ impl Ppo {
     pub fn new(env_id: &str, make_options: MakeOptions, config: PpoConfig) -> Result<Ppo, TrainError> {
         config.validate()?;
         let env = VecEnv::make(env_id, &make_options, config.n_envs)?;
-        let policy = ActorCritic::new(env.observation_space(), env.action_space(), &mut seeded(derive_seed(config.seed, 1)));
+        let policy = ActorCritic::new(
+            env.observation_space(),
+            env.action_space(),
+            &mut seeded(derive_seed(config.seed, 1)),
+        );
         let rngs = Rngs {
             action: seeded(derive_seed(config.seed, 2)),
             shuffle: seeded(derive_seed(config.seed, 3)),
         };
-        Ok(Self::assemble(env_id, make_options, config, policy, Adam::new(0), rngs, env))
+        Ok(Self::assemble(
+            env_id,
+            make_options,
+            config,
+            policy,
+            Adam::new(0),
+            rngs,
+            env,
+        ))
     }
 
     pub(crate) fn assemble(
@@ -123,7 +135,11 @@ impl Ppo {
         env: VecEnv,
     ) -> Ppo {
         let n_params = policy.params.len();
-        let adam = if adam.exp_avg.len() == n_params { adam } else { Adam::new(n_params) };
+        let adam = if adam.exp_avg.len() == n_params {
+            adam
+        } else {
+            Adam::new(n_params)
+        };
         let buffer = RolloutBuffer::new(config.n_steps, config.n_envs, policy.obs_dim, policy.kind.action_dim());
         Ppo {
             env_id: env_id.to_string(),
@@ -157,7 +173,8 @@ impl Ppo {
         let start_timesteps = self.num_timesteps;
         if self.needs_reset {
             // Env copy i starts from seed + i (and the run's offset on resume), as SB3's env.seed().
-            self.env.reset(Some(self.config.seed.wrapping_add(self.num_timesteps)))?;
+            self.env
+                .reset(Some(self.config.seed.wrapping_add(self.num_timesteps)))?;
             self.last_episode_starts.fill(true);
             self.needs_reset = false;
         }
@@ -175,7 +192,9 @@ impl Ppo {
             if let Some(schedule) = checkpoints {
                 let rollout = self.config.rollout_size() as u64;
                 if self.num_timesteps / schedule.every > (self.num_timesteps - rollout) / schedule.every {
-                    let path = schedule.dir.join(format!("{}_{}_steps.safetensors", schedule.prefix, self.num_timesteps));
+                    let path = schedule
+                        .dir
+                        .join(format!("{}_{}_steps.safetensors", schedule.prefix, self.num_timesteps));
                     self.save_checkpoint(&path, total_timesteps)?;
                     observer.on_checkpoint(&path, self.num_timesteps);
                 }
@@ -192,7 +211,13 @@ impl Ppo {
         let gamma = self.config.gamma as f32;
         let mut actions = vec![0.0f32; n_envs * ad];
         let mut clipped = vec![0.0f32; n_envs * ad];
-        let mut out = vec![ActOutput { value: 0.0, log_prob: 0.0 }; n_envs];
+        let mut out = vec![
+            ActOutput {
+                value: 0.0,
+                log_prob: 0.0
+            };
+            n_envs
+        ];
         let mut values = vec![0.0f32; n_envs];
         let mut log_probs = vec![0.0f32; n_envs];
         let mut rewards = vec![0.0f32; n_envs];
@@ -208,7 +233,8 @@ impl Ppo {
             // Sample a ~ π(·|s) and V(s) for every env.
             obs.clear();
             obs.extend_from_slice(&self.env.obs);
-            self.policy.act(&obs, false, &mut self.rngs.action, &mut self.ws, &mut actions, &mut out);
+            self.policy
+                .act(&obs, false, &mut self.rngs.action, &mut self.ws, &mut actions, &mut out);
             // Gaussian actions are clipped to the action space for the env; the buffer keeps the sample.
             clipped.copy_from_slice(&actions);
             self.policy.kind.clip(&mut clipped);
@@ -227,7 +253,11 @@ impl Ppo {
             let d = self.policy.obs_dim;
             for (i, r) in rewards.iter_mut().enumerate() {
                 if self.env.truncated[i] && !self.env.terminated[i] {
-                    self.policy.values(&self.env.terminal_obs[i * d..(i + 1) * d], &mut tape, &mut terminal_value);
+                    self.policy.values(
+                        &self.env.terminal_obs[i * d..(i + 1) * d],
+                        &mut tape,
+                        &mut terminal_value,
+                    );
                     *r += gamma * terminal_value[0];
                 }
             }
@@ -235,13 +265,15 @@ impl Ppo {
                 values[i] = o.value;
                 log_probs[i] = o.log_prob;
             }
-            self.buffer.add(&obs, &actions, &rewards, &self.last_episode_starts, &values, &log_probs);
+            self.buffer
+                .add(&obs, &actions, &rewards, &self.last_episode_starts, &values, &log_probs);
             self.last_episode_starts.copy_from_slice(&self.env.dones);
         }
         // V of the observations after the last step, for GAE's tail.
         let mut last_values = vec![0.0f32; n_envs];
         self.policy.values(&self.env.obs, &mut tape, &mut last_values);
-        self.buffer.compute_returns_and_advantage(&last_values, &self.env.dones, gamma, self.config.gae_lambda as f32);
+        self.buffer
+            .compute_returns_and_advantage(&last_values, &self.env.dones, gamma, self.config.gae_lambda as f32);
         Ok(true)
     }
 
@@ -305,20 +337,38 @@ impl Ppo {
         })
     }
 
-    fn progress_record(&self, t: &TrainStats, _progress_remaining: f64, start: Instant, start_timesteps: u64) -> ProgressRecord {
+    fn progress_record(
+        &self,
+        t: &TrainStats,
+        _progress_remaining: f64,
+        start: Instant,
+        start_timesteps: u64,
+    ) -> ProgressRecord {
         let mut r = ProgressRecord::default();
         let elapsed = start.elapsed().as_secs_f64();
         r.set("time/iterations", self.iteration as f64);
         r.set("time/total_timesteps", self.num_timesteps as f64);
         r.set("time/time_elapsed", elapsed.floor());
-        r.set("time/fps", ((self.num_timesteps - start_timesteps) as f64 / elapsed.max(1e-9)).floor());
+        r.set(
+            "time/fps",
+            ((self.num_timesteps - start_timesteps) as f64 / elapsed.max(1e-9)).floor(),
+        );
         if !self.ep_info_buffer.is_empty() {
             let n = self.ep_info_buffer.len() as f64;
-            r.set("rollout/ep_rew_mean", self.ep_info_buffer.iter().map(|e| e.ep_return).sum::<f64>() / n);
-            r.set("rollout/ep_len_mean", self.ep_info_buffer.iter().map(|e| e.length as f64).sum::<f64>() / n);
+            r.set(
+                "rollout/ep_rew_mean",
+                self.ep_info_buffer.iter().map(|e| e.ep_return).sum::<f64>() / n,
+            );
+            r.set(
+                "rollout/ep_len_mean",
+                self.ep_info_buffer.iter().map(|e| e.length as f64).sum::<f64>() / n,
+            );
             let successes: Vec<bool> = self.ep_info_buffer.iter().filter_map(|e| e.is_success).collect();
             if !successes.is_empty() {
-                r.set("rollout/success_rate", successes.iter().filter(|s| **s).count() as f64 / successes.len() as f64);
+                r.set(
+                    "rollout/success_rate",
+                    successes.iter().filter(|s| **s).count() as f64 / successes.len() as f64,
+                );
             }
         }
         r.set("train/policy_gradient_loss", t.mean.policy_gradient_loss);
@@ -376,7 +426,13 @@ mod tests {
     use crate::rl::logger::NoObserver;
 
     fn first_rollout(seed: u64) -> RolloutBuffer {
-        let config = PpoConfig { n_steps: 128, n_envs: 2, batch_size: 64, seed, ..Default::default() };
+        let config = PpoConfig {
+            n_steps: 128,
+            n_envs: 2,
+            batch_size: 64,
+            seed,
+            ..Default::default()
+        };
         let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
         ppo.env.reset(Some(seed)).unwrap();
         ppo.needs_reset = false;
@@ -411,7 +467,14 @@ mod tests {
                     }
                 }
             }
-            let config = PpoConfig { n_steps: 64, n_envs: 4, batch_size: 64, n_epochs: 4, seed: 3, ..Default::default() };
+            let config = PpoConfig {
+                n_steps: 64,
+                n_envs: 4,
+                batch_size: 64,
+                n_epochs: 4,
+                seed: 3,
+                ..Default::default()
+            };
             let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
             let cancel = CancelToken::new();
             let mut rec = Rec(Vec::new(), cancel_after.map(|n| (n, cancel.clone())));
@@ -427,7 +490,10 @@ mod tests {
             r.0.retain(|k, _| !k.starts_with("time/fps") && !k.starts_with("time/time_elapsed"));
             r
         };
-        assert_eq!(a.iter().map(strip).collect::<Vec<_>>(), b.iter().map(strip).collect::<Vec<_>>());
+        assert_eq!(
+            a.iter().map(strip).collect::<Vec<_>>(),
+            b.iter().map(strip).collect::<Vec<_>>()
+        );
         let (o3, c, steps) = run(Some(2));
         assert_eq!(o3, LearnOutcome::Cancelled);
         assert_eq!(c.len(), 2);
