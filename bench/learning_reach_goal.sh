@@ -20,7 +20,13 @@ export RAYON_NUM_THREADS=1
 OUT=$(mktemp -d "${TMPDIR:-/tmp}/learning_reach_goal.XXXXXX")
 trap 'rm -rf "$OUT"' EXIT
 
-summary() { python3 -c 'import json,sys; d=json.load(sys.stdin); print(f"{100*d[\"success_rate\"]:.1f} % | {d[\"mean_reward\"]:.2f} ± {d[\"std_reward\"]:.2f}")'; }
+SUMMARY=$(cat <<'PY'
+import json, sys
+d = json.load(sys.stdin)
+print(f"{100 * d['success_rate']:.1f} % | {d['mean_reward']:.2f} ± {d['std_reward']:.2f}")
+PY
+)
+summary() { python3 -c "$SUMMARY"; }
 
 echo "| policy | seed | steps | success | return |"
 echo "|---|---:|---:|---:|---:|"
@@ -30,7 +36,7 @@ done
 for s in $SEEDS; do
     $REFORCO train --env "$ENV_ID" --preset "$PRESET" --timesteps "$TIMESTEPS" --seed "$s" --log-interval 0 \
         --checkpoint-every 50000 --checkpoint-dir "$OUT/$s" --out "$OUT/$s.safetensors" 2>/dev/null
-    for c in $(ls "$OUT/$s"/*.safetensors | sort -t_ -k3 -n); do
+    for c in $(ls -v "$OUT/$s"/*.safetensors); do
         steps=$(basename "$c" | sed -E 's/ppo_model_([0-9]+)_steps.safetensors/\1/')
         echo "| PPO $PRESET | $s | $steps | $($REFORCO eval --model "$c" --episodes "$EPISODES" --seed "$EVAL_SEED" | summary) |"
     done
