@@ -159,10 +159,11 @@ pub fn load_model(path: &Path) -> Result<(ActorCritic, ModelMeta), TrainError> {
 
 impl Ppo {
     pub fn model_meta(&self) -> ModelMeta {
+        let (observation_space, action_space) = self.policy_spaces();
         ModelMeta {
             env_id: self.env_id.clone(),
-            observation_space: self.policy_spaces().0,
-            action_space: self.policy_spaces().1,
+            observation_space,
+            action_space,
             hyperparameters: self.config.clone(),
             num_timesteps: self.num_timesteps,
         }

@@ -161,6 +161,11 @@ impl Ppo {
         }
     }
 
+    /// The spaces of the env the policy acts in.
+    pub fn policy_spaces(&self) -> (crate::rl::space::Space, crate::rl::space::Space) {
+        (self.env.observation_space().clone(), self.env.action_space().clone())
+    }
+
     /// Trains until `num_timesteps >= total_timesteps` or `cancel` is set, reporting to `observer`.
     pub fn learn(
         &mut self,
@@ -187,7 +192,7 @@ impl Ppo {
             let Some(stats) = self.train(progress_remaining, cancel) else {
                 return Ok(LearnOutcome::Cancelled);
             };
-            let record = self.progress_record(&stats, progress_remaining, start, start_timesteps);
+            let record = self.progress_record(&stats, start, start_timesteps);
             observer.on_progress(&record);
             if let Some(schedule) = checkpoints {
                 let rollout = self.config.rollout_size() as u64;
@@ -337,13 +342,7 @@ impl Ppo {
         })
     }
 
-    fn progress_record(
-        &self,
-        t: &TrainStats,
-        _progress_remaining: f64,
-        start: Instant,
-        start_timesteps: u64,
-    ) -> ProgressRecord {
+    fn progress_record(&self, t: &TrainStats, start: Instant, start_timesteps: u64) -> ProgressRecord {
         let mut r = ProgressRecord::default();
         let elapsed = start.elapsed().as_secs_f64();
         r.set("time/iterations", self.iteration as f64);
@@ -413,13 +412,6 @@ pub fn explained_variance(values: &[f32], returns: &[f32]) -> f64 {
     1.0 - var(&mut returns.iter().zip(values).map(|(&r, &v)| (r - v) as f64)) / var_y
 }
 
-impl Ppo {
-    /// The spaces of the env the policy acts in.
-    pub fn policy_spaces(&self) -> (crate::rl::space::Space, crate::rl::space::Space) {
-        (self.env.observation_space().clone(), self.env.action_space().clone())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,6 +430,64 @@ mod tests {
         ppo.needs_reset = false;
         assert!(ppo.collect_rollout(&mut NoObserver, &CancelToken::new()).unwrap());
         ppo.buffer
+    }
+
+    #[test]
+    fn truncated_steps_are_bootstrapped_with_the_terminal_value() {
+        // CartPole cut at 5 steps by its TimeLimit: pole still up, so every 5th step is a
+        // truncation (not a termination) and its stored reward must be 1 + γ·V(terminal obs).
+        let config = PpoConfig {
+            n_steps: 20,
+            n_envs: 1,
+            batch_size: 20,
+            gamma: 0.9,
+            seed: 2,
+            ..Default::default()
+        };
+        let options = MakeOptions {
+            max_episode_steps: Some(5),
+            ..Default::default()
+        };
+        let mut ppo = Ppo::new("CartPole-v1", options, config).unwrap();
+        ppo.env.reset(Some(2)).unwrap();
+        ppo.needs_reset = false;
+        struct Ends(Vec<EpisodeRecord>);
+        impl Observer for Ends {
+            fn on_episode(&mut self, e: &EpisodeRecord, _: u64) {
+                self.0.push(e.clone());
+            }
+        }
+        let mut ends = Ends(Vec::new());
+        assert!(ppo.collect_rollout(&mut ends, &CancelToken::new()).unwrap());
+        assert_eq!(ends.0.len(), 4);
+        assert!(ends.0.iter().all(|e| e.truncated && e.length == 5));
+        let mut tape = Tape::default();
+        let mut v = [0.0f32];
+        for t in 0..20 {
+            let r = ppo.buffer.rewards[t];
+            if t % 5 == 4 {
+                // The terminal observation is the one the next episode's first step does not see:
+                // replay the stored obs and action through the env to recover it.
+                let mut env = crate::rl::env::make("CartPole-v1", &MakeOptions::default()).unwrap();
+                let obs = &ppo.buffer.obs[t * 4..t * 4 + 4];
+                let init: Vec<f64> = obs.iter().map(|&x| x as f64).collect();
+                let mut o = vec![0.0f32; 4];
+                env.reset_into(None, Some(&serde_json::json!({ "init_state": init })), &mut o)
+                    .unwrap();
+                let a = ppo.buffer.actions[t] as usize;
+                env.step_into(crate::rl::space::Action::Discrete(a), &mut o).unwrap();
+                ppo.policy.values(&o, &mut tape, &mut v);
+                assert!(
+                    (r - (1.0 + 0.9 * v[0])).abs() < 1e-4,
+                    "step {t}: {r} vs 1 + 0.9·{}",
+                    v[0]
+                );
+                assert!((r - 1.0).abs() > 1e-6, "the bootstrap changed the reward");
+            } else {
+                assert_eq!(r, 1.0, "step {t}");
+            }
+        }
+        assert!((0..20).all(|t| (ppo.buffer.episode_starts[t] == 1.0) == (t % 5 == 0)));
     }
 
     #[test]
