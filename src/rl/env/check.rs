@@ -126,7 +126,7 @@ fn describe(code: &str) -> &'static str {
         "step_determinism" => "mesma semente e mesmas ações repetem a trajetória",
         "invalid_action_discrete" => "uma ação Discrete fora de 0..n é recusada",
         "invalid_action_kind" => "uma ação do tipo errado (Discrete/Box) é recusada",
-        "invalid_action_box_bounds" => "uma ação Box fora dos limites é recusada",
+        "invalid_action_box_bounds" => "uma ação Box fora dos limites é recusada ou recortada para os limites",
         "invalid_action_box_length" => "uma ação Box de tamanho errado é recusada",
         "invalid_action_nan" => "uma ação Box com NaN é recusada",
         _ => "verificação",
@@ -1052,12 +1052,15 @@ enum Verdict {
 
 /// Resets, steps with `action` (outside the space) and reports what the env did: `Err` passes, a
 /// panic is an error, acceptance is reported with `verdict` and the explanation `accepted` (plus a
-/// note when the next observation or reward came out non-finite).
+/// note when the next observation or reward came out non-finite). With `clipped`, an env that
+/// behaves exactly as if it had been given that in-bounds action instead (it clips, as SB3 does)
+/// also passes.
 fn try_invalid(
     c: &mut Checker,
     env: &mut dyn Env,
     code: &'static str,
     action: Action<'_>,
+    clipped: Option<Action<'_>>,
     verdict: Verdict,
     accepted: &str,
 ) {
@@ -1095,6 +1098,16 @@ fn try_invalid(
             ),
         ),
         Outcome::Done(t) => {
+            if let Some(clipped) = clipped {
+                let mut same = vec![0.0; n];
+                let reset_ok = matches!(reset_into(env, Some(SEED), &mut same), Outcome::Done(_));
+                if let (true, Outcome::Done(tc)) = (reset_ok, step_into(env, clipped, &mut same)) {
+                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    if bits(&same) == bits(&buf) && tc.reward.to_bits() == t.reward.to_bits() {
+                        return;
+                    }
+                }
+            }
             let broken = buf.iter().any(|v| !v.is_finite()) || !t.reward.is_finite();
             let consequence = if broken {
                 " E de fato a observação ou a recompensa seguinte já saiu com NaN ou infinito."
@@ -1127,6 +1140,7 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
                 env,
                 "invalid_action_discrete",
                 Action::Discrete(n),
+                None,
                 Verdict::Error,
                 &format!(
                     "Só valem as ações de 0 a {}. Por que importa: se o agente tiver um n errado \
@@ -1142,6 +1156,7 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
                 env,
                 "invalid_action_kind",
                 Action::Box(&[0.0]),
+                None,
                 Verdict::Error,
                 &format!(
                     "O espaço é Discrete, mas o ambiente aceitou uma ação contínua (Box). Por que \
@@ -1160,6 +1175,7 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
                 env,
                 "invalid_action_kind",
                 Action::Discrete(0),
+                None,
                 Verdict::Error,
                 &format!(
                     "O espaço é um Box (ações contínuas), mas o ambiente aceitou uma ação \
@@ -1171,18 +1187,22 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
             if let Some((i, v)) = beyond_bounds(low, high) {
                 let mut action = valid.clone();
                 action[i] = v;
+                let mut in_bounds = valid.clone();
+                in_bounds[i] = v.clamp(low[i], high[i]);
                 try_invalid(
                     c,
                     env,
                     "invalid_action_box_bounds",
                     Action::Box(&action),
+                    Some(Action::Box(&in_bounds)),
                     Verdict::Warning,
                     &format!(
                         "O valor a[{i}] = {} está fora de [{}, {}]. Isso não quebra o treino com o \
                          PPO do SB3, que recorta (clip) as ações de Box para os limites antes de \
                          chamar step, mas quem usar o ambiente diretamente (um script seu, outro \
                          algoritmo, um controlador manual) passa valores fora dos limites sem \
-                         aviso, e a física pode fazer coisas impossíveis. Recomendado: devolver \
+                         aviso, e a física pode fazer coisas impossíveis (o ambiente não se \
+                         comportou como se tivesse recortado a ação). Recomendado: devolver \
                          Err(EnvError::InvalidAction {{ .. }}) para ações fora do espaço, ou, se \
                          você prefere tolerá-las, recortar de propósito com clamp dentro do step \
                          e documentar isso.",
@@ -1210,6 +1230,7 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
                     env,
                     "invalid_action_box_length",
                     Action::Box(&action),
+                    None,
                     Verdict::Error,
                     &length_msg,
                 );
@@ -1222,6 +1243,7 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
                 env,
                 "invalid_action_nan",
                 Action::Box(&nan),
+                None,
                 Verdict::Warning,
                 "A ação tinha a[0] = NaN. Por que importa: NaN não está em intervalo nenhum, e o \
                  recorte (clip) que o SB3 faz não o conserta; se a rede do agente divergir, o NaN \
@@ -1365,7 +1387,14 @@ mod tests {
                         -1.0
                     }
                 }
-                Action::Box(v) => v.first().map_or(0.0, |a| a.clamp(-1.0, 1.0)),
+                Action::Box(v) => {
+                    let a = v.first().copied().unwrap_or(0.0);
+                    if lax {
+                        a
+                    } else {
+                        a.clamp(-1.0, 1.0)
+                    }
+                }
             };
             let x = if self.bug == Bug::PanicBeforeReset {
                 self.x.unwrap()
@@ -1584,6 +1613,17 @@ mod tests {
         assert!(warnings.contains(&"invalid_action_box_bounds"), "{warnings:?}");
         assert!(warnings.contains(&"invalid_action_nan"), "{warnings:?}");
         assert!(!warnings.contains(&"action_space_bounds"), "{warnings:?}");
+    }
+
+    #[test]
+    fn an_env_that_clips_like_sb3_passes_the_bounds_check() {
+        let report = check_env(&mut make("ReachGoal-v1", &Default::default()).unwrap());
+        assert!(
+            report.passed.iter().any(|p| p == "invalid_action_box_bounds"),
+            "{}",
+            report.to_text()
+        );
+        assert!(report.warnings.is_empty(), "{}", report.to_text());
     }
 
     #[test]
