@@ -9,6 +9,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use super::ppo::policy::ActorCritic;
 use super::vec_env::EpisodeRecord;
 
 /// One record per rollout + update, keyed as SB3's logger: `time/total_timesteps`, `time/fps`,
@@ -71,6 +72,9 @@ pub trait Observer {
     fn on_progress(&mut self, _record: &ProgressRecord) {}
     /// A checkpoint was written.
     fn on_checkpoint(&mut self, _path: &Path, _num_timesteps: u64) {}
+    /// After every rollout step, with the policy as it is now (for live views of the robot). Called
+    /// on the training hot path: an implementation must return quickly when it has nothing to do.
+    fn on_step(&mut self, _policy: &ActorCritic, _num_timesteps: u64) {}
 }
 
 /// An observer that ignores everything.
@@ -89,6 +93,9 @@ impl Observer for Fanout<'_> {
     }
     fn on_checkpoint(&mut self, path: &Path, num_timesteps: u64) {
         self.0.iter_mut().for_each(|o| o.on_checkpoint(path, num_timesteps));
+    }
+    fn on_step(&mut self, policy: &ActorCritic, num_timesteps: u64) {
+        self.0.iter_mut().for_each(|o| o.on_step(policy, num_timesteps));
     }
 }
 

@@ -246,6 +246,7 @@ impl Ppo {
             finished.clear();
             self.env.step(&clipped, &mut finished)?;
             self.num_timesteps += n_envs as u64;
+            observer.on_step(&self.policy, self.num_timesteps);
             for ep in &finished {
                 if self.ep_info_buffer.len() == STATS_WINDOW {
                     self.ep_info_buffer.pop_front();

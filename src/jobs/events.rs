@@ -1,0 +1,149 @@
+//! What a job tells its viewers, and what a late viewer is shown first.
+//!
+//! Every event goes to the job's `tokio::sync::broadcast` channel: live viewers each read at
+//! their own pace, and one that falls behind loses the oldest messages instead of slowing the
+//! job. Status, progress and episodes are also kept in a bounded [`History`] so that a viewer
+//! who joins late first receives the run so far; frames are only live.
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::rl::logger::ProgressRecord;
+use crate::rl::vec_env::EpisodeRecord;
+
+/// The life of a job: `queued → running → finished | stopped | failed | interrupted`, and back to
+/// `queued` on resume. The same names in Rust, JSON, SQL and JS.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JobStatus {
+    Queued,
+    Running,
+    Finished,
+    Stopped,
+    Failed,
+    Interrupted,
+}
+
+impl JobStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobStatus::Queued => "queued",
+            JobStatus::Running => "running",
+            JobStatus::Finished => "finished",
+            JobStatus::Stopped => "stopped",
+            JobStatus::Failed => "failed",
+            JobStatus::Interrupted => "interrupted",
+        }
+    }
+
+    /// Whether the job is waiting for or holding a worker.
+    pub fn is_active(self) -> bool {
+        matches!(self, JobStatus::Queued | JobStatus::Running)
+    }
+}
+
+/// One message to viewers, tagged by `"type"` in JSON.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum JobEvent {
+    Status {
+        status: JobStatus,
+        /// 0-based place in the queue while queued.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        queue_position: Option<usize>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        error: Option<String>,
+    },
+    /// A rollout + update, with SB3's logger keys.
+    Progress { record: ProgressRecord },
+    /// A finished training episode.
+    Episode {
+        num_timesteps: u64,
+        #[serde(flatten)]
+        episode: EpisodeRecord,
+    },
+    /// One step of the viewer episode played with the current policy: the env's `render_state`.
+    Frame { num_timesteps: u64, episode: u64, step: u32, state: Value },
+    /// A checkpoint was written (path relative to the data dir).
+    Checkpoint { path: String, num_timesteps: u64 },
+    /// The model was saved (at the end, or when stopped), path relative to the data dir.
+    Model { path: String, num_timesteps: u64 },
+}
+
+/// How many progress records and episodes a late viewer receives at most; past that, the
+/// history keeps every other one (the curve's shape survives, its size stays bounded).
+pub const HISTORY_LIMIT: usize = 2000;
+
+/// The run so far, for late viewers.
+#[derive(Clone, Debug, Default)]
+pub struct History {
+    pub status: Option<JobEvent>,
+    pub progress: Vec<JobEvent>,
+    pub episodes: Vec<JobEvent>,
+}
+
+fn push_bounded(v: &mut Vec<JobEvent>, e: JobEvent) {
+    if v.len() >= HISTORY_LIMIT {
+        // Keep every other element, always keeping the first and the newest.
+        let mut i = 0;
+        v.retain(|_| {
+            i += 1;
+            i % 2 == 1
+        });
+    }
+    v.push(e);
+}
+
+impl History {
+    pub fn record(&mut self, e: &JobEvent) {
+        match e {
+            JobEvent::Status { .. } => self.status = Some(e.clone()),
+            JobEvent::Progress { .. } => push_bounded(&mut self.progress, e.clone()),
+            JobEvent::Episode { .. } => push_bounded(&mut self.episodes, e.clone()),
+            JobEvent::Frame { .. } | JobEvent::Checkpoint { .. } | JobEvent::Model { .. } => {}
+        }
+    }
+
+    /// The events a late viewer receives first, oldest first: status, then progress, then episodes.
+    pub fn replay(&self) -> Vec<JobEvent> {
+        self.status.iter().chain(&self.progress).chain(&self.episodes).cloned().collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn events_serialise_tagged_by_type() {
+        let e = JobEvent::Status { status: JobStatus::Queued, queue_position: Some(2), error: None };
+        assert_eq!(serde_json::to_value(&e).unwrap(), serde_json::json!({"type": "status", "status": "queued", "queue_position": 2}));
+        let ep = EpisodeRecord { env_index: 1, ep_return: 10.0, length: 10, is_success: None, truncated: false };
+        let v = serde_json::to_value(JobEvent::Episode { num_timesteps: 80, episode: ep }).unwrap();
+        assert_eq!(v["type"], "episode");
+        assert_eq!(v["return"], 10.0);
+        assert_eq!(v["num_timesteps"], 80);
+    }
+
+    #[test]
+    fn history_stays_bounded_and_keeps_the_ends() {
+        let mut h = History::default();
+        for i in 0..(3 * HISTORY_LIMIT) {
+            let mut r = ProgressRecord::default();
+            r.set("time/total_timesteps", i as f64);
+            h.record(&JobEvent::Progress { record: r });
+        }
+        assert!(h.progress.len() <= HISTORY_LIMIT);
+        let steps: Vec<f64> = h
+            .progress
+            .iter()
+            .map(|e| match e {
+                JobEvent::Progress { record } => record.get("time/total_timesteps").unwrap(),
+                _ => unreachable!(),
+            })
+            .collect();
+        assert_eq!(steps[0], 0.0);
+        assert_eq!(*steps.last().unwrap(), (3 * HISTORY_LIMIT - 1) as f64);
+        assert!(steps.windows(2).all(|w| w[0] < w[1]));
+    }
+}

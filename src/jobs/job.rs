@@ -1,0 +1,117 @@
+//! One training job as the server holds it while it is queued or running: what to train, its
+//! status, its cancel token, and the fan-out of its events.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc, Mutex};
+
+use serde::Serialize;
+use tokio::sync::broadcast;
+
+use super::events::{History, JobEvent, JobStatus};
+use crate::rl::logger::CancelToken;
+use crate::rl::ppo::PpoConfig;
+
+pub type JobId = i64;
+
+/// Messages a live viewer may fall behind by before it starts losing the oldest ones.
+const CHANNEL_CAPACITY: usize = 1024;
+
+/// What to train.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JobSpec {
+    pub owner: String,
+    pub env_id: String,
+    /// The fully resolved hyperparameters (preset + overrides), `n_envs` and `seed` included.
+    pub config: PpoConfig,
+    pub total_timesteps: u64,
+    /// A checkpoint to continue from (resume after a stop or a crash).
+    pub resume_from: Option<PathBuf>,
+}
+
+/// Where persistent events go: every status, progress, episode and checkpoint event, in order,
+/// losslessly (unlike live viewers, who may miss some). The store's writer drains it.
+pub type PersistSink = mpsc::Sender<(JobId, Arc<JobEvent>)>;
+
+pub struct Job {
+    pub id: JobId,
+    pub spec: JobSpec,
+    pub cancel: CancelToken,
+    /// Set before `cancel` when the server shuts down: the job ends `interrupted`, not `stopped`.
+    interrupted: AtomicBool,
+    status: Mutex<JobStatus>,
+    history: Mutex<History>,
+    events: broadcast::Sender<Arc<JobEvent>>,
+    persist: Option<PersistSink>,
+}
+
+impl std::fmt::Debug for Job {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Job").field("id", &self.id).field("status", &self.status()).field("spec", &self.spec).finish()
+    }
+}
+
+impl Job {
+    pub fn new(id: JobId, spec: JobSpec, persist: Option<PersistSink>) -> Job {
+        Job {
+            id,
+            spec,
+            cancel: CancelToken::new(),
+            interrupted: AtomicBool::new(false),
+            status: Mutex::new(JobStatus::Queued),
+            history: Mutex::new(History::default()),
+            events: broadcast::channel(CHANNEL_CAPACITY).0,
+            persist,
+        }
+    }
+
+    pub fn status(&self) -> JobStatus {
+        *self.status.lock().expect("status lock")
+    }
+
+    /// Sets the status and tells everyone.
+    pub fn set_status(&self, status: JobStatus, queue_position: Option<usize>, error: Option<String>) {
+        *self.status.lock().expect("status lock") = status;
+        self.emit(JobEvent::Status { status, queue_position, error });
+    }
+
+    /// Sends `event` to live viewers and, except frames, to the history and the persistence sink.
+    /// Never blocks on a viewer.
+    pub fn emit(&self, event: JobEvent) {
+        let event = Arc::new(event);
+        let lasting = !matches!(*event, JobEvent::Frame { .. });
+        // The history lock is held while sending so that a viewer joining now sees each event
+        // exactly once: either in its replay or on its receiver.
+        let mut history = self.history.lock().expect("history lock");
+        if lasting {
+            history.record(&event);
+            if let Some(sink) = &self.persist {
+                // The writer has gone only when the server is shutting down.
+                let _ = sink.send((self.id, event.clone()));
+            }
+        }
+        // No receiver is not an error: nobody is watching.
+        let _ = self.events.send(event);
+    }
+
+    /// The run so far and a receiver for what comes next, with no gap and no repeat between them.
+    pub fn subscribe(&self) -> (Vec<JobEvent>, broadcast::Receiver<Arc<JobEvent>>) {
+        let history = self.history.lock().expect("history lock");
+        (history.replay(), self.events.subscribe())
+    }
+
+    /// Whether anyone is watching live (frames are only produced then).
+    pub fn has_viewers(&self) -> bool {
+        self.events.receiver_count() > 0
+    }
+
+    /// Asks the job to end because the server is going down.
+    pub fn interrupt(&self) {
+        self.interrupted.store(true, Ordering::SeqCst);
+        self.cancel.cancel();
+    }
+
+    pub fn was_interrupted(&self) -> bool {
+        self.interrupted.load(Ordering::SeqCst)
+    }
+}

@@ -1,0 +1,13 @@
+//! Training jobs for the server: one job = one PPO run on a dedicated worker thread. The pool,
+//! its FIFO queue and limits, cancellation, and the fan-out of each job's events (a lossy
+//! broadcast for live viewers, a bounded history for late joiners, a lossless sink for the store).
+
+pub mod events;
+pub mod job;
+pub mod pool;
+pub mod runner;
+
+pub use events::{JobEvent, JobStatus};
+pub use job::{Job, JobId, JobSpec, PersistSink};
+pub use pool::{Limits, Pool, PoolError};
+pub use runner::{LocalRunner, RunOutcome, Runner};

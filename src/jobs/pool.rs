@@ -1,0 +1,206 @@
+//! The worker pool: a fixed number of dedicated threads (never tokio's) taking jobs from one FIFO
+//! queue. Each job runs on one thread, which it owns until it ends.
+
+use std::collections::{HashMap, VecDeque};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+
+use super::events::JobStatus;
+use super::job::{Job, JobId};
+use super::runner::{RunOutcome, Runner};
+
+/// Limits that keep one student from filling the machine. All configurable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limits {
+    /// Largest `total_timesteps` of one job.
+    pub max_timesteps: u64,
+    /// Jobs one owner may have queued or running at once.
+    pub max_active_per_owner: usize,
+    /// Jobs waiting in the queue, over all owners.
+    pub max_queued: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_timesteps: 2_000_000, max_active_per_owner: 3, max_queued: 200 }
+    }
+}
+
+/// Why the pool refused a request; each with a stable code for the API.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PoolError {
+    #[error("total_timesteps = {asked} passa do limite deste servidor: no máximo {limit} passos por treino")]
+    TooManyTimesteps { asked: u64, limit: u64 },
+    #[error("{owner} já tem {active} treinos na fila ou rodando; o limite é {limit}. Pare um antes de começar outro")]
+    OwnerLimit { owner: String, active: usize, limit: usize },
+    #[error("a fila está cheia ({0} treinos esperando); tente de novo daqui a pouco")]
+    QueueFull(usize),
+    #[error("o treino {0} não está na fila nem rodando")]
+    NotActive(JobId),
+    #[error("o servidor está desligando e não aceita novos treinos")]
+    ShuttingDown,
+}
+
+impl PoolError {
+    pub fn code(&self) -> &'static str {
+        match self {
+            PoolError::TooManyTimesteps { .. } => "limit_timesteps",
+            PoolError::OwnerLimit { .. } => "limit_owner_jobs",
+            PoolError::QueueFull(_) => "queue_full",
+            PoolError::NotActive(_) => "job_not_active",
+            PoolError::ShuttingDown => "shutting_down",
+        }
+    }
+}
+
+#[derive(Default)]
+struct State {
+    queue: VecDeque<Arc<Job>>,
+    /// Queued and running jobs.
+    active: HashMap<JobId, Arc<Job>>,
+    shutting_down: bool,
+}
+
+struct Shared {
+    state: Mutex<State>,
+    work: Condvar,
+    limits: Limits,
+    runner: Arc<dyn Runner>,
+}
+
+pub struct Pool {
+    shared: Arc<Shared>,
+    workers: Mutex<Vec<JoinHandle<()>>>,
+}
+
+impl Pool {
+    /// Starts `workers` threads (at least one) that run jobs with `runner`.
+    pub fn new(workers: usize, limits: Limits, runner: Arc<dyn Runner>) -> Pool {
+        let shared = Arc::new(Shared { state: Mutex::new(State::default()), work: Condvar::new(), limits, runner });
+        let handles = (0..workers.max(1))
+            .map(|i| {
+                let shared = shared.clone();
+                std::thread::Builder::new()
+                    .name(format!("reforco-worker-{i}"))
+                    .spawn(move || worker(&shared))
+                    .expect("spawn worker thread")
+            })
+            .collect();
+        Pool { shared, workers: Mutex::new(handles) }
+    }
+
+    pub fn limits(&self) -> &Limits {
+        &self.shared.limits
+    }
+
+    /// Queues `job` (its status becomes `queued` with its position), or refuses it.
+    pub fn submit(&self, job: Job) -> Result<Arc<Job>, PoolError> {
+        let limits = &self.shared.limits;
+        if job.spec.total_timesteps > limits.max_timesteps {
+            return Err(PoolError::TooManyTimesteps { asked: job.spec.total_timesteps, limit: limits.max_timesteps });
+        }
+        let mut st = self.shared.state.lock().expect("pool lock");
+        if st.shutting_down {
+            return Err(PoolError::ShuttingDown);
+        }
+        let active = st.active.values().filter(|j| j.spec.owner == job.spec.owner).count();
+        if active >= limits.max_active_per_owner {
+            return Err(PoolError::OwnerLimit { owner: job.spec.owner.clone(), active, limit: limits.max_active_per_owner });
+        }
+        if st.queue.len() >= limits.max_queued {
+            return Err(PoolError::QueueFull(st.queue.len()));
+        }
+        let job = Arc::new(job);
+        st.active.insert(job.id, job.clone());
+        st.queue.push_back(job.clone());
+        job.set_status(JobStatus::Queued, Some(st.queue.len() - 1), None);
+        self.shared.work.notify_one();
+        Ok(job)
+    }
+
+    /// A queued or running job.
+    pub fn get(&self, id: JobId) -> Option<Arc<Job>> {
+        self.shared.state.lock().expect("pool lock").active.get(&id).cloned()
+    }
+
+    /// 0-based place in the queue, if queued.
+    pub fn queue_position(&self, id: JobId) -> Option<usize> {
+        self.shared.state.lock().expect("pool lock").queue.iter().position(|j| j.id == id)
+    }
+
+    /// Stops a job: a queued one leaves the queue at once (`stopped`); a running one is cancelled
+    /// and ends `stopped` within one env step or one gradient step, keeping its model.
+    pub fn stop(&self, id: JobId) -> Result<(), PoolError> {
+        let mut st = self.shared.state.lock().expect("pool lock");
+        if let Some(i) = st.queue.iter().position(|j| j.id == id) {
+            let job = st.queue.remove(i).expect("position is in range");
+            st.active.remove(&id);
+            job.set_status(JobStatus::Stopped, None, None);
+            announce_positions(&st.queue);
+            return Ok(());
+        }
+        match st.active.get(&id) {
+            Some(job) => {
+                job.cancel.cancel();
+                Ok(())
+            }
+            None => Err(PoolError::NotActive(id)),
+        }
+    }
+
+    /// Ends every job: queued ones become `interrupted` at once; running ones are interrupted
+    /// (they checkpoint) and this waits for their threads.
+    pub fn shutdown(&self) {
+        {
+            let mut st = self.shared.state.lock().expect("pool lock");
+            st.shutting_down = true;
+            for job in st.queue.drain(..) {
+                job.set_status(JobStatus::Interrupted, None, None);
+            }
+            for job in st.active.values() {
+                job.interrupt();
+            }
+            self.shared.work.notify_all();
+        }
+        for handle in self.workers.lock().expect("workers lock").drain(..) {
+            let _ = handle.join();
+        }
+    }
+}
+
+fn announce_positions(queue: &VecDeque<Arc<Job>>) {
+    for (i, job) in queue.iter().enumerate() {
+        job.set_status(JobStatus::Queued, Some(i), None);
+    }
+}
+
+fn worker(shared: &Shared) {
+    loop {
+        let job = {
+            let mut st = shared.state.lock().expect("pool lock");
+            loop {
+                if st.shutting_down {
+                    return;
+                }
+                if let Some(job) = st.queue.pop_front() {
+                    announce_positions(&st.queue);
+                    break job;
+                }
+                st = shared.work.wait(st).expect("pool lock");
+            }
+        };
+        job.set_status(JobStatus::Running, None, None);
+        // A bug in one job must not take the worker (and the queue behind it) down.
+        let outcome = catch_unwind(AssertUnwindSafe(|| shared.runner.run(&job)))
+            .unwrap_or_else(|_| RunOutcome::Failed("erro interno durante o treino (panic); veja o log do servidor".into()));
+        let (status, error) = match outcome {
+            RunOutcome::Finished => (JobStatus::Finished, None),
+            RunOutcome::Cancelled if job.was_interrupted() => (JobStatus::Interrupted, None),
+            RunOutcome::Cancelled => (JobStatus::Stopped, None),
+            RunOutcome::Failed(e) => (JobStatus::Failed, Some(e)),
+        };
+        shared.state.lock().expect("pool lock").active.remove(&job.id);
+        job.set_status(status, None, error);
+    }
+}

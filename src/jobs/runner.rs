@@ -1,0 +1,168 @@
+//! The one small interface between the pool and whatever trains: [`Runner`]. [`LocalRunner`]
+//! trains on the worker thread it is called on; a runner that hands jobs to other machines would
+//! implement the same trait (see `docs/scaling.md`).
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use super::events::JobEvent;
+use super::job::Job;
+use crate::rl::env::{make, Env, MakeOptions};
+use crate::rl::logger::{Observer, ProgressRecord};
+use crate::rl::ppo::policy::{ActorCritic, Workspace};
+use crate::rl::ppo::{CheckpointSchedule, LearnOutcome, Ppo};
+use crate::rl::rng::{seeded, EnvRng};
+use crate::rl::vec_env::EpisodeRecord;
+
+/// How a run ended, as the runner sees it; the pool turns it into the job's final status.
+#[derive(Debug, PartialEq)]
+pub enum RunOutcome {
+    Finished,
+    /// The cancel token was set (a stop, or the server shutting down).
+    Cancelled,
+    Failed(String),
+}
+
+/// Runs one job to its end on the calling thread, reporting through `job.emit`.
+pub trait Runner: Send + Sync + 'static {
+    fn run(&self, job: &Job) -> RunOutcome;
+}
+
+/// Trains in this process. Models go to `<data_dir>/models/job-<id>.safetensors`, checkpoints to
+/// `<data_dir>/checkpoints/job-<id>/`.
+pub struct LocalRunner {
+    pub data_dir: PathBuf,
+    /// Checkpoints per run (at evenly spaced step counts); at least one rollout apart.
+    pub checkpoints_per_run: u64,
+}
+
+/// Viewer frames per second at most.
+const FRAME_INTERVAL: Duration = Duration::from_millis(33);
+
+impl LocalRunner {
+    fn relative(&self, path: &Path) -> String {
+        path.strip_prefix(&self.data_dir).unwrap_or(path).to_string_lossy().into_owned()
+    }
+
+    fn train(&self, job: &Job) -> Result<LearnOutcome, String> {
+        let spec = &job.spec;
+        let mut ppo = match &spec.resume_from {
+            Some(path) => Ppo::from_checkpoint(path).map_err(|e| e.to_string())?.0,
+            None => Ppo::new(&spec.env_id, MakeOptions::default(), spec.config.clone()).map_err(|e| e.to_string())?,
+        };
+        let rollout = spec.config.rollout_size() as u64;
+        let schedule = CheckpointSchedule {
+            every: (spec.total_timesteps / self.checkpoints_per_run.max(1)).max(rollout),
+            dir: self.data_dir.join("checkpoints").join(format!("job-{}", job.id)),
+            prefix: "ppo_model".into(),
+        };
+        let mut observer = JobObserver { job, runner: self, frames: FrameStreamer::new(&spec.env_id, spec.config.seed)? };
+        let outcome = ppo.learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule)).map_err(|e| e.to_string())?;
+        if outcome == LearnOutcome::Cancelled && job.was_interrupted() {
+            // The server is going down: keep everything needed to resume.
+            let path = schedule.dir.join(format!("ppo_model_{}_steps.safetensors", ppo.num_timesteps));
+            ppo.save_checkpoint(&path, spec.total_timesteps).map_err(|e| e.to_string())?;
+            job.emit(JobEvent::Checkpoint { path: self.relative(&path), num_timesteps: ppo.num_timesteps });
+        }
+        // Stopped or finished, the model trained so far is kept.
+        let model = self.data_dir.join("models").join(format!("job-{}.safetensors", job.id));
+        ppo.save_model(&model).map_err(|e| e.to_string())?;
+        job.emit(JobEvent::Model { path: self.relative(&model), num_timesteps: ppo.num_timesteps });
+        Ok(outcome)
+    }
+}
+
+impl Runner for LocalRunner {
+    fn run(&self, job: &Job) -> RunOutcome {
+        match self.train(job) {
+            Ok(LearnOutcome::Finished) => RunOutcome::Finished,
+            Ok(LearnOutcome::Cancelled) => RunOutcome::Cancelled,
+            Err(e) => RunOutcome::Failed(e),
+        }
+    }
+}
+
+/// Turns training events into job events.
+struct JobObserver<'a> {
+    job: &'a Job,
+    runner: &'a LocalRunner,
+    frames: FrameStreamer,
+}
+
+impl Observer for JobObserver<'_> {
+    fn on_episode(&mut self, episode: &EpisodeRecord, num_timesteps: u64) {
+        self.job.emit(JobEvent::Episode { num_timesteps, episode: episode.clone() });
+    }
+    fn on_progress(&mut self, record: &ProgressRecord) {
+        self.job.emit(JobEvent::Progress { record: record.clone() });
+    }
+    fn on_checkpoint(&mut self, path: &Path, num_timesteps: u64) {
+        self.job.emit(JobEvent::Checkpoint { path: self.runner.relative(path), num_timesteps });
+    }
+    fn on_step(&mut self, policy: &ActorCritic, num_timesteps: u64) {
+        if self.job.has_viewers() {
+            self.frames.maybe_step(self.job, policy, num_timesteps);
+        }
+    }
+}
+
+/// Plays episodes with the current policy on an env of its own, one step per frame interval,
+/// so that viewers see the robot at up to ~30 frames/s whatever the training speed.
+struct FrameStreamer {
+    env: Box<dyn Env>,
+    obs: Vec<f32>,
+    action: Vec<f32>,
+    rng: EnvRng,
+    ws: Workspace,
+    seed: u64,
+    episode: u64,
+    step: u32,
+    last: Option<Instant>,
+}
+
+impl FrameStreamer {
+    fn new(env_id: &str, seed: u64) -> Result<FrameStreamer, String> {
+        let env = make(env_id, &MakeOptions::default()).map_err(|e| e.to_string())?;
+        let obs = vec![0.0; env.observation_space().flat_dim()];
+        let act_dim = match env.action_space() {
+            crate::rl::space::Space::Discrete { .. } => 1,
+            s => s.flat_dim(),
+        };
+        Ok(FrameStreamer {
+            env,
+            obs,
+            action: vec![0.0; act_dim],
+            rng: seeded(seed),
+            ws: Workspace::default(),
+            seed,
+            episode: 0,
+            step: 0,
+            last: None,
+        })
+    }
+
+    fn maybe_step(&mut self, job: &Job, policy: &ActorCritic, num_timesteps: u64) {
+        if self.last.is_some_and(|t| t.elapsed() < FRAME_INTERVAL) {
+            return;
+        }
+        self.last = Some(Instant::now());
+        let done = if self.step == 0 {
+            let seed = self.seed.wrapping_add(1_000_000).wrapping_add(self.episode);
+            self.env.reset_into(Some(seed), None, &mut self.obs).is_err()
+        } else {
+            policy.predict(&self.obs, true, &mut self.rng, &mut self.ws, &mut self.action);
+            let action = match self.env.action_space() {
+                crate::rl::space::Space::Discrete { .. } => crate::rl::space::Action::Discrete(self.action[0] as usize),
+                _ => crate::rl::space::Action::Box(&self.action),
+            };
+            self.env.step_into(action, &mut self.obs).map(|t| t.terminated || t.truncated).unwrap_or(true)
+        };
+        job.emit(JobEvent::Frame { num_timesteps, episode: self.episode, step: self.step, state: self.env.render_state() });
+        if done {
+            self.episode += 1;
+            self.step = 0;
+        } else {
+            self.step += 1;
+        }
+    }
+}
