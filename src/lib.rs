@@ -1,3 +1,5 @@
 pub mod cli;
 pub mod jobs;
 pub mod rl;
+pub mod store;
+pub mod web;

@@ -1,4 +1,4 @@
-//! `reforco`: the command line. `reforco` alone (or `reforco serve`) will start the playground;
+//! `reforco`: the command line. `reforco` alone (or `reforco serve`) starts the playground server;
 //! the other commands drive the RL core directly.
 
 use std::process::ExitCode;

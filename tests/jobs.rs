@@ -14,17 +14,35 @@ fn spec(owner: &str, total: u64) -> JobSpec {
     config.n_steps = 256;
     config.batch_size = 64;
     config.n_epochs = 2;
-    JobSpec { owner: owner.into(), env_id: "CartPole-v1".into(), config, total_timesteps: total, resume_from: None }
+    JobSpec {
+        owner: owner.into(),
+        env_id: "CartPole-v1".into(),
+        config,
+        total_timesteps: total,
+        resume_from: None,
+    }
 }
 
 fn pool(dir: &std::path::Path, workers: usize, limits: Limits) -> Pool {
-    Pool::new(workers, limits, Arc::new(LocalRunner { data_dir: dir.to_path_buf(), checkpoints_per_run: 4 }))
+    Pool::new(
+        workers,
+        limits,
+        Arc::new(LocalRunner {
+            data_dir: dir.to_path_buf(),
+            checkpoints_per_run: 4,
+        }),
+    )
 }
 
 fn wait_for(job: &Job, pred: impl Fn(JobStatus) -> bool) -> JobStatus {
     let start = Instant::now();
     while !pred(job.status()) {
-        assert!(start.elapsed() < Duration::from_secs(60), "job {} stuck in {:?}", job.id, job.status());
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "job {} stuck in {:?}",
+            job.id,
+            job.status()
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
     job.status()
@@ -57,13 +75,22 @@ fn a_job_runs_to_the_end_and_reports_in_order() {
     assert_eq!(statuses.last(), Some(&JobStatus::Finished));
     assert_eq!(kinds.iter().filter(|k| *k == "progress").count(), 8);
     assert!(kinds.iter().any(|k| k == "episode"));
-    assert!(kinds.iter().any(|k| k == "frame"), "a viewer was subscribed, so frames were played");
+    assert!(
+        kinds.iter().any(|k| k == "frame"),
+        "a viewer was subscribed, so frames were played"
+    );
     let first_progress = kinds.iter().position(|k| k == "progress").unwrap();
-    assert!(kinds[..first_progress].iter().any(|k| k == "episode"), "episodes come as they finish");
+    assert!(
+        kinds[..first_progress].iter().any(|k| k == "episode"),
+        "episodes come as they finish"
+    );
     assert!(dir.path().join("models/job-1.safetensors").exists());
     // A viewer joining after the end gets the whole (bounded) history.
     let (late, _) = job.subscribe();
-    assert_eq!(late.iter().filter(|e| matches!(e, JobEvent::Progress { .. })).count(), 8);
+    assert_eq!(
+        late.iter().filter(|e| matches!(e, JobEvent::Progress { .. })).count(),
+        8
+    );
 }
 
 #[test]
@@ -90,7 +117,10 @@ fn jobs_queue_past_the_pool_size_and_stop_promptly() {
     let latency = t.elapsed();
     // The real figure is measured by the benchmark; this only catches a stop that waits for a rollout.
     assert!(latency < Duration::from_secs(2), "stop took {latency:?}");
-    assert!(dir.path().join("models/job-1.safetensors").exists(), "a stopped job keeps its model");
+    assert!(
+        dir.path().join("models/job-1.safetensors").exists(),
+        "a stopped job keeps its model"
+    );
     wait_for(&c, |s| s == JobStatus::Running);
     pool.stop(3).unwrap();
     wait_for(&c, |s| !s.is_active());
@@ -100,7 +130,11 @@ fn jobs_queue_past_the_pool_size_and_stop_promptly() {
 #[test]
 fn limits_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let limits = Limits { max_timesteps: 100_000, max_active_per_owner: 2, max_queued: 10 };
+    let limits = Limits {
+        max_timesteps: 100_000,
+        max_active_per_owner: 2,
+        max_queued: 10,
+    };
     let pool = pool(dir.path(), 1, limits);
     let e = pool.submit(Job::new(1, spec("ana", 200_000), None)).unwrap_err();
     assert_eq!(e.code(), "limit_timesteps");
@@ -109,7 +143,8 @@ fn limits_are_clear_errors() {
     pool.submit(Job::new(3, spec("ana", 100_000), None)).unwrap();
     let e = pool.submit(Job::new(4, spec("ana", 100_000), None)).unwrap_err();
     assert_eq!(e.code(), "limit_owner_jobs");
-    pool.submit(Job::new(5, spec("bia", 1000), None)).expect("another owner may still submit");
+    pool.submit(Job::new(5, spec("bia", 1000), None))
+        .expect("another owner may still submit");
     pool.shutdown();
 }
 
@@ -133,10 +168,16 @@ fn shutdown_interrupts_running_jobs_with_a_checkpoint_to_resume_from() {
     pool.shutdown();
     assert_eq!(job.status(), JobStatus::Interrupted);
     assert_eq!(queued.status(), JobStatus::Interrupted);
-    let ckpts: Vec<_> = std::fs::read_dir(dir.path().join("checkpoints/job-7")).unwrap().map(|e| e.unwrap().path()).collect();
+    let ckpts: Vec<_> = std::fs::read_dir(dir.path().join("checkpoints/job-7"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     assert_eq!(ckpts.len(), 1);
     let (resumed, total) = reforco::rl::ppo::Ppo::from_checkpoint(&ckpts[0]).unwrap();
     assert_eq!(total, 1_000_000);
     assert!(resumed.num_timesteps > 0);
-    assert!(matches!(pool.submit(Job::new(9, spec("c", 10), None)), Err(PoolError::ShuttingDown)));
+    assert!(matches!(
+        pool.submit(Job::new(9, spec("c", 10), None)),
+        Err(PoolError::ShuttingDown)
+    ));
 }

@@ -16,15 +16,22 @@ pub use train::TrainArgs;
 
 /// Reforço: a playground for "Introdução a Aprendizado por Reforço" — Gymnasium-exact envs and
 /// SB3-faithful PPO, fast on a laptop CPU.
+///
+/// Without a command, starts the playground server (the same as `reforco serve`).
 #[derive(Parser, Debug)]
-#[command(name = "reforco", version, about)]
+#[command(name = "reforco", version, about, args_conflicts_with_subcommands = true)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The server's flags when no command is given.
+    #[command(flatten)]
+    pub serve: crate::web::ServeArgs,
 }
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// Start the playground server (the default command).
+    Serve(crate::web::ServeArgs),
     /// Train PPO on an env and save the model.
     Train(Box<TrainArgs>),
     /// Evaluate a saved model (or a baseline policy) and print a JSON summary.
@@ -57,12 +64,8 @@ pub type CliResult = Result<(), Box<dyn std::error::Error>>;
 
 pub fn run(cli: Cli) -> CliResult {
     match cli.command {
-        None => {
-            use clap::CommandFactory;
-            Cli::command().print_help()?;
-            println!();
-            Ok(())
-        }
+        None => serve(cli.serve),
+        Some(Command::Serve(a)) => serve(a),
         Some(Command::Train(a)) => train::run(*a),
         Some(Command::Eval(a)) => eval::run(a),
         Some(Command::CheckEnv(a)) => check_env(a),
@@ -70,6 +73,31 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Bench(a)) => bench::run(a),
     }
+}
+
+/// `reforco serve`: resolves the settings (flag > env > default), starts logging and a
+/// multi-threaded tokio runtime, and serves until Ctrl-C or SIGTERM.
+fn serve(args: crate::web::ServeArgs) -> CliResult {
+    let settings = crate::web::Settings::from_env(&args)?;
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    // A second call (a test running commands in-process) keeps the first subscriber.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .try_init();
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    runtime.block_on(async {
+        let app = crate::web::Application::build(settings).await?;
+        println!("Reforço em {}", app.url());
+        if app.local_addr().ip().is_unspecified() {
+            println!("(aceitando conexões de outras máquinas em {})", app.local_addr());
+        }
+        app.run_until_stopped(crate::web::shutdown_signal()).await?;
+        println!("Reforço encerrado.");
+        Ok(())
+    })
 }
 
 /// Parses `--kwargs` JSON into make options.

@@ -11,36 +11,8 @@ use serde_json::Value;
 use crate::rl::logger::ProgressRecord;
 use crate::rl::vec_env::EpisodeRecord;
 
-/// The life of a job: `queued → running → finished | stopped | failed | interrupted`, and back to
-/// `queued` on resume. The same names in Rust, JSON, SQL and JS.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum JobStatus {
-    Queued,
-    Running,
-    Finished,
-    Stopped,
-    Failed,
-    Interrupted,
-}
-
-impl JobStatus {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            JobStatus::Queued => "queued",
-            JobStatus::Running => "running",
-            JobStatus::Finished => "finished",
-            JobStatus::Stopped => "stopped",
-            JobStatus::Failed => "failed",
-            JobStatus::Interrupted => "interrupted",
-        }
-    }
-
-    /// Whether the job is waiting for or holding a worker.
-    pub fn is_active(self) -> bool {
-        matches!(self, JobStatus::Queued | JobStatus::Running)
-    }
-}
+/// The life of a job; one enum for the store, the jobs layer, the API and the pages.
+pub use crate::store::JobStatus;
 
 /// One message to viewers, tagged by `"type"` in JSON.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -63,7 +35,12 @@ pub enum JobEvent {
         episode: EpisodeRecord,
     },
     /// One step of the viewer episode played with the current policy: the env's `render_state`.
-    Frame { num_timesteps: u64, episode: u64, step: u32, state: Value },
+    Frame {
+        num_timesteps: u64,
+        episode: u64,
+        step: u32,
+        state: Value,
+    },
     /// A checkpoint was written (path relative to the data dir).
     Checkpoint { path: String, num_timesteps: u64 },
     /// The model was saved (at the end, or when stopped), path relative to the data dir.
@@ -106,7 +83,12 @@ impl History {
 
     /// The events a late viewer receives first, oldest first: status, then progress, then episodes.
     pub fn replay(&self) -> Vec<JobEvent> {
-        self.status.iter().chain(&self.progress).chain(&self.episodes).cloned().collect()
+        self.status
+            .iter()
+            .chain(&self.progress)
+            .chain(&self.episodes)
+            .cloned()
+            .collect()
     }
 }
 
@@ -116,10 +98,27 @@ mod tests {
 
     #[test]
     fn events_serialise_tagged_by_type() {
-        let e = JobEvent::Status { status: JobStatus::Queued, queue_position: Some(2), error: None };
-        assert_eq!(serde_json::to_value(&e).unwrap(), serde_json::json!({"type": "status", "status": "queued", "queue_position": 2}));
-        let ep = EpisodeRecord { env_index: 1, ep_return: 10.0, length: 10, is_success: None, truncated: false };
-        let v = serde_json::to_value(JobEvent::Episode { num_timesteps: 80, episode: ep }).unwrap();
+        let e = JobEvent::Status {
+            status: JobStatus::Queued,
+            queue_position: Some(2),
+            error: None,
+        };
+        assert_eq!(
+            serde_json::to_value(&e).unwrap(),
+            serde_json::json!({"type": "status", "status": "queued", "queue_position": 2})
+        );
+        let ep = EpisodeRecord {
+            env_index: 1,
+            ep_return: 10.0,
+            length: 10,
+            is_success: None,
+            truncated: false,
+        };
+        let v = serde_json::to_value(JobEvent::Episode {
+            num_timesteps: 80,
+            episode: ep,
+        })
+        .unwrap();
         assert_eq!(v["type"], "episode");
         assert_eq!(v["return"], 10.0);
         assert_eq!(v["num_timesteps"], 80);

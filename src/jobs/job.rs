@@ -47,7 +47,11 @@ pub struct Job {
 
 impl std::fmt::Debug for Job {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Job").field("id", &self.id).field("status", &self.status()).field("spec", &self.spec).finish()
+        f.debug_struct("Job")
+            .field("id", &self.id)
+            .field("status", &self.status())
+            .field("spec", &self.spec)
+            .finish()
     }
 }
 
@@ -72,7 +76,11 @@ impl Job {
     /// Sets the status and tells everyone.
     pub fn set_status(&self, status: JobStatus, queue_position: Option<usize>, error: Option<String>) {
         *self.status.lock().expect("status lock") = status;
-        self.emit(JobEvent::Status { status, queue_position, error });
+        self.emit(JobEvent::Status {
+            status,
+            queue_position,
+            error,
+        });
     }
 
     /// Sends `event` to live viewers and, except frames, to the history and the persistence sink.

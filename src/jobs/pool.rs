@@ -23,7 +23,11 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_timesteps: 2_000_000, max_active_per_owner: 3, max_queued: 200 }
+        Limits {
+            max_timesteps: 2_000_000,
+            max_active_per_owner: 3,
+            max_queued: 200,
+        }
     }
 }
 
@@ -77,7 +81,12 @@ pub struct Pool {
 impl Pool {
     /// Starts `workers` threads (at least one) that run jobs with `runner`.
     pub fn new(workers: usize, limits: Limits, runner: Arc<dyn Runner>) -> Pool {
-        let shared = Arc::new(Shared { state: Mutex::new(State::default()), work: Condvar::new(), limits, runner });
+        let shared = Arc::new(Shared {
+            state: Mutex::new(State::default()),
+            work: Condvar::new(),
+            limits,
+            runner,
+        });
         let handles = (0..workers.max(1))
             .map(|i| {
                 let shared = shared.clone();
@@ -87,7 +96,10 @@ impl Pool {
                     .expect("spawn worker thread")
             })
             .collect();
-        Pool { shared, workers: Mutex::new(handles) }
+        Pool {
+            shared,
+            workers: Mutex::new(handles),
+        }
     }
 
     pub fn limits(&self) -> &Limits {
@@ -98,7 +110,10 @@ impl Pool {
     pub fn submit(&self, job: Job) -> Result<Arc<Job>, PoolError> {
         let limits = &self.shared.limits;
         if job.spec.total_timesteps > limits.max_timesteps {
-            return Err(PoolError::TooManyTimesteps { asked: job.spec.total_timesteps, limit: limits.max_timesteps });
+            return Err(PoolError::TooManyTimesteps {
+                asked: job.spec.total_timesteps,
+                limit: limits.max_timesteps,
+            });
         }
         let mut st = self.shared.state.lock().expect("pool lock");
         if st.shutting_down {
@@ -106,7 +121,11 @@ impl Pool {
         }
         let active = st.active.values().filter(|j| j.spec.owner == job.spec.owner).count();
         if active >= limits.max_active_per_owner {
-            return Err(PoolError::OwnerLimit { owner: job.spec.owner.clone(), active, limit: limits.max_active_per_owner });
+            return Err(PoolError::OwnerLimit {
+                owner: job.spec.owner.clone(),
+                active,
+                limit: limits.max_active_per_owner,
+            });
         }
         if st.queue.len() >= limits.max_queued {
             return Err(PoolError::QueueFull(st.queue.len()));
@@ -126,7 +145,13 @@ impl Pool {
 
     /// 0-based place in the queue, if queued.
     pub fn queue_position(&self, id: JobId) -> Option<usize> {
-        self.shared.state.lock().expect("pool lock").queue.iter().position(|j| j.id == id)
+        self.shared
+            .state
+            .lock()
+            .expect("pool lock")
+            .queue
+            .iter()
+            .position(|j| j.id == id)
     }
 
     /// Stops a job: a queued one leaves the queue at once (`stopped`); a running one is cancelled
@@ -192,8 +217,9 @@ fn worker(shared: &Shared) {
         };
         job.set_status(JobStatus::Running, None, None);
         // A bug in one job must not take the worker (and the queue behind it) down.
-        let outcome = catch_unwind(AssertUnwindSafe(|| shared.runner.run(&job)))
-            .unwrap_or_else(|_| RunOutcome::Failed("erro interno durante o treino (panic); veja o log do servidor".into()));
+        let outcome = catch_unwind(AssertUnwindSafe(|| shared.runner.run(&job))).unwrap_or_else(|_| {
+            RunOutcome::Failed("erro interno durante o treino (panic); veja o log do servidor".into())
+        });
         let (status, error) = match outcome {
             RunOutcome::Finished => (JobStatus::Finished, None),
             RunOutcome::Cancelled if job.was_interrupted() => (JobStatus::Interrupted, None),

@@ -41,7 +41,10 @@ const FRAME_INTERVAL: Duration = Duration::from_millis(33);
 
 impl LocalRunner {
     fn relative(&self, path: &Path) -> String {
-        path.strip_prefix(&self.data_dir).unwrap_or(path).to_string_lossy().into_owned()
+        path.strip_prefix(&self.data_dir)
+            .unwrap_or(path)
+            .to_string_lossy()
+            .into_owned()
     }
 
     fn train(&self, job: &Job) -> Result<LearnOutcome, String> {
@@ -56,18 +59,33 @@ impl LocalRunner {
             dir: self.data_dir.join("checkpoints").join(format!("job-{}", job.id)),
             prefix: "ppo_model".into(),
         };
-        let mut observer = JobObserver { job, runner: self, frames: FrameStreamer::new(&spec.env_id, spec.config.seed)? };
-        let outcome = ppo.learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule)).map_err(|e| e.to_string())?;
+        let mut observer = JobObserver {
+            job,
+            runner: self,
+            frames: FrameStreamer::new(&spec.env_id, spec.config.seed)?,
+        };
+        let outcome = ppo
+            .learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule))
+            .map_err(|e| e.to_string())?;
         if outcome == LearnOutcome::Cancelled && job.was_interrupted() {
             // The server is going down: keep everything needed to resume.
-            let path = schedule.dir.join(format!("ppo_model_{}_steps.safetensors", ppo.num_timesteps));
-            ppo.save_checkpoint(&path, spec.total_timesteps).map_err(|e| e.to_string())?;
-            job.emit(JobEvent::Checkpoint { path: self.relative(&path), num_timesteps: ppo.num_timesteps });
+            let path = schedule
+                .dir
+                .join(format!("ppo_model_{}_steps.safetensors", ppo.num_timesteps));
+            ppo.save_checkpoint(&path, spec.total_timesteps)
+                .map_err(|e| e.to_string())?;
+            job.emit(JobEvent::Checkpoint {
+                path: self.relative(&path),
+                num_timesteps: ppo.num_timesteps,
+            });
         }
         // Stopped or finished, the model trained so far is kept.
         let model = self.data_dir.join("models").join(format!("job-{}.safetensors", job.id));
         ppo.save_model(&model).map_err(|e| e.to_string())?;
-        job.emit(JobEvent::Model { path: self.relative(&model), num_timesteps: ppo.num_timesteps });
+        job.emit(JobEvent::Model {
+            path: self.relative(&model),
+            num_timesteps: ppo.num_timesteps,
+        });
         Ok(outcome)
     }
 }
@@ -91,13 +109,19 @@ struct JobObserver<'a> {
 
 impl Observer for JobObserver<'_> {
     fn on_episode(&mut self, episode: &EpisodeRecord, num_timesteps: u64) {
-        self.job.emit(JobEvent::Episode { num_timesteps, episode: episode.clone() });
+        self.job.emit(JobEvent::Episode {
+            num_timesteps,
+            episode: episode.clone(),
+        });
     }
     fn on_progress(&mut self, record: &ProgressRecord) {
         self.job.emit(JobEvent::Progress { record: record.clone() });
     }
     fn on_checkpoint(&mut self, path: &Path, num_timesteps: u64) {
-        self.job.emit(JobEvent::Checkpoint { path: self.runner.relative(path), num_timesteps });
+        self.job.emit(JobEvent::Checkpoint {
+            path: self.runner.relative(path),
+            num_timesteps,
+        });
     }
     fn on_step(&mut self, policy: &ActorCritic, num_timesteps: u64) {
         if self.job.has_viewers() {
@@ -155,9 +179,17 @@ impl FrameStreamer {
                 crate::rl::space::Space::Discrete { .. } => crate::rl::space::Action::Discrete(self.action[0] as usize),
                 _ => crate::rl::space::Action::Box(&self.action),
             };
-            self.env.step_into(action, &mut self.obs).map(|t| t.terminated || t.truncated).unwrap_or(true)
+            self.env
+                .step_into(action, &mut self.obs)
+                .map(|t| t.terminated || t.truncated)
+                .unwrap_or(true)
         };
-        job.emit(JobEvent::Frame { num_timesteps, episode: self.episode, step: self.step, state: self.env.render_state() });
+        job.emit(JobEvent::Frame {
+            num_timesteps,
+            episode: self.episode,
+            step: self.step,
+            state: self.env.render_state(),
+        });
         if done {
             self.episode += 1;
             self.step = 0;

@@ -1,0 +1,142 @@
+//! Evaluations of a job's model, each with the random policy's baseline on the same seeds.
+
+use rusqlite::{params, OptionalExtension, Row};
+use serde::Serialize;
+use serde_json::Value;
+
+use super::jobs::JobId;
+use super::{get_json, get_u64, now_ms, to_sql_int, Result, Store, StoreError};
+
+/// An evaluation to insert. `result` and `baseline` are `rl::eval::EvalResult`s as JSON:
+/// `serde_json::to_value(&eval_result)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NewEvaluation {
+    pub job_id: JobId,
+    /// The evaluated model's step count.
+    pub num_timesteps: u64,
+    pub n_eval_episodes: u32,
+    pub deterministic: bool,
+    /// Episode `k` was reset with `seed + k`.
+    pub seed: u64,
+    pub result: Value,
+    /// The random policy on the same seeds, where it was evaluated.
+    pub baseline: Option<Value>,
+}
+
+/// A stored evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Evaluation {
+    pub id: i64,
+    pub job_id: JobId,
+    /// Unix milliseconds.
+    pub created_ms: i64,
+    pub num_timesteps: u64,
+    pub n_eval_episodes: u32,
+    pub deterministic: bool,
+    pub seed: u64,
+    pub result: Value,
+    pub baseline: Option<Value>,
+}
+
+impl Evaluation {
+    /// `result.mean_reward`.
+    pub fn mean_reward(&self) -> Option<f64> {
+        self.result.get("mean_reward").and_then(Value::as_f64)
+    }
+    /// `result.success_rate`, where the env reports success.
+    pub fn success_rate(&self) -> Option<f64> {
+        self.result.get("success_rate").and_then(Value::as_f64)
+    }
+}
+
+const EVAL_COLUMNS: &str =
+    "id, job_id, created_ms, num_timesteps, n_eval_episodes, deterministic, seed, result, baseline";
+
+fn evaluation_from_row(row: &Row<'_>) -> rusqlite::Result<Evaluation> {
+    let n: i64 = row.get(4)?;
+    let baseline: Option<String> = row.get(8)?;
+    let baseline = match baseline {
+        None => None,
+        Some(text) => Some(
+            serde_json::from_str(&text)
+                .map_err(|e| rusqlite::Error::FromSqlConversionFailure(8, rusqlite::types::Type::Text, Box::new(e)))?,
+        ),
+    };
+    Ok(Evaluation {
+        id: row.get(0)?,
+        job_id: row.get(1)?,
+        created_ms: row.get(2)?,
+        num_timesteps: get_u64(row, 3)?,
+        n_eval_episodes: u32::try_from(n).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(4, n))?,
+        deterministic: row.get(5)?,
+        seed: row.get::<_, i64>(6)? as u64,
+        result: get_json(row, 7)?,
+        baseline,
+    })
+}
+
+impl Store {
+    /// Inserts an evaluation of a job's model.
+    pub fn insert_evaluation(&self, new: &NewEvaluation) -> Result<Evaluation> {
+        let steps = to_sql_int(new.num_timesteps, "num_timesteps")?;
+        let result = serde_json::to_string(&new.result).map_err(|source| StoreError::Json {
+            what: "evaluation result",
+            source,
+        })?;
+        let baseline = match &new.baseline {
+            None => None,
+            Some(b) => Some(serde_json::to_string(b).map_err(|source| StoreError::Json {
+                what: "evaluation baseline",
+                source,
+            })?),
+        };
+        let tx = self.write_tx()?;
+        let exists: i64 = tx.query_row("SELECT count(*) FROM jobs WHERE id = ?1", [new.job_id], |r| r.get(0))?;
+        if exists == 0 {
+            return Err(StoreError::JobNotFound(new.job_id));
+        }
+        let evaluation = tx.query_row(
+            &format!(
+                "INSERT INTO evaluations
+                     (job_id, created_ms, num_timesteps, n_eval_episodes, deterministic, seed, result, baseline)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) RETURNING {EVAL_COLUMNS}"
+            ),
+            params![
+                new.job_id,
+                now_ms(),
+                steps,
+                new.n_eval_episodes,
+                new.deterministic,
+                new.seed as i64,
+                result,
+                baseline
+            ],
+            evaluation_from_row,
+        )?;
+        tx.commit()?;
+        Ok(evaluation)
+    }
+
+    /// The evaluation, or [`StoreError::EvaluationNotFound`].
+    pub fn get_evaluation(&self, id: i64) -> Result<Evaluation> {
+        self.conn
+            .query_row(
+                &format!("SELECT {EVAL_COLUMNS} FROM evaluations WHERE id = ?1"),
+                [id],
+                evaluation_from_row,
+            )
+            .optional()?
+            .ok_or(StoreError::EvaluationNotFound(id))
+    }
+
+    /// The job's evaluations, oldest first.
+    pub fn list_evaluations(&self, job_id: JobId) -> Result<Vec<Evaluation>> {
+        let mut stmt = self.conn.prepare_cached(&format!(
+            "SELECT {EVAL_COLUMNS} FROM evaluations WHERE job_id = ?1 ORDER BY id"
+        ))?;
+        let rows = stmt
+            .query_map([job_id], evaluation_from_row)?
+            .collect::<rusqlite::Result<_>>()?;
+        Ok(rows)
+    }
+}

@@ -1,0 +1,166 @@
+//! The schema, as an ordered list of migrations. Migration `i` (0-based) takes the database from version `i`
+//! to `i + 1`; the version is `PRAGMA user_version`. Pending migrations are applied in one transaction with
+//! the version bump, so a crash leaves the database at the old version or the new one, never in between.
+//!
+//! Never edit a migration that has shipped: append a new one.
+
+use std::path::Path;
+
+use rusqlite::{Connection, Transaction, TransactionBehavior};
+
+use super::{Result, StoreError};
+
+/// Version 1: jobs, their progress records and episodes, evaluations, and model/checkpoint files.
+const V1: &str = r#"
+CREATE TABLE jobs (
+    id                  INTEGER PRIMARY KEY AUTOINCREMENT,  -- AUTOINCREMENT: a deleted job's id is never reused
+    owner               TEXT NOT NULL,
+    env_id              TEXT NOT NULL,
+    preset              TEXT,
+    hyperparameters     TEXT NOT NULL CHECK (json_valid(hyperparameters)),  -- the resolved PpoConfig
+    total_timesteps     INTEGER NOT NULL CHECK (total_timesteps >= 0),
+    seed                INTEGER NOT NULL,  -- the u64 seed's bits as i64; the JSON holds the number as is
+    n_envs              INTEGER NOT NULL CHECK (n_envs >= 1),
+    status              TEXT NOT NULL DEFAULT 'queued'
+                        CHECK (status IN ('queued', 'running', 'finished', 'stopped', 'failed', 'interrupted')),
+    error               TEXT,
+    created_ms          INTEGER NOT NULL,
+    started_ms          INTEGER,
+    finished_ms         INTEGER,
+    num_timesteps       INTEGER NOT NULL DEFAULT 0 CHECK (num_timesteps >= 0),
+    final_evaluation_id INTEGER REFERENCES evaluations (id) ON DELETE SET NULL
+);
+CREATE INDEX jobs_owner_status ON jobs (owner, status);
+CREATE INDEX jobs_status ON jobs (status);
+
+-- One row per rollout + update: the logger's record (SB3's keys) as a flat JSON object.
+CREATE TABLE progress (
+    id            INTEGER PRIMARY KEY,
+    job_id        INTEGER NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+    iteration     INTEGER NOT NULL CHECK (iteration >= 0),
+    num_timesteps INTEGER NOT NULL CHECK (num_timesteps >= 0),
+    record        TEXT NOT NULL CHECK (json_valid(record)),
+    created_ms    INTEGER NOT NULL,
+    UNIQUE (job_id, iteration)
+);
+
+-- One row per finished episode of any of the job's envs.
+CREATE TABLE episodes (
+    id            INTEGER PRIMARY KEY AUTOINCREMENT,  -- the paging cursor: never reused after truncate_after
+    job_id        INTEGER NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+    num_timesteps INTEGER NOT NULL CHECK (num_timesteps >= 0),  -- the job's step count when it ended
+    env_index     INTEGER NOT NULL CHECK (env_index >= 0),
+    ep_return     REAL,  -- NULL stands for a non-finite return (SQLite stores NaN as NULL)
+    length        INTEGER NOT NULL CHECK (length >= 0),
+    is_success    INTEGER CHECK (is_success IN (0, 1)),  -- NULL where the env reports no success
+    truncated     INTEGER NOT NULL CHECK (truncated IN (0, 1))
+);
+CREATE INDEX episodes_job ON episodes (job_id, id);
+
+CREATE TABLE evaluations (
+    id              INTEGER PRIMARY KEY AUTOINCREMENT,
+    job_id          INTEGER NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+    created_ms      INTEGER NOT NULL,
+    num_timesteps   INTEGER NOT NULL CHECK (num_timesteps >= 0),  -- the evaluated model's step count
+    n_eval_episodes INTEGER NOT NULL CHECK (n_eval_episodes >= 1),
+    deterministic   INTEGER NOT NULL CHECK (deterministic IN (0, 1)),
+    seed            INTEGER NOT NULL,
+    result          TEXT NOT NULL CHECK (json_valid(result)),  -- rl::eval::EvalResult
+    baseline        TEXT CHECK (baseline IS NULL OR json_valid(baseline))  -- the random policy, same seeds
+);
+CREATE INDEX evaluations_job ON evaluations (job_id, id);
+
+-- Model and checkpoint files; path is relative to the data dir, '/'-separated.
+CREATE TABLE files (
+    id            INTEGER PRIMARY KEY AUTOINCREMENT,
+    job_id        INTEGER NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+    kind          TEXT NOT NULL CHECK (kind IN ('model', 'checkpoint')),
+    path          TEXT NOT NULL UNIQUE,
+    num_timesteps INTEGER NOT NULL CHECK (num_timesteps >= 0),
+    size_bytes    INTEGER NOT NULL CHECK (size_bytes >= 0),
+    created_ms    INTEGER NOT NULL
+);
+CREATE INDEX files_job ON files (job_id, kind, num_timesteps);
+"#;
+
+/// The migrations, in order.
+const MIGRATIONS: &[&str] = &[V1];
+
+/// The schema version this build writes and reads.
+pub const SCHEMA_VERSION: u32 = MIGRATIONS.len() as u32;
+
+/// Applies the pending migrations; returns the version reached.
+pub(crate) fn migrate(conn: &Connection, db_path: &Path) -> Result<u32> {
+    // IMMEDIATE: two processes opening a new data dir at once apply the migrations once; the second waits for
+    // the first and then reads the new version.
+    let tx = Transaction::new_unchecked(conn, TransactionBehavior::Immediate)?;
+    let found: u32 = tx.pragma_query_value(None, "user_version", |row| row.get(0))?;
+    if found > SCHEMA_VERSION {
+        return Err(StoreError::SchemaTooNew {
+            path: db_path.to_path_buf(),
+            found,
+            supported: SCHEMA_VERSION,
+        });
+    }
+    for sql in &MIGRATIONS[found as usize..] {
+        tx.execute_batch(sql)?;
+    }
+    if found < SCHEMA_VERSION {
+        tx.pragma_update(None, "user_version", SCHEMA_VERSION)?;
+    }
+    tx.commit()?;
+    Ok(SCHEMA_VERSION)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn version(conn: &Connection) -> u32 {
+        conn.pragma_query_value(None, "user_version", |row| row.get(0)).unwrap()
+    }
+
+    #[test]
+    fn applies_once_and_is_idempotent() {
+        let conn = Connection::open_in_memory().unwrap();
+        assert_eq!(version(&conn), 0);
+        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), SCHEMA_VERSION);
+        assert_eq!(version(&conn), SCHEMA_VERSION);
+        // A second run applies nothing (re-running V1 would fail: its tables exist).
+        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), SCHEMA_VERSION);
+        let tables: i64 = conn
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%'",
+                [],
+                |r| r.get(0),
+            )
+            .unwrap();
+        assert_eq!(tables, 5);
+    }
+
+    #[test]
+    fn refuses_a_newer_database() {
+        let conn = Connection::open_in_memory().unwrap();
+        conn.pragma_update(None, "user_version", SCHEMA_VERSION + 1).unwrap();
+        let err = migrate(&conn, Path::new("x.sqlite3")).unwrap_err();
+        assert!(
+            matches!(err, StoreError::SchemaTooNew { found, .. } if found == SCHEMA_VERSION + 1),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_failing_migration_leaves_the_version_unchanged() {
+        let conn = Connection::open_in_memory().unwrap();
+        // A table V1 wants to create already exists: V1 fails, and nothing of it stays.
+        conn.execute_batch("CREATE TABLE files (x INTEGER)").unwrap();
+        assert!(migrate(&conn, Path::new(":memory:")).is_err());
+        assert_eq!(version(&conn), 0);
+        let jobs: i64 = conn
+            .query_row("SELECT count(*) FROM sqlite_master WHERE name = 'jobs'", [], |r| {
+                r.get(0)
+            })
+            .unwrap();
+        assert_eq!(jobs, 0);
+    }
+}

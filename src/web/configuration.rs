@@ -1,0 +1,230 @@
+//! The server's settings: where it listens, where it keeps its data, how many jobs train at once.
+//!
+//! Each setting comes from a command-line flag, else from an environment variable, else from its
+//! default (flag > env > default):
+//!
+//! | setting    | flag         | variable           | default                         |
+//! |------------|--------------|--------------------|---------------------------------|
+//! | `addr`     | `--addr`     | `REFORCO_ADDR`     | `127.0.0.1:8080`                |
+//! | `data_dir` | `--data-dir` | `REFORCO_DATA_DIR` | `./data`                        |
+//! | `workers`  | `--workers`  | `REFORCO_WORKERS`  | the number of cores             |
+//!
+//! An environment variable that is set but empty counts as unset.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+/// The address the server listens on when none is given.
+pub const DEFAULT_ADDR: &str = "127.0.0.1:8080";
+/// The data directory when none is given (relative to the working directory).
+pub const DEFAULT_DATA_DIR: &str = "data";
+
+pub const ENV_ADDR: &str = "REFORCO_ADDR";
+pub const ENV_DATA_DIR: &str = "REFORCO_DATA_DIR";
+pub const ENV_WORKERS: &str = "REFORCO_WORKERS";
+
+/// The resolved settings of one server.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Settings {
+    /// Address to bind; port 0 picks a free port (tests do this).
+    pub addr: SocketAddr,
+    /// Directory of the database, models and checkpoints; created at start-up if missing.
+    pub data_dir: PathBuf,
+    /// Training jobs that run at once, each on its own thread (at least 1).
+    pub workers: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            addr: DEFAULT_ADDR.parse().expect("the default address parses"),
+            data_dir: PathBuf::from(DEFAULT_DATA_DIR),
+            workers: default_workers(),
+        }
+    }
+}
+
+/// The number of cores, or 1 when it cannot be told.
+pub fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The `serve` command's flags, as typed. Values stay strings here so that a bad flag and a bad
+/// environment variable are reported the same way, in Portuguese, by [`Settings::from_sources`].
+#[derive(clap::Args, Clone, Debug, Default, PartialEq, Eq)]
+pub struct ServeArgs {
+    /// Address to listen on, IP:port [env: REFORCO_ADDR] [default: 127.0.0.1:8080].
+    #[arg(long, value_name = "IP:PORT")]
+    pub addr: Option<String>,
+    /// Directory for the database, models and checkpoints [env: REFORCO_DATA_DIR] [default: ./data].
+    #[arg(long, value_name = "DIR")]
+    pub data_dir: Option<PathBuf>,
+    /// Training jobs run at once [env: REFORCO_WORKERS] [default: the number of cores].
+    #[arg(long, value_name = "N")]
+    pub workers: Option<String>,
+}
+
+/// A setting whose value could not be read, worded for the terminal.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("valor inválido para {source_name}: \"{value}\"; {expected}")]
+pub struct ConfigurationError {
+    /// The flag (`--addr`) or the environment variable (`REFORCO_ADDR`) that held the value.
+    pub source_name: String,
+    pub value: String,
+    pub expected: String,
+}
+
+impl Settings {
+    /// Reads the settings from the process's environment variables under `flags`.
+    pub fn from_env(flags: &ServeArgs) -> Result<Self, ConfigurationError> {
+        Self::from_sources(flags, |name| std::env::var(name).ok())
+    }
+
+    /// Resolves each setting as flag > `env(name)` > default. `env` looks a variable up by name;
+    /// tests pass a closure over a map instead of touching the process's environment.
+    pub fn from_sources(flags: &ServeArgs, env: impl Fn(&str) -> Option<String>) -> Result<Self, ConfigurationError> {
+        let env = |name: &str| env(name).filter(|v| !v.trim().is_empty());
+        let defaults = Settings::default();
+
+        let addr = match (&flags.addr, env(ENV_ADDR)) {
+            (Some(v), _) => parse_addr("--addr", v)?,
+            (None, Some(v)) => parse_addr(ENV_ADDR, &v)?,
+            (None, None) => defaults.addr,
+        };
+        let data_dir = match (&flags.data_dir, env(ENV_DATA_DIR)) {
+            (Some(v), _) => v.clone(),
+            (None, Some(v)) => PathBuf::from(v),
+            (None, None) => defaults.data_dir,
+        };
+        let workers = match (&flags.workers, env(ENV_WORKERS)) {
+            (Some(v), _) => parse_workers("--workers", v)?,
+            (None, Some(v)) => parse_workers(ENV_WORKERS, &v)?,
+            (None, None) => defaults.workers,
+        };
+        Ok(Self {
+            addr,
+            data_dir,
+            workers,
+        })
+    }
+}
+
+fn invalid(source_name: &str, value: &str, expected: &str) -> ConfigurationError {
+    ConfigurationError {
+        source_name: source_name.to_string(),
+        value: value.to_string(),
+        expected: expected.to_string(),
+    }
+}
+
+fn parse_addr(source_name: &str, value: &str) -> Result<SocketAddr, ConfigurationError> {
+    value.trim().parse().map_err(|_| {
+        invalid(
+            source_name,
+            value,
+            "use IP:porta, por exemplo 127.0.0.1:8080 (só este computador) ou 0.0.0.0:8080 (toda a rede)",
+        )
+    })
+}
+
+fn parse_workers(source_name: &str, value: &str) -> Result<usize, ConfigurationError> {
+    match value.trim().parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(invalid(
+            source_name,
+            value,
+            "use um número inteiro de treinos simultâneos, 1 ou mais (por exemplo, o número de núcleos)",
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+
+    use super::*;
+
+    fn lookup(vars: &[(&str, &str)]) -> impl Fn(&str) -> Option<String> {
+        let map: HashMap<String, String> = vars.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+        move |name| map.get(name).cloned()
+    }
+
+    #[test]
+    fn defaults_when_nothing_is_given() {
+        let s = Settings::from_sources(&ServeArgs::default(), lookup(&[])).unwrap();
+        assert_eq!(s.addr, "127.0.0.1:8080".parse().unwrap());
+        assert_eq!(s.data_dir, PathBuf::from("data"));
+        assert_eq!(s.workers, default_workers());
+        assert!(s.workers >= 1);
+        assert_eq!(s, Settings::default());
+    }
+
+    #[test]
+    fn flag_beats_env_beats_default() {
+        let env = lookup(&[
+            (ENV_ADDR, "0.0.0.0:9000"),
+            (ENV_DATA_DIR, "/var/lib/reforco"),
+            (ENV_WORKERS, "3"),
+        ]);
+        // env over default
+        let s = Settings::from_sources(&ServeArgs::default(), &env).unwrap();
+        assert_eq!(s.addr, "0.0.0.0:9000".parse().unwrap());
+        assert_eq!(s.data_dir, PathBuf::from("/var/lib/reforco"));
+        assert_eq!(s.workers, 3);
+        // flag over env
+        let flags = ServeArgs {
+            addr: Some("127.0.0.1:0".into()),
+            data_dir: Some("/tmp/x".into()),
+            workers: Some("2".into()),
+        };
+        let s = Settings::from_sources(&flags, &env).unwrap();
+        assert_eq!(s.addr, "127.0.0.1:0".parse().unwrap());
+        assert_eq!(s.data_dir, PathBuf::from("/tmp/x"));
+        assert_eq!(s.workers, 2);
+        // one flag, the rest from env
+        let flags = ServeArgs {
+            workers: Some("5".into()),
+            ..Default::default()
+        };
+        let s = Settings::from_sources(&flags, &env).unwrap();
+        assert_eq!((s.addr.port(), s.workers), (9000, 5));
+        // an empty variable counts as unset
+        let s = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_WORKERS, " ")])).unwrap();
+        assert_eq!(s.workers, default_workers());
+        // IPv6 works too
+        let s = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_ADDR, "[::1]:8081")])).unwrap();
+        assert_eq!(s.addr, "[::1]:8081".parse().unwrap());
+    }
+
+    #[test]
+    fn bad_values_name_their_source() {
+        let e = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_ADDR, "localhost")])).unwrap_err();
+        assert_eq!(e.source_name, "REFORCO_ADDR");
+        let msg = e.to_string();
+        assert!(msg.contains("REFORCO_ADDR") && msg.contains("\"localhost\"") && msg.contains("127.0.0.1:8080"));
+
+        for bad in ["0", "-1", "muitos", "2.5"] {
+            let e = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_WORKERS, bad)])).unwrap_err();
+            assert_eq!(e.source_name, "REFORCO_WORKERS", "{bad}");
+            assert!(e.to_string().contains("1 ou mais"));
+        }
+
+        let flags = ServeArgs {
+            addr: Some("8080".into()),
+            ..Default::default()
+        };
+        let e = Settings::from_sources(&flags, lookup(&[])).unwrap_err();
+        assert_eq!(e.source_name, "--addr");
+        // A good flag hides a bad variable: the variable is never read.
+        let flags = ServeArgs {
+            workers: Some("4".into()),
+            ..Default::default()
+        };
+        assert_eq!(
+            Settings::from_sources(&flags, lookup(&[(ENV_WORKERS, "x")]))
+                .unwrap()
+                .workers,
+            4
+        );
+    }
+}

@@ -1,0 +1,140 @@
+//! axum's `Json`, `Path` and `Query`, with their rejections answered as [`ApiError`]s, so a bad
+//! request body or parameter gets the API's JSON error rather than axum's plain text.
+//!
+//! Use these in handlers instead of `axum::Json` and friends:
+//!
+//! ```ignore
+//! async fn create(Json(body): Json<NewJob>) -> Result<(StatusCode, Json<Job>), ApiError> { ... }
+//! ```
+
+use axum::extract::{FromRequest, FromRequestParts, Request};
+use axum::http::request::Parts;
+use axum::response::{IntoResponse, Response};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+use super::error::ApiError;
+
+/// A JSON body (`axum::Json`) whose rejection is a 400 `invalid_json`; also a JSON response.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Json<T>(pub T);
+
+impl<T, S> FromRequest<S> for Json<T>
+where
+    T: DeserializeOwned,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
+        let axum::Json(value) = axum::Json::<T>::from_request(req, state).await?;
+        Ok(Json(value))
+    }
+}
+
+impl<T: Serialize> IntoResponse for Json<T> {
+    fn into_response(self) -> Response {
+        axum::Json(self.0).into_response()
+    }
+}
+
+/// Path parameters (`axum::extract::Path`) whose rejection is a 400 `invalid_path`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Path<T>(pub T);
+
+impl<T, S> FromRequestParts<S> for Path<T>
+where
+    T: DeserializeOwned + Send,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Self::Rejection> {
+        let axum::extract::Path(value) = axum::extract::Path::<T>::from_request_parts(parts, state).await?;
+        Ok(Path(value))
+    }
+}
+
+/// A query string (`axum::extract::Query`) whose rejection is a 400 `invalid_query`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Query<T>(pub T);
+
+impl<T, S> FromRequestParts<S> for Query<T>
+where
+    T: DeserializeOwned,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Self::Rejection> {
+        let axum::extract::Query(value) = axum::extract::Query::<T>::from_request_parts(parts, state).await?;
+        Ok(Query(value))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use axum::body::Body;
+    use axum::http::StatusCode;
+    use serde::Deserialize;
+
+    use super::*;
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Body1 {
+        env: String,
+        seed: Option<u64>,
+    }
+
+    async fn extract(content_type: Option<&str>, body: &str) -> Result<Body1, ApiError> {
+        let mut req = Request::builder().method("POST").uri("/api/x");
+        if let Some(ct) = content_type {
+            req = req.header("content-type", ct);
+        }
+        let req = req.body(Body::from(body.to_string())).unwrap();
+        Json::<Body1>::from_request(req, &()).await.map(|Json(b)| b)
+    }
+
+    #[tokio::test]
+    async fn json_rejections_are_400_invalid_json_saying_what_was_wrong() {
+        let json = Some("application/json");
+        assert_eq!(
+            extract(json, r#"{"env": "CartPole-v1"}"#).await.unwrap().env,
+            "CartPole-v1"
+        );
+
+        let e = extract(json, r#"{"env": "CartPole-v1""#).await.unwrap_err();
+        assert_eq!((e.status, e.code), (StatusCode::BAD_REQUEST, "invalid_json"));
+        assert!(
+            e.message.contains("não é JSON válido") && e.message.contains("linha 1"),
+            "{}",
+            e.message
+        );
+
+        let e = extract(json, r#"{"seed": 1}"#).await.unwrap_err();
+        assert_eq!((e.status, e.code), (StatusCode::BAD_REQUEST, "invalid_json"));
+        assert!(e.message.contains("falta o campo `env`"), "{}", e.message);
+
+        let e = extract(json, r#"{"env": 5}"#).await.unwrap_err();
+        assert!(e.message.contains("env: tipo inválido: inteiro `5`"), "{}", e.message);
+
+        let e = extract(json, r#"{"env": "CartPole-v1", "seed": -1}"#)
+            .await
+            .unwrap_err();
+        assert!(
+            e.message
+                .contains("seed: valor inválido: inteiro `-1`, esperado um inteiro não negativo"),
+            "{}",
+            e.message
+        );
+
+        let e = extract(json, r#"{"env": "CartPole-v1", "sede": 1}"#).await.unwrap_err();
+        assert!(e.message.contains("campo desconhecido `sede`"), "{}", e.message);
+
+        let e = extract(None, r#"{"env": "CartPole-v1"}"#).await.unwrap_err();
+        assert_eq!((e.status, e.code), (StatusCode::BAD_REQUEST, "invalid_json"));
+        assert!(e.message.contains("Content-Type: application/json"), "{}", e.message);
+    }
+}

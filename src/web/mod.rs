@@ -1,0 +1,20 @@
+//! The web layer: axum routes over the RL core (and, as they land, the store and the jobs).
+//!
+//! - [`configuration`]: [`Settings`] from flags, environment variables and defaults;
+//! - [`startup`]: [`Application`] (bind, serve, graceful shutdown) and [`router`];
+//! - [`state`]: [`AppState`], what handlers share;
+//! - [`error`]: [`ApiError`], the one JSON error of the API;
+//! - [`extract`]: `Json`, `Path`, `Query` whose rejections are [`ApiError`]s;
+//! - [`routes`]: one module per resource.
+
+pub mod configuration;
+pub mod error;
+pub mod extract;
+pub mod routes;
+pub mod startup;
+pub mod state;
+
+pub use configuration::{ServeArgs, Settings};
+pub use error::ApiError;
+pub use startup::{router, shutdown_signal, Application, StartupError};
+pub use state::AppState;

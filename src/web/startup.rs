@@ -1,0 +1,153 @@
+//! Start-up: bind the listener, create the data directory, build the router, serve until told to
+//! stop. `Application::build` binds before serving so that a caller (a test) can ask for port 0
+//! and read the port it got.
+
+use std::future::Future;
+use std::io;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use axum::http::StatusCode;
+use axum::routing::get;
+use axum::Router;
+use tokio::net::TcpListener;
+use tower_http::trace::TraceLayer;
+
+use super::configuration::Settings;
+use super::error::{api_method_not_allowed, api_not_found};
+use super::routes;
+use super::state::AppState;
+use crate::rl::env::EnvError;
+
+/// Why the server could not start, worded for the terminal.
+#[derive(Debug, thiserror::Error)]
+pub enum StartupError {
+    #[error("não foi possível criar o diretório de dados {}: {source}", path.display())]
+    DataDir { path: PathBuf, source: io::Error },
+    #[error("não foi possível escutar em {addr}: {source}{}", bind_hint(source))]
+    Bind { addr: SocketAddr, source: io::Error },
+    #[error("não foi possível preparar os ambientes: {0}")]
+    Env(#[from] EnvError),
+}
+
+fn bind_hint(e: &io::Error) -> &'static str {
+    match e.kind() {
+        io::ErrorKind::AddrInUse => {
+            " — a porta já está em uso (outro Reforço aberto?); escolha outra com --addr ou REFORCO_ADDR"
+        }
+        io::ErrorKind::AddrNotAvailable => " — este endereço IP não pertence a este computador",
+        io::ErrorKind::PermissionDenied => " — portas abaixo de 1024 exigem privilégios; use, por exemplo, a 8080",
+        _ => "",
+    }
+}
+
+/// A bound, not yet serving, Reforço server.
+pub struct Application {
+    listener: TcpListener,
+    local_addr: SocketAddr,
+    state: AppState,
+}
+
+impl Application {
+    /// Creates the data directory, prepares the state and binds `settings.addr`.
+    pub async fn build(settings: Settings) -> Result<Self, StartupError> {
+        std::fs::create_dir_all(&settings.data_dir).map_err(|source| StartupError::DataDir {
+            path: settings.data_dir.clone(),
+            source,
+        })?;
+        let addr = settings.addr;
+        let state = AppState::new(settings)?;
+        let listener = TcpListener::bind(addr)
+            .await
+            .map_err(|source| StartupError::Bind { addr, source })?;
+        let local_addr = listener
+            .local_addr()
+            .map_err(|source| StartupError::Bind { addr, source })?;
+        Ok(Self {
+            listener,
+            local_addr,
+            state,
+        })
+    }
+
+    /// The address actually bound (the real port when `settings.addr` had port 0).
+    pub fn local_addr(&self) -> SocketAddr {
+        self.local_addr
+    }
+
+    pub fn port(&self) -> u16 {
+        self.local_addr.port()
+    }
+
+    /// The URL to open in a browser, e.g. `http://127.0.0.1:8080`. When bound to every interface
+    /// (`0.0.0.0` or `::`), the URL names this machine's loopback address.
+    pub fn url(&self) -> String {
+        let mut addr = self.local_addr;
+        if addr.ip().is_unspecified() {
+            addr.set_ip(match addr {
+                SocketAddr::V4(_) => std::net::Ipv4Addr::LOCALHOST.into(),
+                SocketAddr::V6(_) => std::net::Ipv6Addr::LOCALHOST.into(),
+            });
+        }
+        format!("http://{addr}")
+    }
+
+    pub fn state(&self) -> &AppState {
+        &self.state
+    }
+
+    /// Serves until `shutdown` completes, then lets in-flight requests finish.
+    pub async fn run_until_stopped(self, shutdown: impl Future<Output = ()> + Send + 'static) -> io::Result<()> {
+        tracing::info!(addr = %self.local_addr, data_dir = %self.state.settings.data_dir.display(),
+            workers = self.state.settings.workers, "serving");
+        axum::serve(self.listener, router(self.state))
+            .with_graceful_shutdown(shutdown)
+            .await
+    }
+}
+
+/// Every route of the server, with its state. Tests can drive it with `tower::ServiceExt::oneshot`.
+pub fn router(state: AppState) -> Router {
+    let api = Router::new()
+        .merge(routes::envs::routes())
+        .fallback(api_not_found)
+        .method_not_allowed_fallback(api_method_not_allowed);
+    Router::new()
+        .route("/healthz", get(routes::health::healthz))
+        .nest("/api", api)
+        .fallback(page_not_found)
+        .layer(TraceLayer::new_for_http())
+        .with_state(state)
+}
+
+async fn page_not_found() -> (StatusCode, &'static str) {
+    (StatusCode::NOT_FOUND, "Página não encontrada.")
+}
+
+/// Completes on Ctrl-C or, on Unix, SIGTERM: the signal for a graceful shutdown.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        if let Err(error) = tokio::signal::ctrl_c().await {
+            tracing::error!(%error, "cannot listen for Ctrl-C");
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(error) => {
+                tracing::error!(%error, "cannot listen for SIGTERM");
+                std::future::pending::<()>().await;
+            }
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        () = ctrl_c => tracing::info!("Ctrl-C received, shutting down"),
+        () = terminate => tracing::info!("SIGTERM received, shutting down"),
+    }
+}
