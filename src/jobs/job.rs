@@ -12,7 +12,7 @@ use super::events::{History, JobEvent, JobStatus};
 use crate::rl::logger::CancelToken;
 use crate::rl::ppo::PpoConfig;
 
-pub type JobId = i64;
+pub use crate::store::JobId;
 
 /// Messages a live viewer may fall behind by before it starts losing the oldest ones.
 const CHANNEL_CAPACITY: usize = 1024;

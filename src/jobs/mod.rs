@@ -4,10 +4,12 @@
 
 pub mod events;
 pub mod job;
+pub mod persist;
 pub mod pool;
 pub mod runner;
 
 pub use events::{JobEvent, JobStatus};
 pub use job::{Job, JobId, JobSpec, PersistSink};
+pub use persist::spawn_store_writer;
 pub use pool::{Limits, Pool, PoolError};
 pub use runner::{LocalRunner, RunOutcome, Runner};

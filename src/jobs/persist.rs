@@ -1,0 +1,104 @@
+//! The store writer: one thread that drains the jobs' [`PersistSink`](super::PersistSink) into
+//! SQLite, so that nothing on the training path or on tokio's threads waits for the disk.
+//!
+//! Events are written in the order they were emitted, in batches: whatever arrived within
+//! [`BATCH_WINDOW`] of the first event goes in together, progress and episodes of a job in one
+//! transaction each. A status change first flushes what came before it, so the database never
+//! shows a job `finished` without its last records.
+
+use std::collections::BTreeMap;
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use super::events::JobEvent;
+use super::job::JobId;
+use crate::store::{EpisodeRow, FileKind, NewProgress, Store};
+
+/// How long the writer gathers events before writing them.
+pub const BATCH_WINDOW: Duration = Duration::from_millis(250);
+
+#[derive(Default)]
+struct Pending {
+    progress: BTreeMap<JobId, Vec<NewProgress>>,
+    episodes: BTreeMap<JobId, Vec<EpisodeRow>>,
+}
+
+impl Pending {
+    fn flush_job(&mut self, store: &Store, id: JobId) {
+        if let Some(rows) = self.progress.remove(&id) {
+            if let Some(last) = rows.last() {
+                log_err(store.append_progress_batch(id, &rows), id, "progresso");
+                log_err(store.set_num_timesteps(id, last.num_timesteps), id, "passos");
+            }
+        }
+        if let Some(rows) = self.episodes.remove(&id) {
+            log_err(store.append_episodes(id, &rows), id, "episódios");
+        }
+    }
+
+    fn flush_all(&mut self, store: &Store) {
+        let ids: Vec<JobId> = self.progress.keys().chain(self.episodes.keys()).copied().collect();
+        for id in ids {
+            self.flush_job(store, id);
+        }
+    }
+}
+
+fn log_err<T, E: std::fmt::Display>(r: Result<T, E>, job: JobId, what: &str) {
+    if let Err(e) = r {
+        tracing::error!(job, "não consegui gravar {what}: {e}");
+    }
+}
+
+fn apply(store: &Store, pending: &mut Pending, id: JobId, event: &JobEvent) {
+    match event {
+        JobEvent::Status { status, error, .. } => {
+            pending.flush_job(store, id);
+            log_err(store.set_status(id, *status, error.as_deref()), id, "o status");
+        }
+        JobEvent::Progress { record } => pending
+            .progress
+            .entry(id)
+            .or_default()
+            .push(NewProgress::from_record(record.clone())),
+        JobEvent::Episode { num_timesteps, episode } => pending
+            .episodes
+            .entry(id)
+            .or_default()
+            .push(EpisodeRow::from_record(episode, *num_timesteps)),
+        JobEvent::Checkpoint { path, num_timesteps } | JobEvent::Model { path, num_timesteps } => {
+            let kind = if matches!(event, JobEvent::Model { .. }) {
+                FileKind::Model
+            } else {
+                FileKind::Checkpoint
+            };
+            pending.flush_job(store, id);
+            log_err(store.register_file(id, kind, path, *num_timesteps), id, "o arquivo");
+        }
+        JobEvent::Frame { .. } => {}
+    }
+}
+
+/// Starts the writer on its own thread. It ends when every sender of `rx` is gone, after writing
+/// everything they sent.
+pub fn spawn_store_writer(store: Store, rx: Receiver<(JobId, Arc<JobEvent>)>) -> JoinHandle<()> {
+    std::thread::Builder::new()
+        .name("reforco-store-writer".into())
+        .spawn(move || {
+            let mut pending = Pending::default();
+            while let Ok((id, event)) = rx.recv() {
+                apply(&store, &mut pending, id, &event);
+                let deadline = Instant::now() + BATCH_WINDOW;
+                loop {
+                    match rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
+                        Ok((id, event)) => apply(&store, &mut pending, id, &event),
+                        Err(RecvTimeoutError::Timeout) | Err(RecvTimeoutError::Disconnected) => break,
+                    }
+                }
+                pending.flush_all(&store);
+            }
+        })
+        .expect("spawn store writer")
+}
