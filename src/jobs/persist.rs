@@ -7,7 +7,7 @@
 //! shows a job `finished` without its last records.
 
 use std::collections::BTreeMap;
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::mpsc::Receiver;
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -91,11 +91,8 @@ pub fn spawn_store_writer(store: Store, rx: Receiver<(JobId, Arc<JobEvent>)>) ->
             while let Ok((id, event)) = rx.recv() {
                 apply(&store, &mut pending, id, &event);
                 let deadline = Instant::now() + BATCH_WINDOW;
-                loop {
-                    match rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
-                        Ok((id, event)) => apply(&store, &mut pending, id, &event),
-                        Err(RecvTimeoutError::Timeout) | Err(RecvTimeoutError::Disconnected) => break,
-                    }
+                while let Ok((id, event)) = rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
+                    apply(&store, &mut pending, id, &event);
                 }
                 pending.flush_all(&store);
             }
