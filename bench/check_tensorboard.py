@@ -4,8 +4,8 @@ each scalar tag with its number of (step, value) points, the last step and the l
 
 It checks that Reforço's event files (src/rl/tensorboard.rs) are what TensorBoard expects:
 
-    python3 -m venv /work/venv-gym && /work/venv-gym/bin/pip install tensorboard
-    /work/venv-gym/bin/python bench/check_tensorboard.py runs/
+    . bench/venv.sh   # or any venv with tensorboard installed
+    $PY bench/check_tensorboard.py runs/
 
 Exits with status 1 if no run with scalars is found.
 """

@@ -11,7 +11,7 @@
 #
 # Usage (from anywhere):
 #   bench/learning_cartpole.sh
-#   VENV=/work/venv SB3_SEEDS="0 1" bench/learning_cartpole.sh
+#   VENV=path/to/venv SB3_SEEDS="0 1" bench/learning_cartpole.sh
 #   KEEP=/tmp/learning bench/learning_cartpole.sh      # keep models and logs in /tmp/learning
 # Defaults: TUNED_SEEDS="0 1 2 3 4", TUNED_TIMESTEPS=100000, COURSE_SEEDS="0 1 2 3 4",
 # COURSE_TIMESTEPS=150000, SB3_SEEDS="0 1 2", THRESHOLD=475, VENV=bench/.venv (created if missing).
@@ -33,13 +33,8 @@ VENV=${VENV:-bench/.venv}
 
 case "${1:-}" in -h|--help) sed -n '2,20p' "$0"; exit 0 ;; esac
 
-if [ ! -x "$VENV/bin/python" ]; then
-    echo "creating venv $VENV" >&2
-    python3 -m venv "$VENV"
-    "$VENV/bin/pip" install --upgrade pip >&2
-    "$VENV/bin/pip" install stable-baselines3 gymnasium torch >&2
-fi
-PY="$VENV/bin/python"
+# shellcheck source=bench/venv.sh
+. bench/venv.sh
 
 cargo build --release >&2
 REFORCO="$ROOT/target/release/reforco"

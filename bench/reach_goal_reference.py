@@ -7,7 +7,7 @@ global `np.random` (the course's bug: `reset(seed)` did not make episodes reprod
 `ReachGoal-v1` is the same robot, arena, start/goal distributions, 200-step limit and 0.3 m success
 radius, with an egocentric bounded observation and a progress reward so that PPO learns it.
 
-Subcommands (run from the repo root with the venv at /work/venv):
+Subcommands (run from the repo root with a venv made by bench/venv.sh, e.g. bench/.venv/bin/python):
 
     python bench/reach_goal_reference.py controllers            # random / proportional baselines
     python bench/reach_goal_reference.py train --env v1 --preset course --seed 0 --steps 200000

@@ -9,7 +9,7 @@
 #
 # Usage (from anywhere):
 #   bench/side_by_side.sh [--timesteps N] [--env-steps N] [--reps N]
-#   VENV=/work/venv bench/side_by_side.sh          # reuse an existing venv
+#   VENV=path/to/venv bench/side_by_side.sh          # reuse an existing venv
 # Defaults: TIMESTEPS=50000, ENV_STEPS=1000000, REPS=3, VENV=bench/.venv (created if missing with
 # `pip install stable-baselines3 gymnasium torch`). The same settings can come from the environment.
 set -euo pipefail
@@ -33,16 +33,8 @@ while [ $# -gt 0 ]; do
 done
 
 # --- Python side ---------------------------------------------------------------------------------
-if [ ! -x "$VENV/bin/python" ]; then
-    echo "creating venv $VENV" >&2
-    python3 -m venv "$VENV"
-    "$VENV/bin/pip" install --upgrade pip >&2
-    "$VENV/bin/pip" install stable-baselines3 gymnasium torch >&2
-fi
-PY="$VENV/bin/python"
-if ! "$PY" -c "import stable_baselines3, gymnasium, torch" 2>/dev/null; then
-    "$VENV/bin/pip" install stable-baselines3 gymnasium torch >&2
-fi
+# shellcheck source=bench/venv.sh
+. bench/venv.sh
 
 # --- Rust side -----------------------------------------------------------------------------------
 cargo build --release >&2

@@ -360,19 +360,18 @@ fn space_text(space: &Space) -> String {
 // ---------------------------------------------------------------------------------------------
 // Spaces.
 
-fn check_observation_space(c: &mut Checker, space: &Space) -> bool {
-    const CODE: &str = "observation_space";
-    c.ran(CODE);
+/// A malformed space stops the checks that would call the env; `what` says why it matters.
+fn check_space(c: &mut Checker, code: &'static str, space: &Space, what: &str) -> bool {
+    c.ran(code);
     let problems = space.problems();
     if problems.is_empty() {
         return true;
     }
     c.error(
-        CODE,
+        code,
         format!(
-            "O observation_space ({}) está mal formado: {} Sem um espaço de observações válido não \
-             dá para saber o que o agente vai receber (nem montar a rede). Corrija a definição do \
-             espaço; as verificações que chamam reset() e step() foram puladas até lá.",
+            "O {code} ({}) está mal formado: {} {what} Corrija a definição do espaço; as \
+             verificações que chamam reset() e step() foram puladas até lá.",
             space_text(space),
             problems.join(" ")
         ),
@@ -380,24 +379,18 @@ fn check_observation_space(c: &mut Checker, space: &Space) -> bool {
     false
 }
 
+fn check_observation_space(c: &mut Checker, space: &Space) -> bool {
+    let why = "Sem um espaço de observações válido não dá para saber o que o agente vai receber (nem montar a rede).";
+    check_space(c, "observation_space", space, why)
+}
+
 fn check_action_space(c: &mut Checker, space: &Space) -> bool {
-    const CODE: &str = "action_space";
-    c.ran(CODE);
-    let problems = space.problems();
-    if problems.is_empty() {
-        return true;
-    }
-    c.error(
-        CODE,
-        format!(
-            "O action_space ({}) está mal formado: {} Sem um espaço de ações válido o agente não \
-             tem o que escolher. Corrija a definição do espaço; as verificações que chamam \
-             reset() e step() foram puladas até lá.",
-            space_text(space),
-            problems.join(" ")
-        ),
-    );
-    false
+    check_space(
+        c,
+        "action_space",
+        space,
+        "Sem um espaço de ações válido o agente não tem o que escolher.",
+    )
 }
 
 /// Observation boxes may be unbounded (Gymnasium allows it, and CartPole's velocities are); a
