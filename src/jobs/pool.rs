@@ -194,6 +194,14 @@ impl Pool {
     }
 }
 
+impl Pool {
+    /// Drops the pool's references to jobs that ended during shutdown, so that their event
+    /// senders close (the store writer ends when the last one does).
+    pub fn forget_jobs(&self) {
+        self.shared.state.lock().expect("pool lock").active.clear();
+    }
+}
+
 fn announce_positions(queue: &VecDeque<Arc<Job>>) {
     for (i, job) in queue.iter().enumerate() {
         job.set_status(JobStatus::Queued, Some(i), None);

@@ -290,6 +290,39 @@ fn replace_words(text: &str, from: &str, to: &str) -> String {
     out
 }
 
+/// The store: a missing job is 404, a refused status change or an action on an active job 409;
+/// anything else is the server's fault.
+impl From<crate::store::StoreError> for ApiError {
+    fn from(e: crate::store::StoreError) -> Self {
+        use crate::store::StoreError as S;
+        match &e {
+            S::JobNotFound(..) => Self::new(StatusCode::NOT_FOUND, "job_not_found", e.to_string()),
+            S::InvalidTransition { .. } => Self::new(StatusCode::CONFLICT, "invalid_transition", e.to_string()),
+            S::JobActive { .. } => Self::new(StatusCode::CONFLICT, "job_active", e.to_string()),
+            _ => Self::internal(e),
+        }
+    }
+}
+
+/// The pool's limits and states, each with its stable code.
+impl From<crate::jobs::PoolError> for ApiError {
+    fn from(e: crate::jobs::PoolError) -> Self {
+        use crate::jobs::PoolError as P;
+        let status = match e {
+            P::TooManyTimesteps { .. } => StatusCode::UNPROCESSABLE_ENTITY,
+            P::OwnerLimit { .. } => StatusCode::TOO_MANY_REQUESTS,
+            P::QueueFull(_) | P::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
+            P::NotActive(_) => StatusCode::CONFLICT,
+        };
+        let err = Self::new(status, e.code(), e.to_string());
+        if matches!(e, P::TooManyTimesteps { .. }) {
+            err.with_field("total_timesteps")
+        } else {
+            err
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,6 +10,7 @@
 pub mod configuration;
 pub mod error;
 pub mod extract;
+pub mod jobs_service;
 pub mod routes;
 pub mod startup;
 pub mod state;

@@ -28,6 +28,8 @@ pub enum StartupError {
     Bind { addr: SocketAddr, source: io::Error },
     #[error("não foi possível preparar os ambientes: {0}")]
     Env(#[from] EnvError),
+    #[error("não foi possível abrir o banco de dados: {0}")]
+    Store(#[from] crate::store::StoreError),
 }
 
 fn bind_hint(e: &io::Error) -> &'static str {
@@ -100,9 +102,13 @@ impl Application {
     pub async fn run_until_stopped(self, shutdown: impl Future<Output = ()> + Send + 'static) -> io::Result<()> {
         tracing::info!(addr = %self.local_addr, data_dir = %self.state.settings.data_dir.display(),
             workers = self.state.settings.workers, "serving");
-        axum::serve(self.listener, router(self.state))
+        let jobs = self.state.jobs.clone();
+        let served = axum::serve(self.listener, router(self.state))
             .with_graceful_shutdown(shutdown)
-            .await
+            .await;
+        // Running jobs checkpoint and end `interrupted`; the writer stores everything first.
+        let _ = tokio::task::spawn_blocking(move || jobs.shutdown()).await;
+        served
     }
 }
 
@@ -110,6 +116,7 @@ impl Application {
 pub fn router(state: AppState) -> Router {
     let api = Router::new()
         .merge(routes::envs::routes())
+        .merge(routes::jobs::routes())
         .fallback(api_not_found)
         .method_not_allowed_fallback(api_method_not_allowed);
     Router::new()

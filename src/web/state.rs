@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use super::configuration::Settings;
+use super::jobs_service::JobsService;
 use super::routes::envs::EnvCatalog;
 
 #[derive(Clone)]
@@ -11,14 +12,20 @@ pub struct AppState {
     pub settings: Arc<Settings>,
     /// The envs, their spaces, presets and hyperparameter table (`GET /api/envs`).
     pub envs: Arc<EnvCatalog>,
+    /// The store, the worker pool and the store writer.
+    pub jobs: Arc<JobsService>,
 }
 
 impl AppState {
-    /// The state for `settings`: builds each env once to read its spaces.
-    pub fn new(settings: Settings) -> Result<Self, crate::rl::env::EnvError> {
+    /// The state for `settings`: builds each env once to read its spaces, opens the store
+    /// (recovering from a crash) and starts the worker pool.
+    pub fn new(settings: Settings) -> Result<Self, super::startup::StartupError> {
+        let envs = Arc::new(EnvCatalog::build()?);
+        let jobs = JobsService::start(&settings.data_dir, settings.workers, Default::default())?;
         Ok(Self {
             settings: Arc::new(settings),
-            envs: Arc::new(EnvCatalog::build()?),
+            envs,
+            jobs: Arc::new(jobs),
         })
     }
 }

@@ -2,3 +2,4 @@
 
 pub mod envs;
 pub mod health;
+pub mod jobs;

@@ -1,0 +1,82 @@
+//! The server's side of training: the store, the worker pool and the store writer, opened at
+//! start-up (with crash recovery) and closed at shutdown (running jobs checkpoint and end
+//! `interrupted`). Handlers reach SQLite only through [`JobsService::with_store`], on a blocking
+//! thread, never on tokio's workers.
+
+use std::path::Path;
+use std::sync::{mpsc, Arc, Mutex};
+use std::thread::JoinHandle;
+
+use crate::jobs::{spawn_store_writer, Limits, LocalRunner, PersistSink, Pool};
+use crate::store::{Store, StoreError};
+use crate::web::error::ApiError;
+
+pub struct JobsService {
+    store: Arc<Mutex<Store>>,
+    pub pool: Pool,
+    sink: Mutex<Option<PersistSink>>,
+    writer: Mutex<Option<JoinHandle<()>>>,
+}
+
+impl JobsService {
+    /// Opens the store in `data_dir`, recovers from a previous crash (jobs left `running` become
+    /// `interrupted`; files and rows are reconciled), and starts `workers` worker threads.
+    pub fn start(data_dir: &Path, workers: usize, limits: Limits) -> Result<JobsService, StoreError> {
+        let store = Store::open(data_dir)?;
+        let orphans = store.reconcile()?;
+        if !orphans.rows_without_file.is_empty() || !orphans.files_without_row.is_empty() {
+            tracing::warn!(
+                rows = orphans.rows_without_file.len(),
+                files = orphans.files_without_row.len(),
+                "reconciled files and rows left by a crash"
+            );
+        }
+        let interrupted = store.mark_running_as_interrupted()?;
+        if !interrupted.is_empty() {
+            tracing::warn!(
+                ?interrupted,
+                "jobs that were running when the server stopped are now interrupted"
+            );
+        }
+        let (sink, rx) = mpsc::channel();
+        let writer = spawn_store_writer(Store::open(data_dir)?, rx);
+        let runner = LocalRunner {
+            data_dir: data_dir.to_path_buf(),
+            checkpoints_per_run: 10,
+        };
+        Ok(JobsService {
+            store: Arc::new(Mutex::new(store)),
+            pool: Pool::new(workers, limits, Arc::new(runner)),
+            sink: Mutex::new(Some(sink)),
+            writer: Mutex::new(Some(writer)),
+        })
+    }
+
+    /// A sender for a new job's lasting events.
+    pub fn sink(&self) -> Option<PersistSink> {
+        self.sink.lock().expect("sink lock").clone()
+    }
+
+    /// Runs `f` with the store on a blocking thread.
+    pub async fn with_store<T: Send + 'static>(
+        &self,
+        f: impl FnOnce(&Store) -> Result<T, StoreError> + Send + 'static,
+    ) -> Result<T, ApiError> {
+        let store = self.store.clone();
+        tokio::task::spawn_blocking(move || f(&store.lock().expect("store lock")))
+            .await
+            .map_err(ApiError::internal)?
+            .map_err(ApiError::from)
+    }
+
+    /// Interrupts running jobs (they checkpoint), then lets the writer store everything and end.
+    /// Blocking: call it from a blocking thread.
+    pub fn shutdown(&self) {
+        self.pool.shutdown();
+        self.sink.lock().expect("sink lock").take();
+        self.pool.forget_jobs();
+        if let Some(w) = self.writer.lock().expect("writer lock").take() {
+            let _ = w.join();
+        }
+    }
+}
