@@ -198,6 +198,7 @@ async fn jobs_queue_past_the_pool_stop_and_respect_owner_limits() {
 async fn shutdown_leaves_running_jobs_interrupted_and_a_restart_keeps_them() {
     let app = spawn(1, None).await;
     let (_, a) = app.post("/api/jobs", small(1_000_000), "ana").await;
+    let (_, queued) = app.post("/api/jobs", small(1_000_000), "ana").await;
     let id = a["id"].as_i64().unwrap();
     app.wait_status(id, &["running"]).await;
     tokio::time::sleep(Duration::from_millis(300)).await;
@@ -206,5 +207,41 @@ async fn shutdown_leaves_running_jobs_interrupted_and_a_restart_keeps_them() {
     let (_, job) = again.get(&format!("/api/jobs/{id}")).await;
     assert_eq!(job["status"], "interrupted", "{job}");
     assert!(job["num_timesteps"].as_u64().unwrap() > 0);
+    let (_, waiting) = again.get(&format!("/api/jobs/{}", queued["id"])).await;
+    assert_eq!(
+        waiting["status"], "interrupted",
+        "a job left in the queue is not lost: {waiting}"
+    );
     again.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn after_a_crash_jobs_left_running_or_queued_come_back_interrupted() {
+    // A data dir as a killed server leaves it: one job running, one queued, no clean shutdown.
+    let dir = tempfile::tempdir().unwrap();
+    {
+        let store = reforco::store::Store::open(dir.path()).unwrap();
+        let new = reforco::store::NewJob {
+            owner: "ana".into(),
+            env_id: "CartPole-v1".into(),
+            preset: None,
+            hyperparameters: Default::default(),
+            total_timesteps: 1000,
+        };
+        let running = store.create_job(&new).unwrap();
+        store
+            .set_status(running.id, reforco::store::JobStatus::Running, None)
+            .unwrap();
+        store.create_job(&new).unwrap();
+    }
+    let app = spawn(1, Some(dir)).await;
+    let (_, jobs) = app.get("/api/jobs").await;
+    let statuses: Vec<&str> = jobs
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["status"].as_str().unwrap())
+        .collect();
+    assert_eq!(statuses, vec!["interrupted", "interrupted"]);
+    app.shutdown().await;
 }

@@ -19,8 +19,9 @@ pub struct JobsService {
 }
 
 impl JobsService {
-    /// Opens the store in `data_dir`, recovers from a previous crash (jobs left `running` become
-    /// `interrupted`; files and rows are reconciled), and starts `workers` worker threads.
+    /// Opens the store in `data_dir`, recovers from a previous crash (jobs left `running` or `queued`
+    /// become `interrupted`, to be resumed; files and rows are reconciled), and starts `workers`
+    /// worker threads.
     pub fn start(data_dir: &Path, workers: usize, limits: Limits) -> Result<JobsService, StoreError> {
         let store = Store::open(data_dir)?;
         let orphans = store.reconcile()?;
@@ -31,7 +32,12 @@ impl JobsService {
                 "reconciled files and rows left by a crash"
             );
         }
-        let interrupted = store.mark_running_as_interrupted()?;
+        let mut interrupted = store.mark_running_as_interrupted()?;
+        // Jobs still waiting when the server stopped lost their place with the old process's queue.
+        for job in store.jobs_with_status(crate::store::JobStatus::Queued)? {
+            store.set_status(job.id, crate::store::JobStatus::Interrupted, None)?;
+            interrupted.push(job.id);
+        }
         if !interrupted.is_empty() {
             tracing::warn!(
                 ?interrupted,
