@@ -101,10 +101,7 @@ impl CartPole {
     }
 
     fn write_obs(&self, obs: &mut [f32]) {
-        let s = self.state.expect("state set by reset");
-        for (o, v) in obs.iter_mut().zip(s) {
-            *o = v as f32;
-        }
+        super::write_obs(obs, self.state.expect("state set by reset"));
     }
 }
 

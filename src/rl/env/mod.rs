@@ -155,3 +155,10 @@ pub(crate) fn invalid_action(env: &str, action: Action<'_>, space: &Space) -> En
         space,
     }
 }
+
+/// Writes `values` (an env's `f64` state) into the `f32` observation buffer.
+pub(crate) fn write_obs(obs: &mut [f32], values: impl IntoIterator<Item = f64>) {
+    for (o, v) in obs.iter_mut().zip(values) {
+        *o = v as f32;
+    }
+}

@@ -342,10 +342,7 @@ impl ReachGoalV0 {
 }
 
 fn write_v0_obs(pose: Pose, goal: [f64; 2], obs: &mut [f32]) {
-    let values = [pose.x, pose.y, pose.theta, goal[0], goal[1]];
-    for (o, v) in obs.iter_mut().zip(values) {
-        *o = v as f32;
-    }
+    super::write_obs(obs, [pose.x, pose.y, pose.theta, goal[0], goal[1]]);
 }
 
 impl Env for ReachGoalV0 {
@@ -436,10 +433,7 @@ impl ReachGoalV1 {
 fn write_v1_obs(pose: Pose, goal: [f64; 2], obs: &mut [f32]) {
     let d = pose.distance_to(goal);
     let e = pose.bearing_error(goal);
-    let values = [(d / V1_D_SCALE).min(1.0), e.cos(), e.sin()];
-    for (o, v) in obs.iter_mut().zip(values) {
-        *o = v as f32;
-    }
+    super::write_obs(obs, [(d / V1_D_SCALE).min(1.0), e.cos(), e.sin()]);
 }
 
 impl Env for ReachGoalV1 {

@@ -146,6 +146,7 @@ pub struct Workspace {
     adv: Vec<f32>,
     d_head: Vec<f32>,
     d_value: Vec<f32>,
+    log_probs: Vec<f32>,
 }
 
 fn orthogonal(rows: usize, cols: usize, gain: f32, rng: &mut EnvRng) -> Vec<f32> {
@@ -286,10 +287,24 @@ impl ActorCritic {
         actions: &mut [f32],
         out: &mut [ActOutput],
     ) {
+        self.choose(obs, deterministic, rng, ws, actions);
+        let batch = obs.len() / self.obs_dim;
+        let values = self.vf.forward(&self.params, obs, batch, &mut ws.vf_tape);
+        for (i, o) in out.iter_mut().take(batch).enumerate() {
+            *o = ActOutput {
+                value: values[i],
+                log_prob: ws.log_probs[i],
+            };
+        }
+    }
+
+    /// The policy half of [`Self::act`]: actions into `actions`, their log-probs into
+    /// `ws.log_probs`; the value net is not run.
+    fn choose(&self, obs: &[f32], deterministic: bool, rng: &mut EnvRng, ws: &mut Workspace, actions: &mut [f32]) {
         let batch = obs.len() / self.obs_dim;
         let head = self.pi.forward(&self.params, obs, batch, &mut ws.pi_tape);
-        let values = self.vf.forward(&self.params, obs, batch, &mut ws.vf_tape);
         let h = self.kind.head_dim();
+        ws.log_probs.clear();
         for i in 0..batch {
             let row = &head[i * h..(i + 1) * h];
             let log_prob = match &self.kind {
@@ -313,10 +328,7 @@ impl ActorCritic {
                     lp
                 }
             };
-            out[i] = ActOutput {
-                value: values[i],
-                log_prob,
-            };
+            ws.log_probs.push(log_prob);
         }
     }
 
@@ -339,8 +351,8 @@ impl ActorCritic {
         for i in 0..b {
             let row = &head[i * h..(i + 1) * h];
             let d_row = &mut ws.d_head[i * h..(i + 1) * h];
-            // log-prob, entropy, and ∂/∂head of each, for this sample.
-            let (log_prob, entropy) = match &self.kind {
+            // log-prob, entropy (and the categorical's log-normaliser), then ∂/∂head of each.
+            let (log_prob, entropy, lse) = match &self.kind {
                 ActionKind::Categorical { .. } => {
                     let a = mb.actions[i] as usize;
                     let lse = log_sum_exp(row);
@@ -349,7 +361,7 @@ impl ActorCritic {
                         let l = z - lse;
                         ent -= l.exp() * l;
                     }
-                    (row[a] - lse, ent)
+                    (row[a] - lse, ent, lse)
                 }
                 ActionKind::Gaussian { .. } => {
                     let mut lp = 0.0;
@@ -359,7 +371,7 @@ impl ActorCritic {
                         lp += -0.5 * z * z - s - LOG_SQRT_2PI;
                         ent += 0.5 + LOG_SQRT_2PI + s;
                     }
-                    (lp, ent)
+                    (lp, ent, 0.0)
                 }
             };
             let adv = ws.adv[i];
@@ -384,7 +396,6 @@ impl ActorCritic {
             match &self.kind {
                 ActionKind::Categorical { .. } => {
                     let a = mb.actions[i] as usize;
-                    let lse = log_sum_exp(row);
                     for (j, (d, &z)) in d_row.iter_mut().zip(row).enumerate() {
                         let l = z - lse;
                         let p = l.exp();
@@ -440,11 +451,7 @@ impl ActorCritic {
     /// The action the policy takes in `obs` (SB3's `predict`), written into `action`:
     /// argmax or mean when `deterministic`, a sample otherwise; Gaussian actions clipped to the space.
     pub fn predict(&self, obs: &[f32], deterministic: bool, rng: &mut EnvRng, ws: &mut Workspace, action: &mut [f32]) {
-        let mut out = [ActOutput {
-            value: 0.0,
-            log_prob: 0.0,
-        }];
-        self.act(obs, deterministic, rng, ws, action, &mut out);
+        self.choose(obs, deterministic, rng, ws, action);
         self.kind.clip(action);
     }
 }
