@@ -1,4 +1,5 @@
 pub mod cli;
+pub mod course;
 pub mod jobs;
 pub mod rl;
 pub mod store;

@@ -2,79 +2,12 @@
 //! metrics; validation errors by field; queueing past the pool size; stop; per-owner limits; and
 //! a shutdown that leaves a running job `interrupted` in the store.
 
+mod common;
+
 use std::time::{Duration, Instant};
 
-use reforco::web::{Application, Settings};
-use serde_json::{json, Value};
-use tokio::sync::oneshot;
-
-struct App {
-    url: String,
-    dir: tempfile::TempDir,
-    stop: oneshot::Sender<()>,
-    server: tokio::task::JoinHandle<std::io::Result<()>>,
-    client: reqwest::Client,
-}
-
-async fn spawn(workers: usize, dir: Option<tempfile::TempDir>) -> App {
-    let dir = dir.unwrap_or_else(|| tempfile::tempdir().unwrap());
-    let settings = Settings {
-        addr: "127.0.0.1:0".parse().unwrap(),
-        data_dir: dir.path().to_path_buf(),
-        workers,
-    };
-    let app = Application::build(settings).await.unwrap();
-    let url = app.url();
-    let (stop, rx) = oneshot::channel::<()>();
-    let server = tokio::spawn(app.run_until_stopped(async {
-        let _ = rx.await;
-    }));
-    App {
-        url,
-        dir,
-        stop,
-        server,
-        client: reqwest::Client::new(),
-    }
-}
-
-impl App {
-    async fn post(&self, path: &str, body: Value, user: &str) -> (u16, Value) {
-        let r = self
-            .client
-            .post(format!("{}{path}", self.url))
-            .header("x-reforco-user", user)
-            .json(&body)
-            .send()
-            .await
-            .unwrap();
-        (r.status().as_u16(), r.json().await.unwrap())
-    }
-    async fn get(&self, path: &str) -> (u16, Value) {
-        let r = self.client.get(format!("{}{path}", self.url)).send().await.unwrap();
-        (r.status().as_u16(), r.json().await.unwrap())
-    }
-    async fn wait_status(&self, id: i64, want: &[&str]) -> Value {
-        let start = Instant::now();
-        loop {
-            let (_, job) = self.get(&format!("/api/jobs/{id}")).await;
-            if want.contains(&job["status"].as_str().unwrap()) {
-                return job;
-            }
-            assert!(start.elapsed() < Duration::from_secs(60), "job {id} stuck: {job}");
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-    }
-    async fn shutdown(self) -> tempfile::TempDir {
-        let _ = self.stop.send(());
-        self.server.await.unwrap().unwrap();
-        self.dir
-    }
-}
-
-fn small(total: u64) -> Value {
-    json!({"env": "CartPole-v1", "hyperparameters": {"n_steps": 256, "n_epochs": 2}, "total_timesteps": total, "seed": 3})
-}
+use common::{small, spawn};
+use serde_json::json;
 
 #[tokio::test(flavor = "multi_thread")]
 async fn a_job_is_created_runs_and_keeps_its_metrics() {
@@ -180,8 +113,24 @@ async fn jobs_queue_past_the_pool_stop_and_respect_owner_limits() {
         (429, "limit_owner_jobs"),
         "{e}"
     );
+    let (_, anas) = app.get("/api/jobs?owner=ana").await;
+    assert_eq!(
+        anas.as_array().unwrap().len(),
+        3,
+        "a refused job leaves no row behind: {anas}"
+    );
     let (s, _) = app.post("/api/jobs", small(1000), "bia").await;
     assert_eq!(s, 201, "another owner is not limited by ana's jobs");
+    let (s, j) = app.post("/api/jobs", small(1000), "João").await;
+    assert_eq!((s, j["owner"].as_str()), (201, Some("João")), "owner names are UTF-8");
+    let (s, j) = app.post("/api/jobs", small(1000), "Jo%C3%A3o").await;
+    assert_eq!(
+        (s, j["owner"].as_str()),
+        (201, Some("João")),
+        "or percent-encoded, as browsers send them"
+    );
+    let (s, e) = app.post("/api/jobs", small(1000), " ").await;
+    assert_eq!((s, e["error"]["code"].as_str()), (400, Some("invalid_user")), "{e}");
 
     let t = Instant::now();
     let (s, _) = app.post(&format!("/api/jobs/{ida}/stop"), json!({}), "ana").await;
@@ -243,5 +192,171 @@ async fn after_a_crash_jobs_left_running_or_queued_come_back_interrupted() {
         .map(|j| j["status"].as_str().unwrap())
         .collect();
     assert_eq!(statuses, vec!["interrupted", "interrupted"]);
+    app.shutdown().await;
+}
+
+/// The whole life of a job over the API: create → stream → finish (with its final evaluation) →
+/// evaluate → download the model → the downloaded model, evaluated here, gives the same figures →
+/// delete, which removes its rows and its files.
+#[tokio::test(flavor = "multi_thread")]
+async fn create_stream_finish_evaluate_download_and_delete() {
+    let app = spawn(1, None).await;
+    let id = app.create(small(4096), "ana").await;
+    let mut ws = app.ws(id).await;
+    let messages = common::read_all(&mut ws).await;
+    assert_eq!(
+        messages.last().unwrap()["status"],
+        "finished",
+        "the stream ends with the job"
+    );
+    let job = app.wait_status(id, &["finished"]).await;
+    tokio::time::sleep(Duration::from_millis(400)).await;
+
+    let (_, job_now) = app.get(&format!("/api/jobs/{id}")).await;
+    let final_id = job_now["final_evaluation_id"]
+        .as_i64()
+        .expect("a finished job keeps its final evaluation");
+    let (_, evals) = app.get(&format!("/api/jobs/{id}/evaluations")).await;
+    let final_eval = &evals["evaluations"][0];
+    assert_eq!(final_eval["id"].as_i64(), Some(final_id));
+    assert_eq!(final_eval["result"]["episode_rewards"].as_array().unwrap().len(), 10);
+    assert!(
+        final_eval["baseline"]["mean_reward"].is_number(),
+        "with the random baseline"
+    );
+
+    let (_, ckpts) = app.get(&format!("/api/jobs/{id}/checkpoints")).await;
+    let ckpts = ckpts["checkpoints"].as_array().unwrap().clone();
+    assert!(!ckpts.is_empty());
+    assert!(ckpts
+        .windows(2)
+        .all(|w| w[0]["num_timesteps"].as_u64() < w[1]["num_timesteps"].as_u64()));
+
+    let request = json!({"n_eval_episodes": 6, "deterministic": true, "seed": 77, "n_trajectories": 2});
+    let (s, eval) = app.post(&format!("/api/jobs/{id}/evaluate"), request, "ana").await;
+    assert_eq!(s, 201, "{eval}");
+    assert_eq!(eval["num_timesteps"], job["num_timesteps"]);
+    assert_eq!(eval["result"]["trajectories"].as_array().unwrap().len(), 2);
+    let first_state = |v: &serde_json::Value| v["trajectories"][0]["states"][0].clone();
+    assert_eq!(
+        first_state(&eval["result"]),
+        first_state(&eval["baseline"]),
+        "same seeds"
+    );
+
+    let resp = app
+        .client
+        .get(format!("{}/api/jobs/{id}/model", app.url))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 200);
+    assert!(resp.headers()["content-disposition"]
+        .to_str()
+        .unwrap()
+        .contains(".safetensors"));
+    let bytes = resp.bytes().await.unwrap();
+    let file = app.dir.path().join("downloaded.safetensors");
+    std::fs::write(&file, &bytes).unwrap();
+    let (policy, meta) = reforco::rl::checkpoint::load_model(&file).unwrap();
+    assert_eq!(meta.env_id, "CartPole-v1");
+    let req = reforco::jobs::EvalRequest {
+        n_eval_episodes: 6,
+        deterministic: true,
+        seed: 77,
+        n_trajectories: 2,
+    };
+    let local = reforco::jobs::evaluate_with_baseline(&policy, "CartPole-v1", &req).unwrap();
+    assert_eq!(local.result, eval["result"], "the downloaded model evaluates the same");
+    assert_eq!(local.baseline, eval["baseline"]);
+
+    let (s, e) = app
+        .post(
+            &format!("/api/jobs/{id}/evaluate"),
+            json!({"n_eval_episodes": 0}),
+            "ana",
+        )
+        .await;
+    assert_eq!((s, e["error"]["field"].as_str()), (422, Some("n_eval_episodes")), "{e}");
+
+    let del = app
+        .client
+        .delete(format!("{}/api/jobs/{id}", app.url))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(del.status(), 204);
+    let (s, _) = app.get(&format!("/api/jobs/{id}")).await;
+    assert_eq!(s, 404);
+    for c in &ckpts {
+        assert!(
+            !app.dir.path().join(c["path"].as_str().unwrap()).exists(),
+            "files go with the job"
+        );
+    }
+    assert!(!app.dir.path().join(format!("models/job-{id}.safetensors")).exists());
+    app.shutdown().await;
+}
+
+/// A stopped job resumes from the checkpoint taken when it stopped; its curve goes on from there
+/// without a gap or a fork, and an active job can be neither resumed nor deleted.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_stopped_job_resumes_with_a_continuous_curve() {
+    let app = spawn(1, None).await;
+    let id = app.create(small(200_000), "ana").await;
+    app.wait_status(id, &["running"]).await;
+    let (s, e) = app.post(&format!("/api/jobs/{id}/resume"), json!({}), "ana").await;
+    assert_eq!(
+        (s, e["error"]["code"].as_str()),
+        (409, Some("job_not_resumable")),
+        "{e}"
+    );
+    let del = app
+        .client
+        .delete(format!("{}/api/jobs/{id}", app.url))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(del.status(), 409, "an active job is not deleted");
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
+    let stopped = app.wait_status(id, &["stopped"]).await;
+    tokio::time::sleep(Duration::from_millis(400)).await;
+    let (_, ckpts) = app.get(&format!("/api/jobs/{id}/checkpoints")).await;
+    let last = ckpts["checkpoints"].as_array().unwrap().last().unwrap().clone();
+    // The job's `num_timesteps` is its last progress record; the checkpoint taken on stopping also
+    // counts the steps of the rollout it was collecting, as SB3's `num_timesteps` does.
+    let (at_stop, ckpt) = (
+        stopped["num_timesteps"].as_u64().unwrap(),
+        last["num_timesteps"].as_u64().unwrap(),
+    );
+    assert!(
+        (at_stop..=at_stop + 256).contains(&ckpt),
+        "stopping checkpoints where it stopped: {ckpt} vs {at_stop}"
+    );
+
+    let (s, job) = app.post(&format!("/api/jobs/{id}/resume"), json!({}), "ana").await;
+    assert_eq!(s, 200, "{job}");
+    app.wait_status(id, &["running", "finished"]).await;
+    tokio::time::sleep(Duration::from_millis(600)).await;
+    app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
+    app.wait_status(id, &["stopped", "finished"]).await;
+    tokio::time::sleep(Duration::from_millis(400)).await;
+    let (_, m) = app.get(&format!("/api/jobs/{id}/metrics?limit=10000")).await;
+    let steps = common::progress_steps(m["progress"].as_array().unwrap());
+    let (before, after): (Vec<u64>, Vec<u64>) = steps.iter().partition(|&&s| s <= ckpt);
+    assert_eq!(
+        before,
+        (1..=at_stop / 256).map(|i| 256 * i).collect::<Vec<_>>(),
+        "the first run's curve is kept"
+    );
+    assert!(!after.is_empty(), "the resumed run adds to it: {steps:?}");
+    for (i, s) in after.iter().enumerate() {
+        assert_eq!(
+            *s,
+            ckpt + 256 * (i as u64 + 1),
+            "and goes on from the checkpoint, no gap, no fork: {steps:?}"
+        );
+    }
     app.shutdown().await;
 }

@@ -19,7 +19,7 @@ fn spec(owner: &str, total: u64) -> JobSpec {
         env_id: "CartPole-v1".into(),
         config,
         total_timesteps: total,
-        resume_from: None,
+        start: Default::default(),
     }
 }
 
@@ -57,22 +57,37 @@ fn a_job_runs_to_the_end_and_reports_in_order() {
     assert!(!replayed.is_empty(), "a late joiner gets at least the status");
     assert_eq!(wait_for(&job, |s| !s.is_active()), JobStatus::Finished);
     let mut kinds = Vec::new();
-    let mut statuses = Vec::new();
+    // The latest status is replayed (queued, or running if a worker was quicker), the rest is live.
+    let mut statuses: Vec<JobStatus> = replayed
+        .iter()
+        .filter_map(|e| match e {
+            JobEvent::Status { status, .. } => Some(*status),
+            _ => None,
+        })
+        .collect();
     loop {
         match rx.try_recv() {
             Ok(e) => {
-                if let JobEvent::Status { status, .. } = &*e {
+                if let JobEvent::Status { status, .. } = &*e.event {
                     statuses.push(*status);
                 }
-                kinds.push(serde_json::to_value(&*e).unwrap()["type"].as_str().unwrap().to_string());
+                kinds.push(
+                    serde_json::to_value(&*e.event).unwrap()["type"]
+                        .as_str()
+                        .unwrap()
+                        .to_string(),
+                );
             }
             Err(TryRecvError::Empty) | Err(TryRecvError::Closed) => break,
             Err(TryRecvError::Lagged(_)) => panic!("a reader that keeps up does not lag"),
         }
     }
-    // Queued was replayed; the live stream carries the rest.
-    assert_eq!(statuses.first(), Some(&JobStatus::Running), "{statuses:?}");
-    assert_eq!(statuses.last(), Some(&JobStatus::Finished));
+    statuses.dedup();
+    assert!(
+        statuses == [JobStatus::Queued, JobStatus::Running, JobStatus::Finished]
+            || statuses == [JobStatus::Running, JobStatus::Finished],
+        "{statuses:?}"
+    );
     assert_eq!(kinds.iter().filter(|k| *k == "progress").count(), 8);
     assert!(kinds.iter().any(|k| k == "episode"));
     assert!(

@@ -137,7 +137,7 @@ fn a_job_row_keeps_what_it_was_created_with() {
     assert_eq!(store.get_job(job.id).unwrap().preset, None);
 
     let err = store.get_job(999).unwrap_err();
-    assert_eq!(err.to_string(), "o job 999 não existe");
+    assert_eq!(err.to_string(), "o treino 999 não existe");
 }
 
 #[test]
@@ -432,7 +432,7 @@ fn progress_and_episodes_page_forward() {
     assert_eq!(got.iter().map(|e| e.row.clone()).collect::<Vec<_>>(), eps);
     assert!(got.windows(2).all(|w| w[0].id < w[1].id));
     let json = serde_json::to_value(&got[1]).unwrap();
-    assert_eq!(json["ep_return"], json!(2.0));
+    assert_eq!(json["return"], json!(2.0));
     assert_eq!(json["is_success"], json!(true));
     assert_eq!(store.metrics_counts(id).unwrap(), (11, 25));
 }

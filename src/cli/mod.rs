@@ -75,6 +75,22 @@ pub fn run(cli: Cli) -> CliResult {
     }
 }
 
+/// How much lower than the training threads the web threads run (a `nice` increment). When a
+/// class's viewers and training want the same cores, training gets them: a page costs a fraction
+/// of a millisecond either way, while a training step taken by a viewer is lost to the student.
+const WEB_THREAD_NICE: i32 = 5;
+
+/// Lowers the calling thread's priority by `increment` (Linux: per thread; elsewhere: no-op).
+fn lower_thread_priority(increment: i32) {
+    #[cfg(target_os = "linux")]
+    // SAFETY: `nice` only changes the calling thread's scheduling priority.
+    unsafe {
+        libc::nice(increment);
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = increment;
+}
+
 /// `reforco serve`: resolves the settings (flag > env > default), starts logging and a
 /// multi-threaded tokio runtime, and serves until Ctrl-C or SIGTERM.
 fn serve(args: crate::web::ServeArgs) -> CliResult {
@@ -87,7 +103,10 @@ fn serve(args: crate::web::ServeArgs) -> CliResult {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .try_init();
-    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .on_thread_start(|| lower_thread_priority(WEB_THREAD_NICE))
+        .build()?;
     runtime.block_on(async {
         let app = crate::web::Application::build(settings).await?;
         println!("Reforço em {}", app.url());

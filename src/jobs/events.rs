@@ -5,9 +5,13 @@
 //! job. Status, progress and episodes are also kept in a bounded [`History`] so that a viewer
 //! who joins late first receives the run so far; frames are only live.
 
+use std::sync::{Arc, OnceLock};
+
+use bytes::Bytes;
 use serde::Serialize;
 use serde_json::Value;
 
+use super::evaluation::EvalReport;
 use crate::rl::logger::ProgressRecord;
 use crate::rl::vec_env::EpisodeRecord;
 
@@ -45,6 +49,43 @@ pub enum JobEvent {
     Checkpoint { path: String, num_timesteps: u64 },
     /// The model was saved (at the end, or when stopped), path relative to the data dir.
     Model { path: String, num_timesteps: u64 },
+    /// A resumed run starts here: what came after `num_timesteps` in the earlier run is dropped.
+    Resumed { num_timesteps: u64 },
+    /// The policy evaluated with the random baseline on the same seeds; `final` for the one taken
+    /// when the job finished.
+    Evaluation {
+        num_timesteps: u64,
+        #[serde(rename = "final")]
+        is_final: bool,
+        #[serde(flatten)]
+        report: EvalReport,
+    },
+}
+
+/// An event as live viewers receive it, with its JSON made once for all of them (by the first
+/// viewer that sends it, not on the training thread).
+#[derive(Debug)]
+pub struct LiveEvent {
+    pub event: Arc<JobEvent>,
+    json: OnceLock<Bytes>,
+}
+
+impl LiveEvent {
+    pub fn new(event: Arc<JobEvent>) -> LiveEvent {
+        LiveEvent {
+            event,
+            json: OnceLock::new(),
+        }
+    }
+
+    /// The event as JSON text (UTF-8).
+    pub fn json(&self) -> &Bytes {
+        self.json.get_or_init(|| {
+            serde_json::to_vec(&*self.event)
+                .expect("job events are plain data")
+                .into()
+        })
+    }
 }
 
 /// How many progress records and episodes a late viewer receives at most; past that, the
@@ -57,6 +98,9 @@ pub struct History {
     pub status: Option<JobEvent>,
     pub progress: Vec<JobEvent>,
     pub episodes: Vec<JobEvent>,
+    pub evaluation: Option<JobEvent>,
+    /// The latest saved model, so that a late viewer knows it can download one.
+    pub model: Option<JobEvent>,
 }
 
 fn push_bounded(v: &mut Vec<JobEvent>, e: JobEvent) {
@@ -77,16 +121,34 @@ impl History {
             JobEvent::Status { .. } => self.status = Some(e.clone()),
             JobEvent::Progress { .. } => push_bounded(&mut self.progress, e.clone()),
             JobEvent::Episode { .. } => push_bounded(&mut self.episodes, e.clone()),
-            JobEvent::Frame { .. } | JobEvent::Checkpoint { .. } | JobEvent::Model { .. } => {}
+            JobEvent::Evaluation { .. } => self.evaluation = Some(e.clone()),
+            JobEvent::Resumed { num_timesteps } => self.truncate_after(*num_timesteps),
+            JobEvent::Model { .. } => self.model = Some(e.clone()),
+            JobEvent::Frame { .. } | JobEvent::Checkpoint { .. } => {}
         }
     }
 
-    /// The events a late viewer receives first, oldest first: status, then progress, then episodes.
+    /// Drops the progress records and episodes past `num_timesteps`.
+    pub fn truncate_after(&mut self, num_timesteps: u64) {
+        self.progress.retain(|e| match e {
+            JobEvent::Progress { record } => record.get("time/total_timesteps").unwrap_or(0.0) <= num_timesteps as f64,
+            _ => true,
+        });
+        self.episodes.retain(|e| match e {
+            JobEvent::Episode { num_timesteps: n, .. } => *n <= num_timesteps,
+            _ => true,
+        });
+    }
+
+    /// The events a late viewer receives first: status, then progress, then episodes (each oldest
+    /// first), then the latest model and evaluation.
     pub fn replay(&self) -> Vec<JobEvent> {
         self.status
             .iter()
             .chain(&self.progress)
             .chain(&self.episodes)
+            .chain(&self.model)
+            .chain(&self.evaluation)
             .cloned()
             .collect()
     }

@@ -8,7 +8,7 @@ use std::sync::{mpsc, Arc, Mutex};
 use serde::Serialize;
 use tokio::sync::broadcast;
 
-use super::events::{History, JobEvent, JobStatus};
+use super::events::{History, JobEvent, JobStatus, LiveEvent};
 use crate::rl::logger::CancelToken;
 use crate::rl::ppo::PpoConfig;
 
@@ -25,8 +25,19 @@ pub struct JobSpec {
     /// The fully resolved hyperparameters (preset + overrides), `n_envs` and `seed` included.
     pub config: PpoConfig,
     pub total_timesteps: u64,
-    /// A checkpoint to continue from (resume after a stop or a crash).
-    pub resume_from: Option<PathBuf>,
+    pub start: Start,
+}
+
+/// How a job starts.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub enum Start {
+    /// A new run.
+    #[default]
+    New,
+    /// Again, after a stop or a crash: from its latest checkpoint, or from scratch when the run
+    /// ended before its first one. The runner then emits [`JobEvent::Resumed`] first, so that the
+    /// store and the viewers drop what came after that point and the curve goes on without a fork.
+    Resume { checkpoint: Option<PathBuf> },
 }
 
 /// Where persistent events go: every status, progress, episode and checkpoint event, in order,
@@ -41,7 +52,7 @@ pub struct Job {
     interrupted: AtomicBool,
     status: Mutex<JobStatus>,
     history: Mutex<History>,
-    events: broadcast::Sender<Arc<JobEvent>>,
+    events: broadcast::Sender<Arc<LiveEvent>>,
     persist: Option<PersistSink>,
 }
 
@@ -99,11 +110,16 @@ impl Job {
             }
         }
         // No receiver is not an error: nobody is watching.
-        let _ = self.events.send(event);
+        let _ = self.events.send(Arc::new(LiveEvent::new(event)));
+    }
+
+    /// Gives a resumed job the curve of its earlier runs, for late viewers; not persisted again.
+    pub fn preload(&self, earlier: History) {
+        *self.history.lock().expect("history lock") = earlier;
     }
 
     /// The run so far and a receiver for what comes next, with no gap and no repeat between them.
-    pub fn subscribe(&self) -> (Vec<JobEvent>, broadcast::Receiver<Arc<JobEvent>>) {
+    pub fn subscribe(&self) -> (Vec<JobEvent>, broadcast::Receiver<Arc<LiveEvent>>) {
         let history = self.history.lock().expect("history lock");
         (history.replay(), self.events.subscribe())
     }

@@ -2,14 +2,16 @@
 //! its FIFO queue and limits, cancellation, and the fan-out of each job's events (a lossy
 //! broadcast for live viewers, a bounded history for late joiners, a lossless sink for the store).
 
+pub mod evaluation;
 pub mod events;
 pub mod job;
 pub mod persist;
 pub mod pool;
 pub mod runner;
 
-pub use events::{JobEvent, JobStatus};
-pub use job::{Job, JobId, JobSpec, PersistSink};
-pub use persist::spawn_store_writer;
+pub use evaluation::{evaluate_with_baseline, EvalReport, EvalRequest};
+pub use events::{JobEvent, JobStatus, LiveEvent};
+pub use job::{Job, JobId, JobSpec, PersistSink, Start};
+pub use persist::{spawn_store_writer, stored_history};
 pub use pool::{Limits, Pool, PoolError};
 pub use runner::{LocalRunner, RunOutcome, Runner};

@@ -12,9 +12,11 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::events::JobEvent;
+use super::evaluation::{EvalReport, EvalRequest};
+use super::events::{History, JobEvent};
 use super::job::JobId;
-use crate::store::{EpisodeRow, FileKind, NewProgress, Store};
+use crate::rl::vec_env::EpisodeRecord;
+use crate::store::{EpisodeRow, FileKind, NewEvaluation, NewProgress, Store};
 
 /// How long the writer gathers events before writing them.
 pub const BATCH_WINDOW: Duration = Duration::from_millis(250);
@@ -77,6 +79,30 @@ fn apply(store: &Store, pending: &mut Pending, id: JobId, event: &JobEvent) {
             pending.flush_job(store, id);
             log_err(store.register_file(id, kind, path, *num_timesteps), id, "o arquivo");
         }
+        JobEvent::Evaluation {
+            num_timesteps,
+            is_final,
+            report,
+        } => {
+            let new = NewEvaluation {
+                job_id: id,
+                num_timesteps: *num_timesteps,
+                n_eval_episodes: report.request.n_eval_episodes,
+                deterministic: report.request.deterministic,
+                seed: report.request.seed,
+                result: report.result.clone(),
+                baseline: Some(report.baseline.clone()),
+            };
+            match store.insert_evaluation(&new) {
+                Ok(e) if *is_final => log_err(store.set_final_evaluation(id, e.id), id, "a avaliação final"),
+                Ok(_) => {}
+                Err(e) => log_err::<(), _>(Err(e), id, "a avaliação"),
+            }
+        }
+        JobEvent::Resumed { num_timesteps } => {
+            pending.flush_job(store, id);
+            log_err(store.truncate_after(id, *num_timesteps), id, "o recomeço");
+        }
         JobEvent::Frame { .. } => {}
     }
 }
@@ -99,3 +125,75 @@ pub fn spawn_store_writer(store: Store, rx: Receiver<(JobId, Arc<JobEvent>)>) ->
         })
         .expect("spawn store writer")
 }
+
+/// A stored job's curve as a late viewer receives it ([`History`], bounded), with its status:
+/// for a job no worker holds (ended, or from before a restart).
+pub fn stored_history(store: &Store, id: JobId) -> crate::store::Result<History> {
+    let job = store.get_job(id)?;
+    let mut history = History::default();
+    history.record(&JobEvent::Status {
+        status: job.status,
+        queue_position: None,
+        error: job.error.clone(),
+    });
+    let mut since = 0;
+    loop {
+        let page = store.progress_since(id, since, PAGE)?;
+        for row in &page {
+            history.record(&JobEvent::Progress {
+                record: row.record.clone(),
+            });
+        }
+        match page.last() {
+            Some(last) if page.len() == PAGE => since = last.iteration,
+            _ => break,
+        }
+    }
+    let mut since = 0;
+    loop {
+        let page = store.episodes_since(id, since, PAGE)?;
+        for e in &page {
+            history.record(&JobEvent::Episode {
+                num_timesteps: e.row.num_timesteps,
+                episode: EpisodeRecord {
+                    env_index: e.row.env_index as usize,
+                    ep_return: e.row.ep_return,
+                    length: e.row.length,
+                    is_success: e.row.is_success,
+                    truncated: e.row.truncated,
+                },
+            });
+        }
+        match page.last() {
+            Some(last) if page.len() == PAGE => since = last.id,
+            _ => break,
+        }
+    }
+    if let Some(model) = store.latest_model(id)? {
+        history.record(&JobEvent::Model {
+            path: model.path,
+            num_timesteps: model.num_timesteps,
+        });
+    }
+    if let Some(eval_id) = job.final_evaluation_id {
+        let e = store.get_evaluation(eval_id)?;
+        history.record(&JobEvent::Evaluation {
+            num_timesteps: e.num_timesteps,
+            is_final: true,
+            report: EvalReport {
+                request: EvalRequest {
+                    n_eval_episodes: e.n_eval_episodes,
+                    deterministic: e.deterministic,
+                    seed: e.seed,
+                    n_trajectories: e.result["trajectories"].as_array().map_or(0, |t| t.len() as u32),
+                },
+                result: e.result,
+                baseline: e.baseline.unwrap_or(serde_json::Value::Null),
+            },
+        });
+    }
+    Ok(history)
+}
+
+/// Rows read per query when loading a stored history.
+const PAGE: usize = 5000;

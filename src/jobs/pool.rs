@@ -11,7 +11,7 @@ use super::job::{Job, JobId};
 use super::runner::{RunOutcome, Runner};
 
 /// Limits that keep one student from filling the machine. All configurable.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Limits {
     /// Largest `total_timesteps` of one job.
     pub max_timesteps: u64,
@@ -44,6 +44,8 @@ pub enum PoolError {
     NotActive(JobId),
     #[error("o servidor está desligando e não aceita novos treinos")]
     ShuttingDown,
+    #[error("o treino {0} já está na fila ou rodando")]
+    AlreadyActive(JobId),
 }
 
 impl PoolError {
@@ -54,6 +56,7 @@ impl PoolError {
             PoolError::QueueFull(_) => "queue_full",
             PoolError::NotActive(_) => "job_not_active",
             PoolError::ShuttingDown => "shutting_down",
+            PoolError::AlreadyActive(_) => "job_active",
         }
     }
 }
@@ -118,6 +121,9 @@ impl Pool {
         let mut st = self.shared.state.lock().expect("pool lock");
         if st.shutting_down {
             return Err(PoolError::ShuttingDown);
+        }
+        if st.active.contains_key(&job.id) {
+            return Err(PoolError::AlreadyActive(job.id));
         }
         let active = st.active.values().filter(|j| j.spec.owner == job.spec.owner).count();
         if active >= limits.max_active_per_owner {

@@ -5,8 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use super::evaluation::{evaluate_with_baseline, EvalRequest};
 use super::events::JobEvent;
-use super::job::Job;
+use super::job::{Job, Start};
 use crate::rl::env::{make, Env, MakeOptions};
 use crate::rl::logger::{Observer, ProgressRecord};
 use crate::rl::ppo::policy::{ActorCritic, Workspace};
@@ -49,10 +50,15 @@ impl LocalRunner {
 
     fn train(&self, job: &Job) -> Result<LearnOutcome, String> {
         let spec = &job.spec;
-        let mut ppo = match &spec.resume_from {
-            Some(path) => Ppo::from_checkpoint(path).map_err(|e| e.to_string())?.0,
-            None => Ppo::new(&spec.env_id, MakeOptions::default(), spec.config.clone()).map_err(|e| e.to_string())?,
+        let mut ppo = match &spec.start {
+            Start::Resume { checkpoint: Some(path) } => Ppo::from_checkpoint(path).map_err(|e| e.to_string())?.0,
+            _ => Ppo::new(&spec.env_id, MakeOptions::default(), spec.config.clone()).map_err(|e| e.to_string())?,
         };
+        if matches!(spec.start, Start::Resume { .. }) {
+            job.emit(JobEvent::Resumed {
+                num_timesteps: ppo.num_timesteps,
+            });
+        }
         let rollout = spec.config.rollout_size() as u64;
         let schedule = CheckpointSchedule {
             every: (spec.total_timesteps / self.checkpoints_per_run.max(1)).max(rollout),
@@ -67,8 +73,8 @@ impl LocalRunner {
         let outcome = ppo
             .learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule))
             .map_err(|e| e.to_string())?;
-        if outcome == LearnOutcome::Cancelled && job.was_interrupted() {
-            // The server is going down: keep everything needed to resume.
+        if outcome == LearnOutcome::Cancelled {
+            // Stopped or interrupted: keep everything needed to resume from exactly here.
             let path = schedule
                 .dir
                 .join(format!("ppo_model_{}_steps.safetensors", ppo.num_timesteps));
@@ -86,6 +92,15 @@ impl LocalRunner {
             path: self.relative(&model),
             num_timesteps: ppo.num_timesteps,
         });
+        if outcome == LearnOutcome::Finished {
+            let report = evaluate_with_baseline(&ppo.policy, &spec.env_id, &EvalRequest::default())
+                .map_err(|e| e.to_string())?;
+            job.emit(JobEvent::Evaluation {
+                num_timesteps: ppo.num_timesteps,
+                is_final: true,
+                report,
+            });
+        }
         Ok(outcome)
     }
 }

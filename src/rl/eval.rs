@@ -68,6 +68,8 @@ impl Agent for RandomAgent {
 #[derive(Clone, Debug, Serialize)]
 pub struct Trajectory {
     pub seed: u64,
+    /// `return` in JSON, as everywhere an episode's return is shown.
+    #[serde(rename = "return")]
     pub ep_return: f64,
     pub success: Option<bool>,
     /// `render_state()` after reset and after every step.

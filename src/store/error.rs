@@ -7,13 +7,13 @@ use super::jobs::{JobId, JobStatus};
 
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
-    #[error("o job {0} não existe")]
+    #[error("o treino {0} não existe")]
     JobNotFound(JobId),
 
     #[error("a avaliação {0} não existe")]
     EvaluationNotFound(i64),
 
-    #[error("o job {id} está '{from}' e não pode passar para '{to}'; a partir de '{from}' {allowed}")]
+    #[error("o treino {id} está '{from}' e não pode passar para '{to}'; a partir de '{from}' {allowed}")]
     InvalidTransition {
         id: JobId,
         from: JobStatus,
@@ -22,10 +22,10 @@ pub enum StoreError {
         allowed: String,
     },
 
-    #[error("o job {id} está '{status}'; pare-o antes de apagá-lo")]
+    #[error("o treino {id} está '{status}'; pare-o antes de apagá-lo")]
     JobActive { id: JobId, status: JobStatus },
 
-    #[error("a avaliação {evaluation_id} é do job {owner_job}, não do job {job_id}")]
+    #[error("a avaliação {evaluation_id} é do treino {owner_job}, não do treino {job_id}")]
     EvaluationOfAnotherJob {
         job_id: JobId,
         evaluation_id: i64,
@@ -33,7 +33,7 @@ pub enum StoreError {
     },
 
     #[error(
-        "o job {job_id} já tem o registro de progresso da iteração {iteration}; ao retomar um job, \
+        "o treino {job_id} já tem o registro de progresso da iteração {iteration}; ao retomar um treino, \
          apague antes o que passou do checkpoint (truncate_after)"
     )]
     DuplicateProgress { job_id: JobId, iteration: u64 },
@@ -41,7 +41,7 @@ pub enum StoreError {
     #[error("caminho de arquivo inválido '{path}': {reason}")]
     InvalidPath { path: PathBuf, reason: String },
 
-    #[error("o arquivo '{path}' já está registrado para o job {other_job}")]
+    #[error("o arquivo '{path}' já está registrado para o treino {other_job}")]
     PathTaken { path: String, other_job: JobId },
 
     #[error("{what} = {value} está fora do intervalo que o banco de dados guarda (0 a {max})", max = i64::MAX)]

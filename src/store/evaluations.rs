@@ -24,17 +24,29 @@ pub struct NewEvaluation {
 }
 
 /// A stored evaluation.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Evaluation {
     pub id: i64,
+    #[schema(value_type = i64)]
     pub job_id: JobId,
     /// Unix milliseconds.
     pub created_ms: i64,
+    /// The evaluated model's step count.
     pub num_timesteps: u64,
     pub n_eval_episodes: u32,
     pub deterministic: bool,
+    /// Episode `k` was reset with `seed + k`.
     pub seed: u64,
+    /// The policy's `EvalResult`, as `reforco eval` prints it: `mean_reward`, `std_reward`, `success_rate`
+    /// (`null` where the env reports no success), `collision_rate` (where the env reports collisions),
+    /// `episode_rewards`, `episode_lengths`, and `trajectories` (the first `n_trajectories` episodes step by
+    /// step, each with its `render_state`s; left out when none was asked for).
+    #[schema(value_type = Object, example = json!({"mean_reward": 500.0, "std_reward": 0.0, "success_rate": null,
+        "episode_rewards": [500.0, 500.0], "episode_lengths": [500, 500]}))]
     pub result: Value,
+    /// The random policy's `EvalResult` on the same reset seeds (same keys as `result`); `null` for an
+    /// evaluation stored without one.
+    #[schema(value_type = Option<Object>)]
     pub baseline: Option<Value>,
 }
 

@@ -15,7 +15,7 @@ use crate::rl::ppo::PpoConfig;
 pub type JobId = i64;
 
 /// Where a job stands. The same names in Rust, JSON, SQL and JS.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum JobStatus {
     /// Waiting for a worker.
@@ -136,18 +136,28 @@ pub struct NewJob {
 }
 
 /// A job row.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Job {
+    #[schema(value_type = i64)]
     pub id: JobId,
+    /// Who started it: the `X-Reforco-User` header of its `POST /api/jobs`, else `anonimo`.
     pub owner: String,
     pub env_id: String,
+    /// The preset the hyperparameters started from (`course`, `tuned`).
+    #[schema(value_type = Option<crate::web::openapi::PresetName>)]
     pub preset: Option<String>,
+    /// The resolved hyperparameters, every one by its SB3 name: the preset, then the request's overrides.
+    #[schema(value_type = Object, example = json!({"learning_rate": 0.0003, "n_steps": 2048, "batch_size": 64,
+        "n_epochs": 10, "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "clip_range_vf": null,
+        "normalize_advantage": true, "ent_coef": 0.0, "vf_coef": 0.5, "max_grad_norm": 0.5, "target_kl": null,
+        "n_envs": 1, "seed": 0}))]
     pub hyperparameters: PpoConfig,
+    /// Environment steps to train for, over all envs.
     pub total_timesteps: u64,
     pub seed: u64,
     pub n_envs: u32,
     pub status: JobStatus,
-    /// Why it failed (or, for `interrupted`, what happened); `None` otherwise.
+    /// Why it failed (or, for `interrupted`, what happened); `None` (`null`) otherwise.
     pub error: Option<String>,
     /// Unix milliseconds.
     pub created_ms: i64,

@@ -36,7 +36,7 @@ impl NewProgress {
 }
 
 /// A stored progress record.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct ProgressRow {
     pub iteration: u64,
     pub num_timesteps: u64,
@@ -44,17 +44,23 @@ pub struct ProgressRow {
     pub created_ms: i64,
     /// The flat record: `{"time/fps": 1234.0, "rollout/ep_rew_mean": 21.5, …}`. A non-finite value (stored as
     /// JSON `null`) comes back as NaN.
+    #[schema(value_type = Object, example = json!({"time/iterations": 3.0, "time/total_timesteps": 6144.0,
+        "time/fps": 41000.0, "rollout/ep_rew_mean": 31.5, "rollout/ep_len_mean": 31.5, "train/approx_kl": 0.008,
+        "train/clip_fraction": 0.07, "train/entropy_loss": -0.68, "train/explained_variance": 0.12,
+        "train/learning_rate": 0.0003, "train/loss": 7.1, "train/n_updates": 30.0,
+        "train/policy_gradient_loss": -0.012, "train/value_loss": 21.3}))]
     pub record: ProgressRecord,
 }
 
 /// A finished episode to append.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct EpisodeRow {
     /// The job's step count when the episode ended.
     pub num_timesteps: u64,
     /// Which of the job's envs ran it.
     pub env_index: u32,
-    /// Sum of rewards (SB3's `r`).
+    /// Sum of rewards (SB3's `r`); `return` in JSON, as in the websocket's `episode` messages.
+    #[serde(rename = "return")]
     pub ep_return: f64,
     /// Steps (SB3's `l`).
     pub length: u32,
@@ -79,7 +85,7 @@ impl EpisodeRow {
 }
 
 /// A stored episode; `id` is the paging cursor.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Episode {
     pub id: i64,
     #[serde(flatten)]

@@ -8,11 +8,16 @@
 //! | `addr`     | `--addr`     | `REFORCO_ADDR`     | `127.0.0.1:8080`                |
 //! | `data_dir` | `--data-dir` | `REFORCO_DATA_DIR` | `./data`                        |
 //! | `workers`  | `--workers`  | `REFORCO_WORKERS`  | the number of cores             |
+//! | `limits.max_timesteps` | `--max-timesteps` | `REFORCO_MAX_TIMESTEPS` | 2,000,000 steps per job |
+//! | `limits.max_active_per_owner` | `--max-jobs-per-owner` | `REFORCO_MAX_JOBS_PER_OWNER` | 3 queued or running |
+//! | `limits.max_queued` | `--max-queued` | `REFORCO_MAX_QUEUED` | 200 waiting, over all owners |
 //!
 //! An environment variable that is set but empty counts as unset.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
+
+use crate::jobs::Limits;
 
 /// The address the server listens on when none is given.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8080";
@@ -22,6 +27,9 @@ pub const DEFAULT_DATA_DIR: &str = "data";
 pub const ENV_ADDR: &str = "REFORCO_ADDR";
 pub const ENV_DATA_DIR: &str = "REFORCO_DATA_DIR";
 pub const ENV_WORKERS: &str = "REFORCO_WORKERS";
+pub const ENV_MAX_TIMESTEPS: &str = "REFORCO_MAX_TIMESTEPS";
+pub const ENV_MAX_JOBS_PER_OWNER: &str = "REFORCO_MAX_JOBS_PER_OWNER";
+pub const ENV_MAX_QUEUED: &str = "REFORCO_MAX_QUEUED";
 
 /// The resolved settings of one server.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -32,6 +40,8 @@ pub struct Settings {
     pub data_dir: PathBuf,
     /// Training jobs that run at once, each on its own thread (at least 1).
     pub workers: usize,
+    /// What one job and one owner may ask for.
+    pub limits: Limits,
 }
 
 impl Default for Settings {
@@ -40,6 +50,7 @@ impl Default for Settings {
             addr: DEFAULT_ADDR.parse().expect("the default address parses"),
             data_dir: PathBuf::from(DEFAULT_DATA_DIR),
             workers: default_workers(),
+            limits: Limits::default(),
         }
     }
 }
@@ -62,6 +73,15 @@ pub struct ServeArgs {
     /// Training jobs run at once [env: REFORCO_WORKERS] [default: the number of cores].
     #[arg(long, value_name = "N")]
     pub workers: Option<String>,
+    /// Largest total_timesteps of one job [env: REFORCO_MAX_TIMESTEPS] [default: 2000000].
+    #[arg(long, value_name = "STEPS")]
+    pub max_timesteps: Option<String>,
+    /// Jobs one owner may have queued or running [env: REFORCO_MAX_JOBS_PER_OWNER] [default: 3].
+    #[arg(long, value_name = "N")]
+    pub max_jobs_per_owner: Option<String>,
+    /// Jobs waiting in the queue, over all owners [env: REFORCO_MAX_QUEUED] [default: 200].
+    #[arg(long, value_name = "N")]
+    pub max_queued: Option<String>,
 }
 
 /// A setting whose value could not be read, worded for the terminal.
@@ -96,16 +116,63 @@ impl Settings {
             (None, Some(v)) => PathBuf::from(v),
             (None, None) => defaults.data_dir,
         };
-        let workers = match (&flags.workers, env(ENV_WORKERS)) {
-            (Some(v), _) => parse_workers("--workers", v)?,
-            (None, Some(v)) => parse_workers(ENV_WORKERS, &v)?,
-            (None, None) => defaults.workers,
+        let workers = resolve(
+            &flags.workers,
+            "--workers",
+            env,
+            ENV_WORKERS,
+            defaults.workers,
+            parse_workers,
+        )?;
+        let limits = Limits {
+            max_timesteps: resolve(
+                &flags.max_timesteps,
+                "--max-timesteps",
+                env,
+                ENV_MAX_TIMESTEPS,
+                defaults.limits.max_timesteps,
+                |src, v| parse_count(src, v, "passos por treino, por exemplo 2000000"),
+            )?,
+            max_active_per_owner: resolve(
+                &flags.max_jobs_per_owner,
+                "--max-jobs-per-owner",
+                env,
+                ENV_MAX_JOBS_PER_OWNER,
+                defaults.limits.max_active_per_owner,
+                |src, v| parse_count(src, v, "treinos na fila ou rodando por pessoa, por exemplo 3"),
+            )?,
+            max_queued: resolve(
+                &flags.max_queued,
+                "--max-queued",
+                env,
+                ENV_MAX_QUEUED,
+                defaults.limits.max_queued,
+                |src, v| parse_count(src, v, "treinos esperando na fila, por exemplo 200"),
+            )?,
         };
         Ok(Self {
             addr,
             data_dir,
             workers,
+            limits,
         })
+    }
+}
+
+/// One setting: the flag's value, else the variable's, else the default, parsed by `parse`
+/// (which is told the flag's or the variable's name for its error message).
+fn resolve<T>(
+    flag: &Option<String>,
+    flag_name: &str,
+    env: impl Fn(&str) -> Option<String>,
+    env_name: &str,
+    default: T,
+    parse: impl Fn(&str, &str) -> Result<T, ConfigurationError>,
+) -> Result<T, ConfigurationError> {
+    match (flag, env(env_name)) {
+        (Some(v), _) => parse(flag_name, v),
+        (None, Some(v)) => parse(env_name, &v),
+        (None, None) => Ok(default),
     }
 }
 
@@ -128,12 +195,25 @@ fn parse_addr(source_name: &str, value: &str) -> Result<SocketAddr, Configuratio
 }
 
 fn parse_workers(source_name: &str, value: &str) -> Result<usize, ConfigurationError> {
-    match value.trim().parse::<usize>() {
-        Ok(n) if n >= 1 => Ok(n),
+    parse_count(
+        source_name,
+        value,
+        "treinos simultâneos (por exemplo, o número de núcleos)",
+    )
+}
+
+/// A whole number, 1 or more, of `what`.
+fn parse_count<T: std::str::FromStr + PartialOrd + From<u8>>(
+    source_name: &str,
+    value: &str,
+    what: &str,
+) -> Result<T, ConfigurationError> {
+    match value.trim().parse::<T>() {
+        Ok(n) if n >= T::from(1) => Ok(n),
         _ => Err(invalid(
             source_name,
             value,
-            "use um número inteiro de treinos simultâneos, 1 ou mais (por exemplo, o número de núcleos)",
+            &format!("use um número inteiro, 1 ou mais, de {what}"),
         )),
     }
 }
@@ -176,6 +256,7 @@ mod tests {
             addr: Some("127.0.0.1:0".into()),
             data_dir: Some("/tmp/x".into()),
             workers: Some("2".into()),
+            ..Default::default()
         };
         let s = Settings::from_sources(&flags, &env).unwrap();
         assert_eq!(s.addr, "127.0.0.1:0".parse().unwrap());
@@ -188,6 +269,24 @@ mod tests {
         };
         let s = Settings::from_sources(&flags, &env).unwrap();
         assert_eq!((s.addr.port(), s.workers), (9000, 5));
+        // the limits, likewise
+        let flags = ServeArgs {
+            max_jobs_per_owner: Some("1".into()),
+            ..Default::default()
+        };
+        let s = Settings::from_sources(
+            &flags,
+            lookup(&[(ENV_MAX_TIMESTEPS, "5000"), (ENV_MAX_JOBS_PER_OWNER, "9")]),
+        )
+        .unwrap();
+        assert_eq!(
+            s.limits,
+            Limits {
+                max_timesteps: 5000,
+                max_active_per_owner: 1,
+                max_queued: 200
+            }
+        );
         // an empty variable counts as unset
         let s = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_WORKERS, " ")])).unwrap();
         assert_eq!(s.workers, default_workers());
@@ -208,6 +307,8 @@ mod tests {
             assert_eq!(e.source_name, "REFORCO_WORKERS", "{bad}");
             assert!(e.to_string().contains("1 ou mais"));
         }
+        let e = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_MAX_QUEUED, "0")])).unwrap_err();
+        assert_eq!(e.source_name, "REFORCO_MAX_QUEUED");
 
         let flags = ServeArgs {
             addr: Some("8080".into()),

@@ -25,15 +25,25 @@ pub struct ApiError {
     pub field: Option<String>,
 }
 
-#[derive(Serialize)]
-struct ErrorBody<'a> {
+/// Every API error's body: `{"error": {"code": "...", "message": "...", "field": "..."}}`.
+#[derive(Serialize, utoipa::ToSchema)]
+pub(crate) struct ErrorBody<'a> {
     error: ErrorFields<'a>,
 }
 
-#[derive(Serialize)]
-struct ErrorFields<'a> {
+#[derive(Serialize, utoipa::ToSchema)]
+pub(crate) struct ErrorFields<'a> {
+    /// Stable, for programs: `not_found`, `method_not_allowed`, `invalid_json`, `payload_too_large`,
+    /// `invalid_path`, `invalid_query`, `unknown_env`, `invalid_hyperparameter`, `invalid_total_timesteps`,
+    /// `invalid_evaluation`, `invalid_env_option`, `invalid_action`, `limit_timesteps`, `limit_owner_jobs`,
+    /// `queue_full`, `shutting_down`, `job_not_found`, `job_active`, `job_not_active`, `job_not_resumable`,
+    /// `invalid_transition`, `model_not_found`, `websocket_required`, `internal`.
+    #[schema(example = "job_not_found")]
     code: &'a str,
+    /// What was wrong and what is allowed, in Portuguese, for the student.
+    #[schema(example = "o job 42 não existe")]
     message: &'a str,
+    /// The request field to blame, when there is one (e.g. `n_steps`), so a form can mark it.
     #[serde(skip_serializing_if = "Option::is_none")]
     field: Option<&'a str>,
 }
@@ -312,7 +322,7 @@ impl From<crate::jobs::PoolError> for ApiError {
             P::TooManyTimesteps { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             P::OwnerLimit { .. } => StatusCode::TOO_MANY_REQUESTS,
             P::QueueFull(_) | P::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
-            P::NotActive(_) => StatusCode::CONFLICT,
+            P::NotActive(_) | P::AlreadyActive(_) => StatusCode::CONFLICT,
         };
         let err = Self::new(status, e.code(), e.to_string());
         if matches!(e, P::TooManyTimesteps { .. }) {

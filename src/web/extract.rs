@@ -7,7 +7,7 @@
 //! async fn create(Json(body): Json<NewJob>) -> Result<(StatusCode, Json<Job>), ApiError> { ... }
 //! ```
 
-use axum::extract::{FromRequest, FromRequestParts, Request};
+use axum::extract::{FromRequest, FromRequestParts, OptionalFromRequest, Request};
 use axum::http::request::Parts;
 use axum::response::{IntoResponse, Response};
 use serde::de::DeserializeOwned;
@@ -27,8 +27,23 @@ where
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
-        let axum::Json(value) = axum::Json::<T>::from_request(req, state).await?;
+        let axum::Json(value) = <axum::Json<T> as FromRequest<S>>::from_request(req, state).await?;
         Ok(Json(value))
+    }
+}
+
+/// `Option<Json<T>>`: `None` when the request has no JSON content type (an empty body), so a
+/// body whose every field is optional can be left out.
+impl<T, S> OptionalFromRequest<S> for Json<T>
+where
+    T: DeserializeOwned,
+    S: Send + Sync,
+{
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &S) -> Result<Option<Self>, Self::Rejection> {
+        let value = <axum::Json<T> as OptionalFromRequest<S>>::from_request(req, state).await?;
+        Ok(value.map(|axum::Json(v)| Json(v)))
     }
 }
 
@@ -94,7 +109,9 @@ mod tests {
             req = req.header("content-type", ct);
         }
         let req = req.body(Body::from(body.to_string())).unwrap();
-        Json::<Body1>::from_request(req, &()).await.map(|Json(b)| b)
+        <Json<Body1> as FromRequest<()>>::from_request(req, &())
+            .await
+            .map(|Json(b)| b)
     }
 
     #[tokio::test]

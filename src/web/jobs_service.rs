@@ -7,6 +7,8 @@ use std::path::Path;
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
 
+use tokio::sync::{watch, Semaphore, SemaphorePermit};
+
 use crate::jobs::{spawn_store_writer, Limits, LocalRunner, PersistSink, Pool};
 use crate::store::{Store, StoreError};
 use crate::web::error::ApiError;
@@ -14,6 +16,10 @@ use crate::web::error::ApiError;
 pub struct JobsService {
     store: Arc<Mutex<Store>>,
     pub pool: Pool,
+    /// Evaluations running at once (each takes a core while it runs).
+    evaluations: Semaphore,
+    /// Set when the server begins to shut down: live streams end so that shutdown never waits on a viewer.
+    closing: watch::Sender<bool>,
     sink: Mutex<Option<PersistSink>>,
     writer: Mutex<Option<JoinHandle<()>>>,
 }
@@ -53,6 +59,8 @@ impl JobsService {
         Ok(JobsService {
             store: Arc::new(Mutex::new(store)),
             pool: Pool::new(workers, limits, Arc::new(runner)),
+            evaluations: Semaphore::new(workers.max(1)),
+            closing: watch::Sender::new(false),
             sink: Mutex::new(Some(sink)),
             writer: Mutex::new(Some(writer)),
         })
@@ -61,6 +69,24 @@ impl JobsService {
     /// A sender for a new job's lasting events.
     pub fn sink(&self) -> Option<PersistSink> {
         self.sink.lock().expect("sink lock").clone()
+    }
+
+    /// Waits for a free evaluation slot; the evaluation holds it while it runs.
+    pub async fn evaluation_slot(&self) -> SemaphorePermit<'_> {
+        self.evaluations.acquire().await.expect("the semaphore is never closed")
+    }
+
+    /// Tells live streams that the server is going down.
+    pub fn begin_closing(&self) {
+        self.closing.send_replace(true);
+    }
+
+    /// Completes once [`JobsService::begin_closing`] has been called.
+    pub fn closed(&self) -> impl std::future::Future<Output = ()> + Send + 'static {
+        let mut rx = self.closing.subscribe();
+        async move {
+            let _ = rx.wait_for(|closing| *closing).await;
+        }
     }
 
     /// Runs `f` with the store on a blocking thread.

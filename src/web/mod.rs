@@ -5,12 +5,14 @@
 //! - [`state`]: [`AppState`], what handlers share;
 //! - [`error`]: [`ApiError`], the one JSON error of the API;
 //! - [`extract`]: `Json`, `Path`, `Query` whose rejections are [`ApiError`]s;
-//! - [`routes`]: one module per resource.
+//! - [`routes`]: one module per resource;
+//! - [`openapi`]: the API's OpenAPI document, `GET /api/openapi.json`.
 
 pub mod configuration;
 pub mod error;
 pub mod extract;
 pub mod jobs_service;
+pub mod openapi;
 pub mod routes;
 pub mod startup;
 pub mod state;

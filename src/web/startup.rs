@@ -7,7 +7,6 @@ use std::io;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
-use axum::http::StatusCode;
 use axum::routing::get;
 use axum::Router;
 use tokio::net::TcpListener;
@@ -30,6 +29,8 @@ pub enum StartupError {
     Env(#[from] EnvError),
     #[error("não foi possível abrir o banco de dados: {0}")]
     Store(#[from] crate::store::StoreError),
+    #[error("lição com erro em {0}")]
+    Course(#[from] crate::course::CourseError),
 }
 
 fn bind_hint(e: &io::Error) -> &'static str {
@@ -103,6 +104,11 @@ impl Application {
         tracing::info!(addr = %self.local_addr, data_dir = %self.state.settings.data_dir.display(),
             workers = self.state.settings.workers, "serving");
         let jobs = self.state.jobs.clone();
+        let closing = jobs.clone();
+        let shutdown = async move {
+            shutdown.await;
+            closing.begin_closing();
+        };
         let served = axum::serve(self.listener, router(self.state))
             .with_graceful_shutdown(shutdown)
             .await;
@@ -117,18 +123,19 @@ pub fn router(state: AppState) -> Router {
     let api = Router::new()
         .merge(routes::envs::routes())
         .merge(routes::jobs::routes())
+        .merge(routes::artifacts::routes())
+        .merge(routes::evaluations::routes())
+        .merge(routes::stream::routes())
+        .merge(super::openapi::routes())
         .fallback(api_not_found)
         .method_not_allowed_fallback(api_method_not_allowed);
     Router::new()
         .route("/healthz", get(routes::health::healthz))
         .nest("/api", api)
-        .fallback(page_not_found)
+        .merge(routes::pages::routes())
+        .fallback(routes::pages::not_found)
         .layer(TraceLayer::new_for_http())
         .with_state(state)
-}
-
-async fn page_not_found() -> (StatusCode, &'static str) {
-    (StatusCode::NOT_FOUND, "Página não encontrada.")
 }
 
 /// Completes on Ctrl-C or, on Unix, SIGTERM: the signal for a graceful shutdown.

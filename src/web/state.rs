@@ -6,6 +6,7 @@ use std::sync::Arc;
 use super::configuration::Settings;
 use super::jobs_service::JobsService;
 use super::routes::envs::EnvCatalog;
+use crate::course::Course;
 
 #[derive(Clone)]
 pub struct AppState {
@@ -14,18 +15,22 @@ pub struct AppState {
     pub envs: Arc<EnvCatalog>,
     /// The store, the worker pool and the store writer.
     pub jobs: Arc<JobsService>,
+    /// The lessons, loaded and checked at start-up.
+    pub course: Arc<Course>,
 }
 
 impl AppState {
-    /// The state for `settings`: builds each env once to read its spaces, opens the store
-    /// (recovering from a crash) and starts the worker pool.
+    /// The state for `settings`: loads the lessons, builds each env once to read its spaces, opens
+    /// the store (recovering from a crash) and starts the worker pool.
     pub fn new(settings: Settings) -> Result<Self, super::startup::StartupError> {
+        let course = Arc::new(Course::load()?);
         let envs = Arc::new(EnvCatalog::build()?);
-        let jobs = JobsService::start(&settings.data_dir, settings.workers, Default::default())?;
+        let jobs = JobsService::start(&settings.data_dir, settings.workers, settings.limits.clone())?;
         Ok(Self {
             settings: Arc::new(settings),
             envs,
             jobs: Arc::new(jobs),
+            course,
         })
     }
 }

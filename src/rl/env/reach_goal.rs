@@ -26,7 +26,8 @@
 //!   robot drives at most 10 m in 200 steps and 3 % of the evaluation starts are farther than that.
 //! - **Info** `distance` (metres, after the step) and `is_success` (true only on the step that
 //!   reaches the goal; false on reset and on every other step).
-//! - **Render state** `{"x", "y", "theta", "goal": [gx, gy], "goal_radius": 0.3}`.
+//! - **Render state** `{"x", "y", "theta", "goal": [gx, gy], "goal_radius": 0.3, "arena": 10}`
+//!   (`arena` is the half-width of the square, in metres).
 //!
 //! # `ReachGoal-v0`: the course's env
 //!
@@ -272,7 +273,8 @@ impl Core {
     fn render_state(&self) -> Value {
         match self.state {
             Some((p, g)) => json!({
-                "x": p.x, "y": p.y, "theta": p.theta, "goal": [g[0], g[1]], "goal_radius": GOAL_RADIUS
+                "x": p.x, "y": p.y, "theta": p.theta, "goal": [g[0], g[1]], "goal_radius": GOAL_RADIUS,
+                "arena": ARENA
             }),
             None => Value::Null,
         }
@@ -612,7 +614,7 @@ mod tests {
         assert_eq!(info.is_success, Some(false));
         assert_eq!(
             env.render_state(),
-            json!({ "x": 1.0, "y": -1.0, "theta": 0.5, "goal": [4.0, 3.0], "goal_radius": 0.3 })
+            json!({ "x": 1.0, "y": -1.0, "theta": 0.5, "goal": [4.0, 3.0], "goal_radius": 0.3, "arena": 10.0 })
         );
         let mut v1 = ReachGoalV1::new();
         let (obs, _) = v1.reset(None, Some(&options([0.0, 0.0, 0.0], [0.0, 5.0]))).unwrap();

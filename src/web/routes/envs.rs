@@ -12,7 +12,7 @@ use crate::rl::env::{self, EnvError, MakeOptions};
 use crate::rl::ppo::config::{ParamHelp, PARAMS};
 use crate::rl::ppo::{preset, PpoConfig, Preset};
 use crate::rl::space::Space;
-use crate::web::error::ApiError;
+use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path};
 use crate::web::state::AppState;
 
@@ -22,29 +22,45 @@ pub fn routes() -> Router<AppState> {
 }
 
 /// One env as the API shows it.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct EnvInfo {
+    #[schema(example = "CartPole-v1")]
     pub id: &'static str,
     /// One paragraph, in Portuguese.
     pub description: &'static str,
+    /// Gymnasium's `TimeLimit`: an episode is truncated after this many steps.
     pub max_episode_steps: u32,
+    /// The mean return at which the env counts as solved (Gymnasium's), where there is one.
     pub reward_threshold: Option<f64>,
+    /// As in Gymnasium: `{"type": "Discrete", "n": 2}` (actions `0..n`) or `{"type": "Box", "low": [...],
+    /// "high": [...], "shape": [...]}` (float32 bounds, flattened row-major).
+    #[schema(value_type = Object, example = json!({"type": "Box", "low": [-4.8, -3.4028235e38, -0.41887903,
+        -3.4028235e38], "high": [4.8, 3.4028235e38, 0.41887903, 3.4028235e38], "shape": [4]}))]
     pub observation_space: Space,
+    /// As `observation_space`.
+    #[schema(value_type = Object, example = json!({"type": "Discrete", "n": 2}))]
     pub action_space: Space,
     pub presets: Presets,
     /// The hyperparameters a student can set: name, min, max, integer, help.
+    #[schema(value_type = Vec<crate::web::openapi::ParamHelp>)]
     pub hyperparameters: &'static [ParamHelp],
 }
 
-/// The hyperparameters of each preset for one env, named as in SB3.
-#[derive(Clone, Debug, Serialize)]
+/// The hyperparameters of each preset for one env, named as in SB3: `learning_rate` and `clip_range` are a
+/// number or `{"linear": v}`; `clip_range_vf` and `target_kl` may be `null`.
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct Presets {
+    /// The module's values (SB3's defaults): `learning_rate=3e-4, n_steps=2048, batch_size=64, n_epochs=10,
+    /// gamma=0.99, gae_lambda=0.95, clip_range=0.2`, one env, seed 0.
+    #[schema(value_type = Object)]
     pub course: PpoConfig,
+    /// Values known to work for the env (CartPole: rl-baselines3-zoo's).
+    #[schema(value_type = Object)]
     pub tuned: PpoConfig,
 }
 
 /// `GET /api/envs`'s body.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct EnvList<'a> {
     pub envs: &'a [EnvInfo],
 }
@@ -98,10 +114,33 @@ impl EnvCatalog {
     }
 }
 
+/// List the envs
+///
+/// Every registered env with its spaces, presets and hyperparameter ranges, in the registry's order.
+#[utoipa::path(
+    get,
+    path = "/api/envs",
+    tag = "envs",
+    operation_id = "list_envs",
+    responses((status = 200, description = "The env catalogue.", body = EnvList)),
+)]
 async fn list(State(state): State<AppState>) -> Response {
     Json(EnvList { envs: state.envs.all() }).into_response()
 }
 
+/// Read one env
+#[utoipa::path(
+    get,
+    path = "/api/envs/{id}",
+    tag = "envs",
+    operation_id = "get_env",
+    params(("id" = String, Path, description = "The env id.", example = "CartPole-v1")),
+    responses(
+        (status = 200, description = "The env.", body = EnvInfo),
+        (status = 404, description = "`unknown_env` (`field`: `env`); the message lists the env ids.",
+            body = ErrorBody),
+    )
+)]
 async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
     Ok(Json(state.envs.get(&id)?).into_response())
 }

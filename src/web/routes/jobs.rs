@@ -1,4 +1,4 @@
-//! The jobs API: create, list, read, stop, and page through a job's metrics.
+//! The jobs API: create, list, read, stop, resume, delete, and page through a job's metrics.
 
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
@@ -8,60 +8,128 @@ use axum::Router;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-use crate::jobs::{Job as LiveJob, JobSpec};
+use crate::jobs::{stored_history, Job as LiveJob, JobSpec, Start};
 use crate::rl::env;
 use crate::rl::ppo::{preset, Preset};
 use crate::store::{self, NewJob};
-use crate::web::error::ApiError;
+use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
     Router::new()
         .route("/jobs", post(create).get(list))
-        .route("/jobs/{id}", get(read))
+        .route("/jobs/{id}", get(read).delete(delete))
         .route("/jobs/{id}/stop", post(stop))
+        .route("/jobs/{id}/resume", post(resume))
         .route("/jobs/{id}/metrics", get(metrics))
 }
 
 /// Total steps of a job when the request does not say.
-const DEFAULT_TIMESTEPS: u64 = 100_000;
+pub const DEFAULT_TIMESTEPS: u64 = 100_000;
 /// Who owns a job until sign-in exists: the `X-Reforco-User` header, or this.
 const ANONYMOUS: &str = "anonimo";
 
-/// `POST /api/jobs`. Everything but `env` is optional.
-#[derive(Debug, Deserialize)]
+/// `POST /api/jobs`. Everything but `env` is optional; unknown fields are refused.
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"env": "CartPole-v1", "preset": "tuned", "hyperparameters": {"learning_rate": 0.001},
+    "total_timesteps": 100000, "seed": 1, "n_envs": 8}))]
 pub struct CreateJob {
+    /// The env id, as in `GET /api/envs`: `CartPole-v1`, `ReachGoal-v0`, `ReachGoal-v1`.
+    #[schema(example = "CartPole-v1")]
     pub env: String,
+    /// The hyperparameters to start from: `course` (the module's values, SB3's defaults; the default) or
+    /// `tuned` (known to work for the env).
+    #[schema(value_type = Option<crate::web::openapi::PresetName>, default = "course", example = "tuned")]
     pub preset: Option<String>,
-    /// SB3 names → values; a schedule as a number or `{"linear": v}`.
+    /// Overrides of the preset, by SB3 name (`learning_rate`, `n_steps`, `batch_size`, `n_epochs`, `gamma`,
+    /// `gae_lambda`, `clip_range`, `clip_range_vf`, `normalize_advantage`, `ent_coef`, `vf_coef`,
+    /// `max_grad_norm`, `target_kl`, `n_envs`, `seed`). A schedule (`learning_rate`, `clip_range`) is a number
+    /// or `{"linear": v}` (linear from `v` to 0). Ranges: `GET /api/envs/{id}`'s `hyperparameters`.
     #[serde(default)]
+    #[schema(value_type = Object, example = json!({"learning_rate": {"linear": 0.001}, "n_steps": 32}))]
     pub hyperparameters: Map<String, Value>,
+    /// Environment steps to train for, over all envs: from 1 to the server's limit (2000000 by default).
+    #[schema(default = 100000, minimum = 1, maximum = 2000000)]
     pub total_timesteps: Option<u64>,
+    /// Seed of every random draw; overrides the preset's (0).
     pub seed: Option<u64>,
+    /// Envs stepped together; overrides the preset's (`course`: 1; `tuned`: 8).
+    #[schema(minimum = 1)]
     pub n_envs: Option<usize>,
 }
 
 /// A job as the API shows it: the stored row and, while queued, its place in the queue.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, utoipa::ToSchema)]
 pub struct JobView {
     #[serde(flatten)]
     pub job: store::Job,
+    /// 0-based place in the queue while the job waits in it; left out once a worker has taken it, even if
+    /// `status` still reads `queued` for a moment.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub queue_position: Option<usize>,
 }
 
-fn owner(headers: &HeaderMap) -> String {
-    headers
-        .get("x-reforco-user")
-        .and_then(|v| v.to_str().ok())
-        .map(str::trim)
-        .filter(|s| !s.is_empty() && s.len() <= 64)
-        .unwrap_or(ANONYMOUS)
-        .to_string()
+/// Longest owner name, in characters.
+const MAX_OWNER_CHARS: usize = 64;
+
+/// The job's owner from `X-Reforco-User`, or [`ANONYMOUS`] when the header is absent. The name is
+/// UTF-8, raw or percent-encoded (browsers can only send `Jo%C3%A3o`), so "João" stays João. A
+/// header that is present but unusable is an error, not a silent "anonimo".
+fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
+    let Some(value) = headers.get("x-reforco-user") else {
+        return Ok(ANONYMOUS.to_string());
+    };
+    let decoded = percent_encoding::percent_decode(value.as_bytes()).decode_utf8();
+    let name = decoded.as_deref().map(str::trim).unwrap_or("");
+    let chars = name.chars().count();
+    if chars == 0 || chars > MAX_OWNER_CHARS || name.chars().any(char::is_control) {
+        return Err(ApiError::bad_request(
+            "invalid_user",
+            format!(
+                "o cabeçalho X-Reforco-User precisa ser um nome em UTF-8 de 1 a {MAX_OWNER_CHARS} caracteres, sem caracteres de controle"
+            ),
+        )
+        .with_field("X-Reforco-User"));
+    }
+    Ok(name.to_string())
 }
 
+/// Create a training job
+///
+/// Starts from the preset, applies `hyperparameters`, `seed` and `n_envs`, validates every value, stores the
+/// job and queues it (`queued`, then `running` when a worker is free). A job refused by a limit (429, 503) is
+/// stored as `failed` with the reason as its `error`.
+#[utoipa::path(
+    post,
+    path = "/api/jobs",
+    tag = "jobs",
+    operation_id = "create_job",
+    params(
+        ("X-Reforco-User" = Option<String>, Header,
+            description = "The job's owner (until sign-in exists): trimmed, 1 to 64 bytes of visible ASCII; \
+                otherwise, or when left out, the owner is `anonimo`. Each owner may have 3 jobs queued or \
+                running at once."),
+    ),
+    request_body(content = CreateJob, content_type = "application/json"),
+    responses(
+        (status = 201, description = "The job, usually `queued` (the store follows the pool within about \
+            0.25 s, so it may already be running).", body = JobView),
+        (status = 400, description = "`invalid_json`: the body is not JSON, has an unknown field or a value of \
+            the wrong type, or was sent without `Content-Type: application/json`.", body = ErrorBody),
+        (status = 404, description = "`unknown_env` (`field`: `env`); the message lists the env ids.",
+            body = ErrorBody),
+        (status = 413, description = "`payload_too_large`: the body is over 2 MB.", body = ErrorBody),
+        (status = 422, description = "`invalid_hyperparameter` (`field`: the hyperparameter, or `preset`; the \
+            message gives its range), `invalid_total_timesteps` (0), `limit_timesteps` (over the server's \
+            limit, 2000000 by default).", body = ErrorBody),
+        (status = 429, description = "`limit_owner_jobs`: the owner already has 3 jobs queued or running.",
+            body = ErrorBody),
+        (status = 503, description = "`queue_full` (200 jobs waiting) or `shutting_down`.", body = ErrorBody),
+        (status = 500, description = "`internal`: the detail is in the server's log.", body = ErrorBody),
+    )
+)]
 async fn create(
     State(state): State<AppState>,
     headers: HeaderMap,
@@ -98,7 +166,7 @@ async fn create(
         }
         .into());
     }
-    let owner = owner(&headers);
+    let owner = owner(&headers)?;
     let new = NewJob {
         owner: owner.clone(),
         env_id: req.env.clone(),
@@ -112,7 +180,7 @@ async fn create(
         env_id: req.env,
         config,
         total_timesteps,
-        resume_from: None,
+        start: Default::default(),
     };
     let id = row.id;
     if let Err(e) = state.jobs.pool.submit(LiveJob::new(id, spec, state.jobs.sink())) {
@@ -120,7 +188,10 @@ async fn create(
         let msg = e.to_string();
         state
             .jobs
-            .with_store(move |s| s.set_status(id, store::JobStatus::Failed, Some(&msg)))
+            .with_store(move |s| {
+                s.set_status(id, store::JobStatus::Failed, Some(&msg))?;
+                s.delete_job(id).map(drop)
+            })
             .await?;
         return Err(e.into());
     }
@@ -128,30 +199,87 @@ async fn create(
     Ok((StatusCode::CREATED, axum::Json(view)).into_response())
 }
 
+/// The stored job with, while a worker holds it, its live status: the store trails the pool by
+/// the writer's batch window, and an answer to a stop or a resume should show what just happened.
 async fn view(state: &AppState, id: i64) -> Result<JobView, ApiError> {
     let job = state.jobs.with_store(move |s| s.get_job(id)).await?;
-    Ok(JobView {
-        queue_position: state.jobs.pool.queue_position(id),
+    Ok(live_view(state, job))
+}
+
+fn live_view(state: &AppState, mut job: store::Job) -> JobView {
+    if let Some(live) = state.jobs.pool.get(job.id) {
+        job.status = live.status();
+    }
+    JobView {
+        queue_position: state.jobs.pool.queue_position(job.id),
         job,
-    })
+    }
 }
 
-async fn list(State(state): State<AppState>) -> Result<axum::Json<Vec<JobView>>, ApiError> {
-    let jobs = state.jobs.with_store(|s| s.list_jobs(None)).await?;
-    Ok(axum::Json(
-        jobs.into_iter()
-            .map(|job| JobView {
-                queue_position: state.jobs.pool.queue_position(job.id),
-                job,
-            })
-            .collect(),
-    ))
+/// List jobs
+///
+/// Every job, oldest first; `?owner=` keeps one owner's.
+#[utoipa::path(
+    get,
+    path = "/api/jobs",
+    tag = "jobs",
+    operation_id = "list_jobs",
+    params(ListQuery),
+    responses(
+        (status = 200, description = "The jobs.", body = Vec<JobView>),
+        (status = 400, description = "`invalid_query`.", body = ErrorBody),
+        (status = 500, description = "`internal`.", body = ErrorBody),
+    )
+)]
+async fn list(State(state): State<AppState>, Query(q): Query<ListQuery>) -> Result<axum::Json<Vec<JobView>>, ApiError> {
+    let jobs = state.jobs.with_store(move |s| s.list_jobs(q.owner.as_deref())).await?;
+    Ok(axum::Json(jobs.into_iter().map(|job| live_view(&state, job)).collect()))
 }
 
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct ListQuery {
+    /// Only this owner's jobs (the `X-Reforco-User` they were created with).
+    pub owner: Option<String>,
+}
+
+/// Read a job
+#[utoipa::path(
+    get,
+    path = "/api/jobs/{id}",
+    tag = "jobs",
+    operation_id = "get_job",
+    params(("id" = i64, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = "The job.", body = JobView),
+        (status = 400, description = "`invalid_path`: the id is not an integer.", body = ErrorBody),
+        (status = 404, description = "`job_not_found`.", body = ErrorBody),
+        (status = 500, description = "`internal`.", body = ErrorBody),
+    )
+)]
 async fn read(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum::Json<JobView>, ApiError> {
     Ok(axum::Json(view(&state, id).await?))
 }
 
+/// Stop a job
+///
+/// A queued job leaves the queue at once (`stopped`). A running one is cancelled: it checkpoints, saves its
+/// model and becomes `stopped` within one env step or gradient step, so the answer may still say `running`;
+/// watch `GET /api/jobs/{id}` or the websocket. A stopped job can be resumed.
+#[utoipa::path(
+    post,
+    path = "/api/jobs/{id}/stop",
+    tag = "jobs",
+    operation_id = "stop_job",
+    params(("id" = i64, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = "The job, as it stands just after the request.", body = JobView),
+        (status = 400, description = "`invalid_path`.", body = ErrorBody),
+        (status = 404, description = "`job_not_found`.", body = ErrorBody),
+        (status = 409, description = "`job_not_active`: the job is not queued or running.", body = ErrorBody),
+        (status = 500, description = "`internal`.", body = ErrorBody),
+    )
+)]
 async fn stop(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum::Json<JobView>, ApiError> {
     let job = state.jobs.with_store(move |s| s.get_job(id)).await?;
     if !job.status.is_active() {
@@ -168,17 +296,131 @@ async fn stop(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum
     Ok(axum::Json(view(&state, id).await?))
 }
 
-#[derive(Debug, Deserialize)]
+/// Resume a stopped or interrupted job
+///
+/// `POST /api/jobs/{id}/resume`: a stopped or interrupted job goes back to the queue and goes on
+/// from its latest checkpoint (or from scratch, if it ended before the first one), with its curve
+/// continuing from there (metrics past the checkpoint are dropped) up to its `total_timesteps`.
+#[utoipa::path(
+    post,
+    path = "/api/jobs/{id}/resume",
+    tag = "jobs",
+    operation_id = "resume_job",
+    params(("id" = i64, Path, description = "The job's id.")),
+    responses(
+        (status = 200, description = "The job as stored just after the request. The store follows the queue \
+            within about 0.25 s, so `status` may still read `stopped` or `interrupted`.", body = JobView),
+        (status = 400, description = "`invalid_path`.", body = ErrorBody),
+        (status = 404, description = "`job_not_found`.", body = ErrorBody),
+        (status = 409, description = "`job_not_resumable` (the job is not `stopped` or `interrupted`) or \
+            `job_active` (it is already queued or running).", body = ErrorBody),
+        (status = 422, description = "`limit_timesteps`: its `total_timesteps` is over the server's limit.",
+            body = ErrorBody),
+        (status = 429, description = "`limit_owner_jobs`: the owner already has 3 jobs queued or running.",
+            body = ErrorBody),
+        (status = 503, description = "`queue_full` or `shutting_down`.", body = ErrorBody),
+        (status = 500, description = "`internal`.", body = ErrorBody),
+    )
+)]
+async fn resume(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum::Json<JobView>, ApiError> {
+    let (job, checkpoint, earlier) = state
+        .jobs
+        .with_store(move |s| {
+            let job = s.get_job(id)?;
+            let checkpoint = s.latest_checkpoint(id)?.map(|c| (c.num_timesteps, s.absolute(&c.path)));
+            let mut earlier = stored_history(s, id)?;
+            earlier.truncate_after(checkpoint.as_ref().map_or(0, |c| c.0));
+            Ok((job, checkpoint, earlier))
+        })
+        .await?;
+    if !job.status.can_become(store::JobStatus::Queued) {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "job_not_resumable",
+            format!(
+                "o treino {id} está '{}': só dá para retomar um treino parado (stopped) ou interrompido (interrupted)",
+                job.status.as_str()
+            ),
+        ));
+    }
+    let spec = JobSpec {
+        owner: job.owner,
+        env_id: job.env_id,
+        config: job.hyperparameters,
+        total_timesteps: job.total_timesteps,
+        start: Start::Resume {
+            checkpoint: checkpoint.map(|c| c.1),
+        },
+    };
+    let live = LiveJob::new(id, spec, state.jobs.sink());
+    live.preload(earlier);
+    state.jobs.pool.submit(live)?;
+    Ok(axum::Json(view(&state, id).await?))
+}
+
+/// Delete a job
+///
+/// `DELETE /api/jobs/{id}`: the job, its metrics, evaluations and files. An active job is refused.
+#[utoipa::path(
+    delete,
+    path = "/api/jobs/{id}",
+    tag = "jobs",
+    operation_id = "delete_job",
+    params(("id" = i64, Path, description = "The job's id.")),
+    responses(
+        (status = 204, description = "Deleted, with its files; the id is never reused."),
+        (status = 400, description = "`invalid_path`.", body = ErrorBody),
+        (status = 404, description = "`job_not_found`.", body = ErrorBody),
+        (status = 409, description = "`job_active`: stop the job first.", body = ErrorBody),
+        (status = 500, description = "`internal`.", body = ErrorBody),
+    )
+)]
+async fn delete(State(state): State<AppState>, Path(id): Path<i64>) -> Result<StatusCode, ApiError> {
+    state
+        .jobs
+        .with_store(move |s| {
+            let paths = s.delete_job(id)?;
+            s.remove_files(&paths)
+        })
+        .await?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
+/// `GET /api/jobs/{id}/metrics`'s cursors: pass the last `iteration` and episode `id` already seen.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct Since {
-    /// Progress records after this iteration.
+    /// Progress records after this iteration (SB3's `time/iterations`; default 0: from the start).
     #[serde(default)]
+    #[param(default = 0)]
     pub since: u64,
-    /// Episodes after this id.
+    /// Episodes after this episode id (default 0: from the start).
     #[serde(default)]
+    #[param(default = 0)]
     pub since_episode: i64,
+    /// Most progress records, and most episodes, in one answer: default 1000, clamped to 1..=10000.
+    #[param(default = 1000, minimum = 1, maximum = 10000)]
     pub limit: Option<usize>,
 }
 
+/// A page of a job's metrics
+///
+/// Progress records (one per rollout + update, with SB3's logger keys) and finished training episodes,
+/// each oldest first, after the cursors. Page on with the last `iteration` and episode `id` received.
+#[utoipa::path(
+    get,
+    path = "/api/jobs/{id}/metrics",
+    tag = "jobs",
+    operation_id = "get_job_metrics",
+    params(("id" = i64, Path, description = "The job's id."), Since),
+    responses(
+        (status = 200, description = "The page.", body = crate::web::openapi::MetricsPage),
+        (status = 400, description = "`invalid_path`, or `invalid_query` (e.g. `?since=ontem`).",
+            body = ErrorBody),
+        (status = 404, description = "`job_not_found`.", body = ErrorBody),
+        (status = 500, description = "`internal`.", body = ErrorBody),
+    )
+)]
 async fn metrics(
     State(state): State<AppState>,
     Path(id): Path<i64>,

@@ -1,5 +1,9 @@
 //! The HTTP routes, one module per resource.
 
+pub mod artifacts;
 pub mod envs;
+pub mod evaluations;
 pub mod health;
 pub mod jobs;
+pub mod pages;
+pub mod stream;

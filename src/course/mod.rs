@@ -1,0 +1,415 @@
+//! The course: the lessons in `lessons/*.md`, embedded in the binary so that the server runs from
+//! anywhere, offline.
+//!
+//! A lesson file starts with TOML front matter between `+++` lines, then Markdown:
+//!
+//! ```text
+//! +++
+//! title = "Playground: treine um agente"
+//! order = 0
+//! summary = "Uma frase para o índice."
+//! part = "Parte 1"            # optional
+//! +++
+//!
+//! O texto da lição, em Markdown…
+//! ```
+//!
+//! Everything is checked when the course loads — front matter, widget blocks, env ids, presets —
+//! and an error names the file and the line, so a broken lesson stops the server at start-up
+//! instead of failing in a student's browser.
+
+mod markdown;
+pub mod widget;
+
+use rust_embed::RustEmbed;
+use serde::Deserialize;
+use toml::Spanned;
+
+pub use widget::{Control, Playground, Widget};
+
+#[derive(RustEmbed)]
+#[folder = "lessons/"]
+struct LessonFiles;
+
+/// A lesson that cannot be loaded: where, and what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{file}:{line}: {message}")]
+pub struct CourseError {
+    /// The path as the author sees it, e.g. `lessons/00-playground.md`.
+    pub file: String,
+    /// 1-based.
+    pub line: usize,
+    pub message: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FrontMatter {
+    title: String,
+    order: Spanned<i64>,
+    summary: String,
+    part: Option<String>,
+}
+
+/// One lesson, ready to serve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lesson {
+    /// The file name without `.md`: the lesson's URL is `/lessons/{slug}`.
+    pub slug: String,
+    pub title: String,
+    /// Position in the course; lessons are listed by it.
+    pub order: i64,
+    /// One sentence for the course index.
+    pub summary: String,
+    /// The label of the part of the course the lesson belongs to, e.g. "Parte 1".
+    pub part: Option<String>,
+    /// The body, rendered; widgets are placeholders for `static/lesson.js`.
+    pub html: String,
+    /// The widgets the body places, in order.
+    pub widgets: Vec<Widget>,
+}
+
+/// Every lesson, in order.
+#[derive(Clone, Debug, Default)]
+pub struct Course {
+    lessons: Vec<Lesson>,
+}
+
+impl Course {
+    /// The lessons embedded from `lessons/`.
+    pub fn load() -> Result<Course, CourseError> {
+        let mut sources = Vec::new();
+        for name in LessonFiles::iter().filter(|name| name.ends_with(".md")) {
+            let file = format!("lessons/{name}");
+            let data = LessonFiles::get(&name).map(|f| f.data.into_owned()).unwrap_or_default();
+            let text = String::from_utf8(data).map_err(|e| CourseError {
+                line: line_at(e.as_bytes(), e.utf8_error().valid_up_to()),
+                file: file.clone(),
+                message: "o arquivo não está em UTF-8".into(),
+            })?;
+            sources.push((file, text));
+        }
+        Course::from_sources(sources)
+    }
+
+    /// The lessons from `(path, text)` pairs; a lesson's slug is its file name without `.md`.
+    pub fn from_sources(sources: impl IntoIterator<Item = (String, String)>) -> Result<Course, CourseError> {
+        let mut lessons: Vec<(String, Lesson, usize)> = Vec::new();
+        for (file, text) in sources {
+            let (lesson, order_line) = parse_lesson(&file, &text)?;
+            if let Some((other, ..)) = lessons.iter().find(|(_, l, _)| l.order == lesson.order) {
+                return Err(CourseError {
+                    file,
+                    line: order_line,
+                    message: format!(
+                        "order = {} já é o de {other}; cada lição precisa de um order próprio",
+                        lesson.order
+                    ),
+                });
+            }
+            lessons.push((file, lesson, order_line));
+        }
+        let mut lessons: Vec<Lesson> = lessons.into_iter().map(|(_, l, _)| l).collect();
+        lessons.sort_by_key(|l| l.order);
+        Ok(Course { lessons })
+    }
+
+    /// In order.
+    pub fn lessons(&self) -> &[Lesson] {
+        &self.lessons
+    }
+
+    /// The lesson `slug` with the ones before and after it.
+    pub fn get(&self, slug: &str) -> Option<(Option<&Lesson>, &Lesson, Option<&Lesson>)> {
+        let i = self.lessons.iter().position(|l| l.slug == slug)?;
+        Some((
+            i.checked_sub(1).map(|j| &self.lessons[j]),
+            &self.lessons[i],
+            self.lessons.get(i + 1),
+        ))
+    }
+}
+
+/// 1-based line of byte `offset` in `text`.
+fn line_at(text: &[u8], offset: usize) -> usize {
+    text[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+}
+
+/// The lesson in `text`, and the line of its `order` (to point at when another lesson has it).
+fn parse_lesson(file: &str, text: &str) -> Result<(Lesson, usize), CourseError> {
+    let error = |offset: usize, message: String| CourseError {
+        file: file.to_string(),
+        line: line_at(text.as_bytes(), offset),
+        message,
+    };
+    let name = file.rsplit('/').next().unwrap_or(file);
+    let slug = name.strip_suffix(".md").unwrap_or(name);
+    if slug.is_empty()
+        || !slug
+            .bytes()
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-')
+    {
+        return Err(error(
+            0,
+            format!(
+                "o nome \"{name}\" vira o endereço da lição: use só letras minúsculas sem acento, dígitos e hífens"
+            ),
+        ));
+    }
+    let (front, front_start, body_start) = split_front_matter(text).ok_or_else(|| {
+        error(
+            0,
+            "a lição precisa começar com o front matter TOML entre duas linhas +++ (title, order, summary)".into(),
+        )
+    })?;
+    let fm: FrontMatter = toml::from_str(front).map_err(|e| {
+        error(
+            front_start + e.span().map_or(0, |s| s.start),
+            format!("front matter inválido: {}", e.message()),
+        )
+    })?;
+    let body = &text[body_start..];
+    let rendered = markdown::render(body).map_err(|e| error(body_start + e.offset, e.message))?;
+    let order_line = line_at(text.as_bytes(), front_start + fm.order.span().start);
+    Ok((
+        Lesson {
+            slug: slug.to_string(),
+            title: fm.title,
+            order: fm.order.into_inner(),
+            summary: fm.summary,
+            part: fm.part,
+            html: rendered.html,
+            widgets: rendered.widgets,
+        },
+        order_line,
+    ))
+}
+
+/// The front matter between the opening `+++` line and the next `+++` line, with the offsets of
+/// its start and of the body.
+fn split_front_matter(text: &str) -> Option<(&str, usize, usize)> {
+    let mut offset = 0;
+    let mut lines = text.split_inclusive('\n');
+    let first = lines.next()?;
+    if first.trim_end() != "+++" {
+        return None;
+    }
+    offset += first.len();
+    let front_start = offset;
+    for line in lines {
+        if line.trim_end() == "+++" {
+            return Some((&text[front_start..offset], front_start, offset + line.len()));
+        }
+        offset += line.len();
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::ppo::Preset;
+
+    fn one(text: &str) -> Result<Course, CourseError> {
+        Course::from_sources([("lessons/01-teste.md".to_string(), text.to_string())])
+    }
+
+    fn lesson(text: &str) -> Lesson {
+        one(text).unwrap_or_else(|e| panic!("{e}")).lessons()[0].clone()
+    }
+
+    fn err(text: &str) -> CourseError {
+        one(text).expect_err("the lesson should be refused")
+    }
+
+    const FRONT: &str = "+++\ntitle = \"Teste\"\norder = 1\nsummary = \"Resumo.\"\n+++\n";
+
+    #[test]
+    fn every_embedded_lesson_loads() {
+        let course = Course::load().unwrap_or_else(|e| panic!("{e}"));
+        assert!(!course.lessons().is_empty());
+        let (_, playground, _) = course.get("00-playground").expect("the playground lesson");
+        assert_eq!(playground.widgets.len(), 2);
+        for l in course.lessons() {
+            assert!(!l.title.is_empty() && !l.summary.is_empty(), "{}", l.slug);
+        }
+        let orders: Vec<i64> = course.lessons().iter().map(|l| l.order).collect();
+        assert!(orders.windows(2).all(|w| w[0] < w[1]), "{orders:?}");
+    }
+
+    #[test]
+    fn front_matter_is_read() {
+        let l = lesson("+++\ntitle = \"Teste\"\norder = 3\nsummary = \"Resumo.\"\npart = \"Parte 1\"\n+++\n\n# Oi\n");
+        assert_eq!(
+            (
+                l.slug.as_str(),
+                l.title.as_str(),
+                l.order,
+                l.summary.as_str(),
+                l.part.as_deref()
+            ),
+            ("01-teste", "Teste", 3, "Resumo.", Some("Parte 1"))
+        );
+        assert!(l.html.contains(r#"<h1 id="oi">Oi</h1>"#), "{}", l.html);
+    }
+
+    #[test]
+    fn front_matter_errors_name_the_line() {
+        let e = err("# sem front matter\n");
+        assert_eq!((e.file.as_str(), e.line), ("lessons/01-teste.md", 1));
+        assert!(e.message.contains("+++"), "{e}");
+        let e = err("+++\ntitle = \"Teste\"\norder = \"um\"\nsummary = \"R\"\n+++\n");
+        assert_eq!(e.line, 3, "{e}");
+        let e = err("+++\ntitle = \"Teste\"\norder = 1\nsummary = \"R\"\ntitel = \"x\"\n+++\n");
+        assert_eq!(e.line, 5, "{e}");
+        assert!(e.message.contains("titel"), "{e}");
+        let e = err("+++\ntitle = \"Teste\"\norder = 1\n");
+        assert_eq!(e.line, 1, "unclosed front matter: {e}");
+        assert!(e.to_string().starts_with("lessons/01-teste.md:"), "{e}");
+    }
+
+    #[test]
+    fn a_playground_block_becomes_a_placeholder() {
+        let md = format!(
+            "{FRONT}\nTexto.\n\n```playground\nenv = \"ReachGoal-v1\"\npreset = \"tuned\"\ntotal_timesteps = 50000\ncontrols = [\"reward\", \"robot\"]\n```\n"
+        );
+        let l = lesson(&md);
+        assert_eq!(
+            l.widgets,
+            vec![Widget::Playground(Playground {
+                env: widget::EnvId("ReachGoal-v1"),
+                preset: Preset::Tuned,
+                total_timesteps: std::num::NonZeroU64::new(50_000),
+                controls: vec![Control::Reward, Control::Robot],
+            })]
+        );
+        for attr in [
+            r#"class="widget playground""#,
+            r#"data-widget="playground""#,
+            r#"data-env="ReachGoal-v1""#,
+            r#"data-preset="tuned""#,
+            r#"data-total-timesteps="50000""#,
+            r#"data-controls="reward robot""#,
+        ] {
+            assert!(l.html.contains(attr), "{attr} in {}", l.html);
+        }
+        assert!(!l.html.contains("<code"), "{}", l.html);
+    }
+
+    #[test]
+    fn playground_defaults() {
+        let l = lesson(&format!("{FRONT}```playground\nenv = \"CartPole-v1\"\n```\n"));
+        let Widget::Playground(p) = &l.widgets[0];
+        assert_eq!(p.preset, Preset::Course);
+        assert_eq!(p.total_timesteps, None);
+        assert_eq!(p.controls, Control::ALL.to_vec());
+        assert!(
+            l.html
+                .contains(r#"data-controls="hyperparameters reward losses robot""#),
+            "{}",
+            l.html
+        );
+        assert!(!l.html.contains("data-total-timesteps"), "{}", l.html);
+    }
+
+    #[test]
+    fn widget_errors_name_the_line_and_what_is_allowed() {
+        // FRONT is 5 lines, the fence is line 7, the body starts at line 8.
+        let block = |body: &str| err(&format!("{FRONT}\n```playground\n{body}```\n"));
+        let e = block("env = \"CartPole-v1\"\npreset = \"turbo\"\n");
+        assert_eq!(e.line, 9, "{e}");
+        assert!(e.message.contains("course") && e.message.contains("tuned"), "{e}");
+        let e = block("env = \"MountainCar-v0\"\n");
+        assert_eq!(e.line, 8, "{e}");
+        assert!(e.message.contains("CartPole-v1"), "{e}");
+        let e = block("env = \"CartPole-v1\"\n\ncontrols = [\"reward\", \"grafico\"]\n");
+        assert_eq!(e.line, 10, "{e}");
+        assert!(e.message.contains("grafico") && e.message.contains("losses"), "{e}");
+        let e = block("env = \"CartPole-v1\"\nenv_id = 3\n");
+        assert_eq!(e.line, 9, "{e}");
+        let e = block("env = CartPole\n");
+        assert_eq!(e.line, 8, "bad TOML: {e}");
+        let e = block("env = \"CartPole-v1\"\ntotal_timesteps = 0\n");
+        assert_eq!(e.line, 9, "{e}");
+        let e = block("preset = \"course\"\n");
+        assert!(e.message.contains("env"), "missing env: {e}");
+        assert!((7..=8).contains(&e.line), "{e}");
+    }
+
+    #[test]
+    fn other_code_blocks_stay_code() {
+        let l = lesson(&format!(
+            "{FRONT}```python\nenv = gym.make(\"CartPole-v1\")\n```\n\n```toml\nenv = 1\n```\n"
+        ));
+        assert!(l.widgets.is_empty());
+        assert!(l.html.contains(r#"<code class="language-python">"#), "{}", l.html);
+        assert!(l.html.contains(r#"<code class="language-toml">"#), "{}", l.html);
+    }
+
+    #[test]
+    fn lessons_are_ordered_and_orders_and_names_are_checked() {
+        let lesson = |order: i64| format!("+++\ntitle = \"L{order}\"\norder = {order}\nsummary = \"R\"\n+++\n");
+        let c = Course::from_sources([
+            ("lessons/b.md".to_string(), lesson(2)),
+            ("lessons/a.md".to_string(), lesson(1)),
+            ("lessons/c.md".to_string(), lesson(3)),
+        ])
+        .unwrap();
+        let slugs: Vec<&str> = c.lessons().iter().map(|l| l.slug.as_str()).collect();
+        assert_eq!(slugs, ["a", "b", "c"]);
+        let (prev, l, next) = c.get("b").unwrap();
+        assert_eq!(
+            (prev.map(|l| l.order), l.order, next.map(|l| l.order)),
+            (Some(1), 2, Some(3))
+        );
+        assert!(c.get("d").is_none());
+
+        let e = Course::from_sources([
+            ("lessons/a.md".to_string(), lesson(1)),
+            ("lessons/b.md".to_string(), lesson(1)),
+        ])
+        .unwrap_err();
+        assert_eq!((e.file.as_str(), e.line), ("lessons/b.md", 3));
+        assert!(e.message.contains("lessons/a.md"), "{e}");
+
+        let e = Course::from_sources([("lessons/Lição 1.md".to_string(), lesson(1))]).unwrap_err();
+        assert!(e.message.contains("minúsculas"), "{e}");
+    }
+
+    #[test]
+    fn placeholder_names_are_the_lesson_names() {
+        for c in Control::ALL {
+            let parsed: Vec<Control> = toml::from_str::<toml::Table>(&format!("c = [\"{}\"]", c.as_str())).unwrap()
+                ["c"]
+                .clone()
+                .try_into()
+                .unwrap();
+            assert_eq!(parsed, vec![c]);
+        }
+        for preset in [Preset::Course, Preset::Tuned] {
+            let p = Playground {
+                env: widget::EnvId("CartPole-v1"),
+                preset,
+                total_timesteps: None,
+                controls: vec![],
+            };
+            assert_eq!(p.preset_name().parse::<Preset>().unwrap(), preset);
+        }
+    }
+
+    #[test]
+    fn widget_kinds_match_the_enum() {
+        // serde lists the variants it accepts when the tag is unknown: that list must be KINDS.
+        let e = toml::from_str::<Widget>("[nao-existe]\n").unwrap_err();
+        let expected: Vec<String> = Widget::KINDS.iter().map(|k| format!("`{k}`")).collect();
+        let listed = e.message().split("expected").nth(1).unwrap_or_default();
+        for k in &expected {
+            assert!(
+                listed.contains(k.as_str()),
+                "{k} missing from serde's list: {}",
+                e.message()
+            );
+        }
+        assert_eq!(listed.matches('`').count(), 2 * expected.len(), "{}", e.message());
+    }
+}

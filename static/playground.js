@@ -1,0 +1,387 @@
+// The lesson playground: pick an env, a preset and hyperparameters, press Treinar, watch PPO
+// learn. Mounted on `<div class="widget playground" data-env data-preset data-total-timesteps
+// data-controls>` placeholders (see src/course/widget.rs).
+
+import { api, ApiError, envCatalog } from './api.js';
+import { connectionNote, el, fmt, isActive, perFrame, statusSentence, wideScreen } from './ui.js';
+import { ALL_CONTROLS, TrainingView } from './training.js';
+
+/** PpoConfig's `Schedule` fields: a number, or `{"linear": initial}` decaying to 0. */
+const SCHEDULES = new Set(['learning_rate', 'clip_range']);
+const PRESET_LABELS = { course: 'curso (padrões do SB3)', tuned: 'ajustado para o ambiente' };
+const DEFAULT_TIMESTEPS = 100000;
+
+const asSchedule = (v) => (v && typeof v === 'object' && 'linear' in v ? { mode: 'linear', value: v.linear } : { mode: 'constant', value: v });
+
+/** Remembers the last job of each playground, so a reload finds it again. */
+const memory = {
+  key: (index) => `reforco:playground:${window.location.pathname}:${index}`,
+  get(index) {
+    try {
+      return JSON.parse(window.localStorage.getItem(this.key(index)));
+    } catch {
+      return null;
+    }
+  },
+  set(index, value) {
+    try {
+      if (value === null) window.localStorage.removeItem(this.key(index));
+      else window.localStorage.setItem(this.key(index), JSON.stringify(value));
+    } catch {
+      // Private windows may refuse storage; the playground works without it.
+    }
+  },
+};
+
+let mounted = 0;
+
+export async function mountPlayground(root) {
+  const index = mounted;
+  mounted += 1;
+  const envs = await envCatalog();
+  new Playground(root, envs, index);
+}
+
+class Playground {
+  constructor(root, envs, index) {
+    this.root = root;
+    this.envs = envs;
+    this.index = index;
+    this.uid = `pg${index}`;
+    this.job = null;
+    this.controls = new Set((root.dataset.controls || ALL_CONTROLS.join(' ')).split(/\s+/).filter(Boolean));
+    this.fields = new Map();
+    this.errors = new Map();
+    // Progress arrives many times a second; the status line follows at most once a frame.
+    this.renderSoon = perFrame(() => this.render());
+    this.build();
+    this.setEnv(this.envs.some((e) => e.id === root.dataset.env) ? root.dataset.env : this.envs[0].id, root.dataset.preset || 'course');
+    this.restore();
+  }
+
+  get env() {
+    return this.envs.find((e) => e.id === this.envSelect.value);
+  }
+
+  get preset() {
+    return this.env.presets[this.presetSelect.value];
+  }
+
+  build() {
+    const id = (name) => `${this.uid}-${name}`;
+    this.envSelect = el(
+      'select',
+      { id: id('env'), name: 'env', 'aria-describedby': `${id('env')}-error` },
+      this.envs.map((e) => el('option', { value: e.id, text: e.id })),
+    );
+    this.presetSelect = el(
+      'select',
+      { id: id('preset'), name: 'preset', 'aria-describedby': `${id('preset')}-error` },
+      Object.entries(PRESET_LABELS).map(([value, text]) => el('option', { value, text })),
+    );
+    this.timesteps = el('input', {
+      id: id('total_timesteps'),
+      name: 'total_timesteps',
+      type: 'number',
+      min: 1,
+      step: 1,
+      inputmode: 'numeric',
+      value: this.root.dataset.totalTimesteps || DEFAULT_TIMESTEPS,
+      'aria-describedby': `${id('total_timesteps')}-help ${id('total_timesteps')}-error`,
+    });
+    this.envSelect.addEventListener('change', () => this.setEnv(this.envSelect.value, this.presetSelect.value));
+    this.presetSelect.addEventListener('change', () => this.fillFromPreset());
+
+    this.description = el('p', { class: 'pg-env-description' });
+    this.hyper = el('div', { class: 'pg-fields' });
+    this.changedCount = el('span', { class: 'muted' });
+    this.trainButton = el('button', { type: 'submit', class: 'primary pg-train', dataset: { action: 'train' }, text: 'Treinar' });
+    this.stopButton = el('button', {
+      type: 'button',
+      class: 'danger pg-stop',
+      dataset: { action: 'stop' },
+      disabled: true,
+      text: 'Parar',
+      onclick: () => this.stop(),
+    });
+    this.status = el('p', { class: 'pg-status status-line', role: 'status', 'aria-live': 'polite', text: 'Pronto para treinar.' });
+    this.link = el('a', { class: 'pg-job-link', hidden: true });
+    this.progress = el('progress', { class: 'pg-progress', max: 1, value: 0, 'aria-label': 'Progresso do treino', hidden: true });
+    this.evaluation = el('p', { class: 'pg-evaluation', hidden: true });
+    this.formError = el('p', { class: 'form-error pg-error', role: 'alert', hidden: true });
+
+    const form = el(
+      'form',
+      { class: 'pg-form', novalidate: true, 'aria-label': 'Configuração do treino' },
+      el(
+        'div',
+        { class: 'pg-row' },
+        this.field('env', 'Ambiente', this.envSelect),
+        this.field('preset', 'Preset', this.presetSelect),
+        this.field('total_timesteps', 'Passos de treino (total_timesteps)', this.timesteps, 'Quantos passos de ambiente treinar, somando todas as cópias.'),
+      ),
+      this.description,
+      this.controls.has('hyperparameters')
+        ? el(
+            'details',
+            { class: 'pg-hyper' },
+            el('summary', {}, 'Hiperparâmetros do PPO ', this.changedCount),
+            this.hyper,
+            el(
+              'div',
+              { class: 'pg-hyper-actions' },
+              el('button', { type: 'button', text: 'Voltar aos valores do preset', onclick: () => this.fillFromPreset() }),
+            ),
+          )
+        : null,
+      el('div', { class: 'pg-actions' }, this.trainButton, this.stopButton, this.status, this.link),
+      this.progress,
+      this.evaluation,
+      this.formError,
+    );
+    form.addEventListener('submit', (e) => {
+      e.preventDefault();
+      this.train();
+    });
+    this.root.replaceChildren(form);
+    const live = el('div', { class: 'pg-live' });
+    this.root.append(live);
+    this.view = new TrainingView(live, { envId: this.root.dataset.env, controls: [...this.controls] });
+  }
+
+  /**
+   * A labelled control with its help text and the slot for the server's error about it; `input`
+   * is the labelled element when `control` wraps it.
+   */
+  field(name, label, control, help, input = control) {
+    const id = input.id;
+    const error = el('p', { class: 'field-error', id: `${id}-error`, hidden: true });
+    this.errors.set(name, { error, control: input });
+    return el(
+      'div',
+      { class: 'field', dataset: { field: name } },
+      el('label', { for: id, text: label }),
+      control,
+      help ? el('p', { class: 'field-help', id: `${id}-help`, text: help }) : null,
+      error,
+    );
+  }
+
+  setEnv(envId, presetName) {
+    this.envSelect.value = envId;
+    this.presetSelect.value = presetName;
+    this.description.textContent = this.env.description;
+    this.view.setEnv(envId);
+    this.buildHyperparameters();
+    this.fillFromPreset();
+  }
+
+  buildHyperparameters() {
+    if (!this.controls.has('hyperparameters')) return;
+    for (const name of this.fields.keys()) this.errors.delete(name);
+    this.fields.clear();
+    const nodes = this.env.hyperparameters.map((p) => {
+      const id = `${this.uid}-hp-${p.name}`;
+      const input = el('input', {
+        id,
+        name: p.name,
+        type: 'number',
+        step: p.integer ? 1 : 'any',
+        min: p.min,
+        max: p.max,
+        inputmode: p.integer ? 'numeric' : 'decimal',
+        'aria-describedby': `${id}-help ${id}-error`,
+      });
+      let mode = null;
+      let control = input;
+      if (SCHEDULES.has(p.name)) {
+        mode = el(
+          'select',
+          { 'aria-label': `Como ${p.name} varia durante o treino` },
+          el('option', { value: 'constant', text: 'constante' }),
+          el('option', { value: 'linear', text: 'linear até 0' }),
+        );
+        control = el('div', { class: 'schedule' }, input, mode);
+      }
+      const help = `${p.help} Permitido: de ${fmt.num(p.min)} a ${fmt.num(p.max)}.`;
+      const node = this.field(p.name, p.name, control, help, input);
+      const update = () => this.markChanged();
+      input.addEventListener('input', update);
+      mode?.addEventListener('change', update);
+      this.fields.set(p.name, { param: p, input, mode, node });
+      return node;
+    });
+    this.hyper.replaceChildren(...nodes);
+  }
+
+  /** Puts the preset's values (or `values`, e.g. a past job's) in the form. */
+  fillFromPreset(values = this.preset) {
+    for (const [name, f] of this.fields) {
+      const { mode, value } = asSchedule(values[name]);
+      f.input.value = value === null || value === undefined ? '' : String(value);
+      if (f.mode) f.mode.value = mode;
+    }
+    this.markChanged();
+  }
+
+  /** The hyperparameters that differ from the preset, as the API wants them (SB3 names). */
+  changed() {
+    const out = {};
+    for (const [name, f] of this.fields) {
+      const text = f.input.value.trim();
+      if (text === '') continue;
+      const value = Number(text);
+      const mode = f.mode ? f.mode.value : 'constant';
+      const base = asSchedule(this.preset[name]);
+      if (value === base.value && mode === base.mode) continue;
+      out[name] = SCHEDULES.has(name) && mode === 'linear' ? { linear: value } : value;
+    }
+    return out;
+  }
+
+  markChanged() {
+    const changed = this.changed();
+    for (const [name, f] of this.fields) f.node.classList.toggle('changed', name in changed);
+    const n = Object.keys(changed).length;
+    this.changedCount.textContent = n ? `(${n} alterado${n > 1 ? 's' : ''})` : '(valores do preset)';
+  }
+
+  clearErrors() {
+    this.formError.hidden = true;
+    for (const { error, control } of this.errors.values()) {
+      error.hidden = true;
+      error.textContent = '';
+      control.removeAttribute('aria-invalid');
+    }
+  }
+
+  showError(error) {
+    const slot = error instanceof ApiError && error.field ? this.errors.get(error.field) : null;
+    if (slot) {
+      slot.error.textContent = error.message;
+      slot.error.hidden = false;
+      slot.control.setAttribute('aria-invalid', 'true');
+      slot.control.closest('details')?.setAttribute('open', '');
+      slot.control.focus();
+      return;
+    }
+    this.formError.textContent = error.message;
+    this.formError.hidden = false;
+  }
+
+  /** Client-side: every field must hold a number. The ranges are the server's to check. */
+  checkNumbers() {
+    for (const [name, f] of [['total_timesteps', { input: this.timesteps }], ...this.fields]) {
+      const text = f.input.value.trim();
+      if (text === '' || !Number.isFinite(Number(text))) {
+        this.showError(new ApiError(`${name}: escreva um número${text ? ` (“${text}” não é)` : ''}.`, { field: name }));
+        return false;
+      }
+    }
+    return true;
+  }
+
+  async train() {
+    this.clearErrors();
+    if (!this.checkNumbers()) return;
+    const body = {
+      env: this.envSelect.value,
+      preset: this.presetSelect.value,
+      hyperparameters: this.changed(),
+      total_timesteps: Number(this.timesteps.value),
+    };
+    this.trainButton.disabled = true;
+    this.status.textContent = 'Enviando…';
+    try {
+      const job = await api('/api/jobs', { method: 'POST', body });
+      this.attach(job);
+    } catch (error) {
+      this.trainButton.disabled = false;
+      this.status.textContent = 'Não foi possível começar o treino.';
+      this.showError(error);
+    }
+  }
+
+  async stop() {
+    if (!this.job) return;
+    this.clearErrors();
+    this.stopButton.disabled = true;
+    this.status.textContent = 'Parando…';
+    try {
+      // The answer's row may lag the job: its status events say when it has stopped.
+      await api(`/api/jobs/${this.job.id}/stop`, { method: 'POST' });
+    } catch (error) {
+      this.showError(error);
+      this.render();
+    }
+  }
+
+  /** Finds this playground's last job again after a reload. */
+  async restore() {
+    const saved = memory.get(this.index);
+    if (!saved?.id) return;
+    try {
+      const job = await api(`/api/jobs/${saved.id}`);
+      if (this.job) return; // a new training started meanwhile
+      this.setEnv(job.env_id, job.preset in PRESET_LABELS ? job.preset : 'course');
+      this.fillFromPreset(job.hyperparameters);
+      this.timesteps.value = job.total_timesteps;
+      this.attach(job);
+    } catch (error) {
+      if (error.status === 404) memory.set(this.index, null);
+      else this.showError(error);
+    }
+  }
+
+  attach(job) {
+    this.job = job;
+    memory.set(this.index, { id: job.id });
+    this.root.dataset.jobId = job.id;
+    this.link.href = `/jobs/${job.id}`;
+    this.link.textContent = `ver treino #${job.id}`;
+    this.link.hidden = false;
+    this.evaluation.hidden = true;
+    this.connection = '';
+    this.render();
+    this.view.watch(job, {
+      onEvent: (e) => this.onEvent(e),
+      onConnection: (state, detail) => {
+        this.connection = connectionNote(state, detail);
+        if (state === 'error') this.showError(detail);
+        this.render();
+      },
+    });
+  }
+
+  onEvent(event) {
+    const job = this.job;
+    if (event.type === 'status') {
+      job.status = event.status;
+      job.queue_position = event.queue_position;
+      job.error = event.error ?? null;
+      this.render();
+    } else if (event.type === 'progress') {
+      job.num_timesteps = event.record['time/total_timesteps'];
+      this.renderSoon();
+    } else if (event.type === 'evaluation' && event.final) {
+      const r = event.result;
+      const b = event.baseline;
+      const success = Number.isFinite(r.success_rate) ? `, sucesso ${fmt.pct(r.success_rate)}` : '';
+      this.evaluation.textContent = `Avaliação final (${event.request?.n_eval_episodes ?? r.episode_rewards?.length} episódios, sem exploração): retorno ${fmt.num(r.mean_reward)} ± ${fmt.num(r.std_reward)}${success}. Ao acaso, nas mesmas sementes: ${fmt.num(b.mean_reward)} ± ${fmt.num(b.std_reward)}.`;
+      this.evaluation.hidden = false;
+    }
+  }
+
+  render() {
+    const job = this.job;
+    if (!job) return;
+    const active = isActive(job.status);
+    this.trainButton.disabled = active;
+    this.stopButton.disabled = !active;
+    this.status.textContent = statusSentence(job) + (active ? this.connection : '');
+    this.status.dataset.status = job.status;
+    this.progress.hidden = false;
+    this.progress.max = job.total_timesteps;
+    this.progress.value = Math.min(job.num_timesteps || 0, job.total_timesteps);
+  }
+}

@@ -1,0 +1,443 @@
+// Canvas views of the envs' `render_state`: CartPole as Gymnasium draws it, and the 2-D robot in
+// its arena (goal, success circle, the episode's trail, obstacles and LIDAR rays when the env
+// sends them). The canvases follow their CSS size at the screen's pixel density.
+
+import { el, fmt, perFrame } from './ui.js';
+import { PALETTE } from './chart.js';
+
+/** Gymnasium's CartPole, in metres: its 600 px screen shows 4.8 m, the cart is 50 × 30 px, the pole 10 × 125 px. */
+const CARTPOLE = {
+  xLimit: 2.4,
+  thetaLimit: (12 * Math.PI) / 180,
+  cartWidth: 0.4,
+  cartHeight: 0.24,
+  poleWidth: 0.08,
+  poleLength: 1.0,
+  // Slightly wider than Gymnasium's 4.8 m so that the ±2.4 m limits are inside the picture.
+  viewWidth: 5.4,
+  trackFromBottom: 0.25,
+};
+
+/** The view to expect before any frame arrives (afterwards the state's own shape decides). */
+export const envKind = (envId) => (String(envId).startsWith('CartPole') ? 'cartpole' : 'robot');
+
+const kindOf = (state) => {
+  if (!state || typeof state !== 'object') return null;
+  if (Array.isArray(state.goal) || 'y' in state) return 'robot';
+  if ('x' in state && 'theta' in state) return 'cartpole';
+  return null;
+};
+
+const degrees = (rad) => (rad * 180) / Math.PI;
+
+/** A canvas kept at its CSS size × devicePixelRatio, repainted (once per frame at most) on demand. */
+class Surface {
+  constructor(canvas, paint) {
+    this.canvas = canvas;
+    this.ctx = canvas.getContext('2d');
+    this.paint = paint;
+    this.schedule = perFrame(() => this.repaint());
+    new ResizeObserver(() => this.schedule()).observe(canvas);
+  }
+
+  repaint() {
+    const { canvas, ctx } = this;
+    const w = canvas.clientWidth;
+    const h = canvas.clientHeight;
+    if (!w || !h) return;
+    const dpr = window.devicePixelRatio || 1;
+    const pw = Math.round(w * dpr);
+    const ph = Math.round(h * dpr);
+    if (canvas.width !== pw || canvas.height !== ph) {
+      canvas.width = pw;
+      canvas.height = ph;
+    }
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.clearRect(0, 0, w, h);
+    this.paint(ctx, w, h);
+  }
+}
+
+// ---- CartPole ------------------------------------------------------------------------------
+
+function drawCartPole(ctx, w, h, state) {
+  const c = CARTPOLE;
+  const scale = w / c.viewWidth;
+  const X = (x) => w / 2 + x * scale;
+  const trackY = h * (1 - c.trackFromBottom);
+  ctx.fillStyle = '#fff';
+  ctx.fillRect(0, 0, w, h);
+
+  // The limits: past ±2.4 m, or past ±12°, the episode ends.
+  ctx.save();
+  ctx.strokeStyle = '#b3261e';
+  ctx.fillStyle = '#b3261e';
+  ctx.setLineDash([5, 4]);
+  ctx.lineWidth = 1.5;
+  ctx.font = '12px system-ui, sans-serif';
+  for (const sign of [-1, 1]) {
+    const x = X(sign * c.xLimit);
+    ctx.beginPath();
+    ctx.moveTo(x, trackY - 1.5 * scale * c.poleLength);
+    ctx.lineTo(x, trackY + 14);
+    ctx.stroke();
+    ctx.textAlign = sign < 0 ? 'left' : 'right';
+    ctx.fillText(`${sign < 0 ? '−' : '+'}2,4 m`, x + sign * -4, trackY + 28);
+  }
+  ctx.restore();
+
+  ctx.strokeStyle = '#000';
+  ctx.lineWidth = 1;
+  ctx.beginPath();
+  ctx.moveTo(0, trackY);
+  ctx.lineTo(w, trackY);
+  ctx.stroke();
+
+  const x = state ? state.x : 0;
+  const theta = state ? state.theta : 0;
+  const cartX = X(x);
+  const axleY = trackY - (c.cartHeight / 4) * scale;
+  ctx.save();
+  if (!state) ctx.globalAlpha = 0.3;
+  // The ±12° wedge around the pole's pivot.
+  ctx.save();
+  ctx.strokeStyle = 'rgba(179, 38, 30, 0.35)';
+  ctx.setLineDash([3, 4]);
+  for (const sign of [-1, 1]) {
+    ctx.beginPath();
+    ctx.moveTo(cartX, axleY);
+    ctx.lineTo(cartX + Math.sin(sign * c.thetaLimit) * c.poleLength * scale, axleY - Math.cos(c.thetaLimit) * c.poleLength * scale);
+    ctx.stroke();
+  }
+  ctx.restore();
+  ctx.fillStyle = '#000';
+  ctx.fillRect(cartX - (c.cartWidth / 2) * scale, trackY - (c.cartHeight / 2) * scale, c.cartWidth * scale, c.cartHeight * scale);
+  ctx.translate(cartX, axleY);
+  // Positive θ leans the pole to the right, as in Gymnasium; canvas angles turn clockwise.
+  ctx.rotate(theta);
+  const pw = c.poleWidth * scale;
+  ctx.fillStyle = 'rgb(202, 152, 101)';
+  ctx.fillRect(-pw / 2, -(c.poleLength * scale - pw / 2), pw, c.poleLength * scale);
+  ctx.fillStyle = 'rgb(129, 132, 203)';
+  ctx.beginPath();
+  ctx.arc(0, 0, pw / 2, 0, 2 * Math.PI);
+  ctx.fill();
+  ctx.restore();
+}
+
+function describeCartPole(state) {
+  return `Carrinho em x = ${fmt.num(state.x, 2)} m (limite ±2,4 m), haste inclinada ${fmt.num(degrees(state.theta), 2)}° da vertical (limite ±12°).`;
+}
+
+// ---- The robot's arena -----------------------------------------------------------------------
+
+/**
+ * World (metres, y up) to canvas (pixels, y down): the square of side `span` around `center`
+ * in view; by default the whole arena.
+ */
+function arenaView(w, h, arena, center = [0, 0], span = 2 * arena) {
+  const margin = 12;
+  const scale = (Math.min(w, h) - 2 * margin) / span;
+  return { scale, arena, X: (x) => w / 2 + (x - center[0]) * scale, Y: (y) => h / 2 - (y - center[1]) * scale };
+}
+
+/** The view of everything the trajectories visit (goals included), with a margin, inside the arena. */
+function fitView(w, h, trajectories) {
+  const arena = trajectories[0]?.states[0]?.arena ?? 10;
+  let x0 = Infinity;
+  let x1 = -Infinity;
+  let y0 = Infinity;
+  let y1 = -Infinity;
+  const take = (x, y) => {
+    x0 = Math.min(x0, x);
+    x1 = Math.max(x1, x);
+    y0 = Math.min(y0, y);
+    y1 = Math.max(y1, y);
+  };
+  for (const t of trajectories) {
+    for (const s of t.states) take(s.x, s.y);
+    const g = t.states[0].goal;
+    if (Array.isArray(g)) take(g[0], g[1]);
+  }
+  if (x0 === Infinity) return arenaView(w, h, arena);
+  const span = Math.min(2 * arena + 1, Math.max(4, x1 - x0, y1 - y0) + 2);
+  return arenaView(w, h, arena, [(x0 + x1) / 2, (y0 + y1) / 2], span);
+}
+
+function drawArena(ctx, w, h, v) {
+  ctx.fillStyle = '#fff';
+  ctx.fillRect(0, 0, w, h);
+  const a = v.arena;
+  ctx.lineWidth = 1;
+  for (let m = -Math.floor(a); m <= a; m += 1) {
+    ctx.strokeStyle = m === 0 ? '#b8c1ca' : m % 5 === 0 ? '#d5dbe1' : '#eef1f4';
+    ctx.beginPath();
+    ctx.moveTo(v.X(m), v.Y(-a));
+    ctx.lineTo(v.X(m), v.Y(a));
+    ctx.moveTo(v.X(-a), v.Y(m));
+    ctx.lineTo(v.X(a), v.Y(m));
+    ctx.stroke();
+  }
+  ctx.strokeStyle = '#5d6873';
+  ctx.lineWidth = 2;
+  ctx.strokeRect(v.X(-a), v.Y(a), 2 * a * v.scale, 2 * a * v.scale);
+}
+
+function star(ctx, cx, cy, outer, inner) {
+  ctx.beginPath();
+  for (let i = 0; i < 10; i += 1) {
+    const r = i % 2 ? inner : outer;
+    const angle = -Math.PI / 2 + (i * Math.PI) / 5;
+    ctx.lineTo(cx + r * Math.cos(angle), cy + r * Math.sin(angle));
+  }
+  ctx.closePath();
+}
+
+function drawGoal(ctx, v, goal, radius, starColor = '#f2a900') {
+  const [gx, gy] = goal;
+  ctx.save();
+  ctx.fillStyle = 'rgba(30, 123, 52, 0.12)';
+  ctx.strokeStyle = '#1e7b34';
+  ctx.setLineDash([4, 3]);
+  ctx.lineWidth = 1.5;
+  ctx.beginPath();
+  ctx.arc(v.X(gx), v.Y(gy), Math.max(4, radius * v.scale), 0, 2 * Math.PI);
+  ctx.fill();
+  ctx.stroke();
+  ctx.setLineDash([]);
+  const size = Math.max(7, 0.35 * v.scale);
+  star(ctx, v.X(gx), v.Y(gy), size, size * 0.45);
+  ctx.fillStyle = starColor;
+  ctx.strokeStyle = '#5c4100';
+  ctx.lineWidth = 1;
+  ctx.fill();
+  ctx.stroke();
+  ctx.restore();
+}
+
+function drawObstacles(ctx, v, obstacles) {
+  ctx.save();
+  ctx.fillStyle = '#8a96a3';
+  ctx.strokeStyle = '#4f5863';
+  for (const o of obstacles || []) {
+    ctx.beginPath();
+    if (o.type === 'circle') ctx.arc(v.X(o.x), v.Y(o.y), o.r * v.scale, 0, 2 * Math.PI);
+    else if (o.type === 'box') ctx.rect(v.X(o.x - o.w / 2), v.Y(o.y + o.h / 2), o.w * v.scale, o.h * v.scale);
+    ctx.fill();
+    ctx.stroke();
+  }
+  ctx.restore();
+}
+
+function drawLidar(ctx, v, s) {
+  const l = s.lidar;
+  if (!l || !Array.isArray(l.ranges)) return;
+  ctx.save();
+  ctx.lineWidth = 1;
+  l.ranges.forEach((range, i) => {
+    const hit = Number.isFinite(range) && range < l.range_max;
+    const r = hit ? range : l.range_max;
+    const angle = s.theta + l.angle_min + i * l.angle_increment;
+    const ex = s.x + r * Math.cos(angle);
+    const ey = s.y + r * Math.sin(angle);
+    ctx.strokeStyle = hit ? 'rgba(213, 94, 0, 0.55)' : 'rgba(27, 31, 36, 0.1)';
+    ctx.beginPath();
+    ctx.moveTo(v.X(s.x), v.Y(s.y));
+    ctx.lineTo(v.X(ex), v.Y(ey));
+    ctx.stroke();
+    if (hit) {
+      ctx.fillStyle = '#d55e00';
+      ctx.fillRect(v.X(ex) - 1.5, v.Y(ey) - 1.5, 3, 3);
+    }
+  });
+  ctx.restore();
+}
+
+function drawTrail(ctx, v, trail, color) {
+  ctx.save();
+  ctx.strokeStyle = color;
+  ctx.lineWidth = 2;
+  ctx.lineCap = 'round';
+  for (let i = 1; i < trail.length; i += 1) {
+    // Older steps fade: the newest is solid, the first nearly gone.
+    ctx.globalAlpha = 0.12 + 0.8 * (i / trail.length);
+    ctx.beginPath();
+    ctx.moveTo(v.X(trail[i - 1][0]), v.Y(trail[i - 1][1]));
+    ctx.lineTo(v.X(trail[i][0]), v.Y(trail[i][1]));
+    ctx.stroke();
+  }
+  ctx.restore();
+}
+
+function drawRobot(ctx, v, s) {
+  const r = Math.max(8, 0.3 * v.scale);
+  const cx = v.X(s.x);
+  const cy = v.Y(s.y);
+  ctx.save();
+  ctx.fillStyle = '#0b5cad';
+  ctx.strokeStyle = '#fff';
+  ctx.lineWidth = 2;
+  ctx.beginPath();
+  ctx.arc(cx, cy, r, 0, 2 * Math.PI);
+  ctx.fill();
+  ctx.stroke();
+  // The heading: world angles turn counter-clockwise, canvas y points down.
+  ctx.beginPath();
+  ctx.moveTo(cx, cy);
+  ctx.lineTo(cx + 1.7 * r * Math.cos(s.theta), cy - 1.7 * r * Math.sin(s.theta));
+  ctx.strokeStyle = '#0b5cad';
+  ctx.lineWidth = 3;
+  ctx.stroke();
+  ctx.beginPath();
+  ctx.moveTo(cx, cy);
+  ctx.lineTo(cx + 0.9 * r * Math.cos(s.theta), cy - 0.9 * r * Math.sin(s.theta));
+  ctx.strokeStyle = '#fff';
+  ctx.lineWidth = 2;
+  ctx.stroke();
+  ctx.restore();
+}
+
+function describeRobot(s) {
+  let text = `Robô em (${fmt.num(s.x, 2)}; ${fmt.num(s.y, 2)}) m, direção ${fmt.num(degrees(s.theta), 2)}°`;
+  if (Array.isArray(s.goal)) {
+    const d = Math.hypot(s.goal[0] - s.x, s.goal[1] - s.y);
+    text += `; objetivo em (${fmt.num(s.goal[0], 2)}; ${fmt.num(s.goal[1], 2)}), a ${fmt.num(d, 2)} m`;
+  }
+  return `${text}.`;
+}
+
+// ---- The live view -------------------------------------------------------------------------
+
+/** The env as the current policy plays it, frame by frame (`{"type":"frame"}` events). */
+export class EnvView {
+  constructor(parent, { envId }) {
+    this.canvas = el('canvas', { role: 'img', tabindex: 0, class: 'env-canvas', 'data-frames': 0 });
+    this.caption = el('figcaption', { class: 'env-caption' });
+    this.element = el('figure', { class: 'env-view' }, this.canvas, this.caption);
+    parent.append(this.element);
+    this.surface = new Surface(this.canvas, (ctx, w, h) => this.paint(ctx, w, h));
+    this.setEnv(envId);
+  }
+
+  setEnv(envId) {
+    this.kind = envKind(envId);
+    this.reset();
+  }
+
+  reset() {
+    this.frames = 0;
+    this.state = null;
+    this.trail = [];
+    this.episode = null;
+    this.element.dataset.kind = this.kind;
+    this.canvas.dataset.frames = '0';
+    this.caption.textContent = 'A animação começa junto com o treino: um episódio jogado pela política atual.';
+    this.canvas.setAttribute('aria-label', `Animação do ambiente, ainda sem quadros. ${this.caption.textContent}`);
+    this.surface.schedule();
+  }
+
+  /** One `frame` event: `{num_timesteps, episode, step, state}`. */
+  push(frame) {
+    const kind = kindOf(frame.state);
+    if (!kind) return;
+    if (kind !== this.kind) {
+      this.kind = kind;
+      this.element.dataset.kind = kind;
+    }
+    if (frame.episode !== this.episode || frame.step === 0) {
+      this.trail = [];
+      this.episode = frame.episode;
+    }
+    this.state = frame.state;
+    if (kind === 'robot') this.trail.push([frame.state.x, frame.state.y]);
+    this.frames += 1;
+    this.canvas.dataset.frames = String(this.frames);
+    const where = kind === 'robot' ? describeRobot(frame.state) : describeCartPole(frame.state);
+    this.caption.textContent = `Política após ${fmt.int(frame.num_timesteps)} passos de treino · episódio ${fmt.int(frame.episode + 1)}, passo ${fmt.int(frame.step)}`;
+    this.canvas.setAttribute('aria-label', `${this.caption.textContent}. ${where}`);
+    this.surface.schedule();
+  }
+
+  paint(ctx, w, h) {
+    if (this.kind === 'cartpole') {
+      drawCartPole(ctx, w, h, this.state);
+      return;
+    }
+    const s = this.state;
+    const v = arenaView(w, h, s?.arena ?? 10);
+    drawArena(ctx, w, h, v);
+    if (!s) return;
+    drawObstacles(ctx, v, s.obstacles);
+    if (Array.isArray(s.goal)) drawGoal(ctx, v, s.goal, s.goal_radius ?? 0.3);
+    drawTrail(ctx, v, this.trail, '#0b5cad');
+    drawLidar(ctx, v, s);
+    drawRobot(ctx, v, s);
+  }
+}
+
+/** Evaluation episodes of the robot, on one arena: start ○, end ■, each episode's goal ★. */
+export class TrajectoryView {
+  constructor(parent, { title }) {
+    this.canvas = el('canvas', { role: 'img', tabindex: 0, class: 'trajectory-canvas' });
+    this.legend = el('ul', { class: 'traj-legend' });
+    this.element = el(
+      'figure',
+      { class: 'env-view', dataset: { kind: 'robot' } },
+      el('figcaption', { text: title }),
+      this.canvas,
+      this.legend,
+      el('p', { class: 'chart-help', text: '○ início · ■ fim · ★ objetivo, com o círculo de sucesso' }),
+    );
+    parent.append(this.element);
+    this.trajectories = [];
+    this.surface = new Surface(this.canvas, (ctx, w, h) => this.paint(ctx, w, h));
+  }
+
+  /** `[{seed, return, success, states: [render_state…]}]`. */
+  set(trajectories) {
+    this.trajectories = trajectories.filter((t) => t.states?.length && kindOf(t.states[0]) === 'robot');
+    this.legend.replaceChildren(
+      ...this.trajectories.map((t, i) =>
+        el(
+          'li',
+          {},
+          el('span', { class: 'swatch', style: `background:${PALETTE[i % PALETTE.length]}` }),
+          `semente ${t.seed}: retorno ${fmt.num(t.return)}`,
+          t.success === null || t.success === undefined ? '' : t.success ? ' · chegou' : ' · não chegou',
+        ),
+      ),
+    );
+    const described = this.trajectories
+      .map((t) => `semente ${t.seed}: ${t.states.length - 1} passos, ${t.success ? 'chegou ao objetivo' : 'não chegou'}`)
+      .join('; ');
+    this.canvas.setAttribute('aria-label', `Trajetórias de ${this.trajectories.length} episódios de avaliação. ${described}.`);
+    this.surface.schedule();
+  }
+
+  paint(ctx, w, h) {
+    const v = fitView(w, h, this.trajectories);
+    drawArena(ctx, w, h, v);
+    this.trajectories.forEach((t, i) => {
+      const color = PALETTE[i % PALETTE.length];
+      const start = t.states[0];
+      const end = t.states[t.states.length - 1];
+      drawObstacles(ctx, v, start.obstacles);
+      if (Array.isArray(start.goal)) drawGoal(ctx, v, start.goal, start.goal_radius ?? 0.3, color);
+      ctx.save();
+      ctx.strokeStyle = color;
+      ctx.lineWidth = 2;
+      ctx.beginPath();
+      for (const s of t.states) ctx.lineTo(v.X(s.x), v.Y(s.y));
+      ctx.stroke();
+      ctx.lineWidth = 2;
+      ctx.fillStyle = '#fff';
+      ctx.beginPath();
+      ctx.arc(v.X(start.x), v.Y(start.y), 5, 0, 2 * Math.PI);
+      ctx.fill();
+      ctx.stroke();
+      ctx.fillStyle = color;
+      ctx.fillRect(v.X(end.x) - 4, v.Y(end.y) - 4, 8, 8);
+      ctx.restore();
+    });
+  }
+}

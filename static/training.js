@@ -1,0 +1,149 @@
+// The live view of one training run — the episode-return chart, the small charts of the update's
+// metrics and the env played by the current policy — fed by a job's events. Shared by the lesson
+// playground and the job page.
+
+import { LineChart, PALETTE } from './chart.js';
+import { EnvView } from './robot.js';
+import { followJob, loadMetrics } from './live.js';
+import { el, isActive, wideScreen } from './ui.js';
+
+/** SB3's logger keys shown as small charts, with what each tells. */
+export const METRIC_CHARTS = [
+  { key: 'train/loss', title: 'Perda total', help: 'train/loss: política + vf_coef × valor − ent_coef × entropia.' },
+  { key: 'train/value_loss', title: 'Perda do valor', help: 'train/value_loss: erro da função de valor V(s) contra os retornos.' },
+  { key: 'train/policy_gradient_loss', title: 'Perda da política', help: 'train/policy_gradient_loss: o objetivo cortado do PPO, com sinal trocado.' },
+  { key: 'train/entropy_loss', title: 'Entropia', help: 'train/entropy_loss: menos a entropia; sobe rumo a 0 quando a política fica decidida.' },
+  { key: 'train/approx_kl', title: 'KL aproximada', help: 'train/approx_kl: quanto a política mudou na atualização; picos indicam passos grandes.' },
+  { key: 'train/clip_fraction', title: 'Fração cortada', help: 'train/clip_fraction: parte das amostras com a razão fora de [1 − ε, 1 + ε].' },
+  { key: 'time/fps', title: 'Passos por segundo', help: 'time/fps: a velocidade do treino.' },
+];
+
+export const ALL_CONTROLS = ['hyperparameters', 'reward', 'losses', 'robot'];
+
+export class TrainingView {
+  /** `controls`: which of 'reward', 'losses', 'robot' to show. */
+  constructor(parent, { envId, controls = ALL_CONTROLS }) {
+    const show = new Set(controls);
+    this.element = el('div', { class: 'training' });
+    parent.append(this.element);
+    const main = el('div', { class: 'training-main' });
+    this.main = main;
+    this.element.append(main);
+    if (show.has('reward')) {
+      this.reward = new LineChart(main, {
+        title: 'Retorno por episódio',
+        help: 'Cada episódio de treino (claro), suavizado (forte) e a média dos últimos 100 (tracejada, o rollout/ep_rew_mean do SB3).',
+        yLabel: 'retorno',
+        xName: 'passo',
+        smoothing: 0.6,
+        height: 280,
+        className: 'reward-chart',
+        emptyText: 'Aperte Treinar: cada episódio terminado vira um ponto.',
+      });
+      this.reward.addSeries('return', { label: 'Retorno', smooth: true, color: PALETTE[0] });
+      this.reward.addSeries('mean100', { label: 'Média (100 episódios)', movingAverageOf: 'return', window: 100, dash: true, color: PALETTE[1] });
+    }
+    if (show.has('robot')) this.env = new EnvView(main, { envId });
+    this.metrics = [];
+    if (show.has('losses')) {
+      const grid = el('div', { class: 'metric-grid' });
+      this.element.append(
+        el(
+          'details',
+          { class: 'metric-details', open: wideScreen() },
+          el('summary', { text: `Métricas de cada atualização (${METRIC_CHARTS.length} gráficos)` }),
+          grid,
+        ),
+      );
+      this.metrics = METRIC_CHARTS.map((m) => {
+        const chart = new LineChart(grid, {
+          title: m.title,
+          help: m.help,
+          height: 170,
+          className: 'metric-chart',
+          emptyText: 'Chega a cada atualização.',
+        });
+        chart.element.dataset.key = m.key;
+        chart.addSeries('value', { label: m.title, color: PALETTE[0] });
+        return { key: m.key, chart };
+      });
+    }
+    this.watcher = null;
+  }
+
+  setEnv(envId) {
+    this.env?.setEnv(envId);
+  }
+
+  reset() {
+    this.reward?.clear();
+    for (const m of this.metrics) m.chart.clear();
+    this.env?.reset();
+  }
+
+  /** Frames exist only while a job trains: a stored run has no animation to show. */
+  showEnv(shown) {
+    if (!this.env) return;
+    this.env.element.hidden = !shown;
+    this.main.classList.toggle('without-env', !shown);
+  }
+
+  /** One job event; the ones a view does not draw are ignored. */
+  handle(event) {
+    switch (event.type) {
+      case 'progress': {
+        const x = event.record['time/total_timesteps'];
+        for (const m of this.metrics) {
+          const y = event.record[m.key];
+          if (y !== undefined) m.chart.push('value', x, y);
+        }
+        break;
+      }
+      case 'episode':
+        this.reward?.push('return', event.num_timesteps, event.return);
+        break;
+      case 'frame':
+        this.env?.push(event);
+        break;
+      case 'resumed':
+        this.reward?.truncateAfter(event.num_timesteps);
+        for (const m of this.metrics) m.chart.truncateAfter(event.num_timesteps);
+        break;
+      default:
+    }
+  }
+
+  /**
+   * Shows `job`: live over the websocket while it is queued or running (or when `live`, e.g. just
+   * after a resume, which the stored row may not show yet), else its stored metrics in full.
+   * Every event also goes to `onEvent`. Stops watching the previous job.
+   */
+  watch(job, { onEvent = () => {}, onConnection = () => {}, live = isActive(job.status) } = {}) {
+    this.stop();
+    this.showEnv(live);
+    if (live) {
+      this.watcher = followJob(job.id, {
+        onReset: () => this.reset(),
+        onEvent: (e) => {
+          this.handle(e);
+          onEvent(e);
+        },
+        onConnection,
+      });
+      return;
+    }
+    let stopped = false;
+    this.watcher = { close: () => (stopped = true) };
+    this.reset();
+    const each = (events) => events.forEach((e) => !stopped && (this.handle(e), onEvent(e)));
+    loadMetrics(job.id, {
+      onProgress: (rows) => each(rows.map((r) => ({ type: 'progress', record: r.record }))),
+      onEpisodes: this.reward ? each : null,
+    }).catch((error) => onConnection('error', error));
+  }
+
+  stop() {
+    this.watcher?.close();
+    this.watcher = null;
+  }
+}

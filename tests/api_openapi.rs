@@ -1,0 +1,620 @@
+//! The OpenAPI document (`GET /api/openapi.json`) against the server that serves it: the document is
+//! OpenAPI 3.x and consistent (every operation has a success, unique ids, declared path parameters,
+//! resolvable `$ref`s), and every path + method it lists is a real route — requested on a live server, none
+//! may reach the API's fallback (404 `not_found`, 405 `method_not_allowed`), each answers a status the
+//! document lists, and each JSON answer fits the documented schema. The websocket is opened for real and its
+//! messages are checked against `WsMessage`.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::time::{Duration, Instant};
+
+use futures_util::StreamExt;
+use reforco::jobs::{EvalReport, EvalRequest, JobEvent, JobStatus};
+use reforco::rl::logger::ProgressRecord;
+use reforco::rl::vec_env::EpisodeRecord;
+use reforco::web::{Application, Settings};
+use serde_json::{json, Value};
+use tokio::sync::oneshot;
+use tokio::task::JoinHandle;
+use tokio_tungstenite::tungstenite::Message;
+
+const METHODS: [&str; 8] = ["get", "put", "post", "delete", "patch", "head", "options", "trace"];
+
+struct TestApp {
+    url: String,
+    _tmp: tempfile::TempDir,
+    stop: Option<oneshot::Sender<()>>,
+    server: JoinHandle<std::io::Result<()>>,
+    client: reqwest::Client,
+}
+
+impl TestApp {
+    async fn spawn() -> Self {
+        let tmp = tempfile::tempdir().unwrap();
+        let settings = Settings {
+            addr: "127.0.0.1:0".parse().unwrap(),
+            data_dir: tmp.path().join("data"),
+            workers: 2,
+            ..Default::default()
+        };
+        let app = Application::build(settings).await.expect("server starts");
+        let url = app.url();
+        let (tx, rx) = oneshot::channel::<()>();
+        let server = tokio::spawn(app.run_until_stopped(async {
+            let _ = rx.await;
+        }));
+        Self {
+            url,
+            _tmp: tmp,
+            stop: Some(tx),
+            server,
+            client: reqwest::Client::new(),
+        }
+    }
+
+    async fn create_job(&self, total_timesteps: u64) -> i64 {
+        let resp = self
+            .client
+            .post(format!("{}/api/jobs", self.url))
+            .json(&small_job(total_timesteps))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(resp.status().as_u16(), 201);
+        let job: Value = resp.json().await.unwrap();
+        job["id"].as_i64().unwrap()
+    }
+
+    async fn wait_finished(&self, id: i64) {
+        let start = Instant::now();
+        loop {
+            let job: Value = self
+                .client
+                .get(format!("{}/api/jobs/{id}", self.url))
+                .send()
+                .await
+                .unwrap()
+                .json()
+                .await
+                .unwrap();
+            match job["status"].as_str() {
+                Some("finished") => return,
+                Some("queued" | "running") => {}
+                _ => panic!("job {id} did not finish: {job}"),
+            }
+            assert!(start.elapsed() < Duration::from_secs(60), "job {id} stuck: {job}");
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+
+    async fn stop(mut self) {
+        self.stop.take().unwrap().send(()).unwrap();
+        tokio::time::timeout(Duration::from_secs(10), self.server)
+            .await
+            .expect("graceful shutdown")
+            .unwrap()
+            .unwrap();
+    }
+}
+
+/// A CartPole job that trains in a fraction of a second.
+fn small_job(total_timesteps: u64) -> Value {
+    json!({"env": "CartPole-v1", "hyperparameters": {"n_steps": 256, "n_epochs": 2},
+        "total_timesteps": total_timesteps, "seed": 3})
+}
+
+fn document() -> Value {
+    serde_json::from_str(reforco::web::openapi::document()).expect("the document is JSON")
+}
+
+/// Every `(path, method, operation)` of the document.
+fn operations(doc: &Value) -> Vec<(String, String, Value)> {
+    let mut out = Vec::new();
+    for (path, item) in doc["paths"].as_object().expect("paths") {
+        for method in METHODS {
+            if let Some(op) = item.get(method) {
+                out.push((path.clone(), method.to_string(), op.clone()));
+            }
+        }
+    }
+    out
+}
+
+fn is_websocket(op: &Value) -> bool {
+    op["responses"].get("101").is_some()
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// A small checker for the subset of JSON Schema that utoipa writes: $ref, allOf, oneOf, anyOf, type (one or
+// several), enum, properties/required (undocumented keys are errors where properties are listed), items.
+
+fn resolve<'a>(doc: &'a Value, schema: &'a Value) -> &'a Value {
+    match schema.get("$ref").and_then(Value::as_str) {
+        Some(r) => {
+            let name = r.strip_prefix("#/components/schemas/").expect("local $ref");
+            let target = &doc["components"]["schemas"][name];
+            assert!(!target.is_null(), "unresolved $ref {r}");
+            resolve(doc, target)
+        }
+        None => schema,
+    }
+}
+
+/// The properties an object schema lists, through `$ref`s and `allOf`; `None` for a free-form object.
+fn properties(doc: &Value, schema: &Value) -> Option<BTreeMap<String, Value>> {
+    let schema = resolve(doc, schema);
+    let mut out: Option<BTreeMap<String, Value>> = None;
+    if let Some(props) = schema.get("properties").and_then(Value::as_object) {
+        out.get_or_insert_with(BTreeMap::new)
+            .extend(props.iter().map(|(k, v)| (k.clone(), v.clone())));
+    }
+    for part in schema.get("allOf").and_then(Value::as_array).into_iter().flatten() {
+        if let Some(p) = properties(doc, part) {
+            out.get_or_insert_with(BTreeMap::new).extend(p);
+        }
+    }
+    out
+}
+
+fn type_fits(t: &str, v: &Value) -> bool {
+    match t {
+        "null" => v.is_null(),
+        "boolean" => v.is_boolean(),
+        "integer" => v.is_i64() || v.is_u64(),
+        "number" => v.is_number(),
+        "string" => v.is_string(),
+        "array" => v.is_array(),
+        "object" => v.is_object(),
+        other => panic!("unknown schema type {other}"),
+    }
+}
+
+/// Whether `v` fits `schema`. With `strict`, an object may have no key its schema (with its `allOf` parts)
+/// does not list; the parts of an `allOf` are checked without, since each lists only its own keys.
+fn check(doc: &Value, schema: &Value, v: &Value, at: &str) -> Result<(), String> {
+    check_as(doc, schema, v, at, true)
+}
+
+fn check_as(doc: &Value, schema: &Value, v: &Value, at: &str, strict: bool) -> Result<(), String> {
+    let schema = resolve(doc, schema);
+    for part in schema.get("allOf").and_then(Value::as_array).into_iter().flatten() {
+        check_as(doc, part, v, at, false)?;
+    }
+    for key in ["oneOf", "anyOf"] {
+        if let Some(alternatives) = schema.get(key).and_then(Value::as_array) {
+            let errors: Vec<String> = alternatives
+                .iter()
+                .filter_map(|alt| check(doc, alt, v, at).err())
+                .collect();
+            if errors.len() == alternatives.len() {
+                return Err(format!("{at}: fits none of {key}: {errors:?}"));
+            }
+        }
+    }
+    match schema.get("type") {
+        Some(Value::String(t)) if !type_fits(t, v) => return Err(format!("{at}: {v} is not {t}")),
+        Some(Value::Array(ts)) if !ts.iter().any(|t| type_fits(t.as_str().unwrap(), v)) => {
+            return Err(format!("{at}: {v} is none of {ts:?}"));
+        }
+        _ => {}
+    }
+    if let Some(allowed) = schema.get("enum").and_then(Value::as_array) {
+        if !allowed.contains(v) {
+            return Err(format!("{at}: {v} is not one of {allowed:?}"));
+        }
+    }
+    if let Some(obj) = v.as_object() {
+        for name in schema.get("required").and_then(Value::as_array).into_iter().flatten() {
+            let name = name.as_str().unwrap();
+            if !obj.contains_key(name) {
+                return Err(format!("{at}: required `{name}` is missing"));
+            }
+        }
+        if let Some(props) = schema.get("properties").and_then(Value::as_object) {
+            for (key, value) in obj {
+                if let Some(p) = props.get(key) {
+                    check(doc, p, value, &format!("{at}.{key}"))?;
+                }
+            }
+        }
+        if strict {
+            if let Some(props) = properties(doc, schema) {
+                if let Some(key) = obj.keys().find(|k| !props.contains_key(*k)) {
+                    return Err(format!("{at}: `{key}` is not documented"));
+                }
+            }
+        }
+    }
+    if let (Some(items), Some(array)) = (schema.get("items"), v.as_array()) {
+        for (i, item) in array.iter().enumerate() {
+            check(doc, items, item, &format!("{at}[{i}]"))?;
+        }
+    }
+    Ok(())
+}
+
+fn check_schema(doc: &Value, name: &str, v: &Value) {
+    let schema = json!({ "$ref": format!("#/components/schemas/{name}") });
+    if let Err(e) = check(doc, &schema, v, name) {
+        panic!("{e}\nin {v}");
+    }
+}
+
+fn walk_refs(doc: &Value, v: &Value) {
+    match v {
+        Value::Object(map) => {
+            if map.contains_key("$ref") {
+                resolve(doc, v);
+            }
+            map.values().for_each(|x| walk_refs(doc, x));
+        }
+        Value::Array(a) => a.iter().for_each(|x| walk_refs(doc, x)),
+        _ => {}
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+#[test]
+fn the_document_is_openapi_3_and_consistent() {
+    let doc = document();
+    let version = doc["openapi"].as_str().expect("openapi version");
+    assert!(version.starts_with("3."), "OpenAPI 3.x, got {version}");
+    assert!(doc["info"]["title"].is_string() && doc["info"]["version"].is_string());
+    walk_refs(&doc, &doc);
+
+    let ops = operations(&doc);
+    assert!(ops.len() >= 16, "every route is documented: {}", ops.len());
+    let mut ids = BTreeSet::new();
+    for (path, method, op) in &ops {
+        let what = format!("{} {path}", method.to_uppercase());
+        let id = op["operationId"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{what}: no operationId"));
+        assert!(ids.insert(id.to_string()), "{what}: operationId {id} is used twice");
+        assert!(op["summary"].is_string(), "{what}: no summary");
+        let responses = op["responses"].as_object().unwrap();
+        // A websocket's success is its 101 upgrade; every other operation has a 2xx.
+        assert!(
+            responses.keys().any(|s| s.starts_with('2')) || is_websocket(op),
+            "{what}: no 2xx response in {:?}",
+            responses.keys().collect::<Vec<_>>()
+        );
+        for (status, response) in responses {
+            assert!(response["description"].is_string(), "{what} {status}: no description");
+        }
+        // Path parameters: exactly those of the template.
+        let in_template: BTreeSet<String> = path
+            .split('/')
+            .filter_map(|seg| seg.strip_prefix('{').and_then(|s| s.strip_suffix('}')))
+            .map(String::from)
+            .collect();
+        let declared: BTreeSet<String> = op["parameters"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter(|p| p["in"] == "path")
+            .map(|p| {
+                assert_eq!(p["required"], true, "{what}: path parameter not required");
+                p["name"].as_str().unwrap().to_string()
+            })
+            .collect();
+        assert_eq!(in_template, declared, "{what}: path parameters");
+    }
+}
+
+#[test]
+fn documented_defaults_are_the_code_s() {
+    let doc = document();
+    let s = &doc["components"]["schemas"];
+    let defaults = EvalRequest::default();
+    let eval = &s["EvalRequest"]["properties"];
+    assert_eq!(eval["n_eval_episodes"]["default"], defaults.n_eval_episodes);
+    assert_eq!(eval["deterministic"]["default"], defaults.deterministic);
+    assert_eq!(eval["seed"]["default"], defaults.seed);
+    assert_eq!(eval["n_trajectories"]["default"], defaults.n_trajectories);
+    assert_eq!(
+        eval["n_eval_episodes"]["maximum"],
+        reforco::jobs::evaluation::MAX_EVAL_EPISODES
+    );
+    assert_eq!(
+        eval["n_trajectories"]["maximum"],
+        reforco::jobs::evaluation::MAX_TRAJECTORIES
+    );
+    let create = &s["CreateJob"]["properties"];
+    assert_eq!(
+        create["total_timesteps"]["default"],
+        reforco::web::routes::jobs::DEFAULT_TIMESTEPS
+    );
+    assert_eq!(
+        create["total_timesteps"]["maximum"],
+        reforco::jobs::Limits::default().max_timesteps
+    );
+    let statuses: Vec<&str> = JobStatus::ALL.iter().map(|s| s.as_str()).collect();
+    assert_eq!(s["JobStatus"]["enum"], json!(statuses));
+}
+
+#[test]
+fn the_schema_checker_refuses_what_does_not_fit() {
+    let doc = document();
+    let ok = json!({"error": {"code": "job_not_found", "message": "o job 9 não existe"}});
+    assert!(check(&doc, &json!({"$ref": "#/components/schemas/ErrorBody"}), &ok, "ok").is_ok());
+    for bad in [
+        json!({"error": {"code": "job_not_found"}}),
+        json!({"error": {"code": 5, "message": "x"}}),
+        json!({"error": {"code": "x", "message": "x", "extra": 1}}),
+        json!({"erro": {}}),
+    ] {
+        assert!(
+            check(&doc, &json!({"$ref": "#/components/schemas/ErrorBody"}), &bad, "bad").is_err(),
+            "{bad}"
+        );
+    }
+    // Through allOf (a flattened struct): keys of either part are documented, others are not.
+    let episode = json!({"id": 1, "num_timesteps": 15, "env_index": 0, "return": 15.0, "length": 15,
+        "is_success": null, "truncated": false});
+    assert!(check(&doc, &json!({"$ref": "#/components/schemas/Episode"}), &episode, "ok").is_ok());
+    let mut extra = episode.clone();
+    extra["ep_return"] = json!(15.0);
+    assert!(check(&doc, &json!({"$ref": "#/components/schemas/Episode"}), &extra, "extra").is_err());
+    // oneOf: a websocket message of an unknown type fits none.
+    assert!(check(
+        &doc,
+        &json!({"$ref": "#/components/schemas/WsMessage"}),
+        &json!({"type": "nope"}),
+        "ws"
+    )
+    .is_err());
+}
+
+/// One `JobEvent` of each kind, serialised as the websocket sends it, fits `WsMessage`; and `WsMessage` has
+/// exactly the event kinds.
+#[test]
+fn every_websocket_message_kind_fits_the_schema() {
+    let doc = document();
+    let mut record = ProgressRecord::default();
+    record.set("time/total_timesteps", 2048.0);
+    record.set("rollout/ep_rew_mean", 21.5);
+    let events = [
+        JobEvent::Status {
+            status: JobStatus::Queued,
+            queue_position: Some(1),
+            error: None,
+        },
+        JobEvent::Status {
+            status: JobStatus::Failed,
+            queue_position: None,
+            error: Some("falhou".into()),
+        },
+        JobEvent::Progress { record },
+        JobEvent::Episode {
+            num_timesteps: 80,
+            episode: EpisodeRecord {
+                env_index: 1,
+                ep_return: 10.0,
+                length: 10,
+                is_success: Some(false),
+                truncated: false,
+            },
+        },
+        JobEvent::Frame {
+            num_timesteps: 4096,
+            episode: 2,
+            step: 7,
+            state: json!({"x": 0.1, "theta": -0.02}),
+        },
+        JobEvent::Checkpoint {
+            path: "checkpoints/job-1/ppo_model_2048_steps.safetensors".into(),
+            num_timesteps: 2048,
+        },
+        JobEvent::Model {
+            path: "models/job-1.safetensors".into(),
+            num_timesteps: 4096,
+        },
+        JobEvent::Resumed { num_timesteps: 2048 },
+        JobEvent::Evaluation {
+            num_timesteps: 4096,
+            is_final: true,
+            report: EvalReport {
+                request: EvalRequest::default(),
+                result: json!({"mean_reward": 500.0, "std_reward": 0.0, "success_rate": null}),
+                baseline: json!({"mean_reward": 20.0, "std_reward": 8.0, "success_rate": null}),
+            },
+        },
+    ];
+    let mut kinds = BTreeSet::new();
+    for event in &events {
+        let v = serde_json::to_value(event).unwrap();
+        kinds.insert(v["type"].as_str().unwrap().to_string());
+        check_schema(&doc, "WsMessage", &v);
+    }
+    let documented: BTreeSet<String> = doc["components"]["schemas"]["WsMessage"]["oneOf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["properties"]["type"]["enum"][0].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(documented, kinds);
+    assert_eq!(
+        kinds.len(),
+        8,
+        "status, progress, episode, frame, checkpoint, model, resumed, evaluation"
+    );
+}
+
+/// Requests one documented operation with `{id}` set to `job` (or `CartPole-v1` under `/api/envs`) and
+/// checks the answer: not the API's (or the server's) fallback, a status the operation lists, and a body of
+/// the documented media type that fits the documented schema. `Ok` is `"METHOD /path (operationId) → status"`.
+async fn probe(app: &TestApp, doc: &Value, path: &str, method: &str, op: &Value, job: i64) -> Result<String, String> {
+    let id = op["operationId"].as_str().unwrap_or("?");
+    let url_path = if path.starts_with("/api/envs/") {
+        path.replace("{id}", "CartPole-v1")
+    } else {
+        path.replace("{id}", &job.to_string())
+    };
+    if url_path.contains('{') {
+        return Err(format!("{path}: a parameter left to substitute"));
+    }
+    let what = format!("{} {url_path} ({id})", method.to_uppercase());
+    let mut req = app
+        .client
+        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url));
+    match id {
+        "create_job" => req = req.header("X-Reforco-User", "openapi").json(&small_job(2048)),
+        "evaluate_job" => req = req.json(&json!({"n_eval_episodes": 2, "n_trajectories": 1})),
+        _ => {}
+    }
+    let resp = req.send().await.unwrap();
+    let status = resp.status().as_u16();
+    let ct = resp
+        .headers()
+        .get("content-type")
+        .map(|v| v.to_str().unwrap().to_string())
+        .unwrap_or_default();
+    let bytes = resp.bytes().await.unwrap();
+    let body: Option<Value> = if ct.starts_with("application/json") {
+        Some(serde_json::from_slice(&bytes).map_err(|e| format!("{what}: JSON body: {e}"))?)
+    } else {
+        None
+    };
+
+    // The fallbacks: 405 `method_not_allowed`; 404 `not_found` under /api, a page elsewhere.
+    if status == 405 {
+        return Err(format!("{what}: 405, the route does not take this method: {body:?}"));
+    }
+    let code = body.as_ref().and_then(|b| b["error"]["code"].as_str());
+    if status == 404 && code.is_none_or(|c| c == "not_found") {
+        return Err(format!(
+            "{what}: 404 from the fallback, the route does not exist: {body:?}"
+        ));
+    }
+    if is_websocket(op) && !matches!(status, 400 | 426) {
+        // A plain GET is not an upgrade: refused, but by the route itself.
+        return Err(format!("{what}: a GET without upgrade answered {status}"));
+    }
+
+    let documented = &op["responses"][status.to_string()];
+    if !documented.is_object() {
+        return Err(format!(
+            "{what}: answered {status}, which the document does not list ({:?}); body {body:?}",
+            op["responses"].as_object().map(|r| r.keys().collect::<Vec<_>>())
+        ));
+    }
+    match documented.get("content").and_then(Value::as_object) {
+        Some(content) if !content.is_empty() => {
+            let media = ct.split(';').next().unwrap().trim();
+            let Some(media_type) = content.get(media) else {
+                return Err(format!(
+                    "{what}: {status} answered {ct:?}, documented {:?}",
+                    content.keys().collect::<Vec<_>>()
+                ));
+            };
+            if let (Some(body), Some(schema)) = (&body, media_type.get("schema")) {
+                check(doc, schema, body, &what).map_err(|e| format!("{e}\nbody: {body}"))?;
+            }
+        }
+        _ if !bytes.is_empty() => return Err(format!("{what}: {status} has a body the document does not describe")),
+        _ => {}
+    }
+    Ok(format!("{what} → {status}"))
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn every_documented_route_exists_and_answers_as_documented() {
+    let app = TestApp::spawn().await;
+
+    // The served document is the library's, and OpenAPI 3.x.
+    let resp = app
+        .client
+        .get(format!("{}/api/openapi.json", app.url))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status().as_u16(), 200);
+    let ct = resp.headers()["content-type"].to_str().unwrap().to_string();
+    assert!(ct.starts_with("application/json"), "{ct}");
+    let doc: Value = resp.json().await.expect("the served document parses");
+    assert!(doc["openapi"].as_str().unwrap().starts_with("3."));
+    assert_eq!(doc, document());
+
+    // A finished job to substitute for `{id}`, so that most routes answer their success.
+    let job = app.create_job(2048).await;
+    app.wait_finished(job).await;
+
+    // The probe itself catches routes the server does not have.
+    let fake = json!({"operationId": "fake", "responses": {"200": {"description": "-"}}});
+    for (path, method) in [
+        ("/api/jobs/{id}/nope", "get"),
+        ("/api/envs", "delete"),
+        ("/nope", "get"),
+    ] {
+        let got = probe(&app, &doc, path, method, &fake, job).await;
+        assert!(got.is_err(), "{method} {path} does not exist, yet: {got:?}");
+    }
+
+    let mut ops = operations(&doc);
+    // Destructive last.
+    ops.sort_by_key(|(_, method, _)| method == "delete");
+    let mut answered = Vec::new();
+    for (path, method, op) in &ops {
+        match probe(&app, &doc, path, method, op, job).await {
+            Ok(line) => answered.push(line),
+            Err(e) => panic!("{e}"),
+        }
+    }
+    println!("{}", answered.join("\n"));
+
+    // A finished job has a model, checkpoints, metrics and evaluations: these all reached their success.
+    for must in [
+        "list_envs",
+        "get_env",
+        "create_job",
+        "list_jobs",
+        "get_job",
+        "get_job_metrics",
+        "get_job_model",
+        "list_job_checkpoints",
+        "evaluate_job",
+        "list_job_evaluations",
+        "delete_job",
+        "healthz",
+        "openapi_document",
+    ] {
+        assert!(
+            answered.iter().any(|a| a.contains(&format!("({must}) → 2"))),
+            "{must} did not succeed: {answered:?}"
+        );
+    }
+
+    // The websocket for real: a live job's messages all fit `WsMessage`.
+    let live = app.create_job(20_480).await;
+    let url = format!("{}/api/jobs/{live}/ws", app.url.replacen("http", "ws", 1));
+    let (mut ws, upgrade) = tokio_tungstenite::connect_async(url).await.expect("websocket upgrade");
+    assert_eq!(upgrade.status().as_u16(), 101);
+    let mut kinds = BTreeSet::new();
+    let mut joined_live = None;
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while let Ok(Some(msg)) = tokio::time::timeout(deadline.saturating_duration_since(Instant::now()), ws.next()).await
+    {
+        match msg.unwrap() {
+            Message::Text(text) => {
+                let v: Value = serde_json::from_str(&text).unwrap();
+                check_schema(&doc, "WsMessage", &v);
+                joined_live.get_or_insert(matches!(v["status"].as_str(), Some("queued" | "running")));
+                kinds.insert(v["type"].as_str().unwrap().to_string());
+            }
+            Message::Close(_) => break,
+            _ => {}
+        }
+    }
+    // A job that ended before the socket opened replays its history only (no checkpoint, model or frame).
+    let mut expected = vec!["status", "progress", "episode", "evaluation"];
+    if joined_live == Some(true) {
+        expected.push("model");
+    }
+    for kind in expected {
+        assert!(kinds.contains(kind), "no `{kind}` message: {kinds:?}");
+    }
+
+    app.stop().await;
+}

@@ -1,0 +1,146 @@
+//! Crash recovery of the whole server: `reforco serve` is killed with SIGKILL mid-training and
+//! started again on the same data directory. The running job comes back `interrupted` and resumes
+//! from its last checkpoint with a continuous curve; a finished job and its metrics are unchanged;
+//! no file is left without its row, nor a row without its file.
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use serde_json::{json, Value};
+
+struct Server {
+    child: Child,
+    url: String,
+    client: reqwest::Client,
+}
+
+/// Starts the real binary on an ephemeral port and reads its URL from its first line of output.
+fn start(data_dir: &Path) -> Server {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_reforco"))
+        .args(["serve", "--addr", "127.0.0.1:0", "--workers", "1", "--data-dir"])
+        .arg(data_dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://"))
+        .unwrap_or_else(|| panic!("no URL in {line:?}"))
+        .to_string();
+    Server {
+        child,
+        url,
+        client: reqwest::Client::new(),
+    }
+}
+
+impl Server {
+    async fn get(&self, path: &str) -> Value {
+        let r = self.client.get(format!("{}{path}", self.url)).send().await.unwrap();
+        r.json().await.unwrap()
+    }
+    async fn post(&self, path: &str, body: Value) -> (u16, Value) {
+        let r = self
+            .client
+            .post(format!("{}{path}", self.url))
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        (r.status().as_u16(), r.json().await.unwrap())
+    }
+    async fn wait_status(&self, id: i64, want: &[&str]) -> Value {
+        common::wait_status(&self.client, &self.url, id, want).await
+    }
+    fn kill(mut self) {
+        self.child.kill().unwrap(); // SIGKILL: no shutdown, no last checkpoint
+        self.child.wait().unwrap();
+    }
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn after_kill_9_finished_jobs_are_intact_and_the_running_one_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = start(dir.path());
+    let (_, done) = server.post("/api/jobs", common::small(4096)).await;
+    let done_id = done["id"].as_i64().unwrap();
+    server.wait_status(done_id, &["finished"]).await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let done_before = server.get(&format!("/api/jobs/{done_id}")).await;
+    let done_metrics = server.get(&format!("/api/jobs/{done_id}/metrics?limit=10000")).await;
+
+    // 10 checkpoints over 1M steps: one every 100k; wait for the first two to be on disk.
+    let (_, long) = server.post("/api/jobs", common::small(1_000_000)).await;
+    let id = long["id"].as_i64().unwrap();
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    loop {
+        let c = server.get(&format!("/api/jobs/{id}/checkpoints")).await;
+        if c["checkpoints"].as_array().is_some_and(|c| c.len() >= 2) {
+            break;
+        }
+        assert!(std::time::Instant::now() < deadline, "no checkpoints: {c}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    server.kill();
+
+    let server = start(dir.path());
+    let job = server.get(&format!("/api/jobs/{id}")).await;
+    assert_eq!(job["status"], "interrupted", "{job}");
+    assert_eq!(
+        server.get(&format!("/api/jobs/{done_id}")).await,
+        done_before,
+        "the finished job is unchanged"
+    );
+    assert_eq!(
+        server.get(&format!("/api/jobs/{done_id}/metrics?limit=10000")).await,
+        done_metrics,
+        "and so are its metrics"
+    );
+    let ckpts = server.get(&format!("/api/jobs/{id}/checkpoints")).await;
+    let ckpt = ckpts["checkpoints"].as_array().unwrap().last().unwrap()["num_timesteps"]
+        .as_u64()
+        .unwrap();
+
+    let (s, resumed) = server.post(&format!("/api/jobs/{id}/resume"), json!({})).await;
+    assert_eq!(s, 200, "{resumed}");
+    server.wait_status(id, &["running"]).await;
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    let steps = loop {
+        let m = server.get(&format!("/api/jobs/{id}/metrics?limit=10000")).await;
+        let steps = common::progress_steps(m["progress"].as_array().unwrap());
+        if steps.iter().filter(|&&s| s > ckpt).count() >= 5 {
+            break steps;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the resumed job makes no progress"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    // Checkpoints fall on rollout boundaries here, so the curve is one record per rollout from
+    // the start, through the checkpoint, with nothing the killed run did after it.
+    for (i, s) in steps.iter().enumerate() {
+        assert_eq!(*s, 256 * (i as u64 + 1), "a continuous curve: {steps:?}");
+    }
+    let (s, _) = server.post(&format!("/api/jobs/{id}/stop"), json!({})).await;
+    assert_eq!(s, 200);
+    server.wait_status(id, &["stopped"]).await;
+    tokio::time::sleep(Duration::from_millis(400)).await;
+    server.kill();
+
+    let store = reforco::store::Store::open(dir.path()).unwrap();
+    let orphans = store.scan_orphans().unwrap();
+    assert!(
+        orphans.is_empty(),
+        "no file without its row, no row without its file: {orphans:?}"
+    );
+}
