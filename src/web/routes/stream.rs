@@ -116,10 +116,14 @@ fn ends_stream(event: &JobEvent) -> bool {
 
 /// Events sent in one write at most, when many are waiting.
 const BATCH: usize = 256;
+/// After a write, a viewer rests this long before it looks for more: it then wakes ~30 times a
+/// second (the frame rate) whatever the event rate, and sends what came meanwhile in one write.
+/// A resting viewer is not waiting on the channel, so the training thread does not wake it either.
+const REST: Duration = Duration::from_millis(33);
 
 /// Sends the history, then the live events until the job ends (`Ok`) or the viewer leaves (`Err`).
-/// Whatever is waiting goes out in one write: with many viewers, a write per event would cost
-/// the machine more than the events themselves.
+/// Whatever is waiting goes out in one write, at most every [`REST`]: with many viewers, a wake-up
+/// and a write per event would cost the machine more than the events themselves.
 async fn feed(socket: &mut WebSocket, state: &AppState, id: JobId) -> Result<(), axum::Error> {
     let Some(job) = state.jobs.pool.get(id) else {
         return feed_stored(socket, state, id).await;
@@ -152,6 +156,9 @@ async fn feed(socket: &mut WebSocket, state: &AppState, id: JobId) -> Result<(),
                         }
                     }
                     socket.flush().await?;
+                    if !ended {
+                        tokio::time::sleep(REST).await;
+                    }
                 }
                 // Fell behind: the oldest messages are gone; go on with the newest.
                 Err(RecvError::Lagged(_)) => {}
