@@ -15,9 +15,11 @@
 //! `--client-nice 19` runs the clients at the lowest priority, standing in for browsers on other
 //! machines: the figure then is what the server's own work for the viewers costs the job.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::Instant;
 
 use futures_util::StreamExt;
 use serde_json::{json, Value};
@@ -62,15 +64,14 @@ fn parse_args() -> Args {
 }
 
 struct Server {
-    child: Child,
-    url: String,
+    process: common::ServerProcess,
     _dir: tempfile::TempDir,
 }
 
 impl Drop for Server {
     fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        let _ = self.process.child.kill();
+        let _ = self.process.child.wait();
     }
 }
 
@@ -79,29 +80,10 @@ fn start_server() -> Server {
     // target/release/examples/server_load → target/release/reforco
     let bin = exe.parent().unwrap().parent().unwrap().join("reforco");
     let dir = tempfile::tempdir().unwrap();
-    let mut child = Command::new(&bin)
-        .args(["serve", "--addr", "127.0.0.1:0", "--workers", "1", "--data-dir"])
-        .arg(dir.path())
-        .env("RUST_LOG", "warn")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap_or_else(|e| {
-            panic!(
-                "cannot start {}: {e} (run `cargo build --release` first)",
-                bin.display()
-            )
-        });
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let url = line
-        .split_whitespace()
-        .find(|w| w.starts_with("http://"))
-        .unwrap()
-        .to_string();
-    Server { child, url, _dir: dir }
+    Server {
+        process: common::start_process(&bin, dir.path(), 1),
+        _dir: dir,
+    }
 }
 
 async fn create(client: &reqwest::Client, url: &str, total: u64) -> i64 {
@@ -116,23 +98,6 @@ async fn create(client: &reqwest::Client, url: &str, total: u64) -> i64 {
         .await
         .unwrap();
     job["id"].as_i64().unwrap_or_else(|| panic!("{job}"))
-}
-
-async fn wait(client: &reqwest::Client, url: &str, id: i64, want: &[&str]) -> Value {
-    loop {
-        let job: Value = client
-            .get(format!("{url}/api/jobs/{id}"))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
-        if want.contains(&job["status"].as_str().unwrap()) {
-            return job;
-        }
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
 }
 
 /// Steps per second of a finished job, from its start and end times.
@@ -195,7 +160,7 @@ async fn watched_run(client: &reqwest::Client, url: &str, total: u64, viewers: u
             })
         })
         .collect();
-    let job = wait(client, url, id, &["finished"]).await;
+    let job = common::wait_status(client, url, id, &["finished"]).await;
     let mut messages = 0;
     for r in readers {
         messages += r.await.unwrap();
@@ -227,14 +192,14 @@ fn main() {
 
 async fn run(args: Args, server: Server) {
     let client = reqwest::Client::new();
-    let url = server.url.clone();
+    let url = server.process.url.clone();
 
     let idle = latencies(&url, &args.path, args.requests, args.clients).await;
     let id = create(&client, &url, 2_000_000).await;
-    wait(&client, &url, id, &["running"]).await;
+    common::wait_status(&client, &url, id, &["running"]).await;
     let busy = latencies(&url, &args.path, args.requests, args.clients).await;
     client.post(format!("{url}/api/jobs/{id}/stop")).send().await.unwrap();
-    wait(&client, &url, id, &["stopped"]).await;
+    common::wait_status(&client, &url, id, &["stopped"]).await;
     println!(
         "GET {} ({} requests, {} clients): idle p50 {:.2} ms p99 {:.2} ms | while training p50 {:.2} ms p99 {:.2} ms max {:.2} ms",
         args.path,

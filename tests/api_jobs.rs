@@ -279,13 +279,7 @@ async fn create_stream_finish_evaluate_download_and_delete() {
         .await;
     assert_eq!((s, e["error"]["field"].as_str()), (422, Some("n_eval_episodes")), "{e}");
 
-    let del = app
-        .client
-        .delete(format!("{}/api/jobs/{id}", app.url))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(del.status(), 204);
+    assert_eq!(app.delete(&format!("/api/jobs/{id}")).await, 204);
     let (s, _) = app.get(&format!("/api/jobs/{id}")).await;
     assert_eq!(s, 404);
     for c in &ckpts {
@@ -311,13 +305,11 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
         (409, Some("job_not_resumable")),
         "{e}"
     );
-    let del = app
-        .client
-        .delete(format!("{}/api/jobs/{id}", app.url))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(del.status(), 409, "an active job is not deleted");
+    assert_eq!(
+        app.delete(&format!("/api/jobs/{id}")).await,
+        409,
+        "an active job is not deleted"
+    );
     tokio::time::sleep(Duration::from_millis(300)).await;
     app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     let stopped = app.wait_status(id, &["stopped"]).await;

@@ -5,103 +5,16 @@
 //! document lists, and each JSON answer fits the documented schema. The websocket is opened for real and its
 //! messages are checked against `WsMessage`.
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::time::{Duration, Instant};
+mod common;
 
-use futures_util::StreamExt;
+use std::collections::{BTreeMap, BTreeSet};
+
 use reforco::jobs::{EvalReport, EvalRequest, JobEvent, JobStatus};
 use reforco::rl::logger::ProgressRecord;
 use reforco::rl::vec_env::EpisodeRecord;
-use reforco::web::{Application, Settings};
 use serde_json::{json, Value};
-use tokio::sync::oneshot;
-use tokio::task::JoinHandle;
-use tokio_tungstenite::tungstenite::Message;
 
 const METHODS: [&str; 8] = ["get", "put", "post", "delete", "patch", "head", "options", "trace"];
-
-struct TestApp {
-    url: String,
-    _tmp: tempfile::TempDir,
-    stop: Option<oneshot::Sender<()>>,
-    server: JoinHandle<std::io::Result<()>>,
-    client: reqwest::Client,
-}
-
-impl TestApp {
-    async fn spawn() -> Self {
-        let tmp = tempfile::tempdir().unwrap();
-        let settings = Settings {
-            addr: "127.0.0.1:0".parse().unwrap(),
-            data_dir: tmp.path().join("data"),
-            workers: 2,
-            ..Default::default()
-        };
-        let app = Application::build(settings).await.expect("server starts");
-        let url = app.url();
-        let (tx, rx) = oneshot::channel::<()>();
-        let server = tokio::spawn(app.run_until_stopped(async {
-            let _ = rx.await;
-        }));
-        Self {
-            url,
-            _tmp: tmp,
-            stop: Some(tx),
-            server,
-            client: reqwest::Client::new(),
-        }
-    }
-
-    async fn create_job(&self, total_timesteps: u64) -> i64 {
-        let resp = self
-            .client
-            .post(format!("{}/api/jobs", self.url))
-            .json(&small_job(total_timesteps))
-            .send()
-            .await
-            .unwrap();
-        assert_eq!(resp.status().as_u16(), 201);
-        let job: Value = resp.json().await.unwrap();
-        job["id"].as_i64().unwrap()
-    }
-
-    async fn wait_finished(&self, id: i64) {
-        let start = Instant::now();
-        loop {
-            let job: Value = self
-                .client
-                .get(format!("{}/api/jobs/{id}", self.url))
-                .send()
-                .await
-                .unwrap()
-                .json()
-                .await
-                .unwrap();
-            match job["status"].as_str() {
-                Some("finished") => return,
-                Some("queued" | "running") => {}
-                _ => panic!("job {id} did not finish: {job}"),
-            }
-            assert!(start.elapsed() < Duration::from_secs(60), "job {id} stuck: {job}");
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-    }
-
-    async fn stop(mut self) {
-        self.stop.take().unwrap().send(()).unwrap();
-        tokio::time::timeout(Duration::from_secs(10), self.server)
-            .await
-            .expect("graceful shutdown")
-            .unwrap()
-            .unwrap();
-    }
-}
-
-/// A CartPole job that trains in a fraction of a second.
-fn small_job(total_timesteps: u64) -> Value {
-    json!({"env": "CartPole-v1", "hyperparameters": {"n_steps": 256, "n_epochs": 2},
-        "total_timesteps": total_timesteps, "seed": 3})
-}
 
 fn document() -> Value {
     serde_json::from_str(reforco::web::openapi::document()).expect("the document is JSON")
@@ -445,7 +358,14 @@ fn every_websocket_message_kind_fits_the_schema() {
 /// Requests one documented operation with `{id}` set to `job` (or `CartPole-v1` under `/api/envs`) and
 /// checks the answer: not the API's (or the server's) fallback, a status the operation lists, and a body of
 /// the documented media type that fits the documented schema. `Ok` is `"METHOD /path (operationId) → status"`.
-async fn probe(app: &TestApp, doc: &Value, path: &str, method: &str, op: &Value, job: i64) -> Result<String, String> {
+async fn probe(
+    app: &common::App,
+    doc: &Value,
+    path: &str,
+    method: &str,
+    op: &Value,
+    job: i64,
+) -> Result<String, String> {
     let id = op["operationId"].as_str().unwrap_or("?");
     let url_path = if path.starts_with("/api/envs/") {
         path.replace("{id}", "CartPole-v1")
@@ -460,7 +380,7 @@ async fn probe(app: &TestApp, doc: &Value, path: &str, method: &str, op: &Value,
         .client
         .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url));
     match id {
-        "create_job" => req = req.header("X-Reforco-User", "openapi").json(&small_job(2048)),
+        "create_job" => req = req.header("X-Reforco-User", "openapi").json(&common::small(2048)),
         "evaluate_job" => req = req.json(&json!({"n_eval_episodes": 2, "n_trajectories": 1})),
         _ => {}
     }
@@ -521,7 +441,7 @@ async fn probe(app: &TestApp, doc: &Value, path: &str, method: &str, op: &Value,
 
 #[tokio::test(flavor = "multi_thread")]
 async fn every_documented_route_exists_and_answers_as_documented() {
-    let app = TestApp::spawn().await;
+    let app = common::spawn(2, None).await;
 
     // The served document is the library's, and OpenAPI 3.x.
     let resp = app
@@ -538,8 +458,8 @@ async fn every_documented_route_exists_and_answers_as_documented() {
     assert_eq!(doc, document());
 
     // A finished job to substitute for `{id}`, so that most routes answer their success.
-    let job = app.create_job(2048).await;
-    app.wait_finished(job).await;
+    let job = app.create(common::small(2048), "openapi").await;
+    app.wait_status(job, &["finished"]).await;
 
     // The probe itself catches routes the server does not have.
     let fake = json!({"operationId": "fake", "responses": {"200": {"description": "-"}}});
@@ -587,34 +507,20 @@ async fn every_documented_route_exists_and_answers_as_documented() {
     }
 
     // The websocket for real: a live job's messages all fit `WsMessage`.
-    let live = app.create_job(20_480).await;
-    let url = format!("{}/api/jobs/{live}/ws", app.url.replacen("http", "ws", 1));
-    let (mut ws, upgrade) = tokio_tungstenite::connect_async(url).await.expect("websocket upgrade");
-    assert_eq!(upgrade.status().as_u16(), 101);
+    let live = app.create(common::small(20_480), "openapi").await;
+    let mut ws = app.ws(live).await;
+    let messages = common::read_all(&mut ws).await;
     let mut kinds = BTreeSet::new();
-    let mut joined_live = None;
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while let Ok(Some(msg)) = tokio::time::timeout(deadline.saturating_duration_since(Instant::now()), ws.next()).await
-    {
-        match msg.unwrap() {
-            Message::Text(text) => {
-                let v: Value = serde_json::from_str(&text).unwrap();
-                check_schema(&doc, "WsMessage", &v);
-                joined_live.get_or_insert(matches!(v["status"].as_str(), Some("queued" | "running")));
-                kinds.insert(v["type"].as_str().unwrap().to_string());
-            }
-            Message::Close(_) => break,
-            _ => {}
-        }
+    for v in &messages {
+        check_schema(&doc, "WsMessage", v);
+        kinds.insert(v["type"].as_str().unwrap().to_string());
     }
-    // A job that ended before the socket opened replays its history only (no checkpoint, model or frame).
-    let mut expected = vec!["status", "progress", "episode", "evaluation"];
-    if joined_live == Some(true) {
-        expected.push("model");
-    }
+    // A job that ended before the socket opened replays its history, whose latest model and
+    // evaluation are kept; checkpoints and frames are live only.
+    let expected = ["status", "progress", "episode", "model", "evaluation"];
     for kind in expected {
         assert!(kinds.contains(kind), "no `{kind}` message: {kinds:?}");
     }
 
-    app.stop().await;
+    app.shutdown().await;
 }

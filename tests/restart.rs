@@ -5,40 +5,22 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 use serde_json::{json, Value};
 
 struct Server {
-    child: Child,
+    child: std::process::Child,
     url: String,
     client: reqwest::Client,
 }
 
-/// Starts the real binary on an ephemeral port and reads its URL from its first line of output.
 fn start(data_dir: &Path) -> Server {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_reforco"))
-        .args(["serve", "--addr", "127.0.0.1:0", "--workers", "1", "--data-dir"])
-        .arg(data_dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let url = line
-        .split_whitespace()
-        .find(|w| w.starts_with("http://"))
-        .unwrap_or_else(|| panic!("no URL in {line:?}"))
-        .to_string();
+    let p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), data_dir, 1);
     Server {
-        child,
-        url,
+        child: p.child,
+        url: p.url,
         client: reqwest::Client::new(),
     }
 }

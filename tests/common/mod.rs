@@ -4,6 +4,9 @@
 
 pub mod browser;
 
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use futures_util::StreamExt;
@@ -70,6 +73,12 @@ impl App {
     pub async fn get(&self, path: &str) -> (u16, Value) {
         let r = self.client.get(format!("{}{path}", self.url)).send().await.unwrap();
         (r.status().as_u16(), r.json().await.unwrap())
+    }
+
+    /// `DELETE path`; the status.
+    pub async fn delete(&self, path: &str) -> u16 {
+        let r = self.client.delete(format!("{}{path}", self.url)).send().await.unwrap();
+        r.status().as_u16()
     }
 
     /// Creates a job and returns its id.
@@ -152,4 +161,39 @@ pub async fn next_json(ws: &mut Ws) -> Value {
             return serde_json::from_str(&t).unwrap();
         }
     }
+}
+
+/// A `reforco serve` process (the real binary, as a student starts it) on an ephemeral port.
+pub struct ServerProcess {
+    pub child: Child,
+    pub url: String,
+}
+
+/// Starts `bin serve` with `workers` workers on `data_dir` and reads its URL from its first line.
+pub fn start_process(bin: &Path, data_dir: &Path, workers: usize) -> ServerProcess {
+    let mut child = Command::new(bin)
+        .args([
+            "serve",
+            "--addr",
+            "127.0.0.1:0",
+            "--workers",
+            &workers.to_string(),
+            "--data-dir",
+        ])
+        .arg(data_dir)
+        .env("RUST_LOG", "warn")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot start {}: {e}", bin.display()));
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://"))
+        .unwrap_or_else(|| panic!("no URL in {line:?}"))
+        .to_string();
+    ServerProcess { child, url }
 }
