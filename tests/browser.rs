@@ -111,3 +111,41 @@ async fn a_student_trains_cartpole_from_a_lesson_and_stops_it() {
     phone.close().await;
     app.shutdown().await;
 }
+
+/// A finished robot job's page: the student evaluates it and sees the success rate beside the
+/// random policy's on the same seeds, and the trajectories drawn.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_finished_robot_job_is_evaluated_on_its_page() {
+    let Some(b) = Browser::start(1280, 900).await else {
+        return;
+    };
+    let app = common::spawn(1, None).await;
+    let body = serde_json::json!({"env": "ReachGoal-v1", "preset": "tuned", "total_timesteps": 30_000, "seed": 1});
+    let id = app.create(body, "ana").await;
+    app.wait_status(id, &["finished"]).await;
+    b.client.goto(&format!("{}/jobs/{id}", app.url)).await.unwrap();
+    b.wait_for(
+        "!!document.querySelector(\"[data-action='evaluate']\")",
+        "the evaluate form",
+    )
+    .await;
+    b.click("[data-action='evaluate']").await;
+    b.wait_for(
+        "!!document.querySelector('.eval-result:not([hidden]) canvas.trajectory-canvas')",
+        "the evaluation's trajectories",
+    )
+    .await;
+    let facts = b
+        .eval("document.querySelector('.eval-result .eval-facts').textContent")
+        .await;
+    let facts = facts.as_str().unwrap().to_lowercase();
+    assert!(
+        facts.contains("sucesso") && facts.contains("ao acaso") && facts.contains("melhora"),
+        "{facts}"
+    );
+    b.screenshot("job-robot-evaluated").await;
+    let errors = b.script_errors().await;
+    assert!(errors.is_empty(), "script errors: {errors:?}");
+    b.close().await;
+    app.shutdown().await;
+}
