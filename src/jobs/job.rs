@@ -109,8 +109,10 @@ impl Job {
                 let _ = sink.send((self.id, event.clone()));
             }
         }
-        // No receiver is not an error: nobody is watching.
-        let _ = self.events.send(Arc::new(LiveEvent::new(event)));
+        // Unwatched, most of a run's events go nowhere: spare the training thread the allocation.
+        if self.events.receiver_count() > 0 {
+            let _ = self.events.send(Arc::new(LiveEvent::new(event)));
+        }
     }
 
     /// Gives a resumed job the curve of its earlier runs, for late viewers; not persisted again.
