@@ -214,8 +214,14 @@ async fn run(args: Args, server: Server) {
 
     let (mut alone, mut watched) = (Vec::new(), Vec::new());
     for rep in 0..args.reps {
-        let (a, _) = watched_run(&client, &url, args.timesteps, 0).await;
-        let (w, per_viewer) = watched_run(&client, &url, args.timesteps, args.viewers).await;
+        // Alternate which goes first, so that neither side gains from running second.
+        let (a, (w, per_viewer)) = if rep % 2 == 0 {
+            let a = watched_run(&client, &url, args.timesteps, 0).await.0;
+            (a, watched_run(&client, &url, args.timesteps, args.viewers).await)
+        } else {
+            let w = watched_run(&client, &url, args.timesteps, args.viewers).await;
+            (watched_run(&client, &url, args.timesteps, 0).await.0, w)
+        };
         println!(
             "rep {rep}: unwatched {a:.0} steps/s, {} viewers {w:.0} steps/s ({per_viewer} messages each)",
             args.viewers
