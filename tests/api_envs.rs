@@ -93,7 +93,7 @@ async fn envs_lists_every_env_with_spaces_presets_and_hyperparameters() {
     assert_eq!(status, 200);
     let envs = body["envs"].as_array().expect("envs is a list");
     let ids: Vec<&str> = envs.iter().map(|e| e["id"].as_str().unwrap()).collect();
-    assert_eq!(ids, ["CartPole-v1", "ReachGoal-v0", "ReachGoal-v1"]);
+    assert_eq!(ids, ["CartPole-v1", "ReachGoal-v0", "ReachGoal-v1", "ObstacleAvoid-v0"]);
 
     let cartpole = &envs[0];
     assert_eq!(cartpole["max_episode_steps"], 500);

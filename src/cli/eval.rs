@@ -16,10 +16,11 @@ pub struct EvalArgs {
     /// The env to evaluate on (default: the model's).
     #[arg(long)]
     pub env: Option<String>,
-    /// A baseline in place of --model: random, proportional, proportional-reverse (robots).
+    /// A baseline in place of --model: random, proportional, proportional-reverse (ReachGoal), reactive, potential
+    /// (ObstacleAvoid).
     #[arg(long)]
     pub policy: Option<String>,
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, visible_alias = "n-eval-episodes", default_value_t = 10)]
     pub episodes: usize,
     /// Episode k resets with seed + k, so runs with the same seed meet the same starts.
     #[arg(long, default_value_t = 0)]

@@ -9,11 +9,13 @@
 
 mod cartpole;
 pub mod check;
+mod obstacle_avoid;
 mod reach_goal;
 mod registry;
 mod time_limit;
 
 pub use cartpole::CartPole;
+pub use obstacle_avoid::{lidar_scan, Obstacle, ObstacleAvoid};
 pub use reach_goal::{proportional_action, wrap_angle, Pose, ReachGoalV0, ReachGoalV1};
 pub use registry::{make, registry, spec, EnvSpec, MakeOptions};
 pub use time_limit::TimeLimit;

@@ -4,7 +4,7 @@
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::{CartPole, Env, EnvError, ReachGoalV0, ReachGoalV1, TimeLimit};
+use super::{CartPole, Env, EnvError, ObstacleAvoid, ReachGoalV0, ReachGoalV1, TimeLimit};
 
 /// Builds an env from its keyword arguments.
 type BuildFn = fn(&Map<String, Value>) -> Result<Box<dyn Env>, EnvError>;
@@ -64,6 +64,18 @@ static REGISTRY: &[EnvSpec] = &[
         max_episode_steps: super::reach_goal::MAX_EPISODE_STEPS,
         reward_threshold: None,
         build: |kw| boxed(ReachGoalV1::from_kwargs(kw)),
+    },
+    EnvSpec {
+        id: "ObstacleAvoid-v0",
+        description: "O miniprojeto do curso: o mesmo robô diferencial precisa chegar ao objetivo \
+                  desviando de 4 a 8 obstáculos aleatórios (círculos e caixas) entre a partida e o \
+                  objetivo. Observa um LIDAR simulado de 16 raios em 360° (até 5 m, na ordem do \
+                  LaserScan.ranges do ROS), o objetivo no referencial do robô e as velocidades; \
+                  ganha o progresso em direção ao objetivo, +10 ao chegar, -10 ao colidir, com \
+                  pequenas penalidades por tempo e por passar perto dos obstáculos; até 400 passos.",
+        max_episode_steps: super::obstacle_avoid::MAX_EPISODE_STEPS,
+        reward_threshold: None,
+        build: |kw| boxed(ObstacleAvoid::from_kwargs(kw)),
     },
 ];
 

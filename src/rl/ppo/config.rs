@@ -331,6 +331,11 @@ impl std::str::FromStr for Preset {
 /// steps on 3 of 3 seeds, about three times sooner than `course` (the figures are in the env's
 /// docs). `ReachGoal-v0` has no `tuned`: no setting we tried makes PPO learn it (that is the
 /// lesson), so it gets the course's values.
+///
+/// `tuned` for `ObstacleAvoid-v0` is ReachGoal-v1's with rollouts of 8 envs × 128 steps (its
+/// episodes run to 400 steps) and batches of 256. After 200k steps, on 1,000 evaluation episodes
+/// (seeds 1_000_000..): seed 0 90.7 % success / 8.9 % collisions, seed 1 86.6 % / 7.9 %, seed 2
+/// 67.1 % / 32.6 % (unstable across seeds); `potential` gets 98.4 % / 0 %, `reactive` 71.4 % / 3.3 %.
 pub fn preset(preset: Preset, env_id: &str) -> PpoConfig {
     let course = PpoConfig::default();
     match (preset, env_id) {
@@ -351,6 +356,13 @@ pub fn preset(preset: Preset, env_id: &str) -> PpoConfig {
             n_envs: 8,
             n_steps: 64,
             batch_size: 128,
+            learning_rate: Schedule::Constant(1e-3),
+            ..course
+        },
+        (Preset::Tuned, "ObstacleAvoid-v0") => PpoConfig {
+            n_envs: 8,
+            n_steps: 128,
+            batch_size: 256,
             learning_rate: Schedule::Constant(1e-3),
             ..course
         },
