@@ -131,7 +131,7 @@ impl History {
     /// Drops the progress records and episodes past `num_timesteps`.
     pub fn truncate_after(&mut self, num_timesteps: u64) {
         self.progress.retain(|e| match e {
-            JobEvent::Progress { record } => record.get("time/total_timesteps").unwrap_or(0.0) <= num_timesteps as f64,
+            JobEvent::Progress { record } => record.total_timesteps() <= num_timesteps,
             _ => true,
         });
         self.episodes.retain(|e| match e {

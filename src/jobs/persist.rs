@@ -15,7 +15,6 @@ use std::time::{Duration, Instant};
 use super::evaluation::{EvalReport, EvalRequest};
 use super::events::{History, JobEvent};
 use super::job::JobId;
-use crate::rl::vec_env::EpisodeRecord;
 use crate::store::{EpisodeRow, FileKind, NewEvaluation, NewProgress, Store};
 
 /// How long the writer gathers events before writing them.
@@ -155,13 +154,7 @@ pub fn stored_history(store: &Store, id: JobId) -> crate::store::Result<History>
         for e in &page {
             history.record(&JobEvent::Episode {
                 num_timesteps: e.row.num_timesteps,
-                episode: EpisodeRecord {
-                    env_index: e.row.env_index as usize,
-                    ep_return: e.row.ep_return,
-                    length: e.row.length,
-                    is_success: e.row.is_success,
-                    truncated: e.row.truncated,
-                },
+                episode: e.row.to_record(),
             });
         }
         match page.last() {

@@ -82,6 +82,17 @@ impl EpisodeRow {
             truncated: episode.truncated,
         }
     }
+
+    /// Back to what `Observer::on_episode` received (for a stored history).
+    pub fn to_record(&self) -> EpisodeRecord {
+        EpisodeRecord {
+            env_index: self.env_index as usize,
+            ep_return: self.ep_return,
+            length: self.length,
+            is_success: self.is_success,
+            truncated: self.truncated,
+        }
+    }
 }
 
 /// A stored episode; `id` is the paging cursor.
