@@ -12,12 +12,37 @@ export class ApiError extends Error {
   }
 }
 
+const USER_KEY = 'reforco:user';
+
+/** The student's name chosen in the page header ('' when none): the owner of their jobs and progress. */
+export function currentUser() {
+  try {
+    return window.localStorage.getItem(USER_KEY) || '';
+  } catch {
+    return '';
+  }
+}
+
+/** Sets (or, with '', forgets) the student's name; pages listen for `reforco:user`. */
+export function setUser(name) {
+  try {
+    if (name) window.localStorage.setItem(USER_KEY, name);
+    else window.localStorage.removeItem(USER_KEY);
+  } catch {
+    // Private windows may refuse storage: the name then lasts as long as the page.
+  }
+  window.dispatchEvent(new CustomEvent('reforco:user', { detail: name }));
+}
+
 /**
  * `api('/api/jobs', { method: 'POST', body: {...} })` → the parsed JSON (null for 204).
+ * Sends the student's name as `X-Reforco-User` (percent-encoded: headers are ASCII).
  * Rejects with an ApiError; an AbortError passes through unchanged.
  */
-export async function api(path, { method = 'GET', body, signal } = {}) {
-  const init = { method, signal, headers: { Accept: 'application/json' } };
+export async function api(path, { method = 'GET', body, signal, keepalive } = {}) {
+  const init = { method, signal, keepalive, headers: { Accept: 'application/json' } };
+  const user = currentUser();
+  if (user) init.headers['X-Reforco-User'] = encodeURIComponent(user);
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
@@ -63,3 +88,16 @@ export function envCatalog() {
     });
   return catalog;
 }
+
+/**
+ * The student's jobs on `envId` whose status is in `statuses`, newest first (every student's
+ * when no name is chosen). Rejects with an ApiError when the list cannot be read.
+ */
+export async function studentJobs(envId, statuses) {
+  const user = currentUser();
+  const jobs = await api(user ? `/api/jobs?owner=${encodeURIComponent(user)}` : '/api/jobs');
+  return jobs.filter((j) => j.env_id === envId && statuses.includes(j.status)).sort((a, b) => b.id - a.id);
+}
+
+/** The student's finished jobs on `envId`; none when the list cannot be read, so a widget still works. */
+export const finishedJobs = (envId) => studentJobs(envId, ['finished']).catch(() => []);

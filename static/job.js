@@ -3,16 +3,13 @@
 // its checkpoints and hyperparameters.
 
 import { api, envCatalog } from './api.js';
-import { LineChart, PALETTE } from './chart.js';
-import { envKind, TrajectoryView } from './robot.js';
+import { evaluationFacts, factList, MAX_TRAJECTORIES, plotTrajectories, trajectoryComparison } from './evaluation-view.js';
+import { envKind } from './robot.js';
 import { TrainingView } from './training.js';
 import { connectionNote, el, fmt, isActive, perFrame, sleep, statusSentence } from './ui.js';
 
 const root = document.getElementById('job-app');
 const jobId = Number(root.dataset.jobId);
-const MAX_TRAJECTORIES = 5;
-const CARTPOLE_THETA_LIMIT_DEG = 12;
-const CARTPOLE_X_LIMIT = 2.4;
 const STORE_LAG_MS = 600;
 
 const section = (id, title, ...children) =>
@@ -151,25 +148,7 @@ class JobPage {
     const deterministic = e.deterministic ?? e.request?.deterministic ?? true;
     const r = e.result;
     const b = e.baseline;
-    const facts = [
-      ['Retorno médio', `${fmt.num(r.mean_reward)} ± ${fmt.num(r.std_reward)}`],
-      Number.isFinite(r.success_rate) ? ['Taxa de sucesso', fmt.pct(r.success_rate)] : null,
-      Number.isFinite(r.collision_rate) ? ['Colisões', fmt.pct(r.collision_rate)] : null,
-    ];
-    if (b) {
-      facts.push([
-        'Ao acaso, nas mesmas sementes',
-        `${fmt.num(b.mean_reward)} ± ${fmt.num(b.std_reward)}${Number.isFinite(b.success_rate) ? ` · sucesso ${fmt.pct(b.success_rate)}` : ''}`,
-      ]);
-      const diff = r.mean_reward - b.mean_reward;
-      let gain = `${diff >= 0 ? '+' : '−'}${fmt.num(Math.abs(diff))} de retorno médio`;
-      if (Number.isFinite(r.success_rate) && Number.isFinite(b.success_rate)) {
-        const pp = (r.success_rate - b.success_rate) * 100;
-        gain += `; ${pp >= 0 ? '+' : '−'}${fmt.num(Math.abs(pp))} pontos percentuais de sucesso`;
-      }
-      facts.push(['Melhora sobre o acaso', el('span', { class: diff > 0 ? 'good' : 'bad', text: gain })]);
-    }
-    const plots = el('div', { class: 'eval-plots' });
+    const plots = el('div', { class: 'eval-trajectories' });
     this.evalResult.replaceChildren(
       el(
         'h3',
@@ -177,7 +156,7 @@ class JobPage {
           text: `${e.final ? 'Avaliação final' : 'Avaliação'} em ${fmt.int(e.num_timesteps)} passos: ${n} episódios, ${deterministic ? 'determinística' : 'amostrando ações'}, sementes ${seed} a ${seed + n - 1}`,
         },
       ),
-      el('dl', { class: 'facts eval-facts' }, facts.filter(Boolean).map(([dt, dd]) => el('div', {}, el('dt', { text: dt }), el('dd', {}, dd)))),
+      factList(evaluationFacts(r, b)),
       plots,
     );
     this.evalResult.hidden = false;
@@ -187,37 +166,16 @@ class JobPage {
   plotTrajectories(parent, policy, random) {
     if (!policy.length) return;
     if (envKind(this.job.env_id) === 'robot') {
-      new TrajectoryView(parent, { title: 'Política treinada' }).set(policy);
-      if (random.length) new TrajectoryView(parent, { title: 'Ao acaso (mesmas sementes)' }).set(random);
+      trajectoryComparison(parent, this.job.env_id, [
+        { title: 'Política treinada', trajectories: policy },
+        { title: 'Ao acaso (mesmas sementes)', trajectories: random },
+      ]);
       return;
     }
-    // CartPole: the cart's position and the pole's angle over the episode, with their limits.
-    const charts = [
-      { key: 'x', title: 'Posição do carrinho x (m)', scale: 1, limit: CARTPOLE_X_LIMIT, unit: ' m' },
-      { key: 'theta', title: 'Ângulo da haste θ (graus)', scale: 180 / Math.PI, limit: CARTPOLE_THETA_LIMIT_DEG, unit: '°' },
-    ];
-    for (const c of charts) {
-      const chart = new LineChart(parent, {
-        title: c.title,
-        xLabel: 'passo do episódio',
-        xName: 'passo',
-        height: 220,
-        guides: [
-          { y: c.limit, label: `+${fmt.num(c.limit)}${c.unit}` },
-          { y: -c.limit, label: `−${fmt.num(c.limit)}${c.unit}` },
-        ],
-        className: 'trajectory-chart',
-      });
-      policy.forEach((t, i) => {
-        const id = `t${i}`;
-        chart.addSeries(id, { label: `semente ${t.seed} (retorno ${fmt.num(t.return)})`, color: PALETTE[i % PALETTE.length], width: 1.5 });
-        chart.extend(
-          id,
-          t.states.map((_, k) => k),
-          t.states.map((s) => s[c.key] * c.scale),
-        );
-      });
-    }
+    // CartPole: the policy's episodes only, the cart's position and the pole's angle.
+    const grid = el('div', { class: 'eval-plots' });
+    parent.append(grid);
+    plotTrajectories(grid, this.job.env_id, policy);
   }
 
   async loadEvaluations(showLatest) {

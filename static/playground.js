@@ -95,11 +95,11 @@ class Playground {
     this.description = el('p', { class: 'pg-env-description' });
     this.hyper = el('div', { class: 'pg-fields' });
     this.changedCount = el('span', { class: 'muted' });
-    this.trainButton = el('button', { type: 'submit', class: 'primary pg-train', dataset: { action: 'train' }, text: 'Treinar' });
+    this.trainButton = el('button', { type: 'submit', class: 'primary pg-train', dataset: { action: 'train', start: '' }, text: 'Treinar' });
     this.stopButton = el('button', {
       type: 'button',
       class: 'danger pg-stop',
-      dataset: { action: 'stop' },
+      dataset: { action: 'stop', stop: '' },
       disabled: true,
       text: 'Parar',
       onclick: () => this.stop(),
@@ -109,6 +109,7 @@ class Playground {
     this.progress = el('progress', { class: 'pg-progress', max: 1, value: 0, 'aria-label': 'Progresso do treino', hidden: true });
     this.evaluation = el('p', { class: 'pg-evaluation', hidden: true });
     this.formError = el('p', { class: 'form-error pg-error', role: 'alert', hidden: true });
+    this.checkpoints = this.controls.has('checkpoints') ? new CheckpointList((job) => this.resumed(job), (e) => this.showError(e)) : null;
 
     const form = el(
       'form',
@@ -138,6 +139,7 @@ class Playground {
       this.progress,
       this.evaluation,
       this.formError,
+      this.checkpoints?.node,
     );
     form.addEventListener('submit', (e) => {
       e.preventDefault();
@@ -335,8 +337,10 @@ class Playground {
 
   attach(job) {
     this.job = job;
+    this.checkpoints?.refresh(job);
     memory.set(this.index, { id: job.id });
     this.root.dataset.jobId = job.id;
+    this.root.dataset.started = 'true';
     this.link.href = `/jobs/${job.id}`;
     this.link.textContent = `ver treino #${job.id}`;
     this.link.hidden = false;
@@ -353,12 +357,21 @@ class Playground {
     });
   }
 
+  /** A resumed job: watched live again, from its checkpoint on. */
+  resumed(job) {
+    this.view.watch(job, { live: true, onEvent: (e) => this.onEvent(e) });
+    this.job = job;
+    this.render();
+  }
+
   onEvent(event) {
     const job = this.job;
+    if (event.type === 'checkpoint') this.checkpoints?.refresh(job);
     if (event.type === 'status') {
       job.status = event.status;
       job.queue_position = event.queue_position;
       job.error = event.error ?? null;
+      this.checkpoints?.refresh(job);
       this.render();
     } else if (event.type === 'progress') {
       job.num_timesteps = event.record['time/total_timesteps'];
@@ -383,5 +396,56 @@ class Playground {
     this.progress.hidden = false;
     this.progress.max = job.total_timesteps;
     this.progress.value = Math.min(job.num_timesteps || 0, job.total_timesteps);
+  }
+}
+
+/**
+ * The `checkpoints` control: the job's checkpoints (SB3's CheckpointCallback files) as the server
+ * lists them, and, once the job is stopped or interrupted, a button that resumes it from the latest.
+ */
+class CheckpointList {
+  constructor(onResumed, onError) {
+    this.onResumed = onResumed;
+    this.onError = onError;
+    this.job = null;
+    this.list = el('ol', { class: 'pg-checkpoint-list' });
+    this.empty = el('p', { class: 'muted', text: 'Nenhum checkpoint ainda: o treino salva um a cada décimo do total.' });
+    this.resume = el('button', { type: 'button', class: 'pg-resume', hidden: true, text: 'Retomar do último checkpoint', onclick: () => this.resumeJob() });
+    this.node = el(
+      'section',
+      { class: 'pg-checkpoints', 'aria-label': 'Checkpoints do treino' },
+      el('h3', { text: 'Checkpoints' }),
+      this.empty,
+      this.list,
+      this.resume,
+    );
+  }
+
+  async refresh(job) {
+    this.job = job;
+    try {
+      const { checkpoints } = await api(`/api/jobs/${job.id}/checkpoints`);
+      this.list.replaceChildren(
+        ...checkpoints.map((c) => el('li', { text: `${fmt.int(c.num_timesteps)} passos — ${c.path.split('/').pop()}` })),
+      );
+      this.list.dataset.count = String(checkpoints.length);
+      this.empty.hidden = checkpoints.length > 0;
+    } catch (error) {
+      this.onError(error);
+    }
+    this.resume.hidden = !['stopped', 'interrupted'].includes(job.status);
+  }
+
+  async resumeJob() {
+    this.resume.disabled = true;
+    try {
+      const job = await api(`/api/jobs/${this.job.id}/resume`, { method: 'POST' });
+      this.resume.hidden = true;
+      this.onResumed(job);
+    } catch (error) {
+      this.onError(error);
+    } finally {
+      this.resume.disabled = false;
+    }
   }
 }

@@ -99,6 +99,8 @@ async fn jobs_queue_past_the_pool_stop_and_respect_owner_limits() {
     let (_, a) = app.post("/api/jobs", long.clone(), "ana").await;
     let (_, b) = app.post("/api/jobs", long.clone(), "ana").await;
     let (_, c) = app.post("/api/jobs", long.clone(), "ana").await;
+    // The default limit is 4 active jobs per owner (an experiment of Part 6 runs 4).
+    app.post("/api/jobs", long.clone(), "ana").await;
     let (ida, idb) = (a["id"].as_i64().unwrap(), b["id"].as_i64().unwrap());
     app.wait_status(ida, &["running"]).await;
     let (_, b_now) = app.get(&format!("/api/jobs/{idb}")).await;
@@ -116,7 +118,7 @@ async fn jobs_queue_past_the_pool_stop_and_respect_owner_limits() {
     let (_, anas) = app.get("/api/jobs?owner=ana").await;
     assert_eq!(
         anas.as_array().unwrap().len(),
-        3,
+        4,
         "a refused job leaves no row behind: {anas}"
     );
     let (s, _) = app.post("/api/jobs", small(1000), "bia").await;

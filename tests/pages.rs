@@ -157,3 +157,67 @@ async fn static_files_have_their_type_and_revalidate() {
     );
     app.shutdown().await;
 }
+
+/// The parts of Module 2.3, each of which has its lesson (matched on the lesson's title).
+const MODULE_PARTS: &[&str] = &[
+    "O que é Aprendizado por Reforço",
+    "Instalação",
+    "Ambiente Gym personalizado",
+    "Entendendo e visualizando resultados",
+    "ROS 2",
+    "Hiperparâmetros",
+    "Mini-projeto",
+    "Troubleshooting",
+    "Checklist",
+    "Próximo nível",
+];
+
+#[tokio::test(flavor = "multi_thread")]
+async fn every_lesson_renders_from_the_index_with_its_widgets() {
+    let app = common::spawn(1, None).await;
+    let course = reforco::course::Course::load().unwrap();
+    let index = html(&app, "/", 200).await;
+    assert!(
+        index.contains(r#"id="course-progress""#) && index.contains("/static/course-index.js"),
+        "{index}"
+    );
+    let mut used = std::collections::HashSet::new();
+    for part in MODULE_PARTS {
+        let lesson = course
+            .lessons()
+            .iter()
+            .find(|l| !used.contains(&l.slug) && l.title.to_lowercase().contains(&part.to_lowercase()))
+            .unwrap_or_else(|| panic!("no lesson of its own for the module's part \"{part}\""));
+        used.insert(lesson.slug.clone());
+        assert!(
+            index.contains(&format!(r#"href="/lessons/{}""#, lesson.slug)),
+            "{part} not on the index"
+        );
+    }
+    for lesson in course.lessons() {
+        let page = html(&app, &format!("/lessons/{}", lesson.slug), 200).await;
+        assert!(
+            page.contains(&format!("<h1>{}</h1>", askama_escape(&lesson.title))),
+            "{}",
+            lesson.slug
+        );
+        assert_eq!(
+            page.matches("data-widget=").count(),
+            lesson.widgets.len(),
+            "{}: one placeholder per widget",
+            lesson.slug
+        );
+        if !lesson.widgets.is_empty() {
+            assert!(page.contains("/static/lesson.js"), "{}", lesson.slug);
+        }
+    }
+    app.shutdown().await;
+}
+
+fn askama_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&#34;")
+        .replace('\'', "&#39;")
+}

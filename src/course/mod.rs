@@ -19,6 +19,7 @@
 //! instead of failing in a student's browser.
 
 mod markdown;
+pub mod ros2;
 pub mod widget;
 
 use rust_embed::RustEmbed;
@@ -299,10 +300,12 @@ mod tests {
     #[test]
     fn playground_defaults() {
         let l = lesson(&format!("{FRONT}```playground\nenv = \"CartPole-v1\"\n```\n"));
-        let Widget::Playground(p) = &l.widgets[0];
+        let Widget::Playground(p) = &l.widgets[0] else {
+            panic!("{:?}", l.widgets)
+        };
         assert_eq!(p.preset, Preset::Course);
         assert_eq!(p.total_timesteps, None);
-        assert_eq!(p.controls, Control::ALL.to_vec());
+        assert_eq!(p.controls, Control::DEFAULT.to_vec());
         assert!(
             l.html
                 .contains(r#"data-controls="hyperparameters reward losses robot""#),
@@ -378,7 +381,7 @@ mod tests {
 
     #[test]
     fn placeholder_names_are_the_lesson_names() {
-        for c in Control::ALL {
+        for c in [Control::Checkpoints].into_iter().chain(Control::DEFAULT) {
             let parsed: Vec<Control> = toml::from_str::<toml::Table>(&format!("c = [\"{}\"]", c.as_str())).unwrap()
                 ["c"]
                 .clone()
@@ -395,6 +398,90 @@ mod tests {
             };
             assert_eq!(p.preset_name().parse::<Preset>().unwrap(), preset);
         }
+    }
+
+    #[test]
+    fn every_widget_kind_renders_its_options_as_data_attributes() {
+        let blocks = [
+            (
+                "stepper",
+                "env = \"ReachGoal-v1\"\nseed = 3\nshow_spaces = true\n",
+                &[
+                    r#"data-widget="stepper""#,
+                    r#"data-env="ReachGoal-v1""#,
+                    r#"data-seed="3""#,
+                    r#"data-show-spaces="true""#,
+                ][..],
+            ),
+            (
+                "check-env",
+                "envs = [\"ReachGoal-v0\", \"ReachGoal-v1\"]\n",
+                &[r#"data-envs="ReachGoal-v0 ReachGoal-v1""#][..],
+            ),
+            ("curves", "", &[r#"data-widget="curves""#][..]),
+            (
+                "evaluate",
+                "env = \"CartPole-v1\"\nn_eval_episodes = 20\n",
+                &[r#"data-n-eval-episodes="20""#][..],
+            ),
+            (
+                "ros2",
+                "env = \"ObstacleAvoid-v0\"\n",
+                &[r#"data-widget="ros2" data-env="ObstacleAvoid-v0""#][..],
+            ),
+            (
+                "experiment",
+                "env = \"CartPole-v1\"\nparameter = \"n_envs\"\nvalues = [1, 4, 8]\ntotal_timesteps = 30000\n",
+                &[
+                    r#"data-preset="course""#,
+                    r#"data-parameter="n_envs""#,
+                    r#"data-values="1 4 8""#,
+                    r#"data-total-timesteps="30000""#,
+                ][..],
+            ),
+            (
+                "compare",
+                "env = \"ObstacleAvoid-v0\"\npolicies = [\"random\", \"potential\", \"trained\"]\n",
+                &[r#"data-policies="random potential trained""#][..],
+            ),
+        ];
+        for (kind, body, attrs) in blocks {
+            let l = lesson(&format!("{FRONT}```{kind}\n{body}```\n"));
+            assert_eq!(l.widgets.len(), 1, "{kind}");
+            for attr in attrs {
+                assert!(l.html.contains(attr), "{attr} in {}", l.html);
+            }
+        }
+    }
+
+    #[test]
+    fn widget_options_are_checked_against_the_envs_presets_and_policies() {
+        let block = |kind: &str, body: &str| err(&format!("{FRONT}\n```{kind}\n{body}```\n"));
+        let e = block(
+            "experiment",
+            "env = \"CartPole-v1\"\nparameter = \"learning_rate\"\nvalues = [0.001]\n",
+        );
+        assert!(e.message.contains("2 a 4"), "{e}");
+        let e = block(
+            "experiment",
+            "env = \"CartPole-v1\"\nparameter = \"taxa\"\nvalues = [1, 2]\n",
+        );
+        assert!(e.message.contains("learning_rate"), "lists the known names: {e}");
+        let e = block(
+            "experiment",
+            "env = \"CartPole-v1\"\nparameter = \"batch_size\"\nvalues = [64, 0]\n",
+        );
+        assert!(e.message.contains("batch_size"), "{e}");
+        let e = block("compare", "env = \"ReachGoal-v1\"\npolicies = [\"potential\"]\n");
+        assert!(e.message.contains("proportional"), "names the policies that fit: {e}");
+        let e = block("ros2", "env = \"CartPole-v1\"\n");
+        assert!(e.message.contains("LIDAR"), "{e}");
+        let e = block("check-env", "envs = []\n");
+        assert!(e.message.contains("ao menos"), "{e}");
+        let e = block("stepper", "env = \"CartPole-v1\"\nspeed = 2\n");
+        assert_eq!(e.line, 9, "{e}");
+        let e = block("evaluate", "env = \"CartPole-v1\"\nn_eval_episodes = 0\n");
+        assert_eq!(e.line, 9, "{e}");
     }
 
     #[test]

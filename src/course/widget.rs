@@ -29,20 +29,138 @@ use crate::rl::ppo::Preset;
 pub enum Widget {
     /// Train PPO on an env and watch it learn.
     Playground(Playground),
+    /// Drive an env by hand, step by step, or let a policy act (Parts 1 and 3).
+    Stepper(Stepper),
+    /// The env checker's report for a few envs (Part 3).
+    CheckEnv(CheckEnv),
+    /// Four kinds of learning curve, recorded from real runs (Part 4).
+    Curves(Curves),
+    /// Evaluate one of the student's finished jobs beside the random policy (Part 4).
+    Evaluate(Evaluate),
+    /// The ROS 2 messages the obstacle robot would exchange, live (Part 5).
+    Ros2(Ros2),
+    /// Jobs that differ in one hyperparameter, their curves overlaid (Part 6).
+    Experiment(Experiment),
+    /// Policies evaluated on the same seeds, side by side (the mini-project).
+    Compare(Compare),
 }
 
 impl Widget {
     /// The info strings that place a widget (the variants' serde names); any other fenced block
     /// is code. A unit test keeps this list and the enum in step.
-    pub const KINDS: &'static [&'static str] = &["playground"];
+    pub const KINDS: &'static [&'static str] = &[
+        "playground",
+        "stepper",
+        "check-env",
+        "curves",
+        "evaluate",
+        "ros2",
+        "experiment",
+        "compare",
+    ];
 
     /// The placeholder the page's script mounts the widget on.
     pub fn to_html(&self) -> askama::Result<String> {
         match self {
             Widget::Playground(w) => w.render(),
+            Widget::Stepper(w) => Placeholder::new("stepper", "o passo a passo de", w.env)
+                .attr("seed", w.seed)
+                .attr("show-spaces", w.show_spaces)
+                .render(),
+            Widget::CheckEnv(w) => Placeholder::new("check-env", "a verificação de", w.envs[0])
+                .attr("envs", join(&w.envs))
+                .render(),
+            Widget::Curves(_) => {
+                Placeholder::new("curves", "as curvas de aprendizado de", EnvId("CartPole-v1")).render()
+            }
+            Widget::Evaluate(w) => Placeholder::new("evaluate", "a avaliação de", w.env)
+                .attr("n-eval-episodes", w.n_eval_episodes)
+                .render(),
+            Widget::Ros2(w) => Placeholder::new("ros2", "as mensagens ROS 2 de", w.env).render(),
+            Widget::Experiment(w) => Placeholder::new("experiment", "o experimento com", w.env)
+                .attr("preset", w.preset_name())
+                .attr("parameter", &w.parameter)
+                .attr("values", join(&w.values))
+                .attr("total-timesteps", w.total_timesteps)
+                .render(),
+            Widget::Compare(w) => Placeholder::new("compare", "a comparação de políticas em", w.env)
+                .attr("policies", w.policies.join(" "))
+                .attr("n-eval-episodes", w.n_eval_episodes)
+                .attr("seed", w.seed)
+                .render(),
+        }
+    }
+
+    /// The envs the widget names, for the tests that load every lesson.
+    pub fn envs(&self) -> Vec<&'static str> {
+        match self {
+            Widget::Playground(w) => vec![w.env.0],
+            Widget::Stepper(w) => vec![w.env.0],
+            Widget::CheckEnv(w) => w.envs.iter().map(|e| e.0).collect(),
+            Widget::Curves(_) => Vec::new(),
+            Widget::Evaluate(w) => vec![w.env.0],
+            Widget::Ros2(w) => vec![w.env.0],
+            Widget::Experiment(w) => vec![w.env.0],
+            Widget::Compare(w) => vec![w.env.0],
         }
     }
 }
+
+fn join<T: std::fmt::Display>(items: &[T]) -> String {
+    items.iter().map(ToString::to_string).collect::<Vec<_>>().join(" ")
+}
+
+/// The placeholder of a widget whose options all fit in `data-` attributes.
+#[derive(Template)]
+#[template(path = "widgets/placeholder.html")]
+struct Placeholder {
+    kind: &'static str,
+    /// What the fallback says is loading, before the env id.
+    what: &'static str,
+    env: EnvId,
+    attrs: Vec<(&'static str, String)>,
+}
+
+impl Placeholder {
+    fn new(kind: &'static str, what: &'static str, env: EnvId) -> Self {
+        Self {
+            kind,
+            what,
+            env,
+            attrs: Vec::new(),
+        }
+    }
+
+    /// Adds `data-{name}` when the option has a value.
+    fn attr(mut self, name: &'static str, value: impl AttrValue) -> Self {
+        if let Some(v) = value.attr_value() {
+            self.attrs.push((name, v));
+        }
+        self
+    }
+}
+
+/// How an option is written in a `data-` attribute; `None` leaves the attribute out.
+trait AttrValue {
+    fn attr_value(&self) -> Option<String>;
+}
+
+impl<T: std::fmt::Display> AttrValue for Option<T> {
+    fn attr_value(&self) -> Option<String> {
+        self.as_ref().map(ToString::to_string)
+    }
+}
+
+macro_rules! display_attr {
+    ($($t:ty),*) => {$(
+        impl AttrValue for $t {
+            fn attr_value(&self) -> Option<String> {
+                Some(self.to_string())
+            }
+        }
+    )*};
+}
+display_attr!(String, &String, &str, bool, u64, usize, std::num::NonZeroU64);
 
 /// The parts of the playground a lesson can show; all by default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -56,10 +174,13 @@ pub enum Control {
     Losses,
     /// The live canvas of the env played by the current policy.
     Robot,
+    /// The job's checkpoints, with a button to resume a stopped job (Part 6).
+    Checkpoints,
 }
 
 impl Control {
-    pub const ALL: [Control; 4] = [
+    /// What a lesson gets when it names no controls; checkpoints only where a lesson asks.
+    pub const DEFAULT: [Control; 4] = [
         Control::Hyperparameters,
         Control::Reward,
         Control::Losses,
@@ -73,6 +194,7 @@ impl Control {
             Control::Reward => "reward",
             Control::Losses => "losses",
             Control::Robot => "robot",
+            Control::Checkpoints => "checkpoints",
         }
     }
 }
@@ -96,10 +218,7 @@ pub struct Playground {
 
 impl Playground {
     pub(super) fn preset_name(&self) -> &'static str {
-        match self.preset {
-            Preset::Course => "course",
-            Preset::Tuned => "tuned",
-        }
+        preset_name(self.preset)
     }
 
     /// `data-controls`: the names, space-separated.
@@ -141,5 +260,197 @@ fn course_preset() -> Preset {
 }
 
 fn all_controls() -> Vec<Control> {
-    Control::ALL.to_vec()
+    Control::DEFAULT.to_vec()
+}
+
+/// `stepper`: the agent–environment loop by hand. The student picks each action (or lets a
+/// policy pick) and sees the observation, reward and return after every step.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stepper {
+    #[serde(deserialize_with = "parse")]
+    pub env: EnvId,
+    /// The first reset's seed; the widget picks one when absent.
+    pub seed: Option<u64>,
+    /// Also show the spaces and what `reset`/`step` return (Part 3's env structure).
+    #[serde(default)]
+    pub show_spaces: bool,
+}
+
+/// `check-env`: the env checker run on the server, one report per env.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckEnv {
+    #[serde(deserialize_with = "env_list")]
+    pub envs: Vec<EnvId>,
+}
+
+/// `curves`: the four shapes of learning curve, from the runs recorded in `static/data/curves.json`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Curves {}
+
+/// `evaluate`: one of the student's finished jobs on `env`, evaluated on the server beside the
+/// random policy on the same seeds.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Evaluate {
+    #[serde(deserialize_with = "parse")]
+    pub env: EnvId,
+    /// Episodes per evaluation; the API's default (10) when absent.
+    #[serde(default, deserialize_with = "eval_episodes")]
+    pub n_eval_episodes: Option<u64>,
+}
+
+/// `ros2`: while a policy drives a LIDAR robot, the messages it would exchange over ROS 2.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ros2 {
+    #[serde(deserialize_with = "lidar_env")]
+    pub env: EnvId,
+}
+
+/// `experiment`: one job per value of one hyperparameter, everything else from the preset.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "ExperimentToml")]
+pub struct Experiment {
+    pub env: EnvId,
+    pub preset: Preset,
+    /// An SB3 hyperparameter name (`n_envs` included).
+    pub parameter: String,
+    /// 2 to 4 values, each valid with the preset's other values.
+    pub values: Vec<serde_json::Value>,
+    pub total_timesteps: Option<std::num::NonZeroU64>,
+}
+
+/// The most jobs an experiment starts; a student may have this many active jobs.
+pub const MAX_EXPERIMENT_VALUES: usize = crate::jobs::pool::DEFAULT_MAX_ACTIVE_PER_OWNER;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExperimentToml {
+    #[serde(deserialize_with = "parse")]
+    env: EnvId,
+    #[serde(default = "course_preset", deserialize_with = "parse")]
+    preset: Preset,
+    parameter: String,
+    values: Vec<serde_json::Value>,
+    total_timesteps: Option<std::num::NonZeroU64>,
+}
+
+impl TryFrom<ExperimentToml> for Experiment {
+    type Error = String;
+    fn try_from(t: ExperimentToml) -> Result<Self, String> {
+        if !(2..=MAX_EXPERIMENT_VALUES).contains(&t.values.len()) {
+            return Err(format!(
+                "values precisa de 2 a {MAX_EXPERIMENT_VALUES} valores (um treino por valor); há {}",
+                t.values.len()
+            ));
+        }
+        for v in &t.values {
+            let mut config = crate::rl::ppo::preset(t.preset, t.env.0);
+            config.set(&t.parameter, v).map_err(|e| e.to_string())?;
+            config.validate().map_err(|e| e.to_string())?;
+        }
+        Ok(Experiment {
+            env: t.env,
+            preset: t.preset,
+            parameter: t.parameter,
+            values: t.values,
+            total_timesteps: t.total_timesteps,
+        })
+    }
+}
+
+impl Experiment {
+    fn preset_name(&self) -> &'static str {
+        preset_name(self.preset)
+    }
+}
+
+/// `compare`: policies evaluated on the same seeds: `random`, the baselines that fit the env, and
+/// `trained` (one of the student's finished jobs on the env).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "CompareToml")]
+pub struct Compare {
+    pub env: EnvId,
+    pub policies: Vec<String>,
+    pub n_eval_episodes: Option<u64>,
+    /// The first episode's seed; the API's default when absent.
+    pub seed: Option<u64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CompareToml {
+    #[serde(deserialize_with = "parse")]
+    env: EnvId,
+    policies: Vec<String>,
+    #[serde(default, deserialize_with = "eval_episodes")]
+    n_eval_episodes: Option<u64>,
+    seed: Option<u64>,
+}
+
+impl TryFrom<CompareToml> for Compare {
+    type Error = String;
+    fn try_from(t: CompareToml) -> Result<Self, String> {
+        if t.policies.is_empty() {
+            return Err("policies precisa de ao menos uma política".into());
+        }
+        for p in &t.policies {
+            if p != "trained" && crate::rl::baselines::baseline(p, t.env.0, 0).is_none() {
+                return Err(format!(
+                    "a política \"{p}\" não existe para {}; use \"trained\" (um treino do aluno) ou uma de: {}",
+                    t.env,
+                    crate::rl::baselines::baselines_for(t.env.0).join(", ")
+                ));
+            }
+        }
+        Ok(Compare {
+            env: t.env,
+            policies: t.policies,
+            n_eval_episodes: t.n_eval_episodes,
+            seed: t.seed,
+        })
+    }
+}
+
+fn preset_name(preset: Preset) -> &'static str {
+    match preset {
+        Preset::Course => "course",
+        Preset::Tuned => "tuned",
+    }
+}
+
+fn env_list<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<EnvId>, D::Error> {
+    let names = Vec::<String>::deserialize(d)?;
+    if names.is_empty() {
+        return Err(serde::de::Error::custom("envs precisa de ao menos um ambiente"));
+    }
+    names
+        .iter()
+        .map(|n| n.parse().map_err(serde::de::Error::custom))
+        .collect()
+}
+
+fn eval_episodes<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u64>, D::Error> {
+    let n = u64::deserialize(d)?;
+    let max = crate::jobs::evaluation::MAX_EVAL_EPISODES as u64;
+    if n == 0 || n > max {
+        return Err(serde::de::Error::custom(format!("n_eval_episodes vai de 1 a {max}")));
+    }
+    Ok(Some(n))
+}
+
+/// An env whose render state carries a LIDAR scan.
+fn lidar_env<'de, D: Deserializer<'de>>(d: D) -> Result<EnvId, D::Error> {
+    let id: EnvId = parse(d)?;
+    let mut env = env::make(id.0, &env::MakeOptions::default()).map_err(serde::de::Error::custom)?;
+    env.reset(Some(0), None).map_err(serde::de::Error::custom)?;
+    if env.render_state().get("lidar").is_none() {
+        return Err(serde::de::Error::custom(format!(
+            "{id} não tem LIDAR; as mensagens ROS 2 precisam de um ambiente com LIDAR, como ObstacleAvoid-v0"
+        )));
+    }
+    Ok(id)
 }

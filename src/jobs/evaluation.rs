@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::rl::env::{EnvError, MakeOptions};
-use crate::rl::eval::{evaluate_policy, PolicyAgent, RandomAgent};
+use crate::rl::eval::{evaluate_policy, Agent, PolicyAgent, RandomAgent};
 use crate::rl::ppo::policy::ActorCritic;
 
 /// Largest `n_eval_episodes` of one request: 1,000 CartPole episodes of 500 steps take about a
@@ -107,6 +107,66 @@ pub fn evaluate_with_baseline(
         result: serde_json::to_value(result).expect("an EvalResult is plain data"),
         baseline: serde_json::to_value(baseline).expect("an EvalResult is plain data"),
     })
+}
+
+/// One policy's line of a comparison: its evaluation and the figures the mini-project asks for.
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
+pub struct ComparedPolicy {
+    /// `random`, a baseline's name, or `job:{id}`.
+    pub policy: String,
+    pub mean_reward: f64,
+    pub std_reward: f64,
+    pub success_rate: Option<f64>,
+    pub collision_rate: Option<f64>,
+    /// Mean time to the goal over the successful episodes, in seconds of simulation; `None`
+    /// when no episode succeeded or the env has no goal.
+    pub mean_time_to_goal: Option<f64>,
+    /// Mean driven distance over the successful episodes, in metres.
+    pub mean_path_length: Option<f64>,
+    /// The whole evaluation (`rl::eval::EvalResult`), trajectories included.
+    #[schema(value_type = Object)]
+    pub result: Value,
+}
+
+/// Evaluates every `(name, agent)` on `env_id` with the same request, hence the same reset seeds.
+/// `dt` converts steps to seconds for the time to the goal.
+pub fn compare_policies(
+    env_id: &str,
+    agents: Vec<(String, Box<dyn Agent + '_>)>,
+    request: &EvalRequest,
+    dt: f64,
+) -> Result<Vec<ComparedPolicy>, EnvError> {
+    let options = MakeOptions::default();
+    let mut out = Vec::new();
+    for (policy, mut agent) in agents {
+        let r = evaluate_policy(
+            agent.as_mut(),
+            env_id,
+            &options,
+            request.n_eval_episodes as usize,
+            request.seed,
+            request.n_trajectories as usize,
+        )?;
+        let wins: Vec<usize> = (0..r.episode_successes.len())
+            .filter(|&k| r.episode_successes[k])
+            .collect();
+        let mean = |xs: Vec<f64>| (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64);
+        out.push(ComparedPolicy {
+            policy,
+            mean_reward: r.mean_reward,
+            std_reward: r.std_reward,
+            success_rate: r.success_rate,
+            collision_rate: r.collision_rate,
+            mean_time_to_goal: mean(wins.iter().map(|&k| r.episode_lengths[k] as f64 * dt).collect()),
+            mean_path_length: mean(
+                wins.iter()
+                    .filter_map(|&k| r.episode_path_lengths.get(k).copied())
+                    .collect(),
+            ),
+            result: serde_json::to_value(&r).expect("an EvalResult is plain data"),
+        });
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -21,11 +21,14 @@ pub struct Limits {
     pub max_queued: usize,
 }
 
+/// Active jobs per owner by default: an experiment of the course's Part 6 runs up to 4 at once.
+pub const DEFAULT_MAX_ACTIVE_PER_OWNER: usize = 4;
+
 impl Default for Limits {
     fn default() -> Self {
         Limits {
             max_timesteps: 2_000_000,
-            max_active_per_owner: 3,
+            max_active_per_owner: DEFAULT_MAX_ACTIVE_PER_OWNER,
             max_queued: 200,
         }
     }

@@ -156,7 +156,7 @@ pub const BASELINES: &[&str] = &[
 ];
 
 /// A baseline agent by name, for `env_id`; `None` if the name is unknown or does not fit the env.
-pub fn baseline(name: &str, env_id: &str, seed: u64) -> Option<Box<dyn Agent>> {
+pub fn baseline(name: &str, env_id: &str, seed: u64) -> Option<Box<dyn Agent + Send>> {
     let robot = env_id.starts_with("ReachGoal") || env_id.starts_with("ObstacleAvoid");
     let lidar = env_id.starts_with("ObstacleAvoid");
     match name {
@@ -167,6 +167,15 @@ pub fn baseline(name: &str, env_id: &str, seed: u64) -> Option<Box<dyn Agent>> {
         "potential" if lidar => Some(Box::new(PotentialAgent::default())),
         _ => None,
     }
+}
+
+/// The names in [`BASELINES`] that fit `env_id`.
+pub fn baselines_for(env_id: &str) -> Vec<&'static str> {
+    BASELINES
+        .iter()
+        .filter(|b| baseline(b, env_id, 0).is_some())
+        .copied()
+        .collect()
 }
 
 #[cfg(test)]

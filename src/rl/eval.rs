@@ -88,6 +88,12 @@ pub struct EvalResult {
     pub collision_rate: Option<f64>,
     pub episode_rewards: Vec<f64>,
     pub episode_lengths: Vec<u32>,
+    /// Each episode's last `info.is_success`, where the env reports it.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub episode_successes: Vec<bool>,
+    /// Each episode's driven distance in metres, where the env reports `info.path_length`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub episode_path_lengths: Vec<f64>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub trajectories: Vec<Trajectory>,
 }
@@ -112,7 +118,7 @@ pub fn evaluate_policy(
     let mut obs = vec![0.0f32; obs_dim];
     let mut action = vec![0.0f32; act_dim];
     let (mut rewards, mut lengths) = (Vec::new(), Vec::new());
-    let (mut successes, mut collisions) = (Vec::new(), Vec::new());
+    let (mut successes, mut collisions, mut paths) = (Vec::new(), Vec::new(), Vec::new());
     let mut trajectories = Vec::new();
     for k in 0..n_eval_episodes {
         let ep_seed = seed.wrapping_add(k as u64);
@@ -148,6 +154,9 @@ pub fn evaluate_policy(
                 if let Some(c) = collided {
                     collisions.push(c);
                 }
+                if let Some(p) = t.info.path_length {
+                    paths.push(p);
+                }
                 if recording {
                     trajectories.push(Trajectory {
                         seed: ep_seed,
@@ -173,6 +182,8 @@ pub fn evaluate_policy(
         collision_rate: rate(&collisions),
         episode_rewards: rewards,
         episode_lengths: lengths,
+        episode_path_lengths: paths,
+        episode_successes: successes,
         trajectories,
     })
 }

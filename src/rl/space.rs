@@ -49,6 +49,14 @@ impl OwnedAction {
 }
 
 impl Space {
+    /// What an action of this space is, for error messages (in Portuguese).
+    pub fn describe(&self) -> String {
+        match self {
+            Space::Discrete { n } => format!("Discrete({n}): um inteiro de 0 a {}", n.saturating_sub(1)),
+            Space::Box { shape, .. } => format!("Box de forma {shape:?}"),
+        }
+    }
+
     /// A box with the same bounds on every element of a 1-D vector.
     pub fn uniform_box(low: f32, high: f32, len: usize) -> Space {
         Space::Box {

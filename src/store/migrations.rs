@@ -83,8 +83,19 @@ CREATE TABLE files (
 CREATE INDEX files_job ON files (job_id, kind, num_timesteps);
 "#;
 
+/// Version 2: the lessons each student has opened (the course index's progress).
+const V2: &str = r#"
+CREATE TABLE lesson_visits (
+    owner       TEXT NOT NULL,
+    slug        TEXT NOT NULL,
+    first_ms    INTEGER NOT NULL,
+    last_ms     INTEGER NOT NULL,
+    PRIMARY KEY (owner, slug)
+) WITHOUT ROWID;
+"#;
+
 /// The migrations, in order.
-const MIGRATIONS: &[&str] = &[V1];
+const MIGRATIONS: &[&str] = &[V1, V2];
 
 /// The schema version this build writes and reads.
 pub const SCHEMA_VERSION: u32 = MIGRATIONS.len() as u32;
@@ -135,7 +146,7 @@ mod tests {
                 |r| r.get(0),
             )
             .unwrap();
-        assert_eq!(tables, 5);
+        assert_eq!(tables, 6, "V1's five tables and V2's lesson_visits");
     }
 
     #[test]

@@ -47,6 +47,7 @@ mod files;
 mod jobs;
 mod metrics;
 mod migrations;
+mod visits;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;

@@ -9,7 +9,7 @@
 //! | `data_dir` | `--data-dir` | `REFORCO_DATA_DIR` | `./data`                        |
 //! | `workers`  | `--workers`  | `REFORCO_WORKERS`  | the number of cores             |
 //! | `limits.max_timesteps` | `--max-timesteps` | `REFORCO_MAX_TIMESTEPS` | 2,000,000 steps per job |
-//! | `limits.max_active_per_owner` | `--max-jobs-per-owner` | `REFORCO_MAX_JOBS_PER_OWNER` | 3 queued or running |
+//! | `limits.max_active_per_owner` | `--max-jobs-per-owner` | `REFORCO_MAX_JOBS_PER_OWNER` | 4 queued or running (an experiment of Part 6 runs 4) |
 //! | `limits.max_queued` | `--max-queued` | `REFORCO_MAX_QUEUED` | 200 waiting, over all owners |
 //!
 //! An environment variable that is set but empty counts as unset.
@@ -76,7 +76,7 @@ pub struct ServeArgs {
     /// Largest total_timesteps of one job [env: REFORCO_MAX_TIMESTEPS] [default: 2000000].
     #[arg(long, value_name = "STEPS")]
     pub max_timesteps: Option<String>,
-    /// Jobs one owner may have queued or running [env: REFORCO_MAX_JOBS_PER_OWNER] [default: 3].
+    /// Jobs one owner may have queued or running [env: REFORCO_MAX_JOBS_PER_OWNER] [default: 4].
     #[arg(long, value_name = "N")]
     pub max_jobs_per_owner: Option<String>,
     /// Jobs waiting in the queue, over all owners [env: REFORCO_MAX_QUEUED] [default: 200].

@@ -3,14 +3,16 @@
 //! `interrupted`). Handlers reach SQLite only through [`JobsService::with_store`], on a blocking
 //! thread, never on tokio's workers.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use axum::http::StatusCode;
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
 
 use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
 use crate::jobs::{spawn_store_writer, Limits, LocalRunner, PersistSink, Pool};
-use crate::store::{Store, StoreError};
+use crate::store::{Job, Store, StoreError};
 use crate::web::error::ApiError;
 
 pub struct JobsService {
@@ -99,6 +101,33 @@ impl JobsService {
             .await
             .map_err(ApiError::internal)?
             .map_err(ApiError::from)
+    }
+
+    /// The job `id` with its newest policy file: its model, or while it trains its latest
+    /// checkpoint, with that file's `num_timesteps`. `model_not_found` (404) when it has neither yet.
+    pub async fn newest_policy(&self, id: i64) -> Result<(Job, u64, PathBuf), ApiError> {
+        let (job, newest) = self
+            .with_store(move |s| {
+                let job = s.get_job(id)?;
+                let newest = s
+                    .list_files(id, None)?
+                    .into_iter()
+                    .max_by_key(|f| (f.num_timesteps, f.id))
+                    .map(|f| (f.num_timesteps, s.absolute(&f.path)));
+                Ok((job, newest))
+            })
+            .await?;
+        match newest {
+            Some((num_timesteps, path)) => Ok((job, num_timesteps, path)),
+            None => Err(ApiError::new(
+                StatusCode::NOT_FOUND,
+                "model_not_found",
+                format!(
+                    "o treino {id} ainda não salvou nenhum modelo nem checkpoint (status '{}'); espere o primeiro checkpoint",
+                    job.status.as_str()
+                ),
+            )),
+        }
     }
 
     /// Interrupts running jobs (they checkpoint), then lets the writer store everything and end.

@@ -14,6 +14,7 @@ pub mod extract;
 pub mod jobs_service;
 pub mod openapi;
 pub mod routes;
+pub mod sessions;
 pub mod startup;
 pub mod state;
 

@@ -126,6 +126,8 @@ pub fn router(state: AppState) -> Router {
         .merge(routes::artifacts::routes())
         .merge(routes::evaluations::routes())
         .merge(routes::stream::routes())
+        .merge(routes::sessions::routes())
+        .merge(routes::progress::routes())
         .merge(super::openapi::routes())
         .fallback(api_not_found)
         .method_not_allowed_fallback(api_method_not_allowed);

@@ -6,6 +6,8 @@ use std::sync::Arc;
 use super::configuration::Settings;
 use super::jobs_service::JobsService;
 use super::routes::envs::EnvCatalog;
+use super::routes::sessions::PolicyCache;
+use super::sessions::Sessions;
 use crate::course::Course;
 
 #[derive(Clone)]
@@ -17,6 +19,10 @@ pub struct AppState {
     pub jobs: Arc<JobsService>,
     /// The lessons, loaded and checked at start-up.
     pub course: Arc<Course>,
+    /// Envs stepped one request at a time (the stepper, the ROS 2 view).
+    pub sessions: Arc<Sessions>,
+    /// Trained policies loaded for sessions.
+    pub policies: Arc<PolicyCache>,
 }
 
 impl AppState {
@@ -31,6 +37,8 @@ impl AppState {
             envs,
             jobs: Arc::new(jobs),
             course,
+            sessions: Arc::default(),
+            policies: Arc::default(),
         })
     }
 }

@@ -16,7 +16,7 @@ mod time_limit;
 
 pub use cartpole::CartPole;
 pub use obstacle_avoid::{lidar_scan, Obstacle, ObstacleAvoid};
-pub use reach_goal::{proportional_action, wrap_angle, Pose, ReachGoalV0, ReachGoalV1};
+pub use reach_goal::{proportional_action, wrap_angle, Pose, ReachGoalV0, ReachGoalV1, DT, MAX_ANGULAR, MAX_LINEAR};
 pub use registry::{make, registry, spec, EnvSpec, MakeOptions};
 pub use time_limit::TimeLimit;
 
@@ -147,10 +147,7 @@ pub(crate) fn invalid_action(env: &str, action: Action<'_>, space: &Space) -> En
         Action::Discrete(a) => a.to_string(),
         Action::Box(v) => format!("{v:?}"),
     };
-    let space = match space {
-        Space::Discrete { n } => format!("Discrete({n}): um inteiro de 0 a {}", n.saturating_sub(1)),
-        Space::Box { shape, .. } => format!("Box de forma {shape:?}"),
-    };
+    let space = space.describe();
     EnvError::InvalidAction {
         env: env.to_string(),
         action,

@@ -8,6 +8,8 @@ use axum::routing::get;
 use axum::Router;
 use serde::Serialize;
 
+use crate::rl::baselines::baselines_for;
+use crate::rl::env::check::{check_env, CheckReport};
 use crate::rl::env::{self, EnvError, MakeOptions};
 use crate::rl::ppo::config::{ParamHelp, PARAMS};
 use crate::rl::ppo::{preset, PpoConfig, Preset};
@@ -18,7 +20,10 @@ use crate::web::state::AppState;
 
 /// The routes of this module, to be nested under `/api`.
 pub fn routes() -> Router<AppState> {
-    Router::new().route("/envs", get(list)).route("/envs/{id}", get(show))
+    Router::new()
+        .route("/envs", get(list))
+        .route("/envs/{id}", get(show))
+        .route("/envs/{id}/check", get(check))
 }
 
 /// One env as the API shows it.
@@ -41,6 +46,8 @@ pub struct EnvInfo {
     #[schema(value_type = Object, example = json!({"type": "Discrete", "n": 2}))]
     pub action_space: Space,
     pub presets: Presets,
+    /// The controllers that can drive this env (`random` first), for `/compare` and sessions.
+    pub baselines: Vec<&'static str>,
     /// The hyperparameters a student can set: name, min, max, integer, help.
     #[schema(value_type = Vec<crate::web::openapi::ParamHelp>)]
     pub hyperparameters: &'static [ParamHelp],
@@ -69,11 +76,35 @@ pub struct EnvList<'a> {
 #[derive(Clone, Debug)]
 pub struct EnvCatalog {
     envs: Vec<EnvInfo>,
+    /// `check_env`'s report of each env, in the same order.
+    checks: Vec<CheckView>,
+}
+
+/// `GET /api/envs/{id}/check`'s body: the report, and the same as text (what the CLI prints).
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
+pub struct CheckView {
+    #[serde(flatten)]
+    #[schema(value_type = Object)]
+    pub report: CheckReport,
+    /// One line per check, in Portuguese.
+    pub text: String,
 }
 
 impl EnvCatalog {
-    /// Builds each registered env once (with default options) to read its spaces.
+    /// Builds each registered env once (with default options) to read its spaces, and runs the
+    /// env checker on it (deterministic, a few hundred steps).
     pub fn build() -> Result<Self, EnvError> {
+        let checks = env::registry()
+            .iter()
+            .map(|spec| {
+                let mut e = env::make(spec.id, &MakeOptions::default())?;
+                let report = check_env(e.as_mut());
+                Ok(CheckView {
+                    text: report.to_text(),
+                    report,
+                })
+            })
+            .collect::<Result<_, EnvError>>()?;
         let envs = env::registry()
             .iter()
             .map(|spec| {
@@ -89,11 +120,19 @@ impl EnvCatalog {
                         course: preset(Preset::Course, spec.id),
                         tuned: preset(Preset::Tuned, spec.id),
                     },
+                    baselines: baselines_for(spec.id),
                     hyperparameters: PARAMS,
                 })
             })
             .collect::<Result<_, EnvError>>()?;
-        Ok(Self { envs })
+        Ok(Self { envs, checks })
+    }
+
+    /// The checker's report for the env `id`.
+    pub fn check(&self, id: &str) -> Result<&CheckView, EnvError> {
+        let info = self.get(id)?;
+        let i = self.envs.iter().position(|e| e.id == info.id).expect("found by get");
+        Ok(&self.checks[i])
     }
 
     pub fn all(&self) -> &[EnvInfo] {
@@ -143,4 +182,23 @@ async fn list(State(state): State<AppState>) -> Response {
 )]
 async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
     Ok(Json(state.envs.get(&id)?).into_response())
+}
+
+/// Check an env
+///
+/// The env checker's report (as the CLI's `check-env` and SB3's `check_env`): the checks that passed, the
+/// warnings and the errors, each with a message for the student, and the same as text.
+#[utoipa::path(
+    get,
+    path = "/api/envs/{id}/check",
+    tag = "envs",
+    operation_id = "check_env",
+    params(("id" = String, Path, description = "The env id.", example = "ReachGoal-v0")),
+    responses(
+        (status = 200, description = "The report.", body = CheckView),
+        (status = 404, description = "`unknown_env` (`field`: `env`).", body = ErrorBody),
+    )
+)]
+async fn check(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
+    Ok(Json(state.envs.check(&id)?).into_response())
 }

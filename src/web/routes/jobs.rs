@@ -77,7 +77,7 @@ const MAX_OWNER_CHARS: usize = 64;
 /// The job's owner from `X-Reforco-User`, or [`ANONYMOUS`] when the header is absent. The name is
 /// UTF-8, raw or percent-encoded (browsers can only send `Jo%C3%A3o`), so "João" stays João. A
 /// header that is present but unusable is an error, not a silent "anonimo".
-fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
+pub(crate) fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
     let Some(value) = headers.get("x-reforco-user") else {
         return Ok(ANONYMOUS.to_string());
     };

@@ -6,4 +6,6 @@ pub mod evaluations;
 pub mod health;
 pub mod jobs;
 pub mod pages;
+pub mod progress;
+pub mod sessions;
 pub mod stream;

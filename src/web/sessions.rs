@@ -1,0 +1,380 @@
+//! Env sessions: an env kept on the server between requests, so that a page can step it one
+//! action at a time — the stepper of Parts 1 and 3, the ROS 2 view of Part 5. Every number the
+//! page shows (observation, reward, return, the policy's action) is computed here.
+//!
+//! Sessions live in memory only: they are cheap to recreate, and a restart loses nothing a
+//! student made. Each owner keeps at most [`MAX_PER_OWNER`] (the oldest gives way to a new one),
+//! the server at most [`MAX_SESSIONS`], and a session unused for [`IDLE`] is dropped.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::course::ros2;
+use crate::rl::baselines::baseline;
+use crate::rl::env::{make, Env, EnvError, Info, MakeOptions};
+use crate::rl::eval::{Agent, PolicyAgent};
+use crate::rl::ppo::policy::ActorCritic;
+use crate::rl::space::{Action, Space};
+
+pub const MAX_PER_OWNER: usize = 8;
+pub const MAX_SESSIONS: usize = 1024;
+pub const IDLE: Duration = Duration::from_secs(30 * 60);
+
+/// What picks the next action.
+pub enum Actor<'a> {
+    /// The student's own action, as JSON: an integer for `Discrete`, an array for `Box`.
+    Manual(&'a Value),
+    /// `random` or a baseline controller that fits the env.
+    Baseline(&'a str),
+    /// A trained policy (deterministic, as `evaluate_policy` plays it).
+    Policy(&'a ActorCritic),
+}
+
+/// Why a session request cannot be served; the web layer maps each to its status and code.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    #[error("a sessão {0} não existe (ou expirou depois de 30 minutos sem uso); crie outra")]
+    NotFound(u64),
+    #[error("o servidor já tem {MAX_SESSIONS} sessões abertas; tente de novo em alguns minutos")]
+    Full,
+    #[error("o episódio acabou (terminated ou truncated); chame reset para começar outro")]
+    EpisodeOver,
+    #[error("a política \"{0}\" não existe para {1}")]
+    UnknownPolicy(String, String),
+    #[error("{0}")]
+    InvalidAction(String),
+    #[error(transparent)]
+    Env(#[from] EnvError),
+}
+
+/// A session as the API shows it after create, reset or step.
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
+pub struct SessionView {
+    pub id: u64,
+    pub env: String,
+    /// The seed of the current episode's reset.
+    pub seed: u64,
+    /// Steps taken in the current episode.
+    pub step: u32,
+    /// Sum of the episode's rewards so far.
+    #[serde(rename = "return")]
+    pub ep_return: f64,
+    pub observation: Vec<f32>,
+    /// The action applied by the last step (as the env received it), `null` after reset.
+    #[schema(value_type = Option<Object>)]
+    pub action: Option<Value>,
+    /// The last step's reward, `null` after reset.
+    pub reward: Option<f64>,
+    pub terminated: bool,
+    pub truncated: bool,
+    #[schema(value_type = Object)]
+    pub info: Info,
+    /// The env's render state (what the canvas draws).
+    #[schema(value_type = Object)]
+    pub state: Value,
+    /// The ROS 2 messages of this step, for sessions created with `ros2: true`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Object>)]
+    pub ros2: Option<ros2::Messages>,
+}
+
+struct Session {
+    owner: String,
+    env: Box<dyn Env>,
+    with_ros2: bool,
+    seed: u64,
+    step: u32,
+    ep_return: f64,
+    obs: Vec<f32>,
+    action: Vec<f32>,
+    last: Option<(Value, f64, bool, bool)>,
+    info: Info,
+    /// Controllers keep state within an episode (the potential field's chosen side).
+    agents: HashMap<String, Box<dyn Agent + Send>>,
+    used: Instant,
+}
+
+impl Session {
+    fn reset(&mut self, seed: u64) -> Result<(), EnvError> {
+        self.info = self.env.reset_into(Some(seed), None, &mut self.obs)?;
+        self.seed = seed;
+        self.step = 0;
+        self.ep_return = 0.0;
+        self.last = None;
+        self.agents.clear();
+        Ok(())
+    }
+
+    fn step(&mut self, actor: Actor<'_>) -> Result<(), SessionError> {
+        if matches!(self.last, Some((_, _, true, _) | (_, _, _, true))) {
+            return Err(SessionError::EpisodeOver);
+        }
+        let discrete = matches!(self.env.action_space(), Space::Discrete { .. });
+        match actor {
+            Actor::Manual(value) => parse_action(self.env.action_space(), value, &mut self.action)?,
+            Actor::Baseline(name) => {
+                let env_id = self.env.id().to_string();
+                let seed = self.seed;
+                let agent = match self.agents.entry(name.to_string()) {
+                    std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                    std::collections::hash_map::Entry::Vacant(e) => e.insert(
+                        baseline(name, &env_id, seed)
+                            .ok_or_else(|| SessionError::UnknownPolicy(name.to_string(), env_id.clone()))?,
+                    ),
+                };
+                agent.act(self.env.as_ref(), &self.obs, &mut self.action);
+            }
+            Actor::Policy(policy) => {
+                PolicyAgent::new(policy, true, self.seed).act(self.env.as_ref(), &self.obs, &mut self.action)
+            }
+        }
+        let (action, applied) = if discrete {
+            let a = self.action[0] as usize;
+            (Action::Discrete(a), Value::from(a))
+        } else {
+            (Action::Box(&self.action), Value::from(self.action.clone()))
+        };
+        let t = self.env.step_into(action, &mut self.obs)?;
+        self.step += 1;
+        self.ep_return += t.reward;
+        self.info = t.info;
+        self.last = Some((applied, t.reward, t.terminated, t.truncated));
+        Ok(())
+    }
+
+    fn view(&self, id: u64) -> SessionView {
+        let state = self.env.render_state();
+        let (action, reward, terminated, truncated) = match &self.last {
+            Some((a, r, te, tr)) => (Some(a.clone()), Some(*r), *te, *tr),
+            None => (None, None, false, false),
+        };
+        let ros2 = self
+            .with_ros2
+            .then(|| ros2::messages(&state, action.as_ref().map(|_| self.action.as_slice()), self.step))
+            .flatten();
+        SessionView {
+            id,
+            env: self.env.id().to_string(),
+            seed: self.seed,
+            step: self.step,
+            ep_return: self.ep_return,
+            observation: self.obs.clone(),
+            action,
+            reward,
+            terminated,
+            truncated,
+            info: self.info.clone(),
+            state,
+            ros2,
+        }
+    }
+}
+
+/// `value` as an action of `space`, written into `out`, or a message saying what the space takes.
+fn parse_action(space: &Space, value: &Value, out: &mut [f32]) -> Result<(), SessionError> {
+    let bad = || {
+        SessionError::InvalidAction(format!(
+            "ação inválida {value}; o espaço de ações é {}",
+            space.describe()
+        ))
+    };
+    match space {
+        Space::Discrete { n } => match value.as_u64() {
+            Some(a) if (a as usize) < *n => {
+                out[0] = a as f32;
+                Ok(())
+            }
+            _ => Err(bad()),
+        },
+        _ => {
+            let items = value.as_array().ok_or_else(bad)?;
+            if items.len() != out.len() {
+                return Err(bad());
+            }
+            for (slot, v) in out.iter_mut().zip(items) {
+                let x = v.as_f64().filter(|x| x.is_finite()).ok_or_else(bad)?;
+                *slot = x as f32;
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Every open session.
+#[derive(Default)]
+pub struct Sessions {
+    inner: Mutex<Inner>,
+}
+
+#[derive(Default)]
+struct Inner {
+    sessions: HashMap<u64, Session>,
+}
+
+impl Sessions {
+    /// Opens a session on `env_id` for `owner`, reset with `seed`.
+    pub fn create(&self, owner: &str, env_id: &str, seed: u64, with_ros2: bool) -> Result<SessionView, SessionError> {
+        let env = make(env_id, &MakeOptions::default())?;
+        let obs_dim = env.observation_space().flat_dim();
+        let act_dim = match env.action_space() {
+            Space::Discrete { .. } => 1,
+            s => s.flat_dim(),
+        };
+        let mut session = Session {
+            owner: owner.to_string(),
+            env,
+            with_ros2,
+            seed,
+            step: 0,
+            ep_return: 0.0,
+            obs: vec![0.0; obs_dim],
+            action: vec![0.0; act_dim],
+            last: None,
+            info: Info::default(),
+            agents: HashMap::new(),
+            used: Instant::now(),
+        };
+        session.reset(seed)?;
+        let mut inner = self.inner.lock().expect("sessions lock");
+        let now = Instant::now();
+        inner.sessions.retain(|_, s| now.duration_since(s.used) < IDLE);
+        let mine: Vec<(Instant, u64)> = inner
+            .sessions
+            .iter()
+            .filter(|(_, s)| s.owner == owner)
+            .map(|(id, s)| (s.used, *id))
+            .collect();
+        if mine.len() >= MAX_PER_OWNER {
+            if let Some((_, oldest)) = mine.into_iter().min() {
+                inner.sessions.remove(&oldest);
+            }
+        }
+        if inner.sessions.len() >= MAX_SESSIONS {
+            return Err(SessionError::Full);
+        }
+        // Random ids (53 bits, exact in JavaScript): one student cannot guess another's session.
+        let id = loop {
+            let id = rand::random::<u64>() >> 11;
+            if id != 0 && !inner.sessions.contains_key(&id) {
+                break id;
+            }
+        };
+        let view = session.view(id);
+        inner.sessions.insert(id, session);
+        Ok(view)
+    }
+
+    /// Resets session `id` with `seed` (the next seed after the current one when `None`).
+    pub fn reset(&self, id: u64, seed: Option<u64>) -> Result<SessionView, SessionError> {
+        self.with(id, |s| {
+            let seed = seed.unwrap_or(s.seed.wrapping_add(1));
+            s.reset(seed)?;
+            Ok(())
+        })
+    }
+
+    /// One step of session `id`, the action chosen by `actor`.
+    pub fn step(&self, id: u64, actor: Actor<'_>) -> Result<SessionView, SessionError> {
+        self.with(id, |s| s.step(actor))
+    }
+
+    /// The env id of session `id`.
+    pub fn env_id(&self, id: u64) -> Result<String, SessionError> {
+        let inner = self.inner.lock().expect("sessions lock");
+        inner
+            .sessions
+            .get(&id)
+            .map(|s| s.env.id().to_string())
+            .ok_or(SessionError::NotFound(id))
+    }
+
+    /// Closes session `id`; closing one that is gone is not an error.
+    pub fn close(&self, id: u64) {
+        self.inner.lock().expect("sessions lock").sessions.remove(&id);
+    }
+
+    fn with(
+        &self,
+        id: u64,
+        f: impl FnOnce(&mut Session) -> Result<(), SessionError>,
+    ) -> Result<SessionView, SessionError> {
+        let mut inner = self.inner.lock().expect("sessions lock");
+        let s = inner.sessions.get_mut(&id).ok_or(SessionError::NotFound(id))?;
+        s.used = Instant::now();
+        f(s)?;
+        Ok(s.view(id))
+    }
+}
+
+/// Shared by the routes.
+pub type SharedSessions = Arc<Sessions>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn manual_steps_add_up_to_the_return_and_an_ended_episode_needs_a_reset() {
+        let sessions = Sessions::default();
+        let v = sessions.create("ana", "CartPole-v1", 5, false).unwrap();
+        assert_eq!((v.step, v.reward, v.observation.len()), (0, None, 4));
+        let mut total = 0.0;
+        let mut last = v;
+        while !last.terminated {
+            last = sessions.step(last.id, Actor::Manual(&Value::from(1))).unwrap();
+            total += last.reward.unwrap();
+        }
+        assert_eq!(last.ep_return, total);
+        assert!(matches!(
+            sessions.step(last.id, Actor::Manual(&Value::from(1))),
+            Err(SessionError::EpisodeOver)
+        ));
+        assert!(matches!(
+            sessions.step(last.id, Actor::Manual(&Value::from(2))),
+            Err(SessionError::EpisodeOver)
+        ));
+        let again = sessions.reset(last.id, Some(5)).unwrap();
+        assert_eq!(
+            again.observation,
+            sessions.create("ana", "CartPole-v1", 5, false).unwrap().observation
+        );
+        assert!(matches!(
+            sessions.step(again.id, Actor::Manual(&Value::from(2))),
+            Err(SessionError::InvalidAction(_))
+        ));
+    }
+
+    #[test]
+    fn a_baseline_drives_and_the_ros2_view_follows() {
+        let sessions = Sessions::default();
+        let v = sessions.create("ana", "ObstacleAvoid-v0", 1, true).unwrap();
+        assert!(v.ros2.as_ref().unwrap().cmd_vel.is_none());
+        let v = sessions.step(v.id, Actor::Baseline("potential")).unwrap();
+        let ros = v.ros2.unwrap();
+        let a = v.action.unwrap();
+        assert_eq!(
+            ros.cmd_vel.unwrap()["linear"]["x"].as_f64().unwrap(),
+            a[0].as_f64().unwrap().clamp(-1.0, 1.0) * 0.5
+        );
+        assert!(matches!(
+            sessions.step(v.id, Actor::Baseline("reactive-ish")),
+            Err(SessionError::UnknownPolicy(..))
+        ));
+    }
+
+    #[test]
+    fn an_owner_keeps_a_bounded_number_of_sessions() {
+        let sessions = Sessions::default();
+        let first = sessions.create("ana", "CartPole-v1", 0, false).unwrap().id;
+        for _ in 0..MAX_PER_OWNER {
+            sessions.create("ana", "CartPole-v1", 0, false).unwrap();
+        }
+        assert!(matches!(sessions.reset(first, None), Err(SessionError::NotFound(_))));
+        let other = sessions.create("bia", "CartPole-v1", 0, false).unwrap().id;
+        assert!(sessions.reset(other, None).is_ok());
+    }
+}

@@ -1,0 +1,212 @@
+// The lesson's evaluate widget: one of the student's trained jobs on an env, evaluated on the
+// server as SB3's evaluate_policy does (deterministic), beside the random policy on the same
+// seeds; the module's verdict, and why its bands do not fit every env; the first episodes of both.
+// Mounted on `<div class="widget evaluate" data-env data-n-eval-episodes>` (src/course/widget.rs).
+
+import { api, envCatalog } from './api.js';
+import { evaluationFacts, factList, jobOption, jobsWithModel, MAX_TRAJECTORIES, trajectoryComparison } from './evaluation-view.js';
+import { el, fmt } from './ui.js';
+
+/** SB3's evaluate_policy default, and the API's. */
+const DEFAULT_EPISODES = 10;
+const SEED = 0;
+
+/** The module's verdict: bands of the mean return, whatever the env. */
+export function moduleVerdict(mean) {
+  if (mean > 80) return 'EXCELENTE ✅';
+  if (mean > 50) return 'BOM';
+  if (mean > 0) return 'MEDIANO';
+  return 'RUIM';
+}
+
+let mounted = 0;
+
+export async function mountEvaluate(root) {
+  const uid = `ev${mounted}`;
+  mounted += 1;
+  const envId = root.dataset.env;
+  const envs = await envCatalog();
+  const info = envs.find((e) => e.id === envId);
+  if (!info) throw new Error(`o ambiente ${envId} não existe neste servidor.`);
+  const widget = new EvaluateWidget(root, info, uid);
+  // The jobs listed are the student's: another name, other jobs.
+  window.addEventListener('reforco:user', () => widget.refresh());
+  await widget.refresh();
+}
+
+class EvaluateWidget {
+  constructor(root, info, uid) {
+    this.root = root;
+    this.info = info;
+    this.uid = uid;
+    this.episodes = Number(root.dataset.nEvalEpisodes) || DEFAULT_EPISODES;
+    this.build();
+  }
+
+  build() {
+    const n = this.episodes;
+    const selectId = `${this.uid}-job`;
+    this.select = el('select', { id: selectId, name: 'job', 'aria-describedby': `${selectId}-help` });
+    this.evalButton = el('button', { type: 'submit', class: 'primary', dataset: { action: 'evaluate', start: '' }, text: 'Avaliar' });
+    this.refreshButton = el('button', { type: 'button', dataset: { action: 'refresh' }, text: 'Atualizar a lista', onclick: () => this.refresh() });
+    this.picker = el(
+      'div',
+      { class: 'field ev-field' },
+      el('label', { for: selectId, text: `Seu treino de ${this.info.id}` }),
+      this.select,
+      el('p', { class: 'field-help', id: `${selectId}-help`, text: 'Treinos concluídos ou parados, o mais novo primeiro.' }),
+    );
+    this.empty = el('p', { class: 'empty-state', hidden: true });
+    this.status = el('p', { class: 'status-line ev-status', role: 'status', 'aria-live': 'polite' });
+    this.error = el('p', { class: 'form-error', role: 'alert', hidden: true });
+    this.result = el('div', { class: 'eval-result', hidden: true });
+    const form = el(
+      'form',
+      { class: 'ev-form', novalidate: true, 'aria-label': `Avaliar um treino de ${this.info.id}` },
+      this.picker,
+      el('div', { class: 'ev-buttons' }, this.evalButton, this.refreshButton),
+    );
+    form.addEventListener('submit', (e) => {
+      e.preventDefault();
+      this.evaluate();
+    });
+    this.root.replaceChildren(
+      el(
+        'p',
+        { class: 'ev-intro' },
+        `Joga ${n} episódios com o seu modelo, sem treinar e sem sorteio (deterministic=True, como o evaluate_policy do SB3), com as sementes ${SEED} a ${SEED + n - 1}, e os mesmos ${n} episódios com um agente que age ao acaso.`,
+      ),
+      form,
+      this.empty,
+      this.status,
+      this.error,
+      this.result,
+    );
+  }
+
+  async refresh() {
+    this.error.hidden = true;
+    this.refreshButton.disabled = true;
+    const keep = this.select.value;
+    try {
+      const jobs = await jobsWithModel(this.info.id);
+      this.select.replaceChildren(...jobs.map(jobOption));
+      if (jobs.some((j) => String(j.id) === keep)) this.select.value = keep;
+      const none = jobs.length === 0;
+      this.picker.hidden = none;
+      this.evalButton.disabled = none;
+      this.empty.hidden = !none;
+      this.empty.textContent = none
+        ? `Você ainda não tem um treino de ${this.info.id} para avaliar. Treine um no playground acima (ou em outra lição) até o fim, ou pare-o quando a curva estiver boa, e aperte “Atualizar a lista”.`
+        : '';
+    } catch (error) {
+      this.showError(`Não foi possível listar os treinos: ${error.message}`);
+    } finally {
+      this.refreshButton.disabled = false;
+    }
+  }
+
+  showError(message) {
+    this.error.textContent = message;
+    this.error.hidden = false;
+  }
+
+  async evaluate() {
+    const id = Number(this.select.value);
+    if (!id) return;
+    const n = this.episodes;
+    this.error.hidden = true;
+    this.evalButton.disabled = true;
+    this.evalButton.textContent = 'Avaliando…';
+    this.status.textContent = `Avaliando o treino #${id} em ${n} episódios…`;
+    try {
+      const evaluation = await api(`/api/jobs/${id}/evaluate`, {
+        method: 'POST',
+        body: { n_eval_episodes: n, deterministic: true, seed: SEED, n_trajectories: Math.min(MAX_TRAJECTORIES, n) },
+      });
+      this.status.textContent = `Avaliação do treino #${id} pronta.`;
+      this.show(id, evaluation);
+      this.root.dataset.started = 'true';
+    } catch (error) {
+      this.status.textContent = '';
+      this.showError(error.message);
+    } finally {
+      this.evalButton.disabled = false;
+      this.evalButton.textContent = 'Avaliar';
+    }
+  }
+
+  show(id, e) {
+    const r = e.result;
+    const b = e.baseline;
+    const n = e.n_eval_episodes;
+    const plots = el('div', { class: 'ev-plots' });
+    this.result.replaceChildren(
+      el('h3', { text: `Treino #${id} em ${fmt.int(e.num_timesteps)} passos: ${n} episódios, sementes ${e.seed} a ${e.seed + n - 1}` }),
+      factList(evaluationFacts(r, b)),
+      this.verdict(r, b),
+      el('h4', { text: `Os primeiros ${Math.min(n, MAX_TRAJECTORIES)} episódios, lado a lado` }),
+      plots,
+    );
+    this.result.hidden = false;
+    trajectoryComparison(plots, this.info.id, [
+      { title: `Seu modelo (treino #${id})`, trajectories: r.trajectories },
+      { title: 'Ao acaso (mesmas sementes)', trajectories: b?.trajectories },
+    ]);
+  }
+
+  /** The module's verdict as the module gives it, then what it misses for this env's scale. */
+  verdict(r, b) {
+    const verdict = moduleVerdict(r.mean_reward);
+    return el(
+      'div',
+      { class: 'ev-verdict' },
+      el(
+        'p',
+        {},
+        'Veredito do módulo: ',
+        el('strong', { class: 'ev-verdict-label', text: verdict }),
+        el('span', { class: 'muted', text: ' (pela recompensa média: > 80 excelente, > 50 bom, > 0 mediano, senão ruim)' }),
+      ),
+      el('p', { class: 'ev-scale' }, this.scaleNote(r, b)),
+    );
+  }
+
+  scaleNote(r, b) {
+    const info = this.info;
+    const intro = 'Essas faixas só servem para uma escala de recompensa. ';
+    if (info.id.startsWith('CartPole')) {
+      // +1 per step the pole stays up: the most an episode can return is its step limit.
+      const max = info.max_episode_steps;
+      const threshold = info.reward_threshold;
+      const solved = Number.isFinite(threshold) && r.mean_reward >= threshold;
+      let text = `${intro}No ${info.id} cada passo com a haste de pé vale 1: o máximo é ${fmt.int(max)} (max_episode_steps)`;
+      if (Number.isFinite(threshold)) text += ` e o ambiente conta como resolvido com média ≥ ${fmt.num(threshold)} (reward_threshold)`;
+      text += `. Por essa escala, ${fmt.num(r.mean_reward)} `;
+      text += solved
+        ? 'está resolvido ✅.'
+        : Number.isFinite(threshold)
+          ? `ainda não resolve o ambiente (faltam ${fmt.num(threshold - r.mean_reward)}).`
+          : `está a ${fmt.num(max - r.mean_reward)} do máximo.`;
+      if (b && max > b.mean_reward) {
+        const score = (r.mean_reward - b.mean_reward) / (max - b.mean_reward);
+        text += ` Entre o acaso (0) e o máximo (1), a pontuação normalizada é ${fmt.num(score, 2)}.`;
+      }
+      if (r.mean_reward > 80 && !solved) text += ' O “excelente” do módulo aqui engana.';
+      return text;
+    }
+    if (Number.isFinite(r.success_rate)) {
+      let text = `${intro}No ${info.id} o retorno tem outra escala`;
+      if (b) text += ` (o robô ao acaso soma ${fmt.num(b.mean_reward)} nestes episódios)`;
+      text += `; o que diz se o robô aprendeu é a taxa de sucesso: ${fmt.pct(r.success_rate)} dos episódios chegaram ao objetivo`;
+      if (b && Number.isFinite(b.success_rate)) text += `, contra ${fmt.pct(b.success_rate)} do acaso nas mesmas sementes`;
+      text += '.';
+      if (r.success_rate >= 0.9 && r.mean_reward <= 80) text += ` Um robô que chega quase sempre, e o módulo o chama de “${moduleVerdict(r.mean_reward)}”.`;
+      return text;
+    }
+    let text = `${intro}Compare com a escala de ${info.id}`;
+    if (Number.isFinite(info.reward_threshold)) text += ` (resolvido com média ≥ ${fmt.num(info.reward_threshold)})`;
+    if (b) text += ` e com o acaso nos mesmos episódios (${fmt.num(b.mean_reward)})`;
+    return `${text}.`;
+  }
+}

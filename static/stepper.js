@@ -1,0 +1,983 @@
+// The agent–environment loop by hand (Parts 1 and 3): the student picks each action, or lets a
+// policy pick, and sees after every step what `step` returned — observation, reward, terminated,
+// truncated, info — and the return so far. Mounted on `<div class="widget stepper" data-env
+// data-seed data-show-spaces>` placeholders (see src/course/widget.rs). Every number comes from an
+// env session on the server (src/web/sessions.rs); this page only shows it.
+//
+// Also the home of what the ROS 2 widget shares: the session client, the policy options and the
+// compact JSON printer.
+
+import { api, ApiError, envCatalog, finishedJobs } from './api.js';
+import { el, fmt, sleep } from './ui.js';
+import { EnvView } from './robot.js';
+
+// ---- Sessions ---------------------------------------------------------------------------------
+
+/**
+ * One env session on the server. A session that has expired (30 minutes unused) or given way to
+ * the owner's newer ones is opened again transparently; the answer then has `reopened: true`.
+ */
+export class EnvSession {
+  constructor(envId, { ros2 = false } = {}) {
+    this.envId = envId;
+    this.ros2 = ros2;
+    this.id = null;
+    this.seed = 0;
+    // Best effort: a session left open costs the server a little memory until it expires.
+    this.onPageHide = () => this.close();
+    window.addEventListener('pagehide', this.onPageHide);
+  }
+
+  async open(seed) {
+    const view = await api(`/api/envs/${encodeURIComponent(this.envId)}/sessions`, {
+      method: 'POST',
+      body: { seed, ros2: this.ros2 },
+    });
+    return this.keep(view);
+  }
+
+  keep(view) {
+    this.id = view.id;
+    this.seed = view.seed;
+    return view;
+  }
+
+  /** `body`: `{action}`, `{policy}` or `{policy: "trained", job}`. */
+  async step(body) {
+    try {
+      return this.keep(await api(`/api/sessions/${this.id}/step`, { method: 'POST', body }));
+    } catch (error) {
+      if (!isGone(error)) throw error;
+      return { ...(await this.open(this.seed)), reopened: true };
+    }
+  }
+
+  /** A new episode: `seed`, or the current one + 1 when undefined. */
+  async reset(seed) {
+    const body = seed === undefined ? {} : { seed };
+    try {
+      return this.keep(await api(`/api/sessions/${this.id}/reset`, { method: 'POST', body }));
+    } catch (error) {
+      if (!isGone(error)) throw error;
+      return { ...(await this.open(seed ?? this.seed + 1)), reopened: true };
+    }
+  }
+
+  close() {
+    if (this.id === null) return;
+    const id = this.id;
+    this.id = null;
+    // sendBeacon can only POST; keepalive lets the DELETE outlive the page.
+    fetch(`/api/sessions/${id}`, { method: 'DELETE', keepalive: true }).catch(() => {});
+  }
+}
+
+const isGone = (error) => error instanceof ApiError && error.code === 'session_not_found';
+
+// ---- Policies ---------------------------------------------------------------------------------
+
+export const POLICY_LABELS = {
+  random: 'aleatória (random)',
+  proportional: 'controlador proporcional (proportional)',
+  'proportional-reverse': 'proporcional com ré (proportional-reverse)',
+  reactive: 'reativa, desvia pelo LIDAR (reactive)',
+  potential: 'campo potencial (potential)',
+};
+
+/** `<option>`s for a policy select: `names` (baselines), then an optgroup of trained jobs. */
+export function policyOptions(names, jobs) {
+  const options = names.map((name) => el('option', { value: name, text: POLICY_LABELS[name] || name }));
+  if (jobs.length) {
+    options.push(
+      el(
+        'optgroup',
+        { label: 'Meus modelos treinados' },
+        jobs.map((j) =>
+          el('option', { value: `job:${j.id}`, text: `treino #${j.id} (${fmt.compact(j.num_timesteps)} passos)` }),
+        ),
+      ),
+    );
+  }
+  return options;
+}
+
+/** The step request for a select value. */
+export const policyBody = (value) =>
+  value.startsWith('job:') ? { policy: 'trained', job: Number(value.slice(4)) } : { policy: value };
+
+// ---- Wording ----------------------------------------------------------------------------------
+
+const isCartPole = (envId) => envId.startsWith('CartPole');
+const isRobot = (envId) => envId.startsWith('ReachGoal') || envId.startsWith('ObstacleAvoid');
+const MAX_LINEAR = 0.5;
+const MAX_ANGULAR = 1.0;
+const clip = (x) => Math.max(-1, Math.min(1, x));
+const deg = (rad) => (rad * 180) / Math.PI;
+const num = (x, digits = 3) => fmt.num(x, digits);
+const fixedFormats = new Map();
+/** `x` to at most `decimals` decimals, so that float noise (1e-16) reads 0: 0,0628 · -0,2175 · 1. */
+export function dec(x, decimals = 4) {
+  if (!Number.isFinite(x)) return '—';
+  if (!fixedFormats.has(decimals)) fixedFormats.set(decimals, new Intl.NumberFormat('pt-BR', { maximumFractionDigits: decimals }));
+  const r = Number(x.toFixed(decimals));
+  return fixedFormats.get(decimals).format(Object.is(r, -0) ? 0 : r);
+}
+
+/** Why the episode ended, in Portuguese, or null while it goes on. */
+export function endReason(view, env) {
+  if (!view.terminated && !view.truncated) return null;
+  const reasons = [];
+  if (view.terminated) {
+    let why = 'o episódio terminou';
+    if (isCartPole(env.id)) {
+      const [x, , theta] = view.observation;
+      if (Math.abs(x) > 2.4) why = 'o carrinho saiu da pista (|x| > 2,4 m)';
+      else if (Math.abs(theta) > (12 * Math.PI) / 180) why = 'o poste caiu (|θ| > 12°)';
+    } else if (view.info?.is_success) why = 'objetivo alcançado';
+    else if (view.info?.collision) why = 'colisão (com um obstáculo ou a parede)';
+    else if (isRobot(env.id)) why = 'o robô saiu da arena (|x| ou |y| > 10 m)';
+    reasons.push(`terminated = true: ${why}`);
+  }
+  if (view.truncated) reasons.push(`truncated = true: limite de ${fmt.int(env.max_episode_steps)} passos`);
+  return reasons.join(' · ');
+}
+
+/** The action applied, in words: `1 (empurrar para a direita)`, `[1; 0] → v = 0,5 m/s, ω = 0 rad/s`. */
+export function describeAction(action, env) {
+  if (action === null || action === undefined) return '—';
+  if (typeof action === 'number') {
+    if (isCartPole(env.id)) return `${action} (${action === 0 ? 'empurrar para a esquerda' : 'empurrar para a direita'})`;
+    return String(action);
+  }
+  const list = `[${action.map((a) => dec(a, 2)).join('; ')}]`;
+  if (isRobot(env.id) && action.length === 2) {
+    return `${list} → v = ${dec(MAX_LINEAR * clip(action[0]), 3)} m/s, ω = ${dec(MAX_ANGULAR * clip(action[1]), 2)} rad/s`;
+  }
+  return list;
+}
+
+/** A short action for the trace table. */
+function shortAction(action, env) {
+  if (action === null || action === undefined) return 'reset';
+  if (typeof action === 'number') return isCartPole(env.id) ? `${action} ${action === 0 ? '←' : '→'}` : String(action);
+  return `[${action.map((a) => dec(a, 2)).join('; ')}]`;
+}
+
+/**
+ * The observation's components, grouped and named: `[{title, lidar?, items: [{i, sym, name,
+ * unit?, angle?}]}]`, from the envs' docs (src/rl/env/*.rs).
+ */
+export function observationLayout(env) {
+  const n = observationSize(env);
+  const id = env.id;
+  const item = (i, sym, name, extra = {}) => ({ i, sym, name, ...extra });
+  if (isCartPole(id) && n === 4) {
+    return [
+      {
+        title: 'Carrinho e poste',
+        items: [
+          item(0, 'x', 'posição do carrinho', { unit: 'm' }),
+          item(1, 'ẋ', 'velocidade do carrinho', { unit: 'm/s' }),
+          item(2, 'θ', 'ângulo do poste', { unit: 'rad', angle: true }),
+          item(3, 'θ̇', 'velocidade angular do poste', { unit: 'rad/s' }),
+        ],
+      },
+    ];
+  }
+  if (id === 'ReachGoal-v0' && n === 5) {
+    return [
+      {
+        title: 'Robô, no referencial do mundo',
+        items: [
+          item(0, 'x', 'posição x do robô', { unit: 'm' }),
+          item(1, 'y', 'posição y do robô', { unit: 'm' }),
+          item(2, 'θ', 'direção do robô', { unit: 'rad', angle: true }),
+        ],
+      },
+      {
+        title: 'Objetivo, no referencial do mundo',
+        items: [item(3, 'gx', 'posição x do objetivo', { unit: 'm' }), item(4, 'gy', 'posição y do objetivo', { unit: 'm' })],
+      },
+    ];
+  }
+  const goalItems = (k) => [
+    item(k, 'min(d/10, 1)', 'distância ao objetivo ÷ 10 m (no máximo 1)'),
+    item(k + 1, 'cos e', 'cosseno do erro de direção e'),
+    item(k + 2, 'sin e', 'seno do erro de direção e (positivo: objetivo à esquerda)'),
+  ];
+  if (id.startsWith('ReachGoal') && n === 3) {
+    return [{ title: 'Objetivo visto do robô (egocêntrico)', goal: 0, items: goalItems(0) }];
+  }
+  if (id.startsWith('ObstacleAvoid') && n > 5) {
+    const rays = n - 5;
+    return [
+      {
+        title: `LIDAR: ${rays} raios em 360°, distância ÷ 5 m (1 = nada até 5 m)`,
+        lidar: true,
+        items: Array.from({ length: rays }, (_, i) =>
+          item(i, `r${i}`, `raio ${i} (${fmt.num(deg(-Math.PI + (i * 2 * Math.PI) / rays), 3)}°)`),
+        ),
+      },
+      { title: 'Objetivo visto do robô', goal: rays, items: goalItems(rays) },
+      {
+        title: 'Última ação aplicada (0 depois do reset)',
+        items: [item(rays + 3, 'v/0,5', 'velocidade linear ÷ 0,5 m/s'), item(rays + 4, 'ω/1,0', 'velocidade angular ÷ 1 rad/s')],
+      },
+    ];
+  }
+  return [{ title: 'Observação', items: Array.from({ length: n }, (_, i) => item(i, `obs[${i}]`, `componente ${i}`)) }];
+}
+
+const observationSize = (env) => {
+  const s = env.observation_space;
+  return s.type === 'Box' ? s.low.length : 1;
+};
+
+/** The action space's components, as the widget explains them. */
+function actionLayout(env) {
+  const s = env.action_space;
+  if (s.type === 'Discrete') {
+    const names = isCartPole(env.id) ? ['empurrar o carrinho para a esquerda', 'empurrar o carrinho para a direita'] : [];
+    return Array.from({ length: s.n }, (_, i) => ({ i, name: names[i] || `ação ${i}` }));
+  }
+  if (isRobot(env.id) && s.low.length === 2) {
+    return [
+      { i: 0, sym: 'a0', name: 'velocidade linear: v = 0,5·a0 m/s (negativa: ré)' },
+      { i: 1, sym: 'a1', name: 'velocidade angular: ω = 1,0·a1 rad/s (positiva: gira à esquerda)' },
+    ];
+  }
+  return s.low.map((_, i) => ({ i, sym: `a${i}`, name: `componente ${i}` }));
+}
+
+/** A float32 bound as the student should read it; serde writes ±inf as null, f32::MAX as 3.4e38. */
+function bound(x, sign) {
+  if (x === null || !Number.isFinite(x) || Math.abs(x) >= 3.4e38) return sign < 0 ? '−∞' : '+∞';
+  return fmt.num(x, 4);
+}
+
+/** `Discrete(2)`, `Box(-1, 1, (2,), float32)`: the space as Gymnasium prints it. */
+export function spaceRepr(s) {
+  if (s.type === 'Discrete') return `Discrete(${s.n})`;
+  const shape = `(${s.shape.join(', ')}${s.shape.length === 1 ? ',' : ''})`;
+  const same = (xs) => xs.every((x) => x === xs[0]);
+  const js = (x, sign) => (x === null || Math.abs(x) >= 3.4e38 ? `${sign}inf` : String(Number(x.toPrecision(6))));
+  const low = same(s.low) ? js(s.low[0], '-') : `[${s.low.map((x) => js(x, '-')).join(', ')}]`;
+  const high = same(s.high) ? js(s.high[0], '') : `[${s.high.map((x) => js(x, '')).join(', ')}]`;
+  return `Box(${low}, ${high}, ${shape}, float32)`;
+}
+
+// ---- JSON, compact and rounded -----------------------------------------------------------------
+
+const roundNumber = (x, digits) => {
+  if (!Number.isFinite(x) || Number.isInteger(x)) return x;
+  const r = Number(x.toFixed(digits));
+  return Object.is(r, -0) ? 0 : r;
+};
+
+/**
+ * Pretty JSON with numbers rounded to `digits` decimals, arrays of plain values on one line (a
+ * long array of one repeated value elided, with a comment saying so), and `comments[key]` after a
+ * key's value as a `// …` note.
+ */
+export function prettyJson(value, { digits = 3, indent = '  ', comments = {} } = {}) {
+  const write = (v, pad) => {
+    if (v === null || typeof v !== 'object') return JSON.stringify(typeof v === 'number' ? roundNumber(v, digits) : v);
+    const inner = pad + indent;
+    if (Array.isArray(v)) {
+      if (!v.length) return '[]';
+      if (v.every((x) => x === null || typeof x !== 'object')) {
+        const items = v.map((x) => write(x, inner));
+        if (v.length > 8 && items.every((x) => x === items[0])) {
+          return `[${items.slice(0, 3).join(', ')}, …]  // ${v.length} × ${items[0]}`;
+        }
+        return `[${items.join(', ')}]`;
+      }
+      return `[\n${v.map((x) => inner + write(x, inner)).join(',\n')}\n${pad}]`;
+    }
+    const entries = Object.entries(v);
+    if (!entries.length) return '{}';
+    // A small flat object (a stamp, a point, a vector) reads best on one line.
+    if (entries.every(([k, x]) => (x === null || typeof x !== 'object') && !comments[k])) {
+      const line = `{ ${entries.map(([k, x]) => `${JSON.stringify(k)}: ${write(x, inner)}`).join(', ')} }`;
+      if (line.length <= 56) return line;
+    }
+    const lines = entries.map(([k, x], i) => {
+      const comma = i < entries.length - 1 ? ',' : '';
+      const lines = `${inner}${JSON.stringify(k)}: ${write(x, inner)}`.split('\n');
+      // The comma goes after the value, before a comment the value's last line may end with.
+      const last = lines.length - 1;
+      const cut = lines[last].indexOf('  // ');
+      let note = cut >= 0 ? lines[last].slice(cut + 5) : '';
+      lines[last] = (cut >= 0 ? lines[last].slice(0, cut) : lines[last]) + comma;
+      if (comments[k] && last === 0) note = note ? `${comments[k]}; ${note}` : comments[k];
+      else if (comments[k]) lines[0] += `  // ${comments[k]}`;
+      if (note) lines[last] += `  // ${note}`;
+      return lines.join('\n');
+    });
+    return `{\n${lines.join('\n')}\n${pad}}`;
+  };
+  return write(value, '');
+}
+
+/**
+ * A play/pause button's content: ▶ or ⏸ (drawn with CSS, as ⏸ is missing from many fonts) and
+ * the word.
+ */
+export function playLabel(playing, playText) {
+  return playing
+    ? [el('span', { class: 'icon-pause', 'aria-hidden': 'true' }), 'pausar']
+    : [el('span', { 'aria-hidden': 'true', text: '▶' }), playText];
+}
+
+/** A value as Python prints it (numbers to 4 decimals); `array` for a float32 observation. */
+function pyRepr(v, array = false) {
+  if (v === null || v === undefined) return 'None';
+  if (typeof v === 'boolean') return v ? 'True' : 'False';
+  if (typeof v === 'number') return String(roundNumber(v, 4));
+  if (Array.isArray(v)) {
+    const list = `[${v.map((x) => pyRepr(x)).join(', ')}]`;
+    return array ? `array(${list}, dtype=float32)` : list;
+  }
+  if (typeof v === 'object') return `{${Object.entries(v).map(([k, x]) => `'${k}': ${pyRepr(x)}`).join(', ')}}`;
+  return `'${v}'`;
+}
+
+/** Draws a session's state on an EnvView, with our own caption (EnvView's speaks of training). */
+export function showFrame(envView, episode, view, caption) {
+  envView.push({ num_timesteps: 0, episode, step: view.step, state: view.state });
+  const label = envView.canvas.getAttribute('aria-label') || '';
+  const prefix = envView.caption.textContent;
+  const where = label.startsWith(prefix) ? label.slice(prefix.length).replace(/^\.\s*/, '') : '';
+  envView.caption.textContent = caption;
+  envView.canvas.setAttribute('aria-label', `${caption}. ${where}`);
+}
+
+// ---- The widget -------------------------------------------------------------------------------
+
+const TRACE_ROWS = 20;
+const PLAY_HZ = 15;
+
+/** The robot's buttons: label, action, keyboard shortcut. */
+const ROBOT_MOVES = [
+  { key: 'ArrowUp', icon: '↑', label: 'frente', action: [1, 0], slot: 'up' },
+  { key: 'ArrowLeft', icon: '↶', label: 'girar à esquerda', action: [0.3, 1], slot: 'left' },
+  { key: null, icon: '■', label: 'parar', action: [0, 0], slot: 'stop' },
+  { key: 'ArrowRight', icon: '↷', label: 'girar à direita', action: [0.3, -1], slot: 'right' },
+  { key: 'ArrowDown', icon: '↓', label: 'ré', action: [-1, 0], slot: 'down' },
+];
+
+let mounted = 0;
+
+export async function mountStepper(root) {
+  const envId = root.dataset.env;
+  const envs = await envCatalog();
+  const env = envs.find((e) => e.id === envId);
+  if (!env) throw new Error(`o ambiente “${envId}” não existe neste servidor`);
+  const seed = Number.parseInt(root.dataset.seed ?? '', 10);
+  const stepper = new Stepper(root, env, {
+    seed: Number.isFinite(seed) && seed >= 0 ? seed : Math.floor(Math.random() * 1000),
+    showSpaces: root.dataset.showSpaces === 'true',
+    uid: `st${mounted++}`,
+  });
+  await stepper.start();
+}
+
+class Stepper {
+  constructor(root, env, { seed, showSpaces, uid }) {
+    this.root = root;
+    this.env = env;
+    this.firstSeed = seed;
+    this.showSpaces = showSpaces;
+    this.uid = uid;
+    this.session = new EnvSession(env.id);
+    this.view = null;
+    this.episode = 0;
+    this.rows = [];
+    this.lastReset = null;
+    this.lastStep = null;
+    this.pending = null;
+    this.playing = false;
+    this.build();
+  }
+
+  async start() {
+    const [view, jobs] = await Promise.all([this.session.open(this.firstSeed), finishedJobs(this.env.id)]);
+    this.policySelect.append(...policyOptions(this.env.baselines, jobs));
+    this.show(view, { reset: true });
+    this.root.dataset.sessionId = String(view.id);
+  }
+
+  // ---- Building ----
+
+  build() {
+    const env = this.env;
+    const id = (name) => `${this.uid}-${name}`;
+    const figure = el('div', { class: 'st-figure' });
+    this.envView = new EnvView(figure, { envId: env.id });
+
+    // Manual actions.
+    this.actionButtons = [];
+    let manual;
+    if (env.action_space.type === 'Discrete' && isCartPole(env.id)) {
+      const left = this.actionButton('← empurrar para a esquerda (0)', 0, 'ArrowLeft');
+      const right = this.actionButton('empurrar para a direita (1) →', 1, 'ArrowRight');
+      manual = el('div', { class: 'st-cart-buttons' }, left, right);
+      this.hint = 'Atalhos: com o foco no widget (clique no desenho), ← empurra para a esquerda e → para a direita.';
+    } else if (env.action_space.type === 'Discrete') {
+      manual = el(
+        'div',
+        { class: 'st-cart-buttons' },
+        Array.from({ length: env.action_space.n }, (_, a) => this.actionButton(`ação ${a}`, a, null)),
+      );
+      this.hint = '';
+    } else {
+      const pad = el(
+        'div',
+        { class: 'st-pad', role: 'group', 'aria-label': 'Ações prontas' },
+        ROBOT_MOVES.map((m) => {
+          const b = this.actionButton(
+            el('span', {}, el('span', { 'aria-hidden': 'true', text: `${m.icon} ` }), m.label),
+            m.action,
+            m.key,
+            `a = [${m.action.join('; ')}]`,
+          );
+          b.classList.add(`st-pad-${m.slot}`);
+          b.addEventListener('click', () => this.setSliders(m.action));
+          return b;
+        }),
+      );
+      this.sliders = [0, 1].map((i) => {
+        const input = el('input', {
+          type: 'range',
+          id: id(`a${i}`),
+          min: -1,
+          max: 1,
+          step: 0.05,
+          value: 0,
+          'aria-describedby': id(`a${i}-out`),
+        });
+        const out = el('output', { id: id(`a${i}-out`), for: id(`a${i}`), class: 'st-slider-out' });
+        input.addEventListener('input', () => this.updateSliderText());
+        return { input, out };
+      });
+      this.applyButton = el('button', {
+        type: 'button',
+        text: 'aplicar',
+        dataset: { action: 'apply' },
+        onclick: () => this.manualStep(this.sliders.map((s) => Number(s.input.value))),
+      });
+      this.actionButtons.push(this.applyButton);
+      const sliderField = (i, label) =>
+        el('div', { class: 'st-slider' }, el('label', { for: id(`a${i}`), text: label }), this.sliders[i].input, this.sliders[i].out);
+      manual = el(
+        'div',
+        { class: 'st-robot-actions' },
+        pad,
+        el(
+          'div',
+          { class: 'st-sliders' },
+          sliderField(0, 'a0 (velocidade linear)'),
+          sliderField(1, 'a1 (velocidade angular)'),
+          this.applyButton,
+        ),
+      );
+      this.updateSliderText();
+      this.hint = 'Atalhos: com o foco no widget (clique no desenho), ↑ frente, ↓ ré, ← e → giram.';
+    }
+
+    // Episode and policy controls.
+    this.newButton = el('button', { type: 'button', text: 'Novo episódio', dataset: { action: 'new-episode' }, onclick: () => this.reset(undefined) });
+    this.sameButton = el('button', { type: 'button', text: 'Mesmo início', dataset: { action: 'same-start' }, onclick: () => this.reset(this.view?.seed) });
+    this.policySelect = el('select', { id: id('policy'), name: 'policy' });
+    this.trainer = new QuickTrainer(this.env, (job) => {
+      this.policySelect.append(...policyOptions([], [job]));
+      this.policySelect.value = `job:${job.id}`;
+    });
+    this.policyStepButton = el('button', { type: 'button', text: '1 passo', dataset: { action: 'policy-step', start: '' }, onclick: () => this.policyStep() });
+    this.playButton = el('button', { type: 'button', class: 'primary', dataset: { action: 'play' }, onclick: () => this.togglePlay() }, playLabel(false, 'rodar episódio'));
+
+    // Readout.
+    this.summary = el('p', { class: 'st-summary' });
+    this.ending = el('p', { class: 'st-ending', hidden: true });
+    this.obsBox = el('div', { class: 'st-obs' });
+    this.readout = el(
+      'section',
+      { class: 'st-readout', 'aria-live': 'polite', 'aria-label': 'Resultado do último passo' },
+      this.summary,
+      this.ending,
+      this.obsBox,
+    );
+    this.error = el('p', { class: 'form-error', role: 'alert', hidden: true });
+
+    // The episode's trace.
+    this.traceCaption = el('caption', {});
+    this.traceBody = el('tbody', {});
+    this.traceWrap = el(
+      'div',
+      { class: 'st-trace-wrap', tabindex: 0, role: 'region', 'aria-labelledby': id('trace-title') },
+      el(
+        'table',
+        { class: 'st-trace' },
+        this.traceCaption,
+        el(
+          'thead',
+          {},
+          el('tr', {}, el('th', { scope: 'col', class: 'num', text: 't' }), el('th', { scope: 'col', text: 'ação' }), el('th', { scope: 'col', class: 'num', text: 'recompensa' }), el('th', { scope: 'col', class: 'num', text: 'retorno' })),
+        ),
+        this.traceBody,
+      ),
+    );
+    this.traceCaption.id = id('trace-title');
+
+    const controls = el(
+      'div',
+      { class: 'st-controls' },
+      el('fieldset', { class: 'st-group' }, el('legend', { text: 'Você escolhe a ação' }), manual, this.hint ? el('p', { class: 'field-help', text: this.hint }) : null),
+      el(
+        'fieldset',
+        { class: 'st-group' },
+        el('legend', { text: 'Deixar a política agir' }),
+        el('div', { class: 'st-policy' }, el('label', { for: id('policy'), text: 'Política' }), this.policySelect),
+        el('div', { class: 'st-buttons' }, this.policyStepButton, this.playButton),
+        this.trainer.node,
+      ),
+      el('div', { class: 'st-buttons st-episode' }, this.newButton, this.sameButton),
+      this.error,
+      this.traceWrap,
+    );
+
+    const main = el('div', { class: 'st-main' }, el('div', { class: 'st-left' }, figure, this.readout), controls);
+    this.root.replaceChildren(main);
+    if (this.showSpaces) this.root.append(this.buildSpaces());
+
+    this.root.addEventListener('keydown', (e) => this.onKey(e));
+  }
+
+  actionButton(label, action, key, title) {
+    const b = el('button', {
+      type: 'button',
+      class: 'st-action',
+      title,
+      'aria-keyshortcuts': key || undefined,
+      dataset: { act: JSON.stringify(action) },
+      onclick: () => this.manualStep(action),
+    });
+    b.append(label);
+    this.actionButtons.push(b);
+    if (key) (this.keys ??= new Map()).set(key, action);
+    return b;
+  }
+
+  setSliders(action) {
+    if (!this.sliders) return;
+    this.sliders.forEach((s, i) => {
+      s.input.value = String(action[i]);
+    });
+    this.updateSliderText();
+  }
+
+  updateSliderText() {
+    const [a0, a1] = this.sliders.map((s) => Number(s.input.value));
+    this.sliders[0].out.textContent = `a0 = ${fmt.num(a0, 2)} → v = ${fmt.num(MAX_LINEAR * a0, 2)} m/s`;
+    this.sliders[1].out.textContent = `a1 = ${fmt.num(a1, 2)} → ω = ${fmt.num(MAX_ANGULAR * a1, 2)} rad/s`;
+  }
+
+  buildSpaces() {
+    const env = this.env;
+    const obs = env.observation_space;
+    const act = env.action_space;
+    const rows = [];
+    for (const group of observationLayout(env)) {
+      if (group.lidar && obs.type === 'Box') {
+        const first = group.items[0].i;
+        const last = group.items[group.items.length - 1].i;
+        rows.push(
+          el(
+            'tr',
+            {},
+            el('td', { class: 'num', text: `${first}–${last}` }),
+            el('td', {}, `LIDAR: ${group.items.length} raios, distância ÷ 5 m`),
+            el('td', { class: 'num', text: bound(obs.low[first], -1) }),
+            el('td', { class: 'num', text: bound(obs.high[first], 1) }),
+          ),
+        );
+        continue;
+      }
+      for (const it of group.items) {
+        rows.push(
+          el(
+            'tr',
+            {},
+            el('td', { class: 'num', text: String(it.i) }),
+            el('td', {}, el('code', { text: it.sym }), ` ${it.name}${it.unit ? ` (${it.unit})` : ''}`),
+            el('td', { class: 'num', text: obs.type === 'Box' ? bound(obs.low[it.i], -1) : '0' }),
+            el('td', { class: 'num', text: obs.type === 'Box' ? bound(obs.high[it.i], 1) : String(obs.n - 1) }),
+          ),
+        );
+      }
+    }
+    const obsTable = el(
+      'div',
+      { class: 'table-wrap' },
+      el(
+        'table',
+        { class: 'st-space-table' },
+        el('thead', {}, el('tr', {}, el('th', { class: 'num', text: 'índice' }), el('th', { text: 'componente' }), el('th', { class: 'num', text: 'low' }), el('th', { class: 'num', text: 'high' }))),
+        el('tbody', {}, rows),
+      ),
+    );
+    const actItems = actionLayout(env).map((a) =>
+      act.type === 'Discrete'
+        ? el('li', {}, el('code', { text: String(a.i) }), `: ${a.name}`)
+        : el('li', {}, el('code', { text: a.sym }), ` de ${bound(act.low[a.i], -1)} a ${bound(act.high[a.i], 1)}: ${a.name}`),
+    );
+    const shape = obs.type === 'Box' ? `forma (${obs.shape.join(', ')}${obs.shape.length === 1 ? ',' : ''}), float32` : `${obs.n} valores`;
+
+    this.resetJson = el('pre', { class: 'st-json', tabindex: 0, 'aria-label': 'O que reset devolveu' });
+    this.stepJson = el('pre', { class: 'st-json', tabindex: 0, 'aria-label': 'O que step devolveu' });
+    this.rawJson = el('pre', { class: 'st-json', tabindex: 0, 'aria-label': 'A última resposta da API' });
+    this.stepJson.textContent = '# ainda nenhum passo: escolha uma ação';
+
+    return el(
+      'section',
+      { class: 'st-spaces', 'aria-label': 'Espaços e o que reset e step devolvem' },
+      el('h3', { text: 'Os espaços do ambiente' }),
+      el(
+        'div',
+        { class: 'st-spaces-grid' },
+        el(
+          'div',
+          {},
+          el('h4', {}, el('code', { text: 'observation_space' })),
+          el('p', {}, el('code', { text: spaceRepr(obs) })),
+          el('p', { class: 'field-help', text: `${obs.type}, ${shape}: cada observação é um vetor com estes componentes, cada um entre low e high.` }),
+          obsTable,
+          el('h4', {}, el('code', { text: 'action_space' })),
+          el('p', {}, el('code', { text: spaceRepr(act) })),
+          el(
+            'p',
+            { class: 'field-help' },
+            act.type === 'Discrete'
+              ? `Discrete: a ação é um inteiro de 0 a ${act.n - 1}.`
+              : `Box, forma (${act.shape.join(', ')}${act.shape.length === 1 ? ',' : ''}): a ação é um vetor de números reais; fora de [-1, 1] ela é recortada.`,
+          ),
+          el('ul', { class: 'st-action-list' }, actItems),
+          el('p', { class: 'field-help', text: `Um episódio é truncado depois de ${fmt.int(env.max_episode_steps)} passos (o TimeLimit do registro).` }),
+        ),
+        el(
+          'div',
+          {},
+          el('h4', {}, el('code', { text: 'obs, info = env.reset(seed=…)' })),
+          el('p', { class: 'field-help', text: 'reset devolve uma tupla de 2: a observação inicial e o dicionário info. Último reset:' }),
+          this.resetJson,
+          el('h4', {}, el('code', { text: 'obs, reward, terminated, truncated, info = env.step(action)' })),
+          el(
+            'ul',
+            { class: 'st-tuple-help field-help' },
+            el('li', {}, el('code', { text: 'obs' }), ': a nova observação, depois da ação;'),
+            el('li', {}, el('code', { text: 'reward' }), ': a recompensa deste passo (um número);'),
+            el('li', {}, el('code', { text: 'terminated' }), ': o episódio acabou por uma regra do próprio problema (objetivo, colisão, poste caiu);'),
+            el('li', {}, el('code', { text: 'truncated' }), ': o episódio foi cortado de fora, pelo limite de passos;'),
+            el('li', {}, el('code', { text: 'info' }), ': um dicionário com dados extras, que o agente não usa para decidir.'),
+          ),
+          el('p', { class: 'field-help', text: 'Nesta ordem, sempre. Último step:' }),
+          this.stepJson,
+          el('details', { class: 'st-raw' }, el('summary', { text: 'A resposta completa da API (JSON)' }), this.rawJson),
+        ),
+      ),
+    );
+  }
+
+  // ---- Acting ----
+
+  onKey(event) {
+    if (!this.keys || event.altKey || event.ctrlKey || event.metaKey || event.shiftKey) return;
+    if (event.target.closest('input, select, textarea')) return;
+    const action = this.keys.get(event.key);
+    if (action === undefined) return;
+    event.preventDefault();
+    this.setSliders(Array.isArray(action) ? action : []);
+    this.manualStep(action);
+  }
+
+  manualStep(action) {
+    if (this.playing || this.over) return;
+    this.request(() => this.session.step({ action }));
+  }
+
+  policyStep() {
+    if (this.playing || this.over) return;
+    this.request(() => this.session.step(policyBody(this.policySelect.value)));
+  }
+
+  async reset(seed) {
+    this.playing = false;
+    await this.pending;
+    await this.request(() => this.session.reset(seed), { reset: true, force: true });
+  }
+
+  async togglePlay() {
+    if (this.playing) {
+      this.playing = false;
+      this.updateControls();
+      return;
+    }
+    if (this.over) await this.reset(undefined);
+    await this.pending;
+    this.playing = true;
+    this.readout.setAttribute('aria-live', 'off');
+    this.updateControls();
+    const body = policyBody(this.policySelect.value);
+    while (this.playing && !this.over) {
+      const t0 = performance.now();
+      const ok = await this.request(() => this.session.step(body), { force: true });
+      if (!ok) break;
+      const wait = 1000 / PLAY_HZ - (performance.now() - t0);
+      if (wait > 0) await sleep(wait);
+    }
+    this.playing = false;
+    this.readout.setAttribute('aria-live', 'polite');
+    // Say where it stopped once, now that the readout is live again.
+    if (this.view) this.renderReadout(this.view);
+    this.updateControls();
+  }
+
+  /** Runs one request at a time (a click while one is pending is dropped); true on success. */
+  async request(fn, { reset = false, force = false } = {}) {
+    if (this.pending && !force) return false;
+    let ok = false;
+    this.pending = (async () => {
+      try {
+        const view = await fn();
+        this.hideError();
+        this.show(view, { reset: reset || view.reopened });
+        if (view.reopened) this.showNote('A sessão do ambiente tinha expirado; abrimos outra e o episódio recomeçou.');
+        ok = true;
+      } catch (error) {
+        this.showError(error);
+      }
+    })();
+    await this.pending;
+    this.pending = null;
+    return ok;
+  }
+
+  get over() {
+    return Boolean(this.view && (this.view.terminated || this.view.truncated));
+  }
+
+  // ---- Showing ----
+
+  show(view, { reset = false } = {}) {
+    this.view = view;
+    if (reset) {
+      this.episode += 1;
+      this.rows = [];
+      this.lastReset = view;
+      this.lastStep = null;
+    } else {
+      this.lastStep = view;
+    }
+    this.rows.push({ step: view.step, action: view.action, reward: view.reward, return: view.return });
+    if (this.rows.length > TRACE_ROWS + 1) this.rows.shift();
+    this.root.dataset.step = String(view.step);
+    this.root.dataset.over = String(this.over);
+    // The loop has run once a step came back from the server (what the lesson tests wait for).
+    if (view.step > 0) this.root.dataset.started = 'true';
+    showFrame(this.envView, this.episode, view, `Episódio ${this.episode} (semente ${view.seed}) · passo ${view.step} · retorno ${dec(view.return, 3)}`);
+    // While a policy plays, the readout is quiet for screen readers (15 updates a second).
+    this.renderReadout(view);
+    this.renderTrace();
+    if (this.showSpaces) this.renderSpaces(view);
+    this.updateControls();
+  }
+
+  renderReadout(view) {
+    const env = this.env;
+    const parts = [`t = ${view.step}`];
+    if (view.action !== null && view.action !== undefined) {
+      parts.push(`ação: ${describeAction(view.action, env)}`);
+      parts.push(`recompensa: ${dec(view.reward, 4)}`);
+    } else {
+      parts.push('depois do reset (ainda sem ação)');
+    }
+    parts.push(`retorno: ${dec(view.return, 3)}`);
+    this.summary.replaceChildren(
+      ...parts.flatMap((p, i) => [el('span', { class: 'st-sep', 'aria-hidden': 'true', text: ' · ' }), el('span', { text: p })]).slice(1),
+    );
+    const reason = endReason(view, env);
+    this.ending.hidden = !reason;
+    this.ending.textContent = reason ? `Fim do episódio: ${reason}. Clique em “Novo episódio” ou “Mesmo início”.` : '';
+    this.ending.classList.toggle('good', Boolean(view.info?.is_success));
+    this.renderObservation(view);
+  }
+
+  renderObservation(view) {
+    const obs = view.observation;
+    const groups = observationLayout(this.env).map((group) => {
+      if (group.lidar) {
+        return el(
+          'div',
+          { class: 'st-obs-group' },
+          el('p', { class: 'st-obs-title', text: group.title }),
+          el(
+            'ol',
+            { class: 'st-lidar', start: 0 },
+            group.items.map((it) => {
+              const v = obs[it.i];
+              return el(
+                'li',
+                { style: `--v:${Math.max(0, Math.min(1, v))}`, title: `${it.name}: ${fmt.num(v, 2)} (${fmt.num(v * 5, 2)} m)` },
+                el('span', { class: 'sr-only', text: `${it.name}: ` }),
+                fmt.num(v, 2),
+              );
+            }),
+          ),
+          el('p', { class: 'field-help', text: 'Raio 0 aponta para trás, o do meio para a frente; a barra é a distância livre.' }),
+        );
+      }
+      const rows = group.items.map((it) => {
+        const v = obs[it.i];
+        let extra = '';
+        if (it.angle) extra = ` (${dec(deg(v), 1)}°)`;
+        return el(
+          'div',
+          { class: 'st-obs-row' },
+          el('dt', {}, el('code', { text: it.sym }), ` ${it.name}`),
+          el('dd', { text: `${dec(v, 4)}${it.unit ? ` ${it.unit}` : ''}${extra}` }),
+        );
+      });
+      if (group.goal !== undefined) {
+        const [d10, c, s] = obs.slice(group.goal, group.goal + 3);
+        rows.push(
+          el(
+            'div',
+            { class: 'st-obs-row st-derived' },
+            el('dt', { text: 'ou seja' }),
+            el('dd', { text: `d ${d10 >= 1 ? '≥ 10' : `≈ ${dec(d10 * 10, 2)}`} m, e = ${dec(deg(Math.atan2(s, c)), 1)}°` }),
+          ),
+        );
+      }
+      return el('div', { class: 'st-obs-group' }, el('p', { class: 'st-obs-title', text: group.title }), el('dl', {}, rows));
+    });
+    const info = Object.entries(view.info || {});
+    const infoText = info.length ? info.map(([k, v]) => `${k} = ${typeof v === 'number' ? dec(v, 4) : v}`).join(', ') : '{} (vazio)';
+    this.obsBox.replaceChildren(
+      el('p', { class: 'st-obs-head' }, 'Observação ', el('code', { text: 'obs' }), ` (${obs.length} números):`),
+      ...groups,
+      el('p', { class: 'st-info' }, el('code', { text: 'info' }), `: ${infoText}`),
+    );
+  }
+
+  renderTrace() {
+    const shown = this.rows.slice(-TRACE_ROWS);
+    const steps = this.view.step;
+    this.traceCaption.textContent = `EPISÓDIO ${this.episode} (semente ${this.lastReset?.seed ?? '—'})${steps >= TRACE_ROWS ? `: os últimos ${TRACE_ROWS} de ${steps} passos` : ''}`;
+    const rows = shown.map((v) =>
+      el(
+        'tr',
+        {},
+        el('td', { class: 'num', text: String(v.step) }),
+        el('td', { text: shortAction(v.action, this.env) }),
+        el('td', { class: 'num', text: v.reward === null || v.reward === undefined ? '—' : dec(v.reward, 4) }),
+        el('td', { class: 'num', text: dec(v.return, 3) }),
+      ),
+    );
+    const reason = endReason(this.view, this.env);
+    if (reason) rows.push(el('tr', { class: 'st-trace-end' }, el('td', { colspan: 4, text: reason })));
+    this.traceBody.replaceChildren(...rows);
+    this.traceWrap.scrollTop = this.traceWrap.scrollHeight;
+  }
+
+  renderSpaces(view) {
+    if (this.lastReset) {
+      const r = this.lastReset;
+      this.resetJson.textContent = `>>> obs, info = env.reset(seed=${r.seed})\n(\n  ${pyRepr(r.observation, true)},  # obs\n  ${pyRepr(r.info || {})},  # info\n)`;
+    }
+    if (this.lastStep) {
+      const v = this.lastStep;
+      const action = typeof v.action === 'number' ? String(v.action) : pyRepr(v.action, true);
+      this.stepJson.textContent = `>>> obs, reward, terminated, truncated, info = env.step(${action})\n(\n  ${pyRepr(v.observation, true)},  # obs\n  ${pyRepr(v.reward)},  # reward\n  ${pyRepr(v.terminated)},  # terminated\n  ${pyRepr(v.truncated)},  # truncated\n  ${pyRepr(v.info || {})},  # info\n)`;
+    } else {
+      this.stepJson.textContent = '# ainda nenhum passo neste episódio: escolha uma ação';
+    }
+    this.rawJson.textContent = prettyJson(view, { digits: 4 });
+  }
+
+  updateControls() {
+    const over = this.over;
+    const lock = this.playing || over;
+    const focusLost = this.root.contains(document.activeElement) && document.activeElement.matches('.st-action, [data-action="apply"], [data-action="policy-step"]');
+    for (const b of this.actionButtons) b.disabled = lock;
+    if (this.sliders) for (const s of this.sliders) s.input.disabled = lock;
+    this.policyStepButton.disabled = lock;
+    this.policySelect.disabled = this.playing;
+    this.playButton.replaceChildren(...playLabel(this.playing, 'rodar episódio'));
+    this.playButton.dataset.action = this.playing ? 'pause' : 'play';
+    // A disabled button drops the keyboard focus: hand it to the next thing to press.
+    if (focusLost && lock && !this.playing) this.newButton.focus();
+  }
+
+  showError(error) {
+    this.error.textContent = error.message;
+    this.error.hidden = false;
+    this.error.classList.add('form-error');
+  }
+
+  showNote(text) {
+    this.error.textContent = text;
+    this.error.hidden = false;
+    this.error.classList.remove('form-error');
+  }
+
+  hideError() {
+    this.error.hidden = true;
+  }
+}
+
+
+/** Steps a quick training run takes, per env: enough for the `tuned` preset to drive well. */
+const QUICK_TIMESTEPS = { 'CartPole-v1': 50000, 'ReachGoal-v1': 50000, 'ObstacleAvoid-v0': 200000 };
+
+/**
+ * "Watch a trained policy" for a student who has none yet: trains one on the server with the
+ * env's `tuned` preset (a few seconds), then hands the finished job to `onTrained`.
+ */
+class QuickTrainer {
+  constructor(env, onTrained) {
+    this.env = env;
+    this.onTrained = onTrained;
+    this.steps = QUICK_TIMESTEPS[env.id] ?? 50000;
+    this.button = el('button', {
+      type: 'button',
+      dataset: { action: 'quick-train' },
+      text: `Treinar um agente agora (PPO, preset ajustado, ${fmt.int(this.steps)} passos)`,
+      onclick: () => this.train(),
+    });
+    this.status = el('p', { class: 'field-help', role: 'status', 'aria-live': 'polite' });
+    this.node = el('div', { class: 'st-quick-train' }, this.button, this.status);
+  }
+
+  async train() {
+    this.button.disabled = true;
+    this.status.textContent = 'Enviando o treino…';
+    try {
+      let job = await api('/api/jobs', { method: 'POST', body: { env: this.env.id, preset: 'tuned', total_timesteps: this.steps } });
+      while (job.status === 'queued' || job.status === 'running') {
+        this.status.textContent =
+          job.status === 'queued'
+            ? `Treino #${job.id} na fila (posição ${job.queue_position ?? '?'}).`
+            : `Treino #${job.id}: ${fmt.int(job.num_timesteps)} de ${fmt.int(job.total_timesteps)} passos.`;
+        await sleep(500);
+        job = await api(`/api/jobs/${job.id}`);
+      }
+      if (job.status !== 'finished') throw new ApiError(`O treino #${job.id} terminou como “${job.status}”${job.error ? `: ${job.error}` : ''}.`);
+      this.status.textContent = `Pronto: treino #${job.id} escolhido como política. Aperte “▶ rodar episódio”.`;
+      this.onTrained(job);
+    } catch (error) {
+      this.status.textContent = error.message;
+    } finally {
+      this.button.disabled = false;
+    }
+  }
+}

@@ -1,0 +1,322 @@
+//! The API behind the lessons' interactive pieces, against the real server: env sessions (the
+//! stepper and the ROS 2 view), the env checker's reports, policies compared on the same seeds,
+//! and a student's progress through the course.
+
+mod common;
+
+use common::{small, spawn};
+use serde_json::{json, Value};
+
+async fn get_as(app: &common::App, path: &str, user: &str) -> (u16, Value) {
+    let r = app
+        .client
+        .get(format!("{}{path}", app.url))
+        .header("x-reforco-user", user)
+        .send()
+        .await
+        .unwrap();
+    (r.status().as_u16(), r.json().await.unwrap())
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_session_is_stepped_by_hand_and_by_a_policy() {
+    let app = spawn(1, None).await;
+    let (s, v) = app
+        .post("/api/envs/ReachGoal-v1/sessions", json!({"seed": 7}), "ana")
+        .await;
+    assert_eq!(s, 201, "{v}");
+    let id = v["id"].as_u64().unwrap();
+    assert_eq!((v["step"].as_u64(), v["seed"].as_u64()), (Some(0), Some(7)));
+    assert!(v["reward"].is_null() && v["action"].is_null());
+    assert!(v["state"]["goal"].is_array(), "{v}");
+
+    // The student drives: rewards add up to the return, the state moves.
+    let mut total = 0.0;
+    let mut last = v.clone();
+    for action in [[1.0, 0.0], [1.0, 0.5], [0.0, -1.0]] {
+        let (s, step) = app
+            .post(&format!("/api/sessions/{id}/step"), json!({ "action": action }), "ana")
+            .await;
+        assert_eq!(s, 200, "{step}");
+        total += step["reward"].as_f64().unwrap();
+        assert_eq!(step["action"], json!(action));
+        last = step;
+    }
+    assert_eq!(last["step"], 3);
+    assert!((last["return"].as_f64().unwrap() - total).abs() < 1e-9);
+    assert_ne!(last["state"]["x"], v["state"]["x"]);
+
+    // Wrong actions and wrong requests say what is allowed.
+    for (body, code) in [
+        (json!({"action": [1.0]}), "invalid_action"),
+        (json!({"action": 1}), "invalid_action"),
+        (json!({"policy": "reactive"}), "unknown_policy"),
+        (json!({"policy": "trained"}), "invalid_step"),
+        (json!({}), "invalid_step"),
+        (json!({"action": [0, 0], "policy": "random"}), "invalid_step"),
+    ] {
+        let (s, e) = app.post(&format!("/api/sessions/{id}/step"), body.clone(), "ana").await;
+        assert_eq!(e["error"]["code"], code, "{body} → {s} {e}");
+    }
+
+    // The proportional controller drives toward the goal; then the episode is over until a reset.
+    let mut step = last;
+    while !(step["terminated"].as_bool().unwrap() || step["truncated"].as_bool().unwrap()) {
+        step = app
+            .post(
+                &format!("/api/sessions/{id}/step"),
+                json!({"policy": "proportional"}),
+                "ana",
+            )
+            .await
+            .1;
+    }
+    assert!(
+        step["info"]["is_success"] == true
+            || step["info"]["distance"].as_f64().unwrap() < v["info"]["distance"].as_f64().unwrap() / 2.0,
+        "{step}"
+    );
+    let (s, e) = app
+        .post(&format!("/api/sessions/{id}/step"), json!({"action": [0, 0]}), "ana")
+        .await;
+    assert_eq!((s, e["error"]["code"].as_str()), (409, Some("episode_over")));
+    let (s, again) = app
+        .post(&format!("/api/sessions/{id}/reset"), json!({"seed": 7}), "ana")
+        .await;
+    assert_eq!(s, 200);
+    assert_eq!(again["observation"], v["observation"], "the same seed, the same start");
+    let (_, next) = app.post(&format!("/api/sessions/{id}/reset"), json!({}), "ana").await;
+    assert_eq!(next["seed"], 8, "no seed: the next one");
+
+    assert_eq!(app.delete(&format!("/api/sessions/{id}")).await, 204);
+    let (s, e) = app.post(&format!("/api/sessions/{id}/reset"), json!({}), "ana").await;
+    assert_eq!((s, e["error"]["code"].as_str()), (404, Some("session_not_found")));
+    let (s, e) = app.post("/api/envs/Pendulum-v1/sessions", json!({}), "ana").await;
+    assert_eq!((s, e["error"]["code"].as_str()), (404, Some("unknown_env")), "{e}");
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_trained_job_drives_a_session_and_the_ros2_view_carries_real_message_fields() {
+    let app = spawn(1, None).await;
+    let job = app.create(small(2048), "ana").await;
+    app.wait_status(job, &["finished"]).await;
+    let (_, v) = app
+        .post("/api/envs/CartPole-v1/sessions", json!({"seed": 1}), "ana")
+        .await;
+    let id = v["id"].as_u64().unwrap();
+    let (s, step) = app
+        .post(
+            &format!("/api/sessions/{id}/step"),
+            json!({"policy": "trained", "job": job}),
+            "ana",
+        )
+        .await;
+    assert_eq!(s, 200, "{step}");
+    assert!(step["action"].as_u64().unwrap() < 2);
+    let (_, robot) = app.post("/api/envs/ObstacleAvoid-v0/sessions", json!({}), "ana").await;
+    let rid = robot["id"].as_u64().unwrap();
+    let (s, e) = app
+        .post(
+            &format!("/api/sessions/{rid}/step"),
+            json!({"policy": "trained", "job": job}),
+            "ana",
+        )
+        .await;
+    assert_eq!((s, e["error"]["code"].as_str()), (422, Some("env_mismatch")), "{e}");
+
+    let (_, ros) = app
+        .post(
+            "/api/envs/ObstacleAvoid-v0/sessions",
+            json!({"seed": 2, "ros2": true}),
+            "ana",
+        )
+        .await;
+    assert!(
+        ros["ros2"]["cmd_vel"].is_null(),
+        "nothing commanded before the first step"
+    );
+    let rid = ros["id"].as_u64().unwrap();
+    let (_, step) = app
+        .post(
+            &format!("/api/sessions/{rid}/step"),
+            json!({"policy": "potential"}),
+            "ana",
+        )
+        .await;
+    let m = &step["ros2"];
+    for key in [
+        "angle_min",
+        "angle_max",
+        "angle_increment",
+        "time_increment",
+        "scan_time",
+        "range_min",
+        "range_max",
+        "ranges",
+        "intensities",
+    ] {
+        assert!(m["scan"].get(key).is_some(), "LaserScan.{key}: {m}");
+    }
+    assert_eq!(m["scan"]["ranges"].as_array().unwrap().len(), 16);
+    assert_eq!(m["odom"]["child_frame_id"], "base_link");
+    assert_eq!(m["odom"]["pose"]["pose"]["position"]["x"], step["state"]["x"]);
+    let v_cmd = m["cmd_vel"]["linear"]["x"].as_f64().unwrap();
+    let a0 = step["action"][0].as_f64().unwrap().clamp(-1.0, 1.0);
+    assert!((v_cmd - 0.5 * a0).abs() < 1e-6, "Twist.linear.x is 0.5 m/s × a0");
+    let (_, plain) = app.post("/api/envs/ObstacleAvoid-v0/sessions", json!({}), "ana").await;
+    assert!(plain.get("ros2").is_none(), "only when asked for");
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_checker_reports_every_env() {
+    let app = spawn(1, None).await;
+    for id in ["CartPole-v1", "ReachGoal-v0", "ReachGoal-v1", "ObstacleAvoid-v0"] {
+        let (s, r) = app.get(&format!("/api/envs/{id}/check")).await;
+        assert_eq!(s, 200, "{r}");
+        assert_eq!(r["env_id"], id);
+        assert!(r["errors"].as_array().unwrap().is_empty(), "{id}: {r}");
+        assert!(r["passed"].as_array().unwrap().len() >= 5, "{id}: {r}");
+        assert!(r["text"].as_str().unwrap().contains("check_env"), "{r}");
+    }
+    let (s, e) = app.get("/api/envs/Nope-v0/check").await;
+    assert_eq!((s, e["error"]["code"].as_str()), (404, Some("unknown_env")));
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn policies_are_compared_on_the_same_seeds() {
+    let app = spawn(1, None).await;
+    let body = json!({"policies": ["random", "reactive", "potential"], "n_eval_episodes": 20, "n_trajectories": 2});
+    let (s, c) = app.post("/api/envs/ObstacleAvoid-v0/compare", body, "ana").await;
+    assert_eq!(s, 200, "{c}");
+    assert_eq!(
+        (c["seed"].as_u64(), c["n_eval_episodes"].as_u64()),
+        (Some(1_000_000), Some(20))
+    );
+    let lines = c["policies"].as_array().unwrap();
+    assert_eq!(
+        lines.iter().map(|l| l["policy"].as_str().unwrap()).collect::<Vec<_>>(),
+        ["random", "reactive", "potential"]
+    );
+    let potential = &lines[2];
+    assert!(potential["success_rate"].as_f64().unwrap() > lines[0]["success_rate"].as_f64().unwrap());
+    // Time to the goal and path length are over the successful episodes.
+    let r = &potential["result"];
+    let wins: Vec<usize> = (0..20).filter(|&k| r["episode_successes"][k] == true).collect();
+    let mean_steps = wins
+        .iter()
+        .map(|&k| r["episode_lengths"][k].as_f64().unwrap())
+        .sum::<f64>()
+        / wins.len() as f64;
+    assert!((potential["mean_time_to_goal"].as_f64().unwrap() - 0.1 * mean_steps).abs() < 1e-9);
+    assert!(potential["mean_path_length"].as_f64().unwrap() > 1.0);
+    // The same seeds: every policy's first trajectory starts in the same place.
+    let start = |l: &Value| l["result"]["trajectories"][0]["states"][0].clone();
+    assert_eq!(start(&lines[0]), start(&lines[2]));
+
+    let job = app.create(small(2048), "ana").await;
+    app.wait_status(job, &["finished"]).await;
+    for (env, body, code) in [
+        (
+            "ObstacleAvoid-v0",
+            json!({"policies": ["proportional-x"]}),
+            "unknown_policy",
+        ),
+        ("ObstacleAvoid-v0", json!({"policies": [{"job": job}]}), "env_mismatch"),
+        ("ObstacleAvoid-v0", json!({"policies": []}), "invalid_evaluation"),
+        (
+            "ObstacleAvoid-v0",
+            json!({"policies": ["random"], "n_eval_episodes": 0}),
+            "invalid_evaluation",
+        ),
+        ("CartPole-v1", json!({"policies": [{"job": 9999}]}), "job_not_found"),
+    ] {
+        let (s, e) = app.post(&format!("/api/envs/{env}/compare"), body.clone(), "ana").await;
+        assert_eq!(e["error"]["code"], code, "{body} → {s} {e}");
+    }
+    let (s, c) = app
+        .post(
+            "/api/envs/CartPole-v1/compare",
+            json!({"policies": ["random", {"job": job}], "n_eval_episodes": 5}),
+            "ana",
+        )
+        .await;
+    assert_eq!(s, 200, "{c}");
+    assert_eq!(c["policies"][1]["policy"], format!("job:{job}"));
+    assert!(c["policies"][1]["mean_time_to_goal"].is_null(), "CartPole has no goal");
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn progress_comes_from_lessons_opened_and_jobs_finished() {
+    let app = spawn(1, None).await;
+    let (s, p) = get_as(&app, "/api/progress", "ana").await;
+    assert_eq!(s, 200, "{p}");
+    let lessons = p["lessons"].as_array().unwrap();
+    assert!(lessons.len() >= 10, "every part of the module has a lesson: {p}");
+    assert_eq!((p["done"].as_u64(), p["owner"].as_str()), (Some(0), Some("ana")));
+    let first_training = lessons
+        .iter()
+        .find(|l| {
+            l["practice_envs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|e| e == "CartPole-v1")
+        })
+        .expect("a lesson trains CartPole")
+        .clone();
+    let slug = first_training["slug"].as_str().unwrap();
+    assert_eq!(first_training["practiced"], false);
+
+    let visit = app
+        .client
+        .post(format!("{}/api/progress/visits", app.url))
+        .header("x-reforco-user", "ana")
+        .json(&json!({ "slug": slug }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(visit.status().as_u16(), 204);
+    let (s, e) = app
+        .post("/api/progress/visits", json!({"slug": "nao-existe"}), "ana")
+        .await;
+    assert_eq!((s, e["error"]["code"].as_str()), (404, Some("lesson_not_found")));
+    let anonymous = app
+        .client
+        .post(format!("{}/api/progress/visits", app.url))
+        .json(&json!({ "slug": slug }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        anonymous.status().as_u16(),
+        422,
+        "an anonymous visit is nobody's progress"
+    );
+
+    let line = |p: &Value| {
+        p["lessons"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["slug"] == slug)
+            .unwrap()
+            .clone()
+    };
+    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    assert_eq!(
+        (line(&p)["read"].as_bool(), line(&p)["done"].as_bool()),
+        (Some(true), Some(false))
+    );
+    let job = app.create(small(2048), "ana").await;
+    app.wait_status(job, &["finished"]).await;
+    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    assert_eq!(line(&p)["done"], true, "{p}");
+    assert!(p["done"].as_u64().unwrap() >= 1);
+    let (_, bia) = get_as(&app, "/api/progress", "bia").await;
+    assert_eq!(line(&bia)["read"], false, "progress is per student");
+    app.shutdown().await;
+}

@@ -1,0 +1,206 @@
+//! Every lesson in a real browser (headless Chromium over WebDriver): each interactive piece
+//! mounts, names an env (and preset) the server has, starts — its `[data-start]` control pressed
+//! until the widget reports `data-started`, then stopped — and the page records no script error.
+//! Screenshots of each lesson, laptop and phone sized, go to `target/browser-artifacts/` for
+//! people to look at; on the phone no lesson scrolls sideways.
+//!
+//! Skips loudly where Chromium is missing, and fails there under `REFORCO_REQUIRE_BROWSER=1`.
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use common::browser::Browser;
+use serde_json::{json, Value};
+
+const STUDENT: &str = "aluna-teste";
+
+/// Waits until the student has no queued or running job, so the next widget's jobs fit the limit.
+async fn wait_idle(app: &common::App) {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    loop {
+        let (_, jobs) = app.get(&format!("/api/jobs?owner={STUDENT}")).await;
+        let active = jobs
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|j| j["status"] == "queued" || j["status"] == "running")
+            .count();
+        if active == 0 {
+            return;
+        }
+        assert!(Instant::now() < deadline, "{active} jobs still active: {jobs}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
+    let Some(browser) = Browser::start(1280, 900).await else {
+        return;
+    };
+    let app = common::spawn(2, None).await;
+    let b = &browser;
+    let (_, envs) = app.get("/api/envs").await;
+    let env_ids: Vec<String> = envs["envs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap().to_string())
+        .collect();
+    let course = reforco::course::Course::load().unwrap();
+
+    // A finished job of the student's on each env a lesson evaluates or compares, so that those
+    // pieces have something to start on.
+    let mut evaluated: Vec<&str> = course
+        .lessons()
+        .iter()
+        .flat_map(|l| &l.widgets)
+        .filter(|w| {
+            matches!(
+                w,
+                reforco::course::Widget::Evaluate(_) | reforco::course::Widget::Compare(_)
+            )
+        })
+        .flat_map(|w| w.envs())
+        .collect();
+    evaluated.sort();
+    evaluated.dedup();
+    for env in evaluated {
+        let body = json!({"env": env, "hyperparameters": {"n_steps": 256, "n_epochs": 1}, "total_timesteps": 512});
+        let id = app.create(body, STUDENT).await;
+        app.wait_status(id, &["finished"]).await;
+    }
+
+    b.client.goto(&format!("{}/", app.url)).await.unwrap();
+    b.eval(&format!("(localStorage.setItem('reforco:user', '{STUDENT}'), true)"))
+        .await;
+
+    for lesson in course.lessons() {
+        let url = format!("{}/lessons/{}", app.url, lesson.slug);
+        b.client.goto(&url).await.unwrap();
+        let slug = &lesson.slug;
+        b.wait_for(
+            "[...document.querySelectorAll('[data-widget]')].every((w) => w.dataset.mounted)",
+            &format!("{slug}: every widget to mount"),
+        )
+        .await;
+        let widgets = b
+            .eval(
+                "[...document.querySelectorAll('[data-widget]')].map((w) => ({kind: w.dataset.widget, env: w.dataset.env, \
+                 envs: w.dataset.envs || null, preset: w.dataset.preset || null, mounted: w.dataset.mounted, \
+                 start: !!w.querySelector('[data-start]')}))",
+            )
+            .await;
+        let widgets = widgets.as_array().unwrap();
+        assert_eq!(widgets.len(), lesson.widgets.len(), "{slug}: {widgets:?}");
+        for (i, w) in widgets.iter().enumerate() {
+            assert_eq!(w["mounted"], "true", "{slug}: widget {i} did not mount: {w}");
+            let named = w["envs"]
+                .as_str()
+                .map_or_else(|| vec![w["env"].as_str().unwrap()], |e| e.split(' ').collect());
+            for env in named {
+                assert!(
+                    env_ids.iter().any(|e| e == env),
+                    "{slug}: widget {i} names {env}, not a real env"
+                );
+            }
+            if let Some(preset) = w["preset"].as_str() {
+                assert!(
+                    ["course", "tuned"].contains(&preset),
+                    "{slug}: widget {i}: preset {preset}"
+                );
+            }
+        }
+
+        // Start each piece, in page order, and see it answer.
+        for (i, w) in widgets.iter().enumerate() {
+            let root = format!("document.querySelectorAll('[data-widget]')[{i}]");
+            if w["start"] == true {
+                b.eval(&format!(
+                    "({root}.querySelector('[data-start]').scrollIntoView({{block: 'center'}}), true)"
+                ))
+                .await;
+                b.eval(&format!("({root}.querySelector('[data-start]').click(), true)"))
+                    .await;
+            }
+            b.wait_for(
+                &format!("{root}.dataset.started === 'true'"),
+                &format!("{slug}: widget {i} ({}) to start", w["kind"]),
+            )
+            .await;
+            let stoppable = b
+                .eval(&format!(
+                    "[...{root}.querySelectorAll('[data-stop]')].filter((s) => !s.disabled && !s.hidden).length"
+                ))
+                .await;
+            if stoppable.as_u64() > Some(0) {
+                b.eval(&format!(
+                    "([...{root}.querySelectorAll('[data-stop]')].filter((s) => !s.disabled && !s.hidden).forEach((s) => s.click()), true)"
+                ))
+                .await;
+            }
+            wait_idle(&app).await;
+        }
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        let errors = b.script_errors().await;
+        assert!(errors.is_empty(), "{slug}: script errors: {errors:?}");
+        b.eval("(window.scrollTo(0, 0), true)").await;
+        b.screenshot(&format!("lesson-{slug}")).await;
+    }
+
+    // The phone: every lesson fits the width.
+    b.client.set_window_size(390, 844).await.unwrap();
+    for lesson in course.lessons() {
+        let slug = &lesson.slug;
+        b.client.goto(&format!("{}/lessons/{slug}", app.url)).await.unwrap();
+        b.wait_for(
+            "[...document.querySelectorAll('[data-widget]')].every((w) => w.dataset.mounted)",
+            &format!("{slug}: every widget to mount on the phone"),
+        )
+        .await;
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        let overflow: Value = b
+            .eval("document.documentElement.scrollWidth - document.documentElement.clientWidth")
+            .await;
+        if overflow.as_i64().unwrap() > 1 {
+            // Name the outermost elements that stick out, to say what to fix.
+            let culprits = b
+                .eval(
+                    "(() => { const w = document.documentElement.clientWidth + 1; \
+                     const clipped = (e) => { for (let p = e.parentElement; p; p = p.parentElement) \
+                     if (getComputedStyle(p).overflowX !== 'visible') return true; return false; }; \
+                     return [...document.querySelectorAll('body *')].filter((e) => e.getBoundingClientRect().right > w && \
+                     !clipped(e) && !(e.parentElement && e.parentElement.getBoundingClientRect().right > w)).slice(0, 5).map((e) => e.tagName + '.' + e.className + ' ' + \
+                     Math.round(e.getBoundingClientRect().width) + 'px'); })()",
+                )
+                .await;
+            b.screenshot(&format!("lesson-{slug}-phone")).await;
+            panic!("{slug}: the page scrolls sideways by {overflow} px on a phone: {culprits}");
+        }
+        let errors = b.script_errors().await;
+        assert!(errors.is_empty(), "{slug} (phone): script errors: {errors:?}");
+        b.screenshot(&format!("lesson-{slug}-phone")).await;
+    }
+
+    // The index shows the student's progress, computed by the server.
+    b.client.set_window_size(1280, 900).await.unwrap();
+    b.client.goto(&format!("{}/", app.url)).await.unwrap();
+    b.wait_for(
+        "!!document.querySelector('#course-progress progress')",
+        "the progress bar",
+    )
+    .await;
+    let read = b.eval("document.querySelectorAll('.lesson-status').length").await;
+    assert_eq!(read.as_u64(), Some(course.lessons().len() as u64));
+    let done = b
+        .eval("document.querySelectorAll('.lesson-item[data-done=\"true\"]').length")
+        .await;
+    assert!(
+        done.as_u64() > Some(0),
+        "lessons read with a finished job count as done"
+    );
+    b.screenshot("course-index-progress").await;
+    browser.close().await;
+    app.shutdown().await;
+}
