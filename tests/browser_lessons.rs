@@ -145,8 +145,7 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         tokio::time::sleep(Duration::from_millis(500)).await;
         let errors = b.script_errors().await;
         assert!(errors.is_empty(), "{slug}: script errors: {errors:?}");
-        b.eval("(window.scrollTo(0, 0), true)").await;
-        b.screenshot(&format!("lesson-{slug}")).await;
+        b.screenshot_scrolled(&format!("lesson-{slug}")).await;
     }
 
     // The phone: every lesson fits the width.
@@ -180,7 +179,7 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         }
         let errors = b.script_errors().await;
         assert!(errors.is_empty(), "{slug} (phone): script errors: {errors:?}");
-        b.screenshot(&format!("lesson-{slug}-phone")).await;
+        b.screenshot_scrolled(&format!("lesson-{slug}-phone")).await;
     }
 
     // The index shows the student's progress, computed by the server.

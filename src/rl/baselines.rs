@@ -99,11 +99,15 @@ impl Agent for ReactiveAgent {
 /// remembered side, so the robot slides around an obstacle instead of stopping where attraction
 /// and repulsion cancel (the local minimum). The side is chosen when an obstacle first comes
 /// within range (the side of the goal) and kept until the scan is clear again. The robot steers
-/// toward the total force and slows when it points away or an obstacle is close ahead.
+/// toward the total force and slows when it points away or an obstacle is close ahead. When the
+/// force points behind it turns in place, in one direction kept until the force is ahead again:
+/// re-deciding every step, a force pointing nearly straight back flips side as a return slips
+/// between two rays, and the robot twitched left-right on the spot until the time limit.
 #[derive(Default)]
 pub struct PotentialAgent {
     side: Option<f64>,
     goal: Option<[f64; 2]>,
+    turn: Option<f32>,
 }
 
 const POT_RANGE: f64 = 1.5;
@@ -115,6 +119,7 @@ impl Agent for PotentialAgent {
         if self.goal != Some(scan.goal) {
             self.goal = Some(scan.goal);
             self.side = None;
+            self.turn = None;
         }
         let e = scan.pose.bearing_error(scan.goal);
         let d = scan.pose.distance_to(scan.goal);
@@ -142,7 +147,12 @@ impl Agent for PotentialAgent {
         let front = scan.nearest_in_front(std::f64::consts::FRAC_PI_4).map_or(5.0, |x| x.1);
         let slow = ((front - 0.3) / 0.7).clamp(0.2, 1.0);
         action[0] = (phi.cos().max(0.0) * slow * (2.0 * d).min(1.0)) as f32;
-        action[1] = (2.0 * phi).clamp(-1.0, 1.0) as f32;
+        action[1] = if phi.cos() < 0.0 {
+            *self.turn.get_or_insert(if phi >= 0.0 { 1.0 } else { -1.0 })
+        } else {
+            self.turn = None;
+            (2.0 * phi).clamp(-1.0, 1.0) as f32
+        };
     }
 }
 
@@ -205,11 +215,21 @@ mod tests {
             evaluate_policy(a.as_mut(), id, &opts, 100, 1_000_000, 0).unwrap()
         };
         let (pot, rea, rnd) = (run("potential"), run("reactive"), run("random"));
-        assert!(pot.success_rate.unwrap() > 0.85, "{:?}", pot.success_rate);
-        assert!(pot.collision_rate.unwrap() < 0.05, "{:?}", pot.collision_rate);
-        assert!(rea.success_rate.unwrap() > 0.4, "{:?}", rea.success_rate);
+        // The room is crowded enough that reacting to the nearest return is clearly not enough
+        // (1,000 seeds: potential 91.3 % / 0 % collisions, reactive 38.1 % / 4.5 %).
+        assert!(pot.success_rate.unwrap() > 0.8, "{:?}", pot.success_rate);
+        assert!(pot.collision_rate.unwrap() < 0.02, "{:?}", pot.collision_rate);
+        assert!(rea.success_rate.unwrap() > 0.3, "{:?}", rea.success_rate);
+        assert!(pot.success_rate.unwrap() > rea.success_rate.unwrap() + 0.2);
         assert!(rnd.success_rate.unwrap() < 0.05);
         assert!(baseline("reactive", "ReachGoal-v1", 0).is_none());
+        // Starts facing away from the goal where, turning by the sign of the force each step, the
+        // potential controller twitched left-right in place for all 400 steps.
+        for seed in [1_000_002, 1_000_030, 1_000_036] {
+            let mut a = baseline("potential", id, 0).unwrap();
+            let r = evaluate_policy(a.as_mut(), id, &opts, 1, seed, 0).unwrap();
+            assert_eq!(r.success_rate, Some(1.0), "seed {seed}");
+        }
         assert!(baseline("potential", "CartPole-v1", 0).is_none());
     }
 }

@@ -110,6 +110,25 @@ impl Browser {
         path
     }
 
+    /// Saves the whole page one window at a time, top to bottom, as `<name>-01.png`, `<name>-02.png`…
+    /// (a long lesson does not fit one image a person can read).
+    pub async fn screenshot_scrolled(&self, name: &str) -> Vec<PathBuf> {
+        let height = self.eval("window.innerHeight").await.as_u64().unwrap_or(900).max(1);
+        let page = self.eval("document.documentElement.scrollHeight").await.as_u64().unwrap_or(0);
+        let mut paths = Vec::new();
+        let mut y = 0;
+        while y < page.max(1) {
+            self.eval(&format!("(window.scrollTo(0, {y}), true)")).await;
+            tokio::time::sleep(Duration::from_millis(150)).await;
+            let path = artifacts_dir().join(format!("{name}-{:02}.png", paths.len() + 1));
+            std::fs::write(&path, self.client.screenshot().await.unwrap()).unwrap();
+            paths.push(path);
+            y += height;
+        }
+        self.eval("(window.scrollTo(0, 0), true)").await;
+        paths
+    }
+
     /// Evaluates a JS expression and returns its value.
     pub async fn eval(&self, expr: &str) -> Value {
         self.client.execute(&format!("return ({expr});"), vec![]).await.unwrap()

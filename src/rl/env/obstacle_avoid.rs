@@ -7,12 +7,17 @@
 //!   The robot is a disc of radius [`ROBOT_RADIUS`] = 0.2 m.
 //! - **Start and goal** as ReachGoal's: `x, y` uniform in [-2, 2), `θ` uniform in [-π, π), goal
 //!   uniform in [3, 7)², from the env's RNG re-seeded by `reset(Some(seed))`.
-//! - **Obstacles** then 4 to 8 of them (uniform count), each a circle (radius in [0.3, 0.8) m) or an
-//!   axis-aligned box (width and height in [0.4, 1.4) m), with probability ½ each, centred at
-//!   `start + t·(goal - start) + s·n`, `t` uniform in [0.2, 0.8), `s` uniform in [-1.5, 1.5) m,
-//!   `n` the unit normal of the start–goal line. A candidate whose surface is nearer than
-//!   [`CLEAR_MARGIN`] = 0.7 m to the start or to the goal is redrawn (up to 50 times, then
-//!   dropped). Obstacles may overlap one another, never the start or the goal.
+//! - **Obstacles** then [`MIN_OBSTACLES`] = 8 to [`MAX_OBSTACLES`] = 12 of them (uniform count),
+//!   each a circle (radius in [0.3, 0.8) m) or an axis-aligned box (width and height in
+//!   [0.4, 1.4) m), with probability ½ each, centred at `start + t·(goal - start) + s·n`, `t`
+//!   uniform in [0.2, 0.8), `s` uniform in [-[`LATERAL`], [`LATERAL`]) = [-2, 2) m, `n` the unit
+//!   normal of the start–goal line. A candidate whose surface is nearer than [`CLEAR_MARGIN`] =
+//!   0.7 m to the start or to the goal is redrawn (up to 50 times, then dropped). Obstacles may
+//!   overlap one another, never the start or the goal. The band is wide and crowded on purpose:
+//!   obstacles strung along the start–goal line merge into one blob a controller simply drives
+//!   around (with 4–8 obstacles, `reactive` succeeds 98 % for `s` in [-0.5, 0.5), 71 % in
+//!   [-1.5, 1.5)), while a 4 m band of 8–12 leaves narrow gaps and dead ends, as in a furnished
+//!   room (`reactive` 38 %, `potential` 91 % on 1,000 seeds).
 //! - **Reset options** `{"start": [x, y, theta], "goal": [gx, gy]}` as ReachGoal's (the obstacles
 //!   are then placed between the given start and goal), and `{"obstacles": [...]}` in the
 //!   render-state format below, which replaces the random obstacles (`[]`: an empty arena).
@@ -23,7 +28,14 @@
 //!   arena wall along the ray, clamped to [`RANGE_MIN`] = 0.1 m, [`RANGE_MAX`] = 5 m (nothing
 //!   within 5 m reads 5 m, where ROS would report `inf`).
 //! - **Observation** `N + 5` values in a Box whose bounds every observation respects: the `N`
-//!   ranges divided by `range_max` (in [0, 1]); `min(d / 10, 1)` with `d` the distance to the goal;
+//!   ranges encoded as *nearness* [`nearness`]`(r) = min(1, 0.5 / (r + 0.1))` (in [0.098, 1],
+//!   within the Box's [0, 1]; ray order kept), i.e. `0.5 / (g + 0.3)` with `g = r - 0.2` the free
+//!   gap in front of the robot's edge: 1 when a return is within 0.2 m of the edge, 0.098 at
+//!   `range_max`. Inverse range spends the resolution where a decision depends on it (10 cm
+//!   change it by 0.12 at 0.5 m, by 0.003 at 4 m; `r / range_max` moves 0.02 everywhere), and an
+//!   empty ray reads near 0, so the network's input is large exactly where danger is; with the
+//!   plain `r / range_max` PPO learned the same room far less reliably (see
+//!   [`crate::rl::ppo::preset`]). Then `min(d / 10, 1)` with `d` the distance to the goal;
 //!   `cos e`, `sin e` with `e` the bearing of the goal in the robot frame (positive: to the left);
 //!   the last action's `v / 0.5` and `ω / 1.0` (in [-1, 1]; 0 after reset).
 //! - **Reward** as Part 6.3 teaches, each term dense or rare for a reason:
@@ -32,9 +44,14 @@
 //!   - time `-0.01` per step: favours short paths over dawdling;
 //!   - goal `+10` on the step that reaches the goal (`d < 0.3` m);
 //!   - collision `-10` on the step the robot touches an obstacle or a wall;
-//!   - nearness `-0.05·max(0, 1 - c / 0.5)` per step, with `c` the exact clearance between the
+//!   - nearness `-0.1·max(0, 1 - c / 0.5)` per step, with `c` the exact clearance between the
 //!     robot's edge and the nearest obstacle or wall: prices driving close to things *before* the
-//!     crash, a signal the rare `-10` alone does not give.
+//!     crash, a signal the rare `-10` alone does not give. Linear from 0 at 0.5 m of clearance to
+//!     -0.1 at contact (ten times the time penalty), so squeezing through a gap costs a little
+//!     and grazing a wall for a few steps costs about as much as a detour. With the `tuned` preset
+//!     on training seeds 0–6: at -0.05 PPO crashed up to 6.4 % of episodes on some seeds, at 0
+//!     up to 24 % (mean 10 %), here at most 0.8 %; a clearance of 1 m made it shy of gaps
+//!     (timeouts, success down to 73 % with the earlier preset).
 //! - **Termination** on success (`d < 0.3` m) or on collision (the robot's disc touches an
 //!   obstacle, or leaves the arena: `|x|` or `|y|` `> 10 - 0.2`). **Truncation** at 400 steps, by
 //!   the registry's [`super::TimeLimit`] (200 steps leave detours timing out).
@@ -64,6 +81,12 @@ pub const RANGE_MAX: f64 = 5.0;
 pub const DEFAULT_RAYS: usize = 16;
 /// Minimum distance from an obstacle's surface to the start and to the goal, in metres.
 pub const CLEAR_MARGIN: f64 = 0.7;
+/// Fewest obstacles a reset draws.
+pub const MIN_OBSTACLES: usize = 8;
+/// Most obstacles a reset draws.
+pub const MAX_OBSTACLES: usize = 12;
+/// Half-width of the band around the start–goal line the obstacles' centres are drawn in, in metres.
+pub const LATERAL: f64 = 2.0;
 
 const D_SCALE: f64 = 10.0;
 const PROGRESS_GAIN: f64 = 1.0;
@@ -71,7 +94,12 @@ const TIME_PENALTY: f64 = 0.01;
 const SUCCESS_BONUS: f64 = 10.0;
 const COLLISION_PENALTY: f64 = 10.0;
 const NEAR_CLEARANCE: f64 = 0.5;
-const NEAR_PENALTY: f64 = 0.05;
+const NEAR_PENALTY: f64 = 0.1;
+
+/// The observation's encoding of a LIDAR range `r` (m): nearness `min(1, 0.5 / (r + 0.1))`.
+pub fn nearness(r: f64) -> f64 {
+    (0.5 / (r + 0.1)).min(1.0)
+}
 
 /// An obstacle: a circle, or an axis-aligned box given by its centre and size.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -278,7 +306,7 @@ impl ObstacleAvoid {
 
     fn place_obstacles(&mut self, start: Pose, goal: [f64; 2]) {
         let rng = &mut self.rng;
-        let count = rng.random_range(4..=8);
+        let count = rng.random_range(MIN_OBSTACLES..=MAX_OBSTACLES);
         let (lx, ly) = (goal[0] - start.x, goal[1] - start.y);
         let len = lx.hypot(ly).max(1e-9);
         let (nx, ny) = (-ly / len, lx / len);
@@ -286,7 +314,7 @@ impl ObstacleAvoid {
         for _ in 0..count {
             for _ in 0..50 {
                 let t = rng.random_range(0.2..0.8);
-                let s = rng.random_range(-1.5..1.5);
+                let s = rng.random_range(-LATERAL..LATERAL);
                 let (x, y) = (start.x + t * lx + s * nx, start.y + t * ly + s * ny);
                 let o = if rng.random_bool(0.5) {
                     Obstacle::Circle {
@@ -314,7 +342,7 @@ impl ObstacleAvoid {
         let pose = self.pose.expect("reset");
         let d = pose.distance_to(self.goal);
         let e = pose.bearing_error(self.goal);
-        let values = self.ranges.iter().map(|r| r / RANGE_MAX).chain([
+        let values = self.ranges.iter().map(|&r| nearness(r)).chain([
             (d / D_SCALE).min(1.0),
             e.cos(),
             e.sin(),
@@ -546,7 +574,11 @@ mod tests {
             assert!(env.observation_space().contains_values(&obs));
             let (p, g) = env.state().unwrap();
             let n = env.obstacles().len();
-            assert!(n <= 8, "seed {seed}: {n}");
+            assert!(n <= MAX_OBSTACLES, "seed {seed}: {n}");
+            // The observation's first N values are the scan's ranges encoded as nearness.
+            for (o, r) in obs.iter().zip(env.ranges()) {
+                assert!((f64::from(*o) - nearness(*r)).abs() < 1e-6);
+            }
             for o in env.obstacles() {
                 assert!(o.distance(p.x, p.y) >= CLEAR_MARGIN && o.distance(g[0], g[1]) >= CLEAR_MARGIN);
             }

@@ -333,9 +333,17 @@ impl std::str::FromStr for Preset {
 /// lesson), so it gets the course's values.
 ///
 /// `tuned` for `ObstacleAvoid-v0` is ReachGoal-v1's with rollouts of 8 envs × 128 steps (its
-/// episodes run to 400 steps) and batches of 256. After 200k steps, on 1,000 evaluation episodes
-/// (seeds 1_000_000..): seed 0 90.7 % success / 8.9 % collisions, seed 1 86.6 % / 7.9 %, seed 2
-/// 67.1 % / 32.6 % (unstable across seeds); `potential` gets 98.4 % / 0 %, `reactive` 71.4 % / 3.3 %.
+/// episodes run to 400 steps), batches of 256, a longer horizon (`gamma=0.995`,
+/// `gae_lambda=0.98`: a detour around a wall pays off only many steps later) and the learning rate
+/// annealed (`lin_1e-3`). After 200k steps, on 1,000 evaluation episodes (seeds 1_000_000..),
+/// success / collisions: seed 0 96.2 % / 0.3 %, 1 96.5 % / 0.1 %, 2 84.4 % / 0.2 %, 3 97.7 % /
+/// 0.8 %, 4 98.3 % / 0.1 %, 5 99.1 % / 0.1 %, 6 92.6 % / 0.0 % (seeds 7–27: 82.5–99.1 %, ≤ 2.8 %);
+/// `potential` gets 91.3 % / 0 %, `reactive` 38.1 % / 4.5 %, `random` 0 % / 1.5 %
+/// (`bench/obstacle_avoid.sh`). On seeds 0–6 of the same env, the previous preset (constant 1e-3,
+/// `gamma=0.99`, `gae_lambda=0.95`) gave 77–90 % success (mean 85 %), adding only the longer
+/// horizon 81–98 % (mean 89 %); and with the env's old `r / range_max` LIDAR encoding this preset
+/// gets 78–95 % but up to 11.5 % collisions. `n_epochs=5` (97 % mean on seeds 0–13) collapsed
+/// on some of seeds 14–27 (12 %, 55 %); `clip_range=lin_0.2` and `gae_lambda=0.99` were less steady.
 pub fn preset(preset: Preset, env_id: &str) -> PpoConfig {
     let course = PpoConfig::default();
     match (preset, env_id) {
@@ -363,7 +371,9 @@ pub fn preset(preset: Preset, env_id: &str) -> PpoConfig {
             n_envs: 8,
             n_steps: 128,
             batch_size: 256,
-            learning_rate: Schedule::Constant(1e-3),
+            gamma: 0.995,
+            gae_lambda: 0.98,
+            learning_rate: Schedule::Linear { linear: 1e-3 },
             ..course
         },
         (Preset::Tuned, _) => course,
