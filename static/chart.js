@@ -368,7 +368,10 @@ export class LineChart {
     const right = 14;
     const plotH = H - top - bottom;
     const yt = niceTicks(ext.y0, ext.y1, Math.max(2, Math.floor(plotH / 42)));
-    const yText = yt.ticks.map((v) => fmt.num(v, 3));
+    // As many decimals as the tick step needs, so that neighbouring ticks never read the same.
+    const decimals = Math.max(0, Math.min(8, -Math.floor(Math.log10(yt.step) + 1e-9)));
+    const tickFormat = new Intl.NumberFormat('pt-BR', { minimumFractionDigits: decimals, maximumFractionDigits: decimals });
+    const yText = yt.ticks.map((v) => tickFormat.format(v));
     const left = Math.max(...yText.map((t) => t.length)) * 6.6 + (this.yLabel ? 26 : 12);
     const plotW = Math.max(10, W - left - right);
     const xt = niceTicks(ext.x0, ext.x1, Math.max(2, Math.floor(plotW / 65)));

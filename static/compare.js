@@ -123,7 +123,7 @@ class CompareWidget {
       this.picker.hidden = none;
       this.noJob.hidden = !none;
       this.noJob.textContent = none
-        ? `Você ainda não tem um treino de ${this.info.id}: a comparação vai sem a política treinada. Treine uma no playground (o preset tuned aprende mais rápido), espere terminar e aperte “Atualizar a lista”.`
+        ? `Você ainda não tem um treino de ${this.info.id}: a comparação vai sem a política treinada. Treine uma no playground (o preset ajustado aprende mais rápido), espere terminar e aperte “Atualizar a lista”.`
         : '';
       // Without the select the refresh button moves next to the note.
       if (none) this.noJob.append(' ', this.refreshButton);

@@ -13,17 +13,17 @@ const DATA_URL = '/static/data/curves.json';
 const READINGS = {
   rising: {
     color: '#007f5f',
-    verdict: 'Subindo: aprendendo ✅',
+    verdict: 'Subindo: aprendendo ✓',
     note: 'Leitura certa: o agente está melhorando. Deixe treinar e veja onde a curva vai parar.',
   },
   plateau: {
     color: '#0b5cad',
-    verdict: 'Platô: convergiu ✅',
+    verdict: 'Platô: convergiu ✓',
     note: 'Só é “convergiu” se o platô estiver perto do melhor possível (aqui, o máximo do ambiente). Um platô muito abaixo do máximo, ou no nível do agente ao acaso, é um agente travado, não convergido.',
   },
   falling: {
     color: '#b3261e',
-    verdict: 'Descendo: problema ❌',
+    verdict: 'Descendo: problema ✗',
     note: 'A política piorou depois de aprender: atualizações grandes demais a empurraram para longe. O que fazer: reduzir learning_rate (ou usar um schedule linear até 0), menos n_epochs, clip_range menor, target_kl; olhar train/approx_kl e train/clip_fraction; e guardar o melhor checkpoint, não só o último.',
   },
   noisy: {

@@ -13,7 +13,7 @@ const SEED = 0;
 
 /** The module's verdict: bands of the mean return, whatever the env. */
 export function moduleVerdict(mean) {
-  if (mean > 80) return 'EXCELENTE ✅';
+  if (mean > 80) return 'EXCELENTE ✓';
   if (mean > 50) return 'BOM';
   if (mean > 0) return 'MEDIANO';
   return 'RUIM';
@@ -142,7 +142,7 @@ class EvaluateWidget {
     const n = e.n_eval_episodes;
     const plots = el('div', { class: 'ev-plots' });
     this.result.replaceChildren(
-      el('h3', { text: `Treino #${id} em ${fmt.int(e.num_timesteps)} passos: ${n} episódios, sementes ${e.seed} a ${e.seed + n - 1}` }),
+      el('h3', { text: `Treino #${id}, modelo salvo com ${fmt.int(e.num_timesteps)} passos: ${n} episódios, sementes ${e.seed} a ${e.seed + n - 1}` }),
       factList(evaluationFacts(r, b)),
       this.verdict(r, b),
       el('h4', { text: `Os primeiros ${Math.min(n, MAX_TRAJECTORIES)} episódios, lado a lado` }),
@@ -184,7 +184,7 @@ class EvaluateWidget {
       if (Number.isFinite(threshold)) text += ` e o ambiente conta como resolvido com média ≥ ${fmt.num(threshold)} (reward_threshold)`;
       text += `. Por essa escala, ${fmt.num(r.mean_reward)} `;
       text += solved
-        ? 'está resolvido ✅.'
+        ? 'está resolvido ✓.'
         : Number.isFinite(threshold)
           ? `ainda não resolve o ambiente (faltam ${fmt.num(threshold - r.mean_reward)}).`
           : `está a ${fmt.num(max - r.mean_reward)} do máximo.`;

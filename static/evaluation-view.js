@@ -5,7 +5,7 @@
 import { studentJobs } from './api.js';
 import { LineChart, PALETTE } from './chart.js';
 import { envKind, TrajectoryView } from './robot.js';
-import { el, fmt, STATUS_LABELS } from './ui.js';
+import { el, fmt, STATUS_LABELS, presetName } from './ui.js';
 
 /** Episodes the pages ask the server to return step by step. */
 export const MAX_TRAJECTORIES = 5;
@@ -118,7 +118,7 @@ export const jobsWithModel = (envId) => studentJobs(envId, ['finished', 'stopped
 /** A job as an option of a select: "#12 · 50.000 passos · tuned · concluído em 15/12/26 14:03". */
 export function jobOption(job) {
   const when = fmt.date(job.finished_ms ?? job.created_ms);
-  const text = `#${job.id} · ${fmt.int(job.num_timesteps)} passos · ${job.preset ?? 'preset ?'} · ${STATUS_LABELS[job.status] ?? job.status} em ${when}`;
+  const text = `#${job.id} · ${fmt.int(job.num_timesteps)} passos · preset ${presetName(job.preset)} · ${STATUS_LABELS[job.status] ?? job.status} em ${when}`;
   return el('option', { value: job.id, text });
 }
 

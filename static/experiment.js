@@ -7,7 +7,7 @@
 import { api, envCatalog } from './api.js';
 import { LineChart, PALETTE } from './chart.js';
 import { pageMetrics } from './live.js';
-import { el, fmt, isActive, statusBadge, STATUS_LABELS } from './ui.js';
+import { el, fmt, isActive, statusBadge, STATUS_LABELS, presetName } from './ui.js';
 
 /** STATUS_LABELS for more than one job. */
 const STATUS_PLURALS = { finished: 'concluídos', stopped: 'parados', failed: 'falharam', interrupted: 'interrompidos' };
@@ -108,7 +108,7 @@ class Experiment {
     this.intro = el(
       'p',
       { class: 'xp-intro' },
-      `${n} treinos de ${this.env}, preset ${this.preset}, que só diferem em `,
+      `${n} treinos de ${this.env}, preset ${presetName(this.preset)} (${this.preset}), que só diferem em `,
       el('code', { text: this.parameter }),
       ` (${values}); ${steps} passos cada.`,
     );

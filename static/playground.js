@@ -3,12 +3,11 @@
 // data-controls>` placeholders (see src/course/widget.rs).
 
 import { api, ApiError, envCatalog } from './api.js';
-import { connectionNote, el, fmt, isActive, perFrame, statusSentence, wideScreen } from './ui.js';
+import { connectionNote, el, fmt, isActive, perFrame, statusSentence, wideScreen, PRESET_LABELS } from './ui.js';
 import { ALL_CONTROLS, TrainingView } from './training.js';
 
 /** PpoConfig's `Schedule` fields: a number, or `{"linear": initial}` decaying to 0. */
 const SCHEDULES = new Set(['learning_rate', 'clip_range']);
-const PRESET_LABELS = { course: 'curso (padrões do SB3)', tuned: 'ajustado para o ambiente' };
 const DEFAULT_TIMESTEPS = 100000;
 
 const asSchedule = (v) => (v && typeof v === 'object' && 'linear' in v ? { mode: 'linear', value: v.linear } : { mode: 'constant', value: v });
@@ -376,6 +375,9 @@ class Playground {
     } else if (event.type === 'progress') {
       job.num_timesteps = event.record['time/total_timesteps'];
       this.renderSoon();
+    } else if (event.type === 'model') {
+      job.saved_timesteps = event.num_timesteps;
+      this.render();
     } else if (event.type === 'evaluation' && event.final) {
       const r = event.result;
       const b = event.baseline;

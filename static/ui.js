@@ -39,7 +39,7 @@ export const fmt = {
     return new Intl.NumberFormat(LOCALE, { maximumFractionDigits: Math.min(decimals, 8) }).format(x);
   },
   /** 0.953 → "95,3 %". */
-  pct: (x) => (Number.isFinite(x) ? `${new Intl.NumberFormat(LOCALE, { maximumFractionDigits: 1 }).format(x * 100)} %` : '—'),
+  pct: (x) => (Number.isFinite(x) ? `${new Intl.NumberFormat(LOCALE, { maximumFractionDigits: 1 }).format(x * 100)}\u00a0%` : '—'),
   date: (ms) => (Number.isFinite(ms) ? dateFormat.format(new Date(ms)) : '—'),
   bytes(n) {
     if (!Number.isFinite(n)) return '—';
@@ -62,6 +62,10 @@ export const fmt = {
 };
 
 /** The job statuses, as the API names them, in Portuguese. */
+/** The presets as the pages name them; the API's names (`course`, `tuned`) follow in brackets. */
+export const PRESET_LABELS = { course: 'curso (padrões do SB3)', tuned: 'ajustado para o ambiente' };
+export const presetName = (preset) => ({ course: 'curso', tuned: 'ajustado' })[preset] ?? preset ?? 'preset ?';
+
 export const STATUS_LABELS = {
   queued: 'na fila',
   running: 'treinando',
@@ -81,7 +85,11 @@ export function statusBadge(status, queuePosition) {
 }
 
 /** One sentence about where a job stands, for a status line. */
-export function statusSentence({ status, queue_position: queuePosition, error, num_timesteps: done, total_timesteps: total }) {
+/**
+ * The status line of a job. `saved_timesteps`, when known (the `model` event), is the step count of
+ * the saved model: on a stop it includes the rollout under way, which the last update does not.
+ */
+export function statusSentence({ status, queue_position: queuePosition, error, num_timesteps: done, total_timesteps: total, saved_timesteps: saved }) {
   const steps = Number.isFinite(done) && Number.isFinite(total) ? `${fmt.int(done)} de ${fmt.int(total)} passos` : '';
   switch (status) {
     case 'queued':
@@ -92,6 +100,7 @@ export function statusSentence({ status, queue_position: queuePosition, error, n
     case 'finished':
       return steps ? `Concluído: ${fmt.int(done)} passos.` : 'Concluído.';
     case 'stopped':
+      if (Number.isFinite(saved)) return `Parado: o modelo guardado treinou ${fmt.int(saved)} passos.`;
       return `Parado${Number.isFinite(done) ? ` em ${fmt.int(done)} passos` : ''}; o modelo treinado até ali foi guardado.`;
     case 'failed':
       return `O treino falhou: ${error || 'erro desconhecido'}.`;

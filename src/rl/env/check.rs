@@ -112,7 +112,7 @@ fn describe(code: &str) -> &'static str {
         "action_space" => "o espaço de ações é bem formado e dá para sortear ações dele",
         "observation_space_bounds" => "os limites do espaço de observações fazem sentido",
         "action_space_bounds" => "o espaço de ações contínuo é limitado, simétrico e em [-1, 1]",
-        "step_before_reset" => "step() antes de reset() devolve um erro, sem panic",
+        "step_before_reset" => "step() antes de reset() devolve um erro, sem derrubar o programa",
         "reset" => "reset() funciona",
         "reset_obs_length" => "reset() preenche a observação inteira, do tamanho declarado",
         "reset_obs_finite" => "a observação de reset() não tem NaN nem infinito",

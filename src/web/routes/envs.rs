@@ -9,7 +9,7 @@ use axum::Router;
 use serde::Serialize;
 
 use crate::rl::baselines::baselines_for;
-use crate::rl::env::check::{check_env, CheckReport};
+use crate::rl::env::check::{check_env, Finding};
 use crate::rl::env::{self, EnvError, MakeOptions};
 use crate::rl::ppo::config::{ParamHelp, PARAMS};
 use crate::rl::ppo::{preset, PpoConfig, Preset};
@@ -83,10 +83,16 @@ pub struct EnvCatalog {
 /// `GET /api/envs/{id}/check`'s body: the report, and the same as text (what the CLI prints).
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct CheckView {
-    #[serde(flatten)]
-    #[schema(value_type = Object)]
-    pub report: CheckReport,
-    /// One line per check, in Portuguese.
+    pub env_id: String,
+    /// `{"check", "message"}`: problems that break training or hide bugs.
+    #[schema(value_type = Vec<Object>)]
+    pub errors: Vec<Finding>,
+    /// `{"check", "message"}`: things that work but are likely to hurt learning.
+    #[schema(value_type = Vec<Object>)]
+    pub warnings: Vec<Finding>,
+    /// Codes of the checks that found nothing, in the order they ran.
+    pub passed: Vec<String>,
+    /// One line per check, in Portuguese, then the verdict (what `reforco check-env` prints).
     pub text: String,
 }
 
@@ -101,7 +107,10 @@ impl EnvCatalog {
                 let report = check_env(e.as_mut());
                 Ok(CheckView {
                     text: report.to_text(),
-                    report,
+                    env_id: report.env_id,
+                    errors: report.errors,
+                    warnings: report.warnings,
+                    passed: report.passed,
                 })
             })
             .collect::<Result<_, EnvError>>()?;
