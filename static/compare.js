@@ -5,7 +5,7 @@
 // (src/course/widget.rs).
 
 import { api, envCatalog } from './api.js';
-import { jobOption, jobsWithModel, MAX_TRAJECTORIES, meanStd, trajectoryComparison } from './evaluation-view.js';
+import { reloadJobOptions, MAX_TRAJECTORIES, meanStd, trajectoryComparison } from './evaluation-view.js';
 import { el, fmt } from './ui.js';
 
 /** The API's defaults for POST /api/envs/{env}/compare. */
@@ -113,11 +113,8 @@ class CompareWidget {
   async refresh() {
     this.error.hidden = true;
     this.refreshButton.disabled = true;
-    const keep = this.select.value;
     try {
-      const jobs = await jobsWithModel(this.info.id);
-      this.select.replaceChildren(...jobs.map(jobOption));
-      if (jobs.some((j) => String(j.id) === keep)) this.select.value = keep;
+      const jobs = await reloadJobOptions(this.select, this.info.id);
       const none = jobs.length === 0;
       this.select.disabled = none;
       this.picker.hidden = none;

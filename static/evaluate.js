@@ -4,7 +4,7 @@
 // Mounted on `<div class="widget evaluate" data-env data-n-eval-episodes>` (src/course/widget.rs).
 
 import { api, envCatalog } from './api.js';
-import { evaluationFacts, factList, jobOption, jobsWithModel, MAX_TRAJECTORIES, trajectoryComparison } from './evaluation-view.js';
+import { evaluationFacts, factList, reloadJobOptions, MAX_TRAJECTORIES, trajectoryComparison } from './evaluation-view.js';
 import { el, fmt } from './ui.js';
 
 /** SB3's evaluate_policy default, and the API's. */
@@ -87,11 +87,8 @@ class EvaluateWidget {
   async refresh() {
     this.error.hidden = true;
     this.refreshButton.disabled = true;
-    const keep = this.select.value;
     try {
-      const jobs = await jobsWithModel(this.info.id);
-      this.select.replaceChildren(...jobs.map(jobOption));
-      if (jobs.some((j) => String(j.id) === keep)) this.select.value = keep;
+      const jobs = await reloadJobOptions(this.select, this.info.id);
       const none = jobs.length === 0;
       this.picker.hidden = none;
       this.evalButton.disabled = none;

@@ -115,6 +115,15 @@ export function plotTrajectories(parent, envId, trajectories, { title = '' } = {
  */
 export const jobsWithModel = (envId) => studentJobs(envId, ['finished', 'stopped']);
 
+/** Fills `select` with the student's jobs with a model on `envId`, keeping the chosen one; answers the jobs. */
+export async function reloadJobOptions(select, envId) {
+  const keep = select.value;
+  const jobs = await jobsWithModel(envId);
+  select.replaceChildren(...jobs.map(jobOption));
+  if (jobs.some((j) => String(j.id) === keep)) select.value = keep;
+  return jobs;
+}
+
 /** A job as an option of a select: "#12 · 50.000 passos · tuned · concluído em 15/12/26 14:03". */
 export function jobOption(job) {
   const when = fmt.date(job.finished_ms ?? job.created_ms);

@@ -7,7 +7,7 @@
 import { api, envCatalog } from './api.js';
 import { LineChart, PALETTE } from './chart.js';
 import { pageMetrics } from './live.js';
-import { el, fmt, isActive, statusBadge, STATUS_LABELS, presetName } from './ui.js';
+import { el, fmt, isActive, statusBadge, STATUS_LABELS, presetName, widgetMemory } from './ui.js';
 
 /** STATUS_LABELS for more than one job. */
 const STATUS_PLURALS = { finished: 'concluídos', stopped: 'parados', failed: 'falharam', interrupted: 'interrompidos' };
@@ -17,24 +17,7 @@ const SERVER_DEFAULT_TIMESTEPS = 100000;
 /** Polls of a job's metrics after it has ended: its last records reach the store a moment later. */
 const SETTLE_POLLS = 2;
 
-const memory = {
-  key: (index) => `reforco:experiment:${window.location.pathname}:${index}`,
-  get(index) {
-    try {
-      return JSON.parse(window.localStorage.getItem(this.key(index)));
-    } catch {
-      return null;
-    }
-  },
-  set(index, value) {
-    try {
-      if (value === null) window.localStorage.removeItem(this.key(index));
-      else window.localStorage.setItem(this.key(index), JSON.stringify(value));
-    } catch {
-      // Private windows may refuse storage; the experiment works without it.
-    }
-  },
-};
+const memory = widgetMemory('experiment');
 
 /** A value as the placeholder writes it (JSON, e.g. `0.0003` or `{"linear":0.001}`). */
 function parseValue(token) {

@@ -3,7 +3,7 @@
 // data-controls>` placeholders (see src/course/widget.rs).
 
 import { api, ApiError, envCatalog } from './api.js';
-import { connectionNote, el, fmt, isActive, perFrame, statusSentence, wideScreen, PRESET_LABELS } from './ui.js';
+import { connectionNote, el, fmt, isActive, perFrame, statusSentence, wideScreen, PRESET_LABELS, widgetMemory } from './ui.js';
 import { ALL_CONTROLS, TrainingView } from './training.js';
 
 /** PpoConfig's `Schedule` fields: a number, or `{"linear": initial}` decaying to 0. */
@@ -12,25 +12,7 @@ const DEFAULT_TIMESTEPS = 100000;
 
 const asSchedule = (v) => (v && typeof v === 'object' && 'linear' in v ? { mode: 'linear', value: v.linear } : { mode: 'constant', value: v });
 
-/** Remembers the last job of each playground, so a reload finds it again. */
-const memory = {
-  key: (index) => `reforco:playground:${window.location.pathname}:${index}`,
-  get(index) {
-    try {
-      return JSON.parse(window.localStorage.getItem(this.key(index)));
-    } catch {
-      return null;
-    }
-  },
-  set(index, value) {
-    try {
-      if (value === null) window.localStorage.removeItem(this.key(index));
-      else window.localStorage.setItem(this.key(index), JSON.stringify(value));
-    } catch {
-      // Private windows may refuse storage; the playground works without it.
-    }
-  },
-};
+const memory = widgetMemory('playground');
 
 let mounted = 0;
 

@@ -136,3 +136,28 @@ export function perFrame(fn) {
 }
 
 export const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+
+/**
+ * What a widget remembers across reloads (its jobs), per page and per widget `index`, under
+ * `reforco:<kind>:<path>:<index>` in localStorage.
+ */
+export function widgetMemory(kind) {
+  const key = (index) => `reforco:${kind}:${window.location.pathname}:${index}`;
+  return {
+    get(index) {
+      try {
+        return JSON.parse(window.localStorage.getItem(key(index)));
+      } catch {
+        return null;
+      }
+    },
+    set(index, value) {
+      try {
+        if (value === null) window.localStorage.removeItem(key(index));
+        else window.localStorage.setItem(key(index), JSON.stringify(value));
+      } catch {
+        // Private windows may refuse storage; the widget works without it.
+      }
+    },
+  };
+}

@@ -114,7 +114,11 @@ impl Browser {
     /// (a long lesson does not fit one image a person can read).
     pub async fn screenshot_scrolled(&self, name: &str) -> Vec<PathBuf> {
         let height = self.eval("window.innerHeight").await.as_u64().unwrap_or(900).max(1);
-        let page = self.eval("document.documentElement.scrollHeight").await.as_u64().unwrap_or(0);
+        let page = self
+            .eval("document.documentElement.scrollHeight")
+            .await
+            .as_u64()
+            .unwrap_or(0);
         let mut paths = Vec::new();
         let mut y = 0;
         while y < page.max(1) {
