@@ -52,6 +52,8 @@ export async function mountCompare(root) {
   if (!widget.wantsTrained) return;
   // The jobs listed are the student's: another name, other jobs.
   window.addEventListener('reforco:user', () => widget.refresh());
+  // A job trained higher up the page becomes choosable as soon as it ends.
+  window.addEventListener('reforco:job-ended', () => widget.refresh());
   await widget.refresh();
 }
 

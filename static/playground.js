@@ -353,6 +353,7 @@ class Playground {
       job.queue_position = event.queue_position;
       job.error = event.error ?? null;
       this.checkpoints?.refresh(job);
+      if (event.status === 'finished' || event.status === 'stopped') window.dispatchEvent(new CustomEvent('reforco:job-ended'));
       this.render();
     } else if (event.type === 'progress') {
       job.num_timesteps = event.record['time/total_timesteps'];
