@@ -6,13 +6,13 @@
 
 import { api, envCatalog } from './api.js';
 import { reloadJobOptions, MAX_TRAJECTORIES, meanStd, trajectoryComparison } from './evaluation-view.js';
-import { el, fmt } from './ui.js';
+import { el, fmt, policyName } from './ui.js';
 
 /** The API's defaults for POST /api/envs/{env}/compare. */
 const DEFAULT_EPISODES = 100;
 const DEFAULT_SEED = 1000000;
 
-/** The same, inside a sentence. */
+/** The policies inside a sentence, with their articles. */
 const POLICY_PHRASES = {
   random: 'a política ao acaso (random)',
   reactive: 'o controlador reativo (reactive)',
@@ -24,19 +24,12 @@ const POLICY_PHRASES = {
 /** "a, b e c". */
 const listPt = (items) => (items.length < 2 ? items.join('') : `${items.slice(0, -1).join(', ')} e ${items[items.length - 1]}`);
 
-const POLICY_NAMES = {
-  random: 'Ao acaso',
-  reactive: 'Reativa',
-  potential: 'Campo potencial',
-  proportional: 'Proporcional',
-  'proportional-reverse': 'Proporcional com ré',
-};
-
 /** How a policy of the request (or of the answer: `job:12`) reads in the page. */
 function policyLabel(name) {
   const job = /^job:(\d+)$/.exec(name);
   if (job) return `Sua política treinada (#${job[1]})`;
-  return POLICY_NAMES[name] ? `${POLICY_NAMES[name]} (${name})` : name;
+  const label = policyName(name);
+  return label.charAt(0).toUpperCase() + label.slice(1);
 }
 
 let mounted = 0;

@@ -8,8 +8,8 @@
 // compact JSON printer.
 
 import { api, ApiError, envCatalog, finishedJobs } from './api.js';
-import { el, fmt, sleep } from './ui.js';
-import { EnvView } from './robot.js';
+import { el, fmt, sleep, policyName } from './ui.js';
+import { envKind, EnvView } from './robot.js';
 
 // ---- Sessions ---------------------------------------------------------------------------------
 
@@ -76,17 +76,10 @@ const isGone = (error) => error instanceof ApiError && error.code === 'session_n
 
 // ---- Policies ---------------------------------------------------------------------------------
 
-export const POLICY_LABELS = {
-  random: 'aleatória (random)',
-  proportional: 'controlador proporcional (proportional)',
-  'proportional-reverse': 'proporcional com ré (proportional-reverse)',
-  reactive: 'reativa, desvia pelo LIDAR (reactive)',
-  potential: 'campo potencial (potential)',
-};
 
 /** `<option>`s for a policy select: `names` (baselines), then an optgroup of trained jobs. */
 export function policyOptions(names, jobs) {
-  const options = names.map((name) => el('option', { value: name, text: POLICY_LABELS[name] || name }));
+  const options = names.map((name) => el('option', { value: name, text: policyName(name) }));
   if (jobs.length) {
     options.push(
       el(
@@ -107,8 +100,8 @@ export const policyBody = (value) =>
 
 // ---- Wording ----------------------------------------------------------------------------------
 
-const isCartPole = (envId) => envId.startsWith('CartPole');
-const isRobot = (envId) => envId.startsWith('ReachGoal') || envId.startsWith('ObstacleAvoid');
+const isCartPole = (envId) => envKind(envId) === 'cartpole';
+const isRobot = (envId) => envKind(envId) === 'robot';
 const MAX_LINEAR = 0.5;
 const MAX_ANGULAR = 1.0;
 const clip = (x) => Math.max(-1, Math.min(1, x));

@@ -66,6 +66,18 @@ export const fmt = {
 export const PRESET_LABELS = { course: 'curso (padrões do SB3)', tuned: 'ajustado para o ambiente' };
 export const presetName = (preset) => ({ course: 'curso', tuned: 'ajustado' })[preset] ?? preset ?? 'preset ?';
 
+/** The baseline controllers as the pages name them. */
+const POLICY_NAMES = {
+  random: 'ao acaso',
+  proportional: 'controlador proporcional',
+  'proportional-reverse': 'proporcional com ré',
+  reactive: 'reativa, desvia pelo LIDAR',
+  potential: 'campo potencial',
+};
+
+/** `potential` → "campo potencial (potential)"; a name the pages do not know stays as it is. */
+export const policyName = (name) => (POLICY_NAMES[name] ? `${POLICY_NAMES[name]} (${name})` : name);
+
 export const STATUS_LABELS = {
   queued: 'na fila',
   running: 'treinando',

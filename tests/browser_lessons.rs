@@ -96,9 +96,16 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         assert_eq!(widgets.len(), lesson.widgets.len(), "{slug}: {widgets:?}");
         for (i, w) in widgets.iter().enumerate() {
             assert_eq!(w["mounted"], "true", "{slug}: widget {i} did not mount: {w}");
-            let named = w["envs"]
-                .as_str()
-                .map_or_else(|| vec![w["env"].as_str().unwrap()], |e| e.split(' ').collect());
+            let named: Vec<&str> = match (w["envs"].as_str(), w["env"].as_str()) {
+                (Some(envs), _) => envs.split(' ').collect(),
+                (None, Some(env)) => vec![env],
+                (None, None) => Vec::new(),
+            };
+            assert_eq!(
+                named,
+                lesson.widgets[i].envs(),
+                "{slug}: widget {i} names the lesson's envs"
+            );
             for env in named {
                 assert!(
                     env_ids.iter().any(|e| e == env),

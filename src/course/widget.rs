@@ -64,29 +64,27 @@ impl Widget {
         match self {
             Widget::Playground(w) => w.render(),
             Widget::Stepper(w) => Placeholder::new("stepper", "o passo a passo de", w.env)
-                .attr("seed", w.seed)
+                .attr_opt("seed", w.seed)
                 .attr("show-spaces", w.show_spaces)
                 .render(),
             Widget::CheckEnv(w) => Placeholder::new("check-env", "a verificação de", w.envs[0])
                 .attr("envs", join(&w.envs))
                 .render(),
-            Widget::Curves(_) => {
-                Placeholder::new("curves", "as curvas de aprendizado de", EnvId("CartPole-v1")).render()
-            }
+            Widget::Curves(_) => Placeholder::new("curves", "as curvas de aprendizado", None).render(),
             Widget::Evaluate(w) => Placeholder::new("evaluate", "a avaliação de", w.env)
-                .attr("n-eval-episodes", w.n_eval_episodes)
+                .attr_opt("n-eval-episodes", w.n_eval_episodes)
                 .render(),
             Widget::Ros2(w) => Placeholder::new("ros2", "as mensagens ROS 2 de", w.env).render(),
             Widget::Experiment(w) => Placeholder::new("experiment", "o experimento com", w.env)
                 .attr("preset", w.preset_name())
                 .attr("parameter", &w.parameter)
                 .attr("values", join(&w.values))
-                .attr("total-timesteps", w.total_timesteps)
+                .attr_opt("total-timesteps", w.total_timesteps)
                 .render(),
             Widget::Compare(w) => Placeholder::new("compare", "a comparação de políticas em", w.env)
                 .attr("policies", w.policies.join(" "))
-                .attr("n-eval-episodes", w.n_eval_episodes)
-                .attr("seed", w.seed)
+                .attr_opt("n-eval-episodes", w.n_eval_episodes)
+                .attr_opt("seed", w.seed)
                 .render(),
         }
     }
@@ -115,52 +113,36 @@ fn join<T: std::fmt::Display>(items: &[T]) -> String {
 #[template(path = "widgets/placeholder.html")]
 struct Placeholder {
     kind: &'static str,
-    /// What the fallback says is loading, before the env id.
+    /// What the fallback says is loading (followed by the env id, if any).
     what: &'static str,
-    env: EnvId,
+    env: Option<EnvId>,
     attrs: Vec<(&'static str, String)>,
 }
 
 impl Placeholder {
-    fn new(kind: &'static str, what: &'static str, env: EnvId) -> Self {
+    fn new(kind: &'static str, what: &'static str, env: impl Into<Option<EnvId>>) -> Self {
         Self {
             kind,
             what,
-            env,
+            env: env.into(),
             attrs: Vec::new(),
         }
     }
 
-    /// Adds `data-{name}` when the option has a value.
-    fn attr(mut self, name: &'static str, value: impl AttrValue) -> Self {
-        if let Some(v) = value.attr_value() {
-            self.attrs.push((name, v));
-        }
+    /// Adds `data-{name}`.
+    fn attr(mut self, name: &'static str, value: impl std::fmt::Display) -> Self {
+        self.attrs.push((name, value.to_string()));
         self
     }
-}
 
-/// How an option is written in a `data-` attribute; `None` leaves the attribute out.
-trait AttrValue {
-    fn attr_value(&self) -> Option<String>;
-}
-
-impl<T: std::fmt::Display> AttrValue for Option<T> {
-    fn attr_value(&self) -> Option<String> {
-        self.as_ref().map(ToString::to_string)
+    /// Adds `data-{name}` when the option is set.
+    fn attr_opt(self, name: &'static str, value: Option<impl std::fmt::Display>) -> Self {
+        match value {
+            Some(v) => self.attr(name, v),
+            None => self,
+        }
     }
 }
-
-macro_rules! display_attr {
-    ($($t:ty),*) => {$(
-        impl AttrValue for $t {
-            fn attr_value(&self) -> Option<String> {
-                Some(self.to_string())
-            }
-        }
-    )*};
-}
-display_attr!(String, &String, &str, bool, u64, usize, std::num::NonZeroU64);
 
 /// The parts of the playground a lesson can show; all by default.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]

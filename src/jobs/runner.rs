@@ -163,10 +163,7 @@ impl FrameStreamer {
     fn new(env_id: &str, seed: u64) -> Result<FrameStreamer, String> {
         let env = make(env_id, &MakeOptions::default()).map_err(|e| e.to_string())?;
         let obs = vec![0.0; env.observation_space().flat_dim()];
-        let act_dim = match env.action_space() {
-            crate::rl::space::Space::Discrete { .. } => 1,
-            s => s.flat_dim(),
-        };
+        let act_dim = env.action_space().flat_dim();
         Ok(FrameStreamer {
             env,
             obs,

@@ -110,10 +110,7 @@ pub fn evaluate_policy(
 ) -> Result<EvalResult, EnvError> {
     let mut env = make(env_id, options)?;
     let obs_dim = env.observation_space().flat_dim();
-    let act_dim = match env.action_space() {
-        Space::Discrete { .. } => 1,
-        s => s.flat_dim(),
-    };
+    let act_dim = env.action_space().flat_dim();
     let discrete = matches!(env.action_space(), Space::Discrete { .. });
     let mut obs = vec![0.0f32; obs_dim];
     let mut action = vec![0.0f32; act_dim];

@@ -4,11 +4,10 @@
 //! thread, never on tokio's workers.
 
 use std::path::{Path, PathBuf};
-
-use axum::http::StatusCode;
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
 
+use axum::http::StatusCode;
 use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
 use crate::jobs::{spawn_store_writer, Limits, LocalRunner, PersistSink, Pool};

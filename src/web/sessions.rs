@@ -6,7 +6,9 @@
 //! student made. Each owner keeps at most [`MAX_PER_OWNER`] (the oldest gives way to a new one),
 //! the server at most [`MAX_SESSIONS`], and a session unused for [`IDLE`] is dropped.
 
+use std::collections::hash_map::Entry;
 use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -120,8 +122,8 @@ impl Session {
                 let env_id = self.env.id().to_string();
                 let seed = self.seed;
                 let agent = match self.agents.entry(name.to_string()) {
-                    std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                    std::collections::hash_map::Entry::Vacant(e) => e.insert(
+                    Entry::Occupied(e) => e.into_mut(),
+                    Entry::Vacant(e) => e.insert(
                         baseline(name, &env_id, seed)
                             .ok_or_else(|| SessionError::UnknownPolicy(name.to_string(), env_id.clone()))?,
                     ),
@@ -204,26 +206,17 @@ fn parse_action(space: &Space, value: &Value, out: &mut [f32]) -> Result<(), Ses
     }
 }
 
-/// Every open session.
+/// Every open session, by id.
 #[derive(Default)]
 pub struct Sessions {
-    inner: Mutex<Inner>,
-}
-
-#[derive(Default)]
-struct Inner {
-    sessions: HashMap<u64, Session>,
+    sessions: Mutex<HashMap<u64, Session>>,
 }
 
 impl Sessions {
     /// Opens a session on `env_id` for `owner`, reset with `seed`.
     pub fn create(&self, owner: &str, env_id: &str, seed: u64, with_ros2: bool) -> Result<SessionView, SessionError> {
         let env = make(env_id, &MakeOptions::default())?;
-        let obs_dim = env.observation_space().flat_dim();
-        let act_dim = match env.action_space() {
-            Space::Discrete { .. } => 1,
-            s => s.flat_dim(),
-        };
+        let (obs_dim, act_dim) = (env.observation_space().flat_dim(), env.action_space().flat_dim());
         let mut session = Session {
             owner: owner.to_string(),
             env,
@@ -239,32 +232,31 @@ impl Sessions {
             used: Instant::now(),
         };
         session.reset(seed)?;
-        let mut inner = self.inner.lock().expect("sessions lock");
+        let mut sessions = self.sessions.lock().expect("sessions lock");
         let now = Instant::now();
-        inner.sessions.retain(|_, s| now.duration_since(s.used) < IDLE);
-        let mine: Vec<(Instant, u64)> = inner
-            .sessions
+        sessions.retain(|_, s| now.duration_since(s.used) < IDLE);
+        let mine: Vec<(Instant, u64)> = sessions
             .iter()
             .filter(|(_, s)| s.owner == owner)
             .map(|(id, s)| (s.used, *id))
             .collect();
         if mine.len() >= MAX_PER_OWNER {
             if let Some((_, oldest)) = mine.into_iter().min() {
-                inner.sessions.remove(&oldest);
+                sessions.remove(&oldest);
             }
         }
-        if inner.sessions.len() >= MAX_SESSIONS {
+        if sessions.len() >= MAX_SESSIONS {
             return Err(SessionError::Full);
         }
         // Random ids (53 bits, exact in JavaScript): one student cannot guess another's session.
         let id = loop {
             let id = rand::random::<u64>() >> 11;
-            if id != 0 && !inner.sessions.contains_key(&id) {
+            if id != 0 && !sessions.contains_key(&id) {
                 break id;
             }
         };
         let view = session.view(id);
-        inner.sessions.insert(id, session);
+        sessions.insert(id, session);
         Ok(view)
     }
 
@@ -284,9 +276,8 @@ impl Sessions {
 
     /// The env id of session `id`.
     pub fn env_id(&self, id: u64) -> Result<String, SessionError> {
-        let inner = self.inner.lock().expect("sessions lock");
-        inner
-            .sessions
+        let sessions = self.sessions.lock().expect("sessions lock");
+        sessions
             .get(&id)
             .map(|s| s.env.id().to_string())
             .ok_or(SessionError::NotFound(id))
@@ -294,7 +285,7 @@ impl Sessions {
 
     /// Closes session `id`; closing one that is gone is not an error.
     pub fn close(&self, id: u64) {
-        self.inner.lock().expect("sessions lock").sessions.remove(&id);
+        self.sessions.lock().expect("sessions lock").remove(&id);
     }
 
     fn with(
@@ -302,16 +293,53 @@ impl Sessions {
         id: u64,
         f: impl FnOnce(&mut Session) -> Result<(), SessionError>,
     ) -> Result<SessionView, SessionError> {
-        let mut inner = self.inner.lock().expect("sessions lock");
-        let s = inner.sessions.get_mut(&id).ok_or(SessionError::NotFound(id))?;
+        let mut sessions = self.sessions.lock().expect("sessions lock");
+        let s = sessions.get_mut(&id).ok_or(SessionError::NotFound(id))?;
         s.used = Instant::now();
         f(s)?;
         Ok(s.view(id))
     }
 }
 
-/// Shared by the routes.
-pub type SharedSessions = Arc<Sessions>;
+/// A trained policy loaded for sessions, and which job file it came from.
+#[derive(Clone)]
+pub struct CachedPolicy {
+    pub env_id: String,
+    pub path: PathBuf,
+    pub policy: Arc<ActorCritic>,
+    /// The job had ended for good (finished or failed): it will write no newer file.
+    pub settled: bool,
+}
+
+/// Trained policies loaded for sessions, by job, so that a policy stepping a session ten times a
+/// second is read from disk once. A settled job's entry is used as is; for a job that may still
+/// write files the store names its newest one each time, and the entry serves while it is that one.
+#[derive(Default)]
+pub struct PolicyCache {
+    jobs: Mutex<HashMap<i64, CachedPolicy>>,
+}
+
+impl PolicyCache {
+    /// Jobs kept before the cache starts over (a policy is a few tens of kilobytes).
+    const CAPACITY: usize = 64;
+
+    pub fn get(&self, job: i64) -> Option<CachedPolicy> {
+        self.jobs.lock().expect("policy cache lock").get(&job).cloned()
+    }
+
+    pub fn insert(&self, job: i64, entry: CachedPolicy) {
+        let mut jobs = self.jobs.lock().expect("policy cache lock");
+        if jobs.len() >= Self::CAPACITY {
+            jobs.clear();
+        }
+        jobs.insert(job, entry);
+    }
+
+    /// Drops a deleted job's policy.
+    pub fn forget(&self, job: i64) {
+        self.jobs.lock().expect("policy cache lock").remove(&job);
+    }
+}
 
 #[cfg(test)]
 mod tests {

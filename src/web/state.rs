@@ -6,8 +6,7 @@ use std::sync::Arc;
 use super::configuration::Settings;
 use super::jobs_service::JobsService;
 use super::routes::envs::EnvCatalog;
-use super::routes::sessions::PolicyCache;
-use super::sessions::Sessions;
+use super::sessions::{PolicyCache, Sessions};
 use crate::course::Course;
 
 #[derive(Clone)]

@@ -100,25 +100,11 @@ impl EnvCatalog {
     /// Builds each registered env once (with default options) to read its spaces, and runs the
     /// env checker on it (deterministic, a few hundred steps).
     pub fn build() -> Result<Self, EnvError> {
-        let checks = env::registry()
+        let (envs, checks) = env::registry()
             .iter()
             .map(|spec| {
                 let mut e = env::make(spec.id, &MakeOptions::default())?;
-                let report = check_env(e.as_mut());
-                Ok(CheckView {
-                    text: report.to_text(),
-                    env_id: report.env_id,
-                    errors: report.errors,
-                    warnings: report.warnings,
-                    passed: report.passed,
-                })
-            })
-            .collect::<Result<_, EnvError>>()?;
-        let envs = env::registry()
-            .iter()
-            .map(|spec| {
-                let e = env::make(spec.id, &MakeOptions::default())?;
-                Ok(EnvInfo {
+                let info = EnvInfo {
                     id: spec.id,
                     description: spec.description,
                     max_episode_steps: spec.max_episode_steps,
@@ -131,9 +117,20 @@ impl EnvCatalog {
                     },
                     baselines: baselines_for(spec.id),
                     hyperparameters: PARAMS,
-                })
+                };
+                let report = check_env(e.as_mut());
+                let check = CheckView {
+                    text: report.to_text(),
+                    env_id: report.env_id,
+                    errors: report.errors,
+                    warnings: report.warnings,
+                    passed: report.passed,
+                };
+                Ok((info, check))
             })
-            .collect::<Result<_, EnvError>>()?;
+            .collect::<Result<Vec<_>, EnvError>>()?
+            .into_iter()
+            .unzip();
         Ok(Self { envs, checks })
     }
 

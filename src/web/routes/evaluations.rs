@@ -223,17 +223,13 @@ async fn compare(
     }
     let _slot = state.jobs.evaluation_slot().await;
     let lines = tokio::task::spawn_blocking(move || {
-        let mut policies = Vec::new();
-        for (name, path) in &files {
-            if let Some(path) = path {
-                policies.push((
-                    name.clone(),
-                    Some(load_model(path).map_err(|e| ApiError::internal(e.to_string()))?.0),
-                ));
-            } else {
-                policies.push((name.clone(), None));
-            }
-        }
+        let policies = files
+            .into_iter()
+            .map(|(name, path)| {
+                let policy = path.map(|p| load_model(&p).map(|(policy, _)| policy)).transpose();
+                Ok((name, policy.map_err(|e| ApiError::internal(e.to_string()))?))
+            })
+            .collect::<Result<Vec<_>, ApiError>>()?;
         let agents = policies
             .iter()
             .map(|(name, policy)| {

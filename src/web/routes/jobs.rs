@@ -383,6 +383,7 @@ async fn delete(State(state): State<AppState>, Path(id): Path<i64>) -> Result<St
             s.remove_files(&paths)
         })
         .await?;
+    state.policies.forget(id);
     Ok(StatusCode::NO_CONTENT)
 }
 

@@ -88,6 +88,7 @@ async fn show(State(state): State<AppState>, headers: HeaderMap) -> Result<Respo
                 .filter(|w| matches!(w, Widget::Playground(_) | Widget::Experiment(_)))
                 .flat_map(Widget::envs)
                 .collect();
+            practice_envs.sort_unstable();
             practice_envs.dedup();
             let read = visited.contains(&l.slug);
             let practiced = practice_envs.is_empty() || practice_envs.iter().any(|e| trained.contains(*e));

@@ -1,7 +1,6 @@
 //! Env sessions over HTTP: open one on an env, step it with the student's action or a policy's,
 //! reset it, close it. See [`crate::web::sessions`].
 
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use axum::extract::State;
@@ -16,7 +15,7 @@ use crate::rl::checkpoint::load_model;
 use crate::rl::ppo::policy::ActorCritic;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path};
-use crate::web::sessions::{Actor, SessionError, SessionView};
+use crate::web::sessions::{Actor, CachedPolicy, SessionError, SessionView};
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
@@ -138,50 +137,42 @@ async fn step(
     Ok(axum::Json(view).into_response())
 }
 
-/// The newest policy of `job`, which must be on the session's env; loaded once per file.
+/// The newest policy of `job`, which must be on the session's env; read from disk once per file.
 async fn trained_policy(state: &AppState, session: u64, job: i64) -> Result<Arc<ActorCritic>, ApiError> {
     let env_id = state.sessions.env_id(session)?;
-    let (row, _, path) = state.jobs.newest_policy(job).await?;
-    if row.env_id != env_id {
+    let cached = match state.policies.get(job) {
+        Some(c) if c.settled => c,
+        earlier => {
+            let (row, _, path) = state.jobs.newest_policy(job).await?;
+            let policy = match earlier {
+                Some(c) if c.path == path => c.policy,
+                _ => {
+                    let file = path.clone();
+                    let (policy, _) = tokio::task::spawn_blocking(move || load_model(&file))
+                        .await
+                        .map_err(ApiError::internal)?
+                        .map_err(|e| ApiError::internal(e.to_string()))?;
+                    Arc::new(policy)
+                }
+            };
+            let entry = CachedPolicy {
+                env_id: row.env_id,
+                path,
+                policy,
+                settled: row.status.is_final(),
+            };
+            state.policies.insert(job, entry.clone());
+            entry
+        }
+    };
+    if cached.env_id != env_id {
         return Err(ApiError::unprocessable(
             "env_mismatch",
-            format!("o treino {job} é de {}, e esta sessão é de {env_id}", row.env_id),
+            format!("o treino {job} é de {}, e esta sessão é de {env_id}", cached.env_id),
         )
         .with_field("job"));
     }
-    if let Some(p) = state.policies.get(&path) {
-        return Ok(p);
-    }
-    let loaded = path.clone();
-    let policy = tokio::task::spawn_blocking(move || load_model(&loaded))
-        .await
-        .map_err(ApiError::internal)?
-        .map_err(|e| ApiError::internal(e.to_string()))?
-        .0;
-    Ok(state.policies.insert(path, policy))
-}
-
-/// Policies loaded for sessions, by file: a policy file never changes once written.
-#[derive(Default)]
-pub struct PolicyCache {
-    inner: std::sync::Mutex<std::collections::HashMap<PathBuf, Arc<ActorCritic>>>,
-}
-
-impl PolicyCache {
-    /// Files kept before the cache starts over (a policy is a few tens of kilobytes).
-    const CAPACITY: usize = 64;
-
-    fn get(&self, path: &PathBuf) -> Option<Arc<ActorCritic>> {
-        self.inner.lock().expect("policy cache lock").get(path).cloned()
-    }
-
-    fn insert(&self, path: PathBuf, policy: ActorCritic) -> Arc<ActorCritic> {
-        let mut map = self.inner.lock().expect("policy cache lock");
-        if map.len() >= Self::CAPACITY {
-            map.clear();
-        }
-        map.entry(path).or_insert_with(|| Arc::new(policy)).clone()
-    }
+    Ok(cached.policy)
 }
 
 /// `POST /api/sessions/{id}/reset`'s body.
