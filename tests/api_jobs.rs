@@ -29,8 +29,7 @@ async fn a_job_is_created_runs_and_keeps_its_metrics() {
     assert!(!m["episodes"].as_array().unwrap().is_empty());
     let (_, page) = app.get(&format!("/api/jobs/{id}/metrics?since=6")).await;
     assert_eq!(page["progress"].as_array().unwrap().len(), 2, "paged with ?since=");
-    let (_, all) = app.get("/api/jobs").await;
-    assert_eq!(all.as_array().unwrap().len(), 1);
+    assert_eq!(app.jobs("").await.len(), 1);
     app.shutdown().await;
 }
 
@@ -115,12 +114,8 @@ async fn jobs_queue_past_the_pool_stop_and_respect_owner_limits() {
         (429, "limit_owner_jobs"),
         "{e}"
     );
-    let (_, anas) = app.get("/api/jobs?owner=ana").await;
-    assert_eq!(
-        anas.as_array().unwrap().len(),
-        4,
-        "a refused job leaves no row behind: {anas}"
-    );
+    let anas = app.jobs("owner=ana").await;
+    assert_eq!(anas.len(), 4, "a refused job leaves no row behind: {anas:?}");
     let (s, _) = app.post("/api/jobs", small(1000), "bia").await;
     assert_eq!(s, 201, "another owner is not limited by ana's jobs");
     let (s, j) = app.post("/api/jobs", small(1000), "João").await;
@@ -178,6 +173,7 @@ async fn after_a_crash_jobs_left_running_or_queued_come_back_interrupted() {
             preset: None,
             hyperparameters: Default::default(),
             total_timesteps: 1000,
+            widget: None,
         };
         let running = store.create_job(&new).unwrap();
         store
@@ -186,10 +182,8 @@ async fn after_a_crash_jobs_left_running_or_queued_come_back_interrupted() {
         store.create_job(&new).unwrap();
     }
     let app = spawn(1, Some(dir)).await;
-    let (_, jobs) = app.get("/api/jobs").await;
+    let jobs = app.jobs("").await;
     let statuses: Vec<&str> = jobs
-        .as_array()
-        .unwrap()
         .iter()
         .map(|j| j["status"].as_str().unwrap())
         .collect();

@@ -237,7 +237,7 @@ fn documented_defaults_are_the_code_s() {
     let create = &s["CreateJob"]["properties"];
     assert_eq!(
         create["total_timesteps"]["default"],
-        reforco::web::routes::jobs::DEFAULT_TIMESTEPS
+        reforco::web::jobs_service::DEFAULT_TIMESTEPS
     );
     assert_eq!(
         create["total_timesteps"]["maximum"],
@@ -313,6 +313,7 @@ fn every_websocket_message_kind_fits_the_schema() {
         JobEvent::Frame {
             num_timesteps: 4096,
             episode: 2,
+            seed: 1_000_002,
             step: 7,
             state: json!({"x": 0.1, "theta": -0.02}),
         },

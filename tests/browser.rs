@@ -60,8 +60,8 @@ async fn a_student_trains_cartpole_from_a_lesson_and_stops_it() {
         status_text.as_str().unwrap().to_lowercase().contains("parado"),
         "{status_text}"
     );
-    let (_, jobs) = app.get("/api/jobs").await;
-    let job = &jobs.as_array().unwrap()[0];
+    let jobs = app.jobs("").await;
+    let job = &jobs[0];
     assert_eq!(job["status"], "stopped", "the server agrees: {job}");
     b.screenshot("lesson-stopped").await;
 

@@ -19,17 +19,15 @@ const STUDENT: &str = "aluna-teste";
 async fn wait_idle(app: &common::App) {
     let deadline = Instant::now() + Duration::from_secs(30);
     loop {
-        let (_, jobs) = app.get(&format!("/api/jobs?owner={STUDENT}")).await;
+        let jobs = app.jobs(&format!("owner={STUDENT}")).await;
         let active = jobs
-            .as_array()
-            .unwrap()
             .iter()
             .filter(|j| j["status"] == "queued" || j["status"] == "running")
             .count();
         if active == 0 {
             return;
         }
-        assert!(Instant::now() < deadline, "{active} jobs still active: {jobs}");
+        assert!(Instant::now() < deadline, "{active} jobs still active: {jobs:?}");
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
 }
@@ -58,11 +56,11 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         .flat_map(|l| &l.widgets)
         .filter(|w| {
             matches!(
-                w,
+                w.widget,
                 reforco::course::Widget::Evaluate(_) | reforco::course::Widget::Compare(_)
             )
         })
-        .flat_map(|w| w.envs())
+        .flat_map(|w| w.widget.envs())
         .collect();
     evaluated.sort();
     evaluated.dedup();
@@ -103,7 +101,7 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
             };
             assert_eq!(
                 named,
-                lesson.widgets[i].envs(),
+                lesson.widgets[i].widget.envs(),
                 "{slug}: widget {i} names the lesson's envs"
             );
             for env in named {

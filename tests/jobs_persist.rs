@@ -22,6 +22,7 @@ fn a_finished_job_is_in_the_store_with_all_its_records_and_files() {
             preset: Some("course".into()),
             hyperparameters: config.clone(),
             total_timesteps: 2048,
+            widget: None,
         })
         .unwrap();
 

@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use reforco::rl::logger::ProgressRecord;
 use reforco::rl::ppo::{preset, Preset};
 use reforco::store::{
-    EpisodeRow, FileKind, JobStatus, NewEvaluation, NewJob, NewProgress, Store, StoreError, DB_FILE, SCHEMA_VERSION,
+    EpisodeRow, FileKind, JobFilter, JobStatus, NewEvaluation, NewJob, NewProgress, Store, StoreError, DB_FILE,
+    SCHEMA_VERSION,
 };
 use serde_json::json;
 
@@ -21,6 +22,7 @@ fn new_job(owner: &str) -> NewJob {
         preset: Some("tuned".to_string()),
         hyperparameters,
         total_timesteps: 100_000,
+        widget: None,
     }
 }
 
@@ -100,7 +102,7 @@ fn reopening_an_existing_data_dir_is_idempotent() {
         let job = store.get_job(id).unwrap();
         assert_eq!(job.owner, "ana");
         assert_eq!(job.num_timesteps, 256);
-        assert_eq!(store.list_jobs(None).unwrap().len(), 1);
+        assert_eq!(store.list_jobs(&JobFilter::default()).unwrap().len(), 1);
     }
     // Two stores open on the same dir at once.
     let a = Store::open(tmp.path()).unwrap();
@@ -237,9 +239,49 @@ fn jobs_are_listed_newest_first_and_counted_per_owner() {
     store.set_status(a3, JobStatus::Finished, None).unwrap();
 
     let ids = |jobs: Vec<reforco::store::Job>| jobs.into_iter().map(|j| j.id).collect::<Vec<_>>();
-    assert_eq!(ids(store.list_jobs(None).unwrap()), vec![a3, a2, b1, a1]);
-    assert_eq!(ids(store.list_jobs(Some("ana")).unwrap()), vec![a3, a2, a1]);
-    assert_eq!(ids(store.list_jobs(Some("ninguém")).unwrap()), Vec::<i64>::new());
+    let list = |f: JobFilter| ids(store.list_jobs(&f).unwrap());
+    assert_eq!(list(JobFilter::default()), vec![a3, a2, b1, a1]);
+    assert_eq!(list(JobFilter::owner("ana")), vec![a3, a2, a1]);
+    assert_eq!(list(JobFilter::owner("ninguém")), Vec::<i64>::new());
+    // Filters combine, and pages go on from `before`.
+    let page = |before, limit| JobFilter {
+        before,
+        limit,
+        ..JobFilter::default()
+    };
+    assert_eq!(list(page(None, 2)), vec![a3, a2]);
+    assert_eq!(list(page(Some(a2), 2)), vec![b1, a1]);
+    assert_eq!(list(page(Some(a1), 2)), Vec::<i64>::new());
+    let with_status = |statuses: Vec<JobStatus>| JobFilter {
+        owner: Some("ana".into()),
+        statuses,
+        ..JobFilter::default()
+    };
+    assert_eq!(list(with_status(vec![JobStatus::Running])), vec![a2]);
+    assert_eq!(list(with_status(vec![JobStatus::Running, JobStatus::Queued])), vec![a2, a1]);
+    assert_eq!(
+        list(JobFilter {
+            env_id: Some("ReachGoal-v1".into()),
+            ..JobFilter::default()
+        }),
+        Vec::<i64>::new()
+    );
+    let from = store
+        .create_job(&NewJob {
+            widget: Some("02-x/curso".into()),
+            ..new_job("ana")
+        })
+        .unwrap()
+        .id;
+    let widget = |owner: &str| JobFilter {
+        owner: Some(owner.into()),
+        widget: Some("02-x/curso".into()),
+        ..JobFilter::default()
+    };
+    assert_eq!(list(widget("ana")), vec![from]);
+    assert_eq!(list(widget("bia")), Vec::<i64>::new());
+    assert_eq!(store.get_job(from).unwrap().widget.as_deref(), Some("02-x/curso"));
+    store.set_status(from, JobStatus::Stopped, None).unwrap();
     assert_eq!(ids(store.jobs_with_status(JobStatus::Queued).unwrap()), vec![a1, b1]);
 
     assert_eq!(store.count_active_by_owner("ana").unwrap(), 2);
@@ -488,6 +530,7 @@ fn evaluations_are_stored_per_job() {
         seed: 1000,
         result: result.clone(),
         baseline: Some(baseline.clone()),
+        widget: None,
     };
     let e1 = store.insert_evaluation(&new).unwrap();
     assert_eq!((e1.result.clone(), e1.baseline.clone()), (result, Some(baseline)));
@@ -618,6 +661,7 @@ fn delete_job_cascades_and_returns_its_files() {
             seed: 0,
             result: json!({"mean_reward": 1.0}),
             baseline: None,
+            widget: None,
         })
         .unwrap();
     store.set_final_evaluation(id, ev.id).unwrap();
@@ -804,7 +848,7 @@ fn two_stores_on_one_file_read_while_the_other_writes() {
             since = p.iteration;
         }
         reader.episodes_since(id, 0, 10).unwrap();
-        reader.list_jobs(None).unwrap();
+        reader.list_jobs(&JobFilter::default()).unwrap();
         reads += 1;
         if reader.get_job(id).unwrap().status == JobStatus::Finished && since == N {
             break;

@@ -1,5 +1,6 @@
 //! A lesson's body: Markdown (tables, footnotes, strikethrough) to HTML, with an anchor id on
-//! every heading and each widget block replaced by its placeholder.
+//! every heading, each widget block replaced by its placeholder, and every Python block's mark
+//! checked (see [`CodeMark`]).
 
 use std::borrow::Cow;
 use std::collections::HashSet;
@@ -10,12 +11,12 @@ use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
-use super::widget::Widget;
+use super::widget::{LessonWidget, Widget, WidgetKey};
 
 /// The body as HTML, and the widgets it places, in order.
 pub(super) struct Rendered {
     pub html: String,
-    pub widgets: Vec<Widget>,
+    pub widgets: Vec<LessonWidget>,
 }
 
 /// What is wrong, and where: a byte offset into the body.
@@ -28,7 +29,8 @@ pub(super) struct BodyError {
 /// Ids the page layout already uses, which a heading must not take.
 const RESERVED_IDS: &[&str] = &["conteudo"];
 
-pub(super) fn render(body: &str) -> Result<Rendered, BodyError> {
+/// Renders `body`; `slug` is the lesson's, the first half of each widget's id.
+pub(super) fn render(body: &str, slug: &str) -> Result<Rendered, BodyError> {
     let options = Options::ENABLE_TABLES
         | Options::ENABLE_FOOTNOTES
         | Options::ENABLE_STRIKETHROUGH
@@ -41,20 +43,54 @@ pub(super) fn render(body: &str) -> Result<Rendered, BodyError> {
         match event {
             Event::Start(Tag::CodeBlock(CodeBlockKind::Fenced(info))) => {
                 let Some(kind) = widget_kind(&info) else {
+                    let info = match CodeMark::language_of(&info) {
+                        Some(language) => {
+                            CodeMark::parse(&info).map_err(|message| BodyError {
+                                offset: range.start,
+                                message,
+                            })?;
+                            // The page shows the code, not how the lesson-code bench treats it.
+                            CowStr::from(language.to_string())
+                        }
+                        None => info,
+                    };
                     out.push(Event::Start(Tag::CodeBlock(CodeBlockKind::Fenced(info))));
                     continue;
                 };
                 let block = collect_code(&mut events, range.start);
-                let widget = parse_widget(kind, &block.text).map_err(|e| BodyError {
+                let error = |e: toml::de::Error| BodyError {
                     offset: block.source_offset(e.span().map_or(0, |s| s.start)),
                     message: format!("bloco {kind} inválido: {}", e.message()),
+                };
+                let (key, widget) = parse_widget(kind, &block.text).map_err(error)?;
+                let key = key.ok_or_else(|| BodyError {
+                    offset: range.start,
+                    message: format!(
+                        "falta key no bloco {kind}: o nome do widget na lição (letras minúsculas, dígitos e hífens, \
+                         como key = \"{kind}\"), que guarda o trabalho de cada aluno neste widget"
+                    ),
                 })?;
-                let html = widget.to_html().map_err(|e| BodyError {
+                if let Some(earlier) = widgets.iter().find(|w: &&LessonWidget| w.key == *key.get_ref()) {
+                    return Err(BodyError {
+                        offset: block.source_offset(key.span().start),
+                        message: format!(
+                            "key = \"{}\" já é a de outro widget desta lição ({}); cada widget precisa de uma key própria",
+                            earlier.key,
+                            earlier.widget.kind()
+                        ),
+                    });
+                }
+                let placed = LessonWidget {
+                    id: format!("{slug}/{}", key.get_ref().0),
+                    key: key.into_inner().0,
+                    widget,
+                };
+                let html = placed.to_html().map_err(|e| BodyError {
                     offset: range.start,
                     message: format!("não foi possível montar o bloco {kind}: {e}"),
                 })?;
                 out.push(Event::Html(format!("{html}\n").into()));
-                widgets.push(widget);
+                widgets.push(placed);
             }
             Event::Start(Tag::Heading {
                 level,
@@ -133,18 +169,94 @@ fn collect_code<'a>(events: &mut impl Iterator<Item = (Event<'a>, Range<usize>)>
     block
 }
 
-/// The block `kind` with TOML body `text`, as the table `{kind = {…text…}}`: serde picks the
-/// variant by its name and every error keeps its span in `text`.
-fn parse_widget(kind: &str, text: &str) -> Result<Widget, toml::de::Error> {
+/// The block `kind` with TOML body `text`: its `key`, and the rest as the table
+/// `{kind = {…text…}}`, so that serde picks the variant by its name and every error keeps its
+/// span in `text`.
+fn parse_widget(kind: &str, text: &str) -> Result<(Option<Spanned<WidgetKey>>, Widget), toml::de::Error> {
     let body = DeTable::parse(text)?;
     let span = body.span();
+    let mut fields = body.into_inner();
+    let key = fields
+        .remove("key")
+        .map(|value| Spanned::<WidgetKey>::deserialize(toml::de::ValueDeserializer::from(value)))
+        .transpose()?;
     let table: DeTable<'_> = [(
         Spanned::new(span.clone(), Cow::Borrowed(kind)),
-        Spanned::new(span.clone(), DeValue::Table(body.into_inner())),
+        Spanned::new(span.clone(), DeValue::Table(fields)),
     )]
     .into_iter()
     .collect();
-    Widget::deserialize(toml::de::Deserializer::from(Spanned::new(span, table)))
+    let widget = Widget::deserialize(toml::de::Deserializer::from(Spanned::new(span, table)))?;
+    Ok((key, widget))
+}
+
+/// How the lesson-code bench (`bench/lesson_code.sh`) treats a Python block, written after the
+/// language in its info string: `python <kind> [file=NAME.py] [wrong=TEXT]`.
+///
+/// - `run`: a program the student runs as is; it starts a new program.
+/// - `continues`: a fragment that goes on from the lesson's current program (the last `run`
+///   block and the `continues` blocks after it); they run together, as one program.
+/// - `sketch`: pseudo-code that illustrates an idea; only checked to be valid Python.
+/// - `ros2`: needs ROS 2; only checked to be valid Python.
+/// - `file=NAME.py` (with `run`): the lesson tells the student to save the block under that name.
+/// - `wrong=TEXT` (with `run` or `continues`): wrong on purpose; the program must fail, with
+///   `TEXT` in its error output, as the lesson says it does.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CodeMark {
+    pub kind: CodeKind,
+    pub file: Option<String>,
+    pub wrong: Option<String>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CodeKind {
+    Run,
+    Continues,
+    Sketch,
+    Ros2,
+}
+
+impl CodeMark {
+    /// Languages whose blocks carry a mark.
+    const MARKED: &'static [&'static str] = &["python"];
+
+    /// The language of a fenced block whose blocks carry a mark.
+    fn language_of(info: &str) -> Option<&'static str> {
+        let word = info.split_whitespace().next()?;
+        Self::MARKED.iter().copied().find(|l| *l == word)
+    }
+
+    /// The mark of a marked block's info string, or what is wrong with it.
+    pub fn parse(info: &str) -> Result<CodeMark, String> {
+        const HELP: &str = "um bloco python diz ao banco de testes do código das lições o que ele é: \
+            python run | continues | sketch | ros2, e opcionalmente file=NOME.py (com run) e wrong=ERRO (com run ou continues)";
+        let mut words = info.split_whitespace().skip(1);
+        let kind = match words.next() {
+            Some("run") => CodeKind::Run,
+            Some("continues") => CodeKind::Continues,
+            Some("sketch") => CodeKind::Sketch,
+            Some("ros2") => CodeKind::Ros2,
+            Some(other) => return Err(format!("\"{other}\" não é um tipo de bloco python; {HELP}")),
+            None => return Err(format!("bloco python sem marca; {HELP}")),
+        };
+        let mut mark = CodeMark {
+            kind,
+            file: None,
+            wrong: None,
+        };
+        for word in words {
+            match word.split_once('=') {
+                Some(("file", name)) if kind == CodeKind::Run && name.ends_with(".py") && name.len() > 3 => {
+                    mark.file = Some(name.to_string())
+                }
+                Some(("wrong", text)) if matches!(kind, CodeKind::Run | CodeKind::Continues) && !text.is_empty() => {
+                    mark.wrong = Some(text.to_string())
+                }
+                _ => return Err(format!("\"{word}\" não vale aqui; {HELP}")),
+            }
+        }
+        Ok(mark)
+    }
 }
 
 /// A heading's anchor: lower case, Portuguese accents folded to ASCII, words joined by `-`.
@@ -196,6 +308,10 @@ fn unique_id(taken: &mut HashSet<String>, id: String) -> String {
 mod tests {
     use super::*;
 
+    fn render(body: &str) -> Result<Rendered, BodyError> {
+        super::render(body, "01-teste")
+    }
+
     #[test]
     fn headings_get_unique_ascii_ids() {
         let r = render("## Como ler a curva\n\n## Como ler a curva\n\n### Função de valor `V(s)`\n\n## Conteúdo\n")
@@ -218,7 +334,7 @@ mod tests {
 
     #[test]
     fn code_blocks_keep_their_language_and_extensions_are_on() {
-        let md = "```python\nmodel = PPO(\"MlpPolicy\", env)\n```\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n~~velho~~ novo[^1]\n\n[^1]: nota\n";
+        let md = "```python run\nmodel = PPO(\"MlpPolicy\", env)\n```\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n~~velho~~ novo[^1]\n\n[^1]: nota\n";
         let r = render(md).unwrap();
         assert!(
             r.html
@@ -234,9 +350,49 @@ mod tests {
 
     #[test]
     fn a_widget_inside_a_list_points_errors_at_its_line() {
-        let md = "- passo 1\n\n  ```playground\n  env = \"CartPole-v1\"\n  preset = \"nope\"\n  ```\n";
+        let md = "- passo 1\n\n  ```playground\n  key = \"a\"\n  env = \"CartPole-v1\"\n  preset = \"nope\"\n  ```\n";
         let e = render(md).err().unwrap();
         let line = md[..e.offset].matches('\n').count() + 1;
-        assert_eq!(line, 5, "{e:?}");
+        assert_eq!(line, 6, "{e:?}");
+    }
+
+    #[test]
+    fn python_marks_are_checked_and_left_out_of_the_page() {
+        let mark = |info: &str| CodeMark::parse(info);
+        assert_eq!(
+            mark("python run file=robo.py").unwrap(),
+            CodeMark {
+                kind: CodeKind::Run,
+                file: Some("robo.py".into()),
+                wrong: None
+            }
+        );
+        assert_eq!(mark("python continues wrong=AttributeError").unwrap().wrong.as_deref(), Some("AttributeError"));
+        assert_eq!(mark("python sketch").unwrap().kind, CodeKind::Sketch);
+        assert_eq!(mark("python ros2").unwrap().kind, CodeKind::Ros2);
+        for bad in ["python", "python rodar", "python sketch wrong=X", "python continues file=a.py", "python run file=robo", "python run x=1"] {
+            assert!(mark(bad).is_err(), "{bad}");
+        }
+        let r = render("texto\n\n```python continues wrong=ValueError\nx = 1\n```\n").unwrap();
+        assert!(r.html.contains(r#"<code class="language-python">x = 1"#), "{}", r.html);
+        let e = render("texto\n\n```python\nx = 1\n```\n").err().unwrap();
+        assert_eq!(e.offset, 7, "points at the fence: {e:?}");
+        assert!(e.message.contains("sem marca"), "{e:?}");
+        assert!(render("```bash\nls\n```\n").is_ok(), "other languages carry no mark");
+    }
+
+    #[test]
+    fn widgets_need_a_key_of_their_own() {
+        let e = render("```stepper\nenv = \"CartPole-v1\"\n```\n").err().unwrap();
+        assert!(e.message.contains("falta key"), "{e:?}");
+        let e = render("```stepper\nkey = \"Passo 1\"\nenv = \"CartPole-v1\"\n```\n").err().unwrap();
+        assert!(e.message.contains("minúsculas"), "{e:?}");
+        let md = "```stepper\nkey = \"a\"\nenv = \"CartPole-v1\"\n```\n\n```curves\nkey = \"a\"\n```\n";
+        let e = render(md).err().unwrap();
+        assert_eq!(md[..e.offset].matches('\n').count() + 1, 7, "the second key's line: {e:?}");
+        assert!(e.message.contains("stepper"), "names the widget that has it: {e:?}");
+        let r = render("```curves\nkey = \"curvas\"\n```\n").unwrap();
+        assert_eq!(r.widgets[0].id, "01-teste/curvas");
+        assert!(r.html.contains(r#"data-widget-id="01-teste/curvas""#), "{}", r.html);
     }
 }

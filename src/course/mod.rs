@@ -26,7 +26,8 @@ use rust_embed::RustEmbed;
 use serde::Deserialize;
 use toml::Spanned;
 
-pub use widget::{Control, Playground, Widget};
+pub use markdown::{CodeKind, CodeMark};
+pub use widget::{Control, LessonWidget, Playground, Widget};
 
 #[derive(RustEmbed)]
 #[folder = "lessons/"]
@@ -67,7 +68,7 @@ pub struct Lesson {
     /// The body, rendered; widgets are placeholders for `static/lesson.js`.
     pub html: String,
     /// The widgets the body places, in order.
-    pub widgets: Vec<Widget>,
+    pub widgets: Vec<LessonWidget>,
 }
 
 /// Every lesson, in order.
@@ -120,6 +121,13 @@ impl Course {
         &self.lessons
     }
 
+    /// The widget `id` (`<lesson slug>/<key>`) and its lesson.
+    pub fn widget(&self, id: &str) -> Option<(&Lesson, &LessonWidget)> {
+        let (slug, _) = id.split_once('/')?;
+        let lesson = self.lessons.iter().find(|l| l.slug == slug)?;
+        lesson.widgets.iter().find(|w| w.id == id).map(|w| (lesson, w))
+    }
+
     /// The lesson `slug` with the ones before and after it.
     pub fn get(&self, slug: &str) -> Option<(Option<&Lesson>, &Lesson, Option<&Lesson>)> {
         let i = self.lessons.iter().position(|l| l.slug == slug)?;
@@ -170,7 +178,7 @@ fn parse_lesson(file: &str, text: &str) -> Result<(Lesson, usize), CourseError> 
         )
     })?;
     let body = &text[body_start..];
-    let rendered = markdown::render(body).map_err(|e| error(body_start + e.offset, e.message))?;
+    let rendered = markdown::render(body, slug).map_err(|e| error(body_start + e.offset, e.message))?;
     let order_line = line_at(text.as_bytes(), front_start + fm.order.span().start);
     Ok((
         Lesson {
@@ -272,17 +280,21 @@ mod tests {
     #[test]
     fn a_playground_block_becomes_a_placeholder() {
         let md = format!(
-            "{FRONT}\nTexto.\n\n```playground\nenv = \"ReachGoal-v1\"\npreset = \"tuned\"\ntotal_timesteps = 50000\ncontrols = [\"reward\", \"robot\"]\n```\n"
+            "{FRONT}\nTexto.\n\n```playground\nenv = \"ReachGoal-v1\"\npreset = \"tuned\"\ntotal_timesteps = 50000\ncontrols = [\"reward\", \"robot\"]\nkey = \"treino\"\n```\n"
         );
         let l = lesson(&md);
         assert_eq!(
             l.widgets,
-            vec![Widget::Playground(Playground {
-                env: widget::EnvId("ReachGoal-v1"),
-                preset: Preset::Tuned,
-                total_timesteps: std::num::NonZeroU64::new(50_000),
-                controls: vec![Control::Reward, Control::Robot],
-            })]
+            vec![LessonWidget {
+                id: "01-teste/treino".into(),
+                key: "treino".into(),
+                widget: Widget::Playground(Playground {
+                    env: widget::EnvId("ReachGoal-v1"),
+                    preset: Preset::Tuned,
+                    total_timesteps: std::num::NonZeroU64::new(50_000),
+                    controls: vec![Control::Reward, Control::Robot],
+                })
+            }]
         );
         for attr in [
             r#"class="widget playground""#,
@@ -291,6 +303,7 @@ mod tests {
             r#"data-preset="tuned""#,
             r#"data-total-timesteps="50000""#,
             r#"data-controls="reward robot""#,
+            r#"data-widget-id="01-teste/treino""#,
         ] {
             assert!(l.html.contains(attr), "{attr} in {}", l.html);
         }
@@ -299,8 +312,8 @@ mod tests {
 
     #[test]
     fn playground_defaults() {
-        let l = lesson(&format!("{FRONT}```playground\nenv = \"CartPole-v1\"\n```\n"));
-        let Widget::Playground(p) = &l.widgets[0] else {
+        let l = lesson(&format!("{FRONT}```playground\nkey = \"p\"\nenv = \"CartPole-v1\"\n```\n"));
+        let Widget::Playground(p) = &l.widgets[0].widget else {
             panic!("{:?}", l.widgets)
         };
         assert_eq!(p.preset, Preset::Course);
@@ -318,7 +331,7 @@ mod tests {
     #[test]
     fn widget_errors_name_the_line_and_what_is_allowed() {
         // FRONT is 5 lines, the fence is line 7, the body starts at line 8.
-        let block = |body: &str| err(&format!("{FRONT}\n```playground\n{body}```\n"));
+        let block = |body: &str| err(&format!("{FRONT}\n```playground\n{body}key = \"p\"\n```\n"));
         let e = block("env = \"CartPole-v1\"\npreset = \"turbo\"\n");
         assert_eq!(e.line, 9, "{e}");
         assert!(e.message.contains("course") && e.message.contains("tuned"), "{e}");
@@ -342,7 +355,7 @@ mod tests {
     #[test]
     fn other_code_blocks_stay_code() {
         let l = lesson(&format!(
-            "{FRONT}```python\nenv = gym.make(\"CartPole-v1\")\n```\n\n```toml\nenv = 1\n```\n"
+            "{FRONT}```python sketch\nenv = gym.make(\"CartPole-v1\")\n```\n\n```toml\nenv = 1\n```\n"
         ));
         assert!(l.widgets.is_empty());
         assert!(l.html.contains(r#"<code class="language-python">"#), "{}", l.html);
@@ -427,7 +440,7 @@ mod tests {
             (
                 "ros2",
                 "env = \"ObstacleAvoid-v0\"\n",
-                &[r#"data-widget="ros2" data-env="ObstacleAvoid-v0""#][..],
+                &[r#"data-widget="ros2""#, r#"data-env="ObstacleAvoid-v0""#][..],
             ),
             (
                 "experiment",
@@ -446,7 +459,7 @@ mod tests {
             ),
         ];
         for (kind, body, attrs) in blocks {
-            let l = lesson(&format!("{FRONT}```{kind}\n{body}```\n"));
+            let l = lesson(&format!("{FRONT}```{kind}\n{body}key = \"w\"\n```\n"));
             assert_eq!(l.widgets.len(), 1, "{kind}");
             for attr in attrs {
                 assert!(l.html.contains(attr), "{attr} in {}", l.html);
@@ -456,7 +469,7 @@ mod tests {
 
     #[test]
     fn widget_options_are_checked_against_the_envs_presets_and_policies() {
-        let block = |kind: &str, body: &str| err(&format!("{FRONT}\n```{kind}\n{body}```\n"));
+        let block = |kind: &str, body: &str| err(&format!("{FRONT}\n```{kind}\n{body}key = \"w\"\n```\n"));
         let e = block(
             "experiment",
             "env = \"CartPole-v1\"\nparameter = \"learning_rate\"\nvalues = [0.001]\n",

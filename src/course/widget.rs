@@ -3,6 +3,7 @@
 //!
 //! ````markdown
 //! ```playground
+//! key = "cartpole"
 //! env = "CartPole-v1"
 //! preset = "course"
 //! total_timesteps = 50000
@@ -10,9 +11,14 @@
 //! ```
 //! ````
 //!
-//! Each renders to a placeholder `<div class="widget <kind>" data-widget="<kind>" data-…>` that
-//! `static/lesson.js` turns into the live widget. A new kind is a new [`Widget`] variant, its name
-//! in [`Widget::KINDS`], a template in `templates/widgets/` and a module in `static/`.
+//! Every block has a `key`, unique in its lesson: the widget's id is `<lesson slug>/<key>`, and
+//! what a student does in it (jobs, evaluations, comparisons, experiments) is recorded under that
+//! id, so that the widget finds it again after a reload.
+//!
+//! Each renders to a placeholder `<div class="widget <kind>" data-widget="<kind>"
+//! data-widget-id="<id>" data-…>` that `static/lesson.js` turns into the live widget by importing
+//! `static/<kind>.js` and calling its `mount`. A new kind is a new [`Widget`] variant, its name in
+//! [`Widget::KINDS`], and that module.
 
 use std::str::FromStr;
 
@@ -59,29 +65,43 @@ impl Widget {
         "compare",
     ];
 
-    /// The placeholder the page's script mounts the widget on.
-    pub fn to_html(&self) -> askama::Result<String> {
+    /// The kind's name, as in the lesson's fence and `data-widget`.
+    pub fn kind(&self) -> &'static str {
         match self {
-            Widget::Playground(w) => w.render(),
-            Widget::Stepper(w) => Placeholder::new("stepper", "o passo a passo de", w.env)
+            Widget::Playground(_) => "playground",
+            Widget::Stepper(_) => "stepper",
+            Widget::CheckEnv(_) => "check-env",
+            Widget::Curves(_) => "curves",
+            Widget::Evaluate(_) => "evaluate",
+            Widget::Ros2(_) => "ros2",
+            Widget::Experiment(_) => "experiment",
+            Widget::Compare(_) => "compare",
+        }
+    }
+
+    /// The placeholder the page's script mounts the widget on.
+    fn to_html(&self, id: &str) -> askama::Result<String> {
+        match self {
+            Widget::Playground(p) => PlaygroundHtml { id, p }.render(),
+            Widget::Stepper(w) => Placeholder::new(id, "stepper", "o passo a passo de", w.env)
                 .attr_opt("seed", w.seed)
                 .attr("show-spaces", w.show_spaces)
                 .render(),
-            Widget::CheckEnv(w) => Placeholder::new("check-env", "a verificação de", w.envs[0])
+            Widget::CheckEnv(w) => Placeholder::new(id, "check-env", "a verificação de", w.envs[0])
                 .attr("envs", join(&w.envs))
                 .render(),
-            Widget::Curves(_) => Placeholder::new("curves", "as curvas de aprendizado", None).render(),
-            Widget::Evaluate(w) => Placeholder::new("evaluate", "a avaliação de", w.env)
+            Widget::Curves(_) => Placeholder::new(id, "curves", "as curvas de aprendizado", None).render(),
+            Widget::Evaluate(w) => Placeholder::new(id, "evaluate", "a avaliação de", w.env)
                 .attr_opt("n-eval-episodes", w.n_eval_episodes)
                 .render(),
-            Widget::Ros2(w) => Placeholder::new("ros2", "as mensagens ROS 2 de", w.env).render(),
-            Widget::Experiment(w) => Placeholder::new("experiment", "o experimento com", w.env)
+            Widget::Ros2(w) => Placeholder::new(id, "ros2", "as mensagens ROS 2 de", w.env).render(),
+            Widget::Experiment(w) => Placeholder::new(id, "experiment", "o experimento com", w.env)
                 .attr("preset", w.preset_name())
                 .attr("parameter", &w.parameter)
                 .attr("values", join(&w.values))
                 .attr_opt("total-timesteps", w.total_timesteps)
                 .render(),
-            Widget::Compare(w) => Placeholder::new("compare", "a comparação de políticas em", w.env)
+            Widget::Compare(w) => Placeholder::new(id, "compare", "a comparação de políticas em", w.env)
                 .attr("policies", w.policies.join(" "))
                 .attr_opt("n-eval-episodes", w.n_eval_episodes)
                 .attr_opt("seed", w.seed)
@@ -111,7 +131,8 @@ fn join<T: std::fmt::Display>(items: &[T]) -> String {
 /// The placeholder of a widget whose options all fit in `data-` attributes.
 #[derive(Template)]
 #[template(path = "widgets/placeholder.html")]
-struct Placeholder {
+struct Placeholder<'a> {
+    id: &'a str,
     kind: &'static str,
     /// What the fallback says is loading (followed by the env id, if any).
     what: &'static str,
@@ -119,9 +140,10 @@ struct Placeholder {
     attrs: Vec<(&'static str, String)>,
 }
 
-impl Placeholder {
-    fn new(kind: &'static str, what: &'static str, env: impl Into<Option<EnvId>>) -> Self {
+impl<'a> Placeholder<'a> {
+    fn new(id: &'a str, kind: &'static str, what: &'static str, env: impl Into<Option<EnvId>>) -> Self {
         Self {
+            id,
             kind,
             what,
             env: env.into(),
@@ -182,9 +204,8 @@ impl Control {
 }
 
 /// `playground`: an env, a starting preset and a training length, with the controls to show.
-#[derive(Clone, Debug, PartialEq, Deserialize, Template)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-#[template(path = "widgets/playground.html")]
 pub struct Playground {
     /// A registered env id.
     #[serde(deserialize_with = "parse")]
@@ -206,6 +227,56 @@ impl Playground {
     /// `data-controls`: the names, space-separated.
     fn controls_attr(&self) -> String {
         self.controls.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(" ")
+    }
+}
+
+/// The playground's placeholder: its options are more than `data-` pairs can say plainly.
+#[derive(Template)]
+#[template(path = "widgets/playground.html")]
+struct PlaygroundHtml<'a> {
+    id: &'a str,
+    p: &'a Playground,
+}
+
+/// A widget's name in its lesson: 1 to 40 lower-case ASCII letters, digits and hyphens.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct WidgetKey(pub String);
+
+impl<'de> Deserialize<'de> for WidgetKey {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let key = String::deserialize(d)?;
+        let ok = (1..=40).contains(&key.len())
+            && key
+                .bytes()
+                .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-');
+        if !ok {
+            return Err(serde::de::Error::custom(format!(
+                "key = \"{key}\": use de 1 a 40 letras minúsculas sem acento, dígitos e hífens"
+            )));
+        }
+        Ok(WidgetKey(key))
+    }
+}
+
+impl PartialEq<WidgetKey> for String {
+    fn eq(&self, other: &WidgetKey) -> bool {
+        *self == other.0
+    }
+}
+
+/// A widget placed in a lesson: its key there, its id (`<slug>/<key>`, what the student's work
+/// in it is recorded under) and what it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LessonWidget {
+    pub id: String,
+    pub key: String,
+    pub widget: Widget,
+}
+
+impl LessonWidget {
+    /// The placeholder the page's script mounts the widget on.
+    pub fn to_html(&self) -> askama::Result<String> {
+        self.widget.to_html(&self.id)
     }
 }
 
@@ -323,29 +394,41 @@ struct ExperimentToml {
 impl TryFrom<ExperimentToml> for Experiment {
     type Error = String;
     fn try_from(t: ExperimentToml) -> Result<Self, String> {
-        if !(2..=MAX_EXPERIMENT_VALUES).contains(&t.values.len()) {
-            return Err(format!(
-                "values precisa de 2 a {MAX_EXPERIMENT_VALUES} valores (um treino por valor); há {}",
-                t.values.len()
-            ));
-        }
-        for v in &t.values {
-            let mut config = crate::rl::ppo::preset(t.preset, t.env.0);
-            config.set(&t.parameter, v).map_err(|e| e.to_string())?;
-            config.validate().map_err(|e| e.to_string())?;
-        }
-        Ok(Experiment {
-            env: t.env,
-            preset: t.preset,
-            parameter: t.parameter,
-            values: t.values,
-            total_timesteps: t.total_timesteps,
-        })
+        Experiment::new(t.env, t.preset, t.parameter, t.values, t.total_timesteps)
     }
 }
 
 impl Experiment {
-    fn preset_name(&self) -> &'static str {
+    /// An experiment, if every value is valid with the preset's other hyperparameters and there are
+    /// 2 to [`MAX_EXPERIMENT_VALUES`] of them; else what is wrong, in Portuguese.
+    pub fn new(
+        env: EnvId,
+        preset: Preset,
+        parameter: String,
+        values: Vec<serde_json::Value>,
+        total_timesteps: Option<std::num::NonZeroU64>,
+    ) -> Result<Experiment, String> {
+        if !(2..=MAX_EXPERIMENT_VALUES).contains(&values.len()) {
+            return Err(format!(
+                "values precisa de 2 a {MAX_EXPERIMENT_VALUES} valores (um treino por valor); há {}",
+                values.len()
+            ));
+        }
+        for v in &values {
+            let mut config = crate::rl::ppo::preset(preset, env.0);
+            config.set(&parameter, v).map_err(|e| e.to_string())?;
+            config.validate().map_err(|e| e.to_string())?;
+        }
+        Ok(Experiment {
+            env,
+            preset,
+            parameter,
+            values,
+            total_timesteps,
+        })
+    }
+
+    pub fn preset_name(&self) -> &'static str {
         preset_name(self.preset)
     }
 }

@@ -110,7 +110,7 @@ pub fn evaluate_with_baseline(
 }
 
 /// One policy's line of a comparison: its evaluation and the figures the mini-project asks for.
-#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct ComparedPolicy {
     /// `random`, a baseline's name, or `job:{id}`.
     pub policy: String,

@@ -42,6 +42,8 @@ pub enum JobEvent {
     Frame {
         num_timesteps: u64,
         episode: u64,
+        /// The viewer episode's reset seed.
+        seed: u64,
         step: u32,
         state: Value,
     },

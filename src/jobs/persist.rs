@@ -77,6 +77,11 @@ fn apply(store: &Store, pending: &mut Pending, id: JobId, event: &JobEvent) {
             };
             pending.flush_job(store, id);
             log_err(store.register_file(id, kind, path, *num_timesteps), id, "o arquivo");
+            if kind == FileKind::Model {
+                // One count of steps everywhere: the job has trained what its saved model has (on a
+                // stop, the rollout under way too, which no progress record counts).
+                log_err(store.set_num_timesteps(id, *num_timesteps), id, "passos");
+            }
         }
         JobEvent::Evaluation {
             num_timesteps,
@@ -91,6 +96,7 @@ fn apply(store: &Store, pending: &mut Pending, id: JobId, event: &JobEvent) {
                 seed: report.request.seed,
                 result: report.result.clone(),
                 baseline: Some(report.baseline.clone()),
+                widget: None,
             };
             match store.insert_evaluation(&new) {
                 Ok(e) if *is_final => log_err(store.set_final_evaluation(id, e.id), id, "a avaliação final"),

@@ -6,6 +6,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 
+use tokio::sync::broadcast;
+
 use super::events::JobStatus;
 use super::job::{Job, JobId};
 use super::runner::{RunOutcome, Runner};
@@ -72,11 +74,36 @@ struct State {
     shutting_down: bool,
 }
 
+impl State {
+    fn active_of(&self, owner: &str) -> usize {
+        self.active.values().filter(|j| j.spec.owner == owner).count()
+    }
+}
+
+/// A job that has left the pool (finished, stopped, failed or interrupted): its owner has room
+/// for another one.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Ended {
+    pub id: JobId,
+    pub owner: String,
+}
+
 struct Shared {
     state: Mutex<State>,
     work: Condvar,
     limits: Limits,
     runner: Arc<dyn Runner>,
+    ended: broadcast::Sender<Ended>,
+}
+
+impl Shared {
+    fn announce_end(&self, job: &Job) {
+        // Nobody listening is fine: then nobody waits for room.
+        let _ = self.ended.send(Ended {
+            id: job.id,
+            owner: job.spec.owner.clone(),
+        });
+    }
 }
 
 pub struct Pool {
@@ -92,6 +119,7 @@ impl Pool {
             work: Condvar::new(),
             limits,
             runner,
+            ended: broadcast::channel(256).0,
         });
         let handles = (0..workers.max(1))
             .map(|i| {
@@ -112,6 +140,16 @@ impl Pool {
         &self.shared.limits
     }
 
+    /// Each job that leaves the pool, as it leaves.
+    pub fn ended(&self) -> broadcast::Receiver<Ended> {
+        self.shared.ended.subscribe()
+    }
+
+    /// The owner's queued and running jobs.
+    pub fn active_of(&self, owner: &str) -> usize {
+        self.shared.state.lock().expect("pool lock").active_of(owner)
+    }
+
     /// Queues `job` (its status becomes `queued` with its position), or refuses it.
     pub fn submit(&self, job: Job) -> Result<Arc<Job>, PoolError> {
         let limits = &self.shared.limits;
@@ -128,7 +166,7 @@ impl Pool {
         if st.active.contains_key(&job.id) {
             return Err(PoolError::AlreadyActive(job.id));
         }
-        let active = st.active.values().filter(|j| j.spec.owner == job.spec.owner).count();
+        let active = st.active_of(&job.spec.owner);
         if active >= limits.max_active_per_owner {
             return Err(PoolError::OwnerLimit {
                 owner: job.spec.owner.clone(),
@@ -172,6 +210,8 @@ impl Pool {
             st.active.remove(&id);
             job.set_status(JobStatus::Stopped, None, None);
             announce_positions(&st.queue);
+            drop(st);
+            self.shared.announce_end(&job);
             return Ok(());
         }
         match st.active.get(&id) {
@@ -245,5 +285,6 @@ fn worker(shared: &Shared) {
         };
         shared.state.lock().expect("pool lock").active.remove(&job.id);
         job.set_status(status, None, error);
+        shared.announce_end(&job);
     }
 }

@@ -37,6 +37,10 @@ pub struct LocalRunner {
     pub checkpoints_per_run: u64,
 }
 
+/// The viewer episodes reset with the job's seed plus this, plus their number: seeds training
+/// itself does not reset with.
+const VIEWER_SEEDS: u64 = 1_000_000;
+
 /// Viewer frames per second at most.
 const FRAME_INTERVAL: Duration = Duration::from_millis(33);
 
@@ -182,8 +186,8 @@ impl FrameStreamer {
             return;
         }
         self.last = Some(Instant::now());
+        let seed = self.seed.wrapping_add(VIEWER_SEEDS).wrapping_add(self.episode);
         let done = if self.step == 0 {
-            let seed = self.seed.wrapping_add(1_000_000).wrapping_add(self.episode);
             self.env.reset_into(Some(seed), None, &mut self.obs).is_err()
         } else {
             policy.predict(&self.obs, true, &mut self.rng, &mut self.ws, &mut self.action);
@@ -199,6 +203,7 @@ impl FrameStreamer {
         job.emit(JobEvent::Frame {
             num_timesteps,
             episode: self.episode,
+            seed,
             step: self.step,
             state: self.env.render_state(),
         });

@@ -64,7 +64,7 @@ impl Agent for RandomAgent {
     }
 }
 
-/// The per-step pictures of one evaluated episode.
+/// One evaluated episode, step by step: what a page needs to draw it and to play it back.
 #[derive(Clone, Debug, Serialize)]
 pub struct Trajectory {
     pub seed: u64,
@@ -74,6 +74,12 @@ pub struct Trajectory {
     pub success: Option<bool>,
     /// `render_state()` after reset and after every step.
     pub states: Vec<Value>,
+    /// The action of each step (an integer for `Discrete`, an array for `Box`).
+    pub actions: Vec<OwnedAction>,
+    /// The reward of each step.
+    pub rewards: Vec<f64>,
+    /// Why the episode ended, in Portuguese (the env's `end_reason`).
+    pub end_reason: Option<String>,
 }
 
 /// The outcome of an evaluation.
@@ -126,6 +132,7 @@ pub fn evaluate_policy(
         } else {
             Vec::new()
         };
+        let (mut actions, mut step_rewards) = (Vec::new(), Vec::new());
         let (mut ret, mut len) = (0.0, 0u32);
         let mut collided = None;
         loop {
@@ -143,6 +150,12 @@ pub fn evaluate_policy(
             }
             if recording {
                 states.push(env.render_state());
+                actions.push(if discrete {
+                    OwnedAction::Discrete(action[0] as usize)
+                } else {
+                    OwnedAction::Box(action.clone())
+                });
+                step_rewards.push(t.reward);
             }
             if t.terminated || t.truncated {
                 if let Some(s) = t.info.is_success {
@@ -160,6 +173,9 @@ pub fn evaluate_policy(
                         ep_return: ret,
                         success: t.info.is_success,
                         states: std::mem::take(&mut states),
+                        actions: std::mem::take(&mut actions),
+                        rewards: std::mem::take(&mut step_rewards),
+                        end_reason: env.end_reason(),
                     });
                 }
                 break;
@@ -198,7 +214,11 @@ mod tests {
         // A random CartPole policy lasts about 22 steps on average.
         assert!(a.mean_reward > 10.0 && a.mean_reward < 40.0, "{}", a.mean_reward);
         assert_eq!(a.trajectories.len(), 2);
-        assert_eq!(a.trajectories[0].states.len(), a.episode_lengths[0] as usize + 1);
+        let t = &a.trajectories[0];
+        assert_eq!(t.states.len(), a.episode_lengths[0] as usize + 1);
+        assert_eq!((t.actions.len(), t.rewards.len()), (t.states.len() - 1, t.states.len() - 1));
+        assert!((t.rewards.iter().sum::<f64>() - t.ep_return).abs() < 1e-9);
+        assert!(t.end_reason.as_deref().is_some_and(|r| r.contains("haste") || r.contains("carrinho")), "{t:?}");
         assert_eq!(a.success_rate, None);
     }
 }

@@ -13,6 +13,9 @@ pub enum StoreError {
     #[error("a avaliação {0} não existe")]
     EvaluationNotFound(i64),
 
+    #[error("o experimento {0} não existe")]
+    ExperimentNotFound(i64),
+
     #[error("o treino {id} está '{from}' e não pode passar para '{to}'; a partir de '{from}' {allowed}")]
     InvalidTransition {
         id: JobId,

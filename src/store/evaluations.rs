@@ -5,7 +5,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::jobs::JobId;
-use super::{get_json, get_u64, now_ms, to_sql_int, Result, Store, StoreError};
+use super::{get_json, get_u64, now_ms, sql_limit, to_json, to_sql_int, Result, Store, StoreError};
 
 /// An evaluation to insert. `result` and `baseline` are `rl::eval::EvalResult`s as JSON:
 /// `serde_json::to_value(&eval_result)`.
@@ -21,6 +21,8 @@ pub struct NewEvaluation {
     pub result: Value,
     /// The random policy on the same seeds, where it was evaluated.
     pub baseline: Option<Value>,
+    /// The lesson widget that asked for it (`<lesson slug>/<key>`), if any.
+    pub widget: Option<String>,
 }
 
 /// A stored evaluation.
@@ -48,6 +50,9 @@ pub struct Evaluation {
     /// evaluation stored without one.
     #[schema(value_type = Option<Object>)]
     pub baseline: Option<Value>,
+    /// The lesson widget that asked for it (`<lesson slug>/<key>`); `null` for the final evaluation and for
+    /// scripts.
+    pub widget: Option<String>,
 }
 
 impl Evaluation {
@@ -62,7 +67,7 @@ impl Evaluation {
 }
 
 const EVAL_COLUMNS: &str =
-    "id, job_id, created_ms, num_timesteps, n_eval_episodes, deterministic, seed, result, baseline";
+    "id, job_id, created_ms, num_timesteps, n_eval_episodes, deterministic, seed, result, baseline, widget";
 
 fn evaluation_from_row(row: &Row<'_>) -> rusqlite::Result<Evaluation> {
     let n: i64 = row.get(4)?;
@@ -84,6 +89,7 @@ fn evaluation_from_row(row: &Row<'_>) -> rusqlite::Result<Evaluation> {
         seed: row.get::<_, i64>(6)? as u64,
         result: get_json(row, 7)?,
         baseline,
+        widget: row.get(9)?,
     })
 }
 
@@ -91,17 +97,12 @@ impl Store {
     /// Inserts an evaluation of a job's model.
     pub fn insert_evaluation(&self, new: &NewEvaluation) -> Result<Evaluation> {
         let steps = to_sql_int(new.num_timesteps, "num_timesteps")?;
-        let result = serde_json::to_string(&new.result).map_err(|source| StoreError::Json {
-            what: "evaluation result",
-            source,
-        })?;
-        let baseline = match &new.baseline {
-            None => None,
-            Some(b) => Some(serde_json::to_string(b).map_err(|source| StoreError::Json {
-                what: "evaluation baseline",
-                source,
-            })?),
-        };
+        let result = to_json(&new.result, "evaluation result")?;
+        let baseline = new
+            .baseline
+            .as_ref()
+            .map(|b| to_json(b, "evaluation baseline"))
+            .transpose()?;
         let tx = self.write_tx()?;
         let exists: i64 = tx.query_row("SELECT count(*) FROM jobs WHERE id = ?1", [new.job_id], |r| r.get(0))?;
         if exists == 0 {
@@ -110,8 +111,8 @@ impl Store {
         let evaluation = tx.query_row(
             &format!(
                 "INSERT INTO evaluations
-                     (job_id, created_ms, num_timesteps, n_eval_episodes, deterministic, seed, result, baseline)
-                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) RETURNING {EVAL_COLUMNS}"
+                     (job_id, created_ms, num_timesteps, n_eval_episodes, deterministic, seed, result, baseline, widget)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) RETURNING {EVAL_COLUMNS}"
             ),
             params![
                 new.job_id,
@@ -121,7 +122,8 @@ impl Store {
                 new.deterministic,
                 new.seed as i64,
                 result,
-                baseline
+                baseline,
+                new.widget
             ],
             evaluation_from_row,
         )?;
@@ -139,6 +141,24 @@ impl Store {
             )
             .optional()?
             .ok_or(StoreError::EvaluationNotFound(id))
+    }
+
+    /// The evaluations `owner` asked for from `widget` (on their own jobs), newest first, at most
+    /// `limit`, older than `before` when set.
+    pub fn widget_evaluations(&self, owner: &str, widget: &str, before: Option<i64>, limit: usize) -> Result<Vec<Evaluation>> {
+        let columns = EVAL_COLUMNS
+            .split(", ")
+            .map(|c| format!("e.{c}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let mut stmt = self.conn.prepare_cached(&format!(
+            "SELECT {columns} FROM evaluations e JOIN jobs j ON j.id = e.job_id
+             WHERE e.widget = ?1 AND j.owner = ?2 AND (?3 IS NULL OR e.id < ?3) ORDER BY e.id DESC LIMIT ?4"
+        ))?;
+        let rows = stmt
+            .query_map(params![widget, owner, before, sql_limit(limit)], evaluation_from_row)?
+            .collect::<rusqlite::Result<_>>()?;
+        Ok(rows)
     }
 
     /// The job's evaluations, oldest first.

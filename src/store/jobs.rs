@@ -8,7 +8,7 @@ use rusqlite::types::{Assign, FromSql, FromSqlError, FromSqlResult, ToSql, Value
 use rusqlite::{params, OptionalExtension, Row};
 use serde::{Deserialize, Serialize};
 
-use super::{get_json, get_u64, now_ms, to_sql_int, Result, Store, StoreError};
+use super::{get_json, get_u64, now_ms, to_json, to_sql_int, Result, Store, StoreError};
 use crate::rl::ppo::PpoConfig;
 
 /// A job's id (the row id; never reused, also after a delete).
@@ -133,6 +133,44 @@ pub struct NewJob {
     /// The resolved hyperparameters: preset, then the user's overrides, validated.
     pub hyperparameters: PpoConfig,
     pub total_timesteps: u64,
+    /// The lesson widget that started it (`<lesson slug>/<key>`), if any.
+    pub widget: Option<String>,
+}
+
+/// Which jobs [`Store::list_jobs`] answers: every filter that is set must hold. Newest first.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct JobFilter {
+    pub owner: Option<String>,
+    pub widget: Option<String>,
+    pub env_id: Option<String>,
+    /// Any of these statuses; all when empty.
+    pub statuses: Vec<JobStatus>,
+    /// Only jobs older than this one (the paging cursor: the last id of the previous page).
+    pub before: Option<JobId>,
+    pub limit: usize,
+}
+
+impl Default for JobFilter {
+    fn default() -> Self {
+        JobFilter {
+            owner: None,
+            widget: None,
+            env_id: None,
+            statuses: Vec::new(),
+            before: None,
+            limit: usize::MAX,
+        }
+    }
+}
+
+impl JobFilter {
+    /// One owner's jobs, all of them.
+    pub fn owner(owner: &str) -> JobFilter {
+        JobFilter {
+            owner: Some(owner.to_string()),
+            ..JobFilter::default()
+        }
+    }
 }
 
 /// A job row.
@@ -168,10 +206,12 @@ pub struct Job {
     /// Progress so far: the step count of the last progress record.
     pub num_timesteps: u64,
     pub final_evaluation_id: Option<i64>,
+    /// The lesson widget that started it (`<lesson slug>/<key>`); `null` for a job made by a script.
+    pub widget: Option<String>,
 }
 
 const JOB_COLUMNS: &str = "id, owner, env_id, preset, hyperparameters, total_timesteps, seed, n_envs, status, error, \
-                           created_ms, started_ms, finished_ms, num_timesteps, final_evaluation_id";
+                           created_ms, started_ms, finished_ms, num_timesteps, final_evaluation_id, widget";
 
 fn job_from_row(row: &Row<'_>) -> rusqlite::Result<Job> {
     let n_envs: i64 = row.get(7)?;
@@ -191,6 +231,7 @@ fn job_from_row(row: &Row<'_>) -> rusqlite::Result<Job> {
         finished_ms: row.get(12)?,
         num_timesteps: get_u64(row, 13)?,
         final_evaluation_id: row.get(14)?,
+        widget: row.get(15)?,
     })
 }
 
@@ -210,17 +251,14 @@ fn allowed_wording(from: JobStatus) -> String {
 impl Store {
     /// Inserts a job, `queued`.
     pub fn create_job(&self, new: &NewJob) -> Result<Job> {
-        let hp = serde_json::to_string(&new.hyperparameters).map_err(|source| StoreError::Json {
-            what: "hyperparameters",
-            source,
-        })?;
+        let hp = to_json(&new.hyperparameters, "hyperparameters")?;
         let total = to_sql_int(new.total_timesteps, "total_timesteps")?;
         let n_envs = to_sql_int(new.hyperparameters.n_envs as u64, "n_envs")?;
         let tx = self.write_tx()?;
         let job = tx.query_row(
             &format!(
                 "INSERT INTO jobs (owner, env_id, preset, hyperparameters, total_timesteps, seed, n_envs, status, \
-                 created_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'queued', ?8) RETURNING {JOB_COLUMNS}"
+                 created_ms, widget) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'queued', ?8, ?9) RETURNING {JOB_COLUMNS}"
             ),
             params![
                 new.owner,
@@ -230,7 +268,8 @@ impl Store {
                 total,
                 new.hyperparameters.seed as i64,
                 n_envs,
-                now_ms()
+                now_ms(),
+                new.widget
             ],
             job_from_row,
         )?;
@@ -250,13 +289,22 @@ impl Store {
             .ok_or(StoreError::JobNotFound(id))
     }
 
-    /// All jobs, or one owner's, newest first.
-    pub fn list_jobs(&self, owner: Option<&str>) -> Result<Vec<Job>> {
+    /// The jobs that pass `filter`, newest first, at most `filter.limit`.
+    pub fn list_jobs(&self, filter: &JobFilter) -> Result<Vec<Job>> {
+        let statuses = (!filter.statuses.is_empty())
+            .then(|| serde_json::to_string(&filter.statuses).expect("statuses are plain names"));
+        let limit = i64::try_from(filter.limit).unwrap_or(i64::MAX);
         let mut stmt = self.conn.prepare_cached(&format!(
-            "SELECT {JOB_COLUMNS} FROM jobs WHERE ?1 IS NULL OR owner = ?1 ORDER BY id DESC"
+            "SELECT {JOB_COLUMNS} FROM jobs
+             WHERE (?1 IS NULL OR owner = ?1) AND (?2 IS NULL OR widget = ?2) AND (?3 IS NULL OR env_id = ?3)
+               AND (?4 IS NULL OR status IN (SELECT value FROM json_each(?4))) AND (?5 IS NULL OR id < ?5)
+             ORDER BY id DESC LIMIT ?6"
         ))?;
         let jobs = stmt
-            .query_map([owner], job_from_row)?
+            .query_map(
+                params![filter.owner, filter.widget, filter.env_id, statuses, filter.before, limit],
+                job_from_row,
+            )?
             .collect::<rusqlite::Result<_>>()?;
         Ok(jobs)
     }
@@ -316,7 +364,8 @@ impl Store {
         Ok(job)
     }
 
-    /// Sets the job's progress so far (append_progress does it too, from its records).
+    /// Sets the job's progress so far: the step count of its last progress record, or of the model or
+    /// checkpoint it saved last (on a stop, the rollout under way counts too).
     pub fn set_num_timesteps(&self, id: JobId, num_timesteps: u64) -> Result<()> {
         let n = to_sql_int(num_timesteps, "num_timesteps")?;
         let tx = self.write_tx()?;

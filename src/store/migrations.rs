@@ -94,8 +94,59 @@ CREATE TABLE lesson_visits (
 ) WITHOUT ROWID;
 "#;
 
+/// Version 3: what a student does in a lesson's widgets, recorded under the widget's id
+/// (`<lesson slug>/<key>`): the jobs, evaluations and comparisons a widget started, and the
+/// experiments (one job per value of a hyperparameter, the runs past the owner's limit waiting
+/// their turn); and when a student reached the end of a lesson.
+const V3: &str = r#"
+ALTER TABLE jobs ADD COLUMN widget TEXT;
+CREATE INDEX jobs_owner_widget ON jobs (owner, widget, id);
+ALTER TABLE evaluations ADD COLUMN widget TEXT;
+CREATE INDEX evaluations_widget ON evaluations (widget, id);
+
+-- Policies evaluated side by side on the same seeds (POST /api/envs/{id}/compare).
+CREATE TABLE comparisons (
+    id          INTEGER PRIMARY KEY AUTOINCREMENT,
+    owner       TEXT NOT NULL,
+    widget      TEXT,
+    env_id      TEXT NOT NULL,
+    created_ms  INTEGER NOT NULL,
+    request     TEXT NOT NULL CHECK (json_valid(request)),
+    result      TEXT NOT NULL CHECK (json_valid(result))
+);
+CREATE INDEX comparisons_owner_widget ON comparisons (owner, widget, id);
+
+-- One job per value of one hyperparameter, the rest from the preset.
+CREATE TABLE experiments (
+    id              INTEGER PRIMARY KEY AUTOINCREMENT,
+    owner           TEXT NOT NULL,
+    widget          TEXT,
+    env_id          TEXT NOT NULL,
+    preset          TEXT NOT NULL,
+    parameter       TEXT NOT NULL,
+    total_timesteps INTEGER NOT NULL CHECK (total_timesteps >= 1),
+    created_ms      INTEGER NOT NULL
+);
+CREATE INDEX experiments_owner_widget ON experiments (owner, widget, id);
+
+-- An experiment's value and its job: 'pending' until the owner has room for another job, then
+-- 'started' (job_id set; NULL again if the job is deleted), or 'cancelled' (stopped while pending).
+CREATE TABLE experiment_runs (
+    experiment_id INTEGER NOT NULL REFERENCES experiments (id) ON DELETE CASCADE,
+    position      INTEGER NOT NULL CHECK (position >= 0),
+    value         TEXT NOT NULL CHECK (json_valid(value)),
+    state         TEXT NOT NULL DEFAULT 'pending' CHECK (state IN ('pending', 'started', 'cancelled')),
+    job_id        INTEGER REFERENCES jobs (id) ON DELETE SET NULL,
+    error         TEXT,
+    PRIMARY KEY (experiment_id, position)
+) WITHOUT ROWID;
+CREATE INDEX experiment_runs_state ON experiment_runs (state, experiment_id);
+
+ALTER TABLE lesson_visits ADD COLUMN read_ms INTEGER;
+"#;
+
 /// The migrations, in order.
-const MIGRATIONS: &[&str] = &[V1, V2];
+const MIGRATIONS: &[&str] = &[V1, V2, V3];
 
 /// The schema version this build writes and reads.
 pub const SCHEMA_VERSION: u32 = MIGRATIONS.len() as u32;
@@ -146,7 +197,7 @@ mod tests {
                 |r| r.get(0),
             )
             .unwrap();
-        assert_eq!(tables, 6, "V1's five tables and V2's lesson_visits");
+        assert_eq!(tables, 9, "V1's five tables, V2's lesson_visits, V3's comparisons and experiments");
     }
 
     #[test]

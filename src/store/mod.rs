@@ -41,13 +41,15 @@
 //! in WAL mode readers never wait for the writer, and every write is one `BEGIN IMMEDIATE` transaction that
 //! waits up to [`BUSY_TIMEOUT`] for the other writers.
 
+mod comparisons;
 mod error;
 mod evaluations;
+mod experiments;
 mod files;
 mod jobs;
 mod metrics;
 mod migrations;
-mod visits;
+mod progress;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -55,9 +57,12 @@ use std::time::Duration;
 use rusqlite::{Connection, Transaction, TransactionBehavior};
 
 pub use error::{Result, StoreError};
+pub use comparisons::{Comparison, NewComparison};
 pub use evaluations::{Evaluation, NewEvaluation};
+pub use experiments::{Experiment, ExperimentRun, NewExperiment, RunState};
 pub use files::{FileKind, FileRow, OrphanFile, Orphans};
-pub use jobs::{Job, JobId, JobStatus, NewJob, UnknownStatus};
+pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus};
+pub use progress::{Visit, WidgetEvidence};
 pub use metrics::{Episode, EpisodeRow, NewProgress, ProgressRow, Truncated};
 pub use migrations::SCHEMA_VERSION;
 
@@ -151,6 +156,16 @@ pub(crate) fn to_sql_int(value: u64, what: &'static str) -> Result<i64> {
 pub(crate) fn get_u64(row: &rusqlite::Row<'_>, idx: usize) -> rusqlite::Result<u64> {
     let v: i64 = row.get(idx)?;
     u64::try_from(v).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(idx, v))
+}
+
+/// Writes `value` as a JSON TEXT column.
+pub(crate) fn to_json<T: serde::Serialize>(value: &T, what: &'static str) -> Result<String> {
+    serde_json::to_string(value).map_err(|source| StoreError::Json { what, source })
+}
+
+/// A page size for an INTEGER `LIMIT`.
+pub(crate) fn sql_limit(limit: usize) -> i64 {
+    i64::try_from(limit).unwrap_or(i64::MAX)
 }
 
 /// Reads a JSON TEXT column into `T`.

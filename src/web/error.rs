@@ -307,6 +307,7 @@ impl From<crate::store::StoreError> for ApiError {
         use crate::store::StoreError as S;
         match &e {
             S::JobNotFound(..) => Self::new(StatusCode::NOT_FOUND, "job_not_found", e.to_string()),
+            S::ExperimentNotFound(..) => Self::new(StatusCode::NOT_FOUND, "experiment_not_found", e.to_string()),
             S::InvalidTransition { .. } => Self::new(StatusCode::CONFLICT, "invalid_transition", e.to_string()),
             S::JobActive { .. } => Self::new(StatusCode::CONFLICT, "job_active", e.to_string()),
             _ => Self::internal(e),

@@ -8,11 +8,34 @@ use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
 
 use axum::http::StatusCode;
+use serde_json::{Map, Value};
 use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
-use crate::jobs::{spawn_store_writer, Limits, LocalRunner, PersistSink, Pool};
-use crate::store::{Job, Store, StoreError};
+use crate::jobs::{spawn_store_writer, Job as LiveJob, JobSpec, Limits, LocalRunner, PersistSink, Pool, PoolError};
+use crate::rl::env;
+use crate::rl::ppo::{preset, Preset};
+use crate::store::{Job, JobStatus, NewJob, Store, StoreError};
 use crate::web::error::ApiError;
+
+/// Total steps of a job when the request does not say.
+pub const DEFAULT_TIMESTEPS: u64 = 100_000;
+
+/// A training job to create, as its owner asked for it (every field but `env` optional).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct JobRequest {
+    pub owner: String,
+    pub env: String,
+    /// `course` (the default) or `tuned`.
+    pub preset: Option<String>,
+    /// Overrides of the preset, by SB3 name.
+    pub hyperparameters: Map<String, Value>,
+    /// [`DEFAULT_TIMESTEPS`] when absent.
+    pub total_timesteps: Option<u64>,
+    pub seed: Option<u64>,
+    pub n_envs: Option<usize>,
+    /// The lesson widget it comes from (already checked against the course).
+    pub widget: Option<String>,
+}
 
 pub struct JobsService {
     store: Arc<Mutex<Store>>,
@@ -67,6 +90,70 @@ impl JobsService {
         })
     }
 
+    /// Validates `request` (env, preset, every hyperparameter, the step limits), stores the job and
+    /// queues it. A job the pool refuses (a limit, a full queue) leaves no row behind.
+    pub async fn create(&self, request: JobRequest) -> Result<Job, ApiError> {
+        env::spec(&request.env)?;
+        let preset_name = request.preset.clone().unwrap_or_else(|| "course".into());
+        let p: Preset = preset_name
+            .parse()
+            .map_err(|e: crate::rl::ppo::config::ConfigError| ApiError::from(e).with_field("preset"))?;
+        let mut config = preset(p, &request.env);
+        for (name, value) in &request.hyperparameters {
+            config.set(name, value)?;
+        }
+        if let Some(seed) = request.seed {
+            config.seed = seed;
+        }
+        if let Some(n) = request.n_envs {
+            config.n_envs = n;
+        }
+        config.validate()?;
+        let total_timesteps = request.total_timesteps.unwrap_or(DEFAULT_TIMESTEPS);
+        if total_timesteps == 0 {
+            return Err(
+                ApiError::unprocessable("invalid_total_timesteps", "total_timesteps precisa ser pelo menos 1")
+                    .with_field("total_timesteps"),
+            );
+        }
+        let limit = self.pool.limits().max_timesteps;
+        if total_timesteps > limit {
+            return Err(PoolError::TooManyTimesteps {
+                asked: total_timesteps,
+                limit,
+            }
+            .into());
+        }
+        let new = NewJob {
+            owner: request.owner.clone(),
+            env_id: request.env.clone(),
+            preset: Some(preset_name),
+            hyperparameters: config.clone(),
+            total_timesteps,
+            widget: request.widget,
+        };
+        let row = self.with_store(move |s| s.create_job(&new)).await?;
+        let spec = JobSpec {
+            owner: request.owner,
+            env_id: request.env,
+            config,
+            total_timesteps,
+            start: Default::default(),
+        };
+        let id = row.id;
+        if let Err(e) = self.pool.submit(LiveJob::new(id, spec, self.sink())) {
+            // Refused by a limit: the row must not linger as a job that will never run.
+            let msg = e.to_string();
+            self.with_store(move |s| {
+                s.set_status(id, JobStatus::Failed, Some(&msg))?;
+                s.delete_job(id).map(drop)
+            })
+            .await?;
+            return Err(e.into());
+        }
+        Ok(row)
+    }
+
     /// A sender for a new job's lasting events.
     pub fn sink(&self) -> Option<PersistSink> {
         self.sink.lock().expect("sink lock").clone()
@@ -105,20 +192,27 @@ impl JobsService {
     /// The job `id` with its newest policy file: its model, or while it trains its latest
     /// checkpoint, with that file's `num_timesteps`. `model_not_found` (404) when it has neither yet.
     pub async fn newest_policy(&self, id: i64) -> Result<(Job, u64, PathBuf), ApiError> {
-        let (job, newest) = self
+        self.policy_file(id, None).await
+    }
+
+    /// The job `id` with the policy file it saved at `num_timesteps` (a checkpoint, or its model),
+    /// or with `None` its newest one. `model_not_found` (404) when there is no such file.
+    pub async fn policy_file(&self, id: i64, num_timesteps: Option<u64>) -> Result<(Job, u64, PathBuf), ApiError> {
+        let (job, found) = self
             .with_store(move |s| {
                 let job = s.get_job(id)?;
-                let newest = s
+                let found = s
                     .list_files(id, None)?
                     .into_iter()
+                    .filter(|f| num_timesteps.is_none_or(|n| f.num_timesteps == n))
                     .max_by_key(|f| (f.num_timesteps, f.id))
                     .map(|f| (f.num_timesteps, s.absolute(&f.path)));
-                Ok((job, newest))
+                Ok((job, found))
             })
             .await?;
-        match newest {
-            Some((num_timesteps, path)) => Ok((job, num_timesteps, path)),
-            None => Err(ApiError::new(
+        match (found, num_timesteps) {
+            (Some((n, path)), _) => Ok((job, n, path)),
+            (None, None) => Err(ApiError::new(
                 StatusCode::NOT_FOUND,
                 "model_not_found",
                 format!(
@@ -126,6 +220,14 @@ impl JobsService {
                     job.status.as_str()
                 ),
             )),
+            (None, Some(n)) => Err(ApiError::new(
+                StatusCode::NOT_FOUND,
+                "model_not_found",
+                format!(
+                    "o treino {id} não tem checkpoint nem modelo com {n} passos; os que ele tem estão em /api/jobs/{id}/checkpoints"
+                ),
+            )
+            .with_field("num_timesteps")),
         }
     }
 

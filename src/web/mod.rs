@@ -10,6 +10,7 @@
 
 pub mod configuration;
 pub mod error;
+pub mod experiments;
 pub mod extract;
 pub mod jobs_service;
 pub mod openapi;
@@ -17,6 +18,7 @@ pub mod routes;
 pub mod sessions;
 pub mod startup;
 pub mod state;
+pub mod widgets;
 
 pub use configuration::{ServeArgs, Settings};
 pub use error::ApiError;

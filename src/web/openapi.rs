@@ -55,7 +55,14 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         routes::artifacts::checkpoints,
         routes::evaluations::evaluate,
         routes::evaluations::list,
+        routes::evaluations::widget_evaluations,
+        routes::evaluations::episode,
         routes::evaluations::compare,
+        routes::evaluations::comparisons,
+        routes::experiments::create,
+        routes::experiments::list,
+        routes::experiments::read,
+        routes::experiments::stop,
         routes::envs::check,
         routes::sessions::create,
         routes::sessions::step,
@@ -80,7 +87,9 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         (name = "envs", description = "The environments and their hyperparameter presets."),
         (name = "jobs", description = "PPO training jobs: create, read, stop, resume, delete; their metrics."),
         (name = "artifacts", description = "A job's files: its model and its checkpoints."),
-        (name = "evaluations", description = "Evaluations of a job's policy, with the random baseline."),
+        (name = "evaluations", description = "Evaluations of a job's policy, with the random baseline; policies \
+            compared on the same seeds; an episode of a policy, step by step."),
+        (name = "experiments", description = "One job per value of one hyperparameter, kept as a record."),
         (name = "sessions", description = "Envs stepped one action at a time: the stepper and the ROS 2 view."),
         (name = "progress", description = "A student's progress through the course, from what they did."),
         (name = "stream", description = "A job's live events, over a websocket."),
@@ -220,7 +229,8 @@ pub struct ParamHelp {
     #[schema(example = "learning_rate")]
     pub name: String,
     pub min: f64,
-    pub max: f64,
+    /// `null` where there is no upper bound (`seed`).
+    pub max: Option<f64>,
     /// Whether only integers are allowed.
     pub integer: bool,
     /// What it does, in Portuguese.
@@ -270,11 +280,13 @@ pub enum WsMessage {
     },
     /// One step of the viewer episode the current policy plays (up to ~30 a second, live only).
     #[schema(example = json!({"type": "frame", "num_timesteps": 4096, "episode": 3, "step": 17,
-        "state": {"x": 0.02, "theta": -0.01}}))]
+        "seed": 1000003, "state": {"x": 0.02, "theta": -0.01}}))]
     Frame {
         num_timesteps: u64,
         /// The viewer episode's number, from 0.
         episode: u64,
+        /// The viewer episode's reset seed (`GET /api/jobs/{id}/episode?seed=` plays it again).
+        seed: u64,
         /// The step within it: 0 is the state after reset.
         step: u32,
         /// The env's `render_state`: CartPole `{"x", "theta"}` (metres, radians); ReachGoal `{"x", "y",

@@ -73,6 +73,8 @@ pub struct SessionView {
     pub reward: Option<f64>,
     pub terminated: bool,
     pub truncated: bool,
+    /// Why the episode ended, in Portuguese (`null` while it goes on).
+    pub end_reason: Option<String>,
     #[schema(value_type = Object)]
     pub info: Info,
     /// The env's render state (what the canvas draws).
@@ -169,6 +171,7 @@ impl Session {
             reward,
             terminated,
             truncated,
+            end_reason: if terminated || truncated { self.env.end_reason() } else { None },
             info: self.info.clone(),
             state,
             ros2,

@@ -125,6 +125,7 @@ pub fn router(state: AppState) -> Router {
         .merge(routes::jobs::routes())
         .merge(routes::artifacts::routes())
         .merge(routes::evaluations::routes())
+        .merge(routes::experiments::routes())
         .merge(routes::stream::routes())
         .merge(routes::sessions::routes())
         .merge(routes::progress::routes())

@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use super::configuration::Settings;
+use super::experiments::Experiments;
 use super::jobs_service::JobsService;
 use super::routes::envs::EnvCatalog;
 use super::sessions::{PolicyCache, Sessions};
@@ -16,6 +17,8 @@ pub struct AppState {
     pub envs: Arc<EnvCatalog>,
     /// The store, the worker pool and the store writer.
     pub jobs: Arc<JobsService>,
+    /// Starts the experiments' runs as their owners get room for them.
+    pub experiments: Arc<Experiments>,
     /// The lessons, loaded and checked at start-up.
     pub course: Arc<Course>,
     /// Envs stepped one request at a time (the stepper, the ROS 2 view).
@@ -26,15 +29,21 @@ pub struct AppState {
 
 impl AppState {
     /// The state for `settings`: loads the lessons, builds each env once to read its spaces, opens
-    /// the store (recovering from a crash) and starts the worker pool.
+    /// the store (recovering from a crash), starts the worker pool and the experiments' service.
+    /// Call from within the tokio runtime.
     pub fn new(settings: Settings) -> Result<Self, super::startup::StartupError> {
         let course = Arc::new(Course::load()?);
         let envs = Arc::new(EnvCatalog::build()?);
-        let jobs = JobsService::start(&settings.data_dir, settings.workers, settings.limits.clone())?;
+        let jobs = Arc::new(JobsService::start(
+            &settings.data_dir,
+            settings.workers,
+            settings.limits.clone(),
+        )?);
         Ok(Self {
             settings: Arc::new(settings),
             envs,
-            jobs: Arc::new(jobs),
+            experiments: Experiments::start(jobs.clone()),
+            jobs,
             course,
             sessions: Arc::default(),
             policies: Arc::default(),

@@ -75,6 +75,13 @@ impl App {
         (r.status().as_u16(), r.json().await.unwrap())
     }
 
+    /// The jobs `GET /api/jobs?{query}` lists (its first page).
+    pub async fn jobs(&self, query: &str) -> Vec<Value> {
+        let (status, page) = self.get(&format!("/api/jobs?{query}")).await;
+        assert_eq!(status, 200, "{page}");
+        page["jobs"].as_array().unwrap().clone()
+    }
+
     /// `DELETE path`; the status.
     pub async fn delete(&self, path: &str) -> u16 {
         let r = self.client.delete(format!("{}{path}", self.url)).send().await.unwrap();

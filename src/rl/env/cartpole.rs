@@ -22,6 +22,7 @@
 use rand::Rng;
 use serde_json::{json, Value};
 
+use super::layout::{components, item, pt, ActionLayout, EnvLayout, Group, Limit, Reading, View};
 use super::{invalid_action, Env, EnvError, Info, Transition};
 use crate::rl::rng::{from_entropy, seeded, EnvRng};
 use crate::rl::space::{Action, Space};
@@ -240,6 +241,65 @@ impl Env for CartPole {
         match self.state {
             Some([x, _, theta, _]) => json!({ "x": x, "theta": theta }),
             None => Value::Null,
+        }
+    }
+
+    fn layout(&self) -> EnvLayout {
+        let space = &self.observation_space;
+        EnvLayout {
+            observation: vec![Group {
+                title: "Carrinho e haste".into(),
+                note: None,
+                components: components(
+                    space,
+                    0,
+                    [
+                        item("x", "posição do carrinho", Some("m"), Reading::Plain),
+                        item("ẋ", "velocidade do carrinho", Some("m/s"), Reading::Plain),
+                        item("θ", "ângulo da haste (positivo: inclinada para a direita)", Some("rad"), Reading::Angle),
+                        item("θ̇", "velocidade angular da haste", Some("rad/s"), Reading::Plain),
+                    ],
+                ),
+            }],
+            action: ActionLayout::Discrete {
+                choices: vec![
+                    format!("empurrar o carrinho para a esquerda ({} N)", pt(FORCE_MAG)),
+                    format!("empurrar o carrinho para a direita ({} N)", pt(FORCE_MAG)),
+                ],
+            },
+            dt: TAU,
+            view: View::Cartpole,
+            limits: vec![
+                Limit {
+                    name: "x_threshold",
+                    value: X_THRESHOLD,
+                    unit: "m",
+                    label: format!("o episódio termina com o carrinho a mais de {} m do centro", pt(X_THRESHOLD)),
+                },
+                Limit {
+                    name: "theta_threshold",
+                    value: THETA_THRESHOLD_RADIANS,
+                    unit: "rad",
+                    label: format!(
+                        "o episódio termina com a haste a mais de {}° da vertical",
+                        pt(THETA_THRESHOLD_RADIANS.to_degrees().round())
+                    ),
+                },
+            ],
+        }
+    }
+
+    fn end_reason(&self) -> Option<String> {
+        let [x, _, theta, _] = self.state?;
+        if x.abs() > X_THRESHOLD {
+            Some(format!("o carrinho saiu da pista (|x| > {} m)", pt(X_THRESHOLD)))
+        } else if theta.abs() > THETA_THRESHOLD_RADIANS {
+            Some(format!(
+                "a haste caiu (|θ| > {}°)",
+                pt(THETA_THRESHOLD_RADIANS.to_degrees().round())
+            ))
+        } else {
+            None
         }
     }
 }

@@ -9,12 +9,14 @@
 
 mod cartpole;
 pub mod check;
+pub mod layout;
 mod obstacle_avoid;
 mod reach_goal;
 mod registry;
 mod time_limit;
 
 pub use cartpole::CartPole;
+pub use layout::EnvLayout;
 pub use obstacle_avoid::{lidar_scan, Obstacle, ObstacleAvoid};
 pub use reach_goal::{proportional_action, wrap_angle, Pose, ReachGoalV0, ReachGoalV1, DT, MAX_ANGULAR, MAX_LINEAR};
 pub use registry::{make, registry, spec, EnvSpec, MakeOptions};
@@ -99,6 +101,16 @@ pub trait Env: Send {
         Value::Null
     }
 
+    /// What each number of the observation and the action means, and how pages draw the env.
+    fn layout(&self) -> EnvLayout {
+        layout::generic(self.observation_space(), self.action_space())
+    }
+
+    /// Why the last step ended the episode, in Portuguese (`None` while it goes on).
+    fn end_reason(&self) -> Option<String> {
+        None
+    }
+
     /// Gymnasium's `reset`.
     fn reset(&mut self, seed: Option<u64>, options: Option<&Value>) -> Result<(Vec<f32>, Info), EnvError> {
         let mut obs = vec![0.0; self.observation_space().flat_dim()];
@@ -138,6 +150,12 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn render_state(&self) -> Value {
         (**self).render_state()
+    }
+    fn layout(&self) -> EnvLayout {
+        (**self).layout()
+    }
+    fn end_reason(&self) -> Option<String> {
+        (**self).end_reason()
     }
 }
 

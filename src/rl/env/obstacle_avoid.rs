@@ -64,7 +64,8 @@
 use rand::Rng;
 use serde_json::{json, Map, Value};
 
-use super::reach_goal::{ARENA, GOAL_RADIUS};
+use super::layout::{components, item, pt, EnvLayout, Group, Limit, Reading, View};
+use super::reach_goal::{egocentric_goal, robot_actions, robot_limits, ARENA, DT, GOAL_RADIUS, MAX_ANGULAR, MAX_LINEAR};
 use super::{invalid_action, wrap_angle, Env, EnvError, Info, Pose, Transition};
 use crate::rl::rng::{from_entropy, seeded, EnvRng};
 use crate::rl::space::{Action, Space};
@@ -96,9 +97,14 @@ const COLLISION_PENALTY: f64 = 10.0;
 const NEAR_CLEARANCE: f64 = 0.5;
 const NEAR_PENALTY: f64 = 0.1;
 
+/// [`nearness`]'s numerator, in metres.
+const NEARNESS_GAIN: f64 = 0.5;
+/// [`nearness`]'s offset of the range, in metres.
+const NEARNESS_OFFSET: f64 = 0.1;
+
 /// The observation's encoding of a LIDAR range `r` (m): nearness `min(1, 0.5 / (r + 0.1))`.
 pub fn nearness(r: f64) -> f64 {
-    (0.5 / (r + 0.1)).min(1.0)
+    (NEARNESS_GAIN / (r + NEARNESS_OFFSET)).min(1.0)
 }
 
 /// An obstacle: a circle, or an axis-aligned box given by its centre and size.
@@ -464,6 +470,107 @@ impl Env for ObstacleAvoid {
                 path_length: Some(self.path_length),
             },
         })
+    }
+
+    fn layout(&self) -> EnvLayout {
+        let space = &self.observation_space;
+        let n = self.n_rays;
+        let inc = 360.0 / n as f64;
+        let rays = components(
+            space,
+            0,
+            (0..n).map(|i| {
+                let angle = -180.0 + i as f64 * inc;
+                item(
+                    &format!("p{i}"),
+                    &format!("raio {i} ({}°)", pt((angle * 10.0).round() / 10.0)),
+                    None,
+                    Reading::Ray,
+                )
+            }),
+        );
+        // nearness(r) is 1 up to this range.
+        let near = NEARNESS_GAIN - NEARNESS_OFFSET;
+        let mut limits = robot_limits();
+        limits.extend([
+            Limit {
+                name: "range_max",
+                value: RANGE_MAX,
+                unit: "m",
+                label: format!("alcance do LIDAR: nada até {} m lê {} m", pt(RANGE_MAX), pt(RANGE_MAX)),
+            },
+            Limit {
+                name: "robot_radius",
+                value: ROBOT_RADIUS,
+                unit: "m",
+                label: format!("o robô é um disco de {} m de raio", pt(ROBOT_RADIUS)),
+            },
+        ]);
+        EnvLayout {
+            observation: vec![
+                Group {
+                    title: format!(
+                        "LIDAR: {n} raios em 360°, como proximidade min(1, {} / (r + {}))",
+                        pt(NEARNESS_GAIN),
+                        pt(NEARNESS_OFFSET)
+                    ),
+                    note: Some(format!(
+                        "r é a distância medida pelo raio, em metros. A proximidade é 1 com um obstáculo a até {} m \
+                         do centro do robô ({} m da borda) e cai para {} quando nada aparece até {} m. O raio 0 \
+                         aponta para trás, o raio {} para a frente, no sentido anti-horário.",
+                        pt(near),
+                        pt(near - ROBOT_RADIUS),
+                        pt((nearness(RANGE_MAX) * 1000.0).round() / 1000.0),
+                        pt(RANGE_MAX),
+                        n / 2
+                    )),
+                    components: rays,
+                },
+                egocentric_goal(space, n),
+                Group {
+                    title: "Última ação aplicada (0 depois do reset)".into(),
+                    note: None,
+                    components: components(
+                        space,
+                        n + 3,
+                        [
+                            item(
+                                &format!("v/{}", pt(MAX_LINEAR)),
+                                &format!("velocidade linear ÷ {} m/s", pt(MAX_LINEAR)),
+                                None,
+                                Reading::Plain,
+                            ),
+                            item(
+                                &format!("ω/{}", pt(MAX_ANGULAR)),
+                                &format!("velocidade angular ÷ {} rad/s", pt(MAX_ANGULAR)),
+                                None,
+                                Reading::Plain,
+                            ),
+                        ],
+                    ),
+                },
+            ],
+            action: robot_actions(&self.action_space),
+            dt: DT,
+            view: View::Robot,
+            limits,
+        }
+    }
+
+    fn end_reason(&self) -> Option<String> {
+        let pose = self.pose?;
+        let wall = (ARENA - pose.x.abs()).min(ARENA - pose.y.abs()) - ROBOT_RADIUS;
+        if clearance(pose, &self.obstacles) <= 0.0 {
+            Some(if wall <= 0.0 {
+                "colisão: o robô bateu na parede da arena".to_string()
+            } else {
+                "colisão: o robô bateu num obstáculo".to_string()
+            })
+        } else if pose.distance_to(self.goal) < GOAL_RADIUS {
+            Some(format!("objetivo alcançado (a menos de {} m)", pt(GOAL_RADIUS)))
+        } else {
+            None
+        }
     }
 
     fn render_state(&self) -> Value {

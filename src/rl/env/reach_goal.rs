@@ -94,6 +94,7 @@
 use rand::Rng;
 use serde_json::{json, Map, Value};
 
+use super::layout::{components, item, pt, Applied, ActionLayout, EnvLayout, Group, Limit, Reading, View};
 use super::{invalid_action, Env, EnvError, Info, Transition};
 use crate::rl::rng::{from_entropy, seeded, EnvRng};
 use crate::rl::space::{Action, Space};
@@ -192,6 +193,100 @@ pub fn proportional_action(pose: Pose, goal: [f64; 2], allow_reverse: bool) -> [
     }
 }
 
+/// The robot's action layout, shared by every env that drives it: `a0` the linear speed, `a1` the
+/// angular speed, each in [-1, 1].
+pub(super) fn robot_actions(space: &Space) -> ActionLayout {
+    let mut c = components(
+        space,
+        0,
+        [
+            item("a0", "velocidade linear", None, Reading::Plain),
+            item("a1", "velocidade angular", None, Reading::Plain),
+        ],
+    );
+    c[0].applied = Some(Applied {
+        symbol: "v",
+        scale: MAX_LINEAR,
+        unit: "m/s",
+        sign: "negativa: ré",
+    });
+    c[1].applied = Some(Applied {
+        symbol: "ω",
+        scale: MAX_ANGULAR,
+        unit: "rad/s",
+        sign: "positiva: gira à esquerda",
+    });
+    ActionLayout::Box { components: c }
+}
+
+/// The limits every robot env quotes.
+pub(super) fn robot_limits() -> Vec<Limit> {
+    vec![
+        Limit {
+            name: "arena",
+            value: ARENA,
+            unit: "m",
+            label: format!("a arena vai de -{0} a {0} m em x e em y", pt(ARENA)),
+        },
+        Limit {
+            name: "goal_radius",
+            value: GOAL_RADIUS,
+            unit: "m",
+            label: format!("o robô chega ao objetivo a menos de {} m dele", pt(GOAL_RADIUS)),
+        },
+        Limit {
+            name: "max_linear",
+            value: MAX_LINEAR,
+            unit: "m/s",
+            label: format!("velocidade linear máxima, com a0 = ±1 ({} m/s)", pt(MAX_LINEAR)),
+        },
+        Limit {
+            name: "max_angular",
+            value: MAX_ANGULAR,
+            unit: "rad/s",
+            label: format!("velocidade angular máxima, com a1 = ±1 ({} rad/s)", pt(MAX_ANGULAR)),
+        },
+    ]
+}
+
+/// The goal as the robot sees it, `[min(d / 10, 1), cos e, sin e]` from index `first`.
+pub(super) fn egocentric_goal(space: &Space, first: usize) -> Group {
+    Group {
+        title: "Objetivo visto do robô (egocêntrico)".into(),
+        note: Some(format!(
+            "d é a distância ao objetivo e e o erro de direção, o ângulo da frente do robô até o objetivo \
+             (positivo: objetivo à esquerda); d/{} passa de 1 a mais de {} m",
+            pt(V1_D_SCALE),
+            pt(V1_D_SCALE)
+        )),
+        components: components(
+            space,
+            first,
+            [
+                item(
+                    &format!("min(d/{}, 1)", pt(V1_D_SCALE)),
+                    &format!("distância ao objetivo ÷ {} m (no máximo 1)", pt(V1_D_SCALE)),
+                    None,
+                    Reading::Plain,
+                ),
+                item("cos e", "cosseno do erro de direção e", None, Reading::Plain),
+                item("sin e", "seno do erro de direção e (positivo: objetivo à esquerda)", None, Reading::Plain),
+            ],
+        ),
+    }
+}
+
+/// Why a ReachGoal episode ended after reaching `pose`, if it did.
+fn end_of(pose: Pose, goal: [f64; 2]) -> Option<String> {
+    if pose.distance_to(goal) < GOAL_RADIUS {
+        Some(format!("objetivo alcançado (a menos de {} m)", pt(GOAL_RADIUS)))
+    } else if pose.out_of_arena() {
+        Some(format!("o robô saiu da arena (|x| ou |y| > {} m)", pt(ARENA)))
+    } else {
+        None
+    }
+}
+
 /// What v0 and v1 share: the RNG, the episode's pose and goal, reset and the checked move.
 struct Core {
     id: &'static str,
@@ -268,6 +363,10 @@ impl Core {
         let next = pose.step(clip(a[0]), clip(a[1]));
         self.state = Some((next, goal));
         Ok((pose, next, goal))
+    }
+
+    fn end_reason(&self) -> Option<String> {
+        self.state.and_then(|(pose, goal)| end_of(pose, goal))
     }
 
     fn render_state(&self) -> Value {
@@ -390,6 +489,47 @@ impl Env for ReachGoalV0 {
     fn render_state(&self) -> Value {
         self.core.render_state()
     }
+
+    fn layout(&self) -> EnvLayout {
+        let space = &self.observation_space;
+        EnvLayout {
+            observation: vec![
+                Group {
+                    title: "Robô, no referencial do mundo".into(),
+                    note: None,
+                    components: components(
+                        space,
+                        0,
+                        [
+                            item("x", "posição x do robô", Some("m"), Reading::Plain),
+                            item("y", "posição y do robô", Some("m"), Reading::Plain),
+                            item("θ", "direção do robô (0: olhando para +x)", Some("rad"), Reading::Angle),
+                        ],
+                    ),
+                },
+                Group {
+                    title: "Objetivo, no referencial do mundo".into(),
+                    note: None,
+                    components: components(
+                        space,
+                        3,
+                        [
+                            item("gx", "posição x do objetivo", Some("m"), Reading::Plain),
+                            item("gy", "posição y do objetivo", Some("m"), Reading::Plain),
+                        ],
+                    ),
+                },
+            ],
+            action: robot_actions(&self.core.action_space),
+            dt: DT,
+            view: View::Robot,
+            limits: robot_limits(),
+        }
+    }
+
+    fn end_reason(&self) -> Option<String> {
+        self.core.end_reason()
+    }
 }
 
 /// `ReachGoal-v1`: the course's robot with an egocentric observation and a progress reward.
@@ -479,6 +619,20 @@ impl Env for ReachGoalV1 {
 
     fn render_state(&self) -> Value {
         self.core.render_state()
+    }
+
+    fn layout(&self) -> EnvLayout {
+        EnvLayout {
+            observation: vec![egocentric_goal(&self.observation_space, 0)],
+            action: robot_actions(&self.core.action_space),
+            dt: DT,
+            view: View::Robot,
+            limits: robot_limits(),
+        }
+    }
+
+    fn end_reason(&self) -> Option<String> {
+        self.core.end_reason()
     }
 }
 

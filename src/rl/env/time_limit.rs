@@ -64,4 +64,19 @@ impl<E: Env> Env for TimeLimit<E> {
     fn render_state(&self) -> Value {
         self.inner.render_state()
     }
+
+    fn layout(&self) -> super::EnvLayout {
+        self.inner.layout()
+    }
+
+    fn end_reason(&self) -> Option<String> {
+        self.inner.end_reason().or_else(|| {
+            (self.elapsed >= self.max_episode_steps).then(|| {
+                format!(
+                    "o tempo acabou: limite de {} passos (truncated, o TimeLimit do registro)",
+                    self.max_episode_steps
+                )
+            })
+        })
+    }
 }

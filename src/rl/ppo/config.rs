@@ -112,6 +112,7 @@ pub struct ConfigWarning {
 pub struct ParamHelp {
     pub name: &'static str,
     pub min: f64,
+    /// `f64::INFINITY` (`null` in JSON) where there is no upper bound.
     pub max: f64,
     pub integer: bool,
     pub help: &'static str,
@@ -141,8 +142,8 @@ pub const PARAMS: &[ParamHelp] = &[
         help: "Norma máxima do gradiente (corte global) a cada passo do otimizador." },
     ParamHelp { name: "n_envs", min: 1.0, max: 256.0, integer: true,
         help: "Quantas cópias do ambiente rodam juntas; cada atualização usa n_steps × n_envs transições." },
-    ParamHelp { name: "seed", min: 0.0, max: 1.8446744073709552e19, integer: true,
-        help: "Semente: a mesma semente reproduz o mesmo treino." },
+    ParamHelp { name: "seed", min: 0.0, max: f64::INFINITY, integer: true,
+        help: "Semente: a mesma semente reproduz o mesmo treino. Qualquer inteiro a partir de 0." },
 ];
 
 fn err(parameter: &str, value: impl ToString, allowed: &str) -> ConfigError {
@@ -317,6 +318,15 @@ impl std::str::FromStr for Preset {
             "tuned" => Ok(Preset::Tuned),
             _ => Err(err("preset", s, "use \"course\" ou \"tuned\"")),
         }
+    }
+}
+
+/// Steps a quick `tuned` run of `env_id` takes to drive well (the lessons' "Treinar um agente
+/// agora"): 50k for CartPole-v1 and ReachGoal-v1 (see [`preset`]), 200k for ObstacleAvoid-v0.
+pub fn quick_timesteps(env_id: &str) -> u64 {
+    match env_id {
+        "ObstacleAvoid-v0" => 200_000,
+        _ => 50_000,
     }
 }
 

@@ -10,8 +10,8 @@ use serde::Serialize;
 
 use crate::rl::baselines::baselines_for;
 use crate::rl::env::check::{check_env, Finding};
-use crate::rl::env::{self, EnvError, MakeOptions};
-use crate::rl::ppo::config::{ParamHelp, PARAMS};
+use crate::rl::env::{self, EnvError, EnvLayout, MakeOptions};
+use crate::rl::ppo::config::{quick_timesteps, ParamHelp, PARAMS};
 use crate::rl::ppo::{preset, PpoConfig, Preset};
 use crate::rl::space::Space;
 use crate::web::error::{ApiError, ErrorBody};
@@ -46,6 +46,13 @@ pub struct EnvInfo {
     #[schema(value_type = Object, example = json!({"type": "Discrete", "n": 2}))]
     pub action_space: Space,
     pub presets: Presets,
+    /// Steps a quick run of the `tuned` preset takes to drive well.
+    pub quick_timesteps: u64,
+    /// What every number of the observation and the action means (symbol, label, unit, bounds), the seconds
+    /// of simulated time per step (`dt`), how the pages draw the env (`view`: `cartpole` or `robot`), and the
+    /// limits its texts quote. The pages read the env from here and keep no copy.
+    #[schema(value_type = Object)]
+    pub layout: EnvLayout,
     /// The controllers that can drive this env (`random` first), for `/compare` and sessions.
     pub baselines: Vec<&'static str>,
     /// The hyperparameters a student can set: name, min, max, integer, help.
@@ -115,6 +122,8 @@ impl EnvCatalog {
                         course: preset(Preset::Course, spec.id),
                         tuned: preset(Preset::Tuned, spec.id),
                     },
+                    quick_timesteps: quick_timesteps(spec.id),
+                    layout: e.layout(),
                     baselines: baselines_for(spec.id),
                     hyperparameters: PARAMS,
                 };

@@ -2,29 +2,69 @@
 //! number a student sees (or a grade uses) is computed here, never in the browser.
 
 use axum::extract::State;
-use axum::http::StatusCode;
+use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
+use super::jobs::owner;
+use super::{next_before, RecordsQuery};
 use crate::jobs::evaluation::{compare_policies, ComparedPolicy};
 use crate::jobs::{evaluate_with_baseline, EvalRequest};
 use crate::rl::baselines::{baseline, baselines_for};
 use crate::rl::checkpoint::load_model;
 use crate::rl::env::DT;
-use crate::rl::eval::{Agent, PolicyAgent};
-use crate::store::{Evaluation, NewEvaluation};
+use crate::rl::env::MakeOptions;
+use crate::rl::eval::{evaluate_policy, Agent, PolicyAgent};
+use crate::store::{self, Evaluation, NewComparison, NewEvaluation};
 use crate::web::error::{ApiError, ErrorBody};
-use crate::web::extract::{Json, Path};
+use crate::web::extract::{Json, Path, Query};
 use crate::web::state::AppState;
+use crate::web::widgets::{lesson_widget, WidgetUse};
 
 pub fn routes() -> Router<AppState> {
     Router::new()
         .route("/jobs/{id}/evaluate", post(evaluate))
         .route("/jobs/{id}/evaluations", get(list))
+        .route("/evaluations", get(widget_evaluations))
+        .route("/jobs/{id}/episode", get(episode))
         .route("/envs/{id}/compare", post(compare))
+        .route("/comparisons", get(comparisons))
+}
+
+/// `POST /api/jobs/{id}/evaluate`'s body: an [`EvalRequest`] (every field optional, SB3's
+/// `evaluate_policy` defaults) and the widget that asks.
+#[derive(Clone, Debug, Deserialize, utoipa::ToSchema)]
+#[serde(default, deny_unknown_fields)]
+#[schema(default)]
+pub struct EvaluateBody {
+    /// Episodes to play, from 1 to 1000.
+    #[schema(minimum = 1, maximum = 1000)]
+    pub n_eval_episodes: u32,
+    /// Take the most likely action (as SB3's `evaluate_policy`); `false` samples from the policy.
+    pub deterministic: bool,
+    /// Episode `k` resets with `seed + k`.
+    pub seed: u64,
+    /// How many of the episodes to return step by step: from 0 to 20, and no more than `n_eval_episodes`.
+    #[schema(minimum = 0, maximum = 20)]
+    pub n_trajectories: u32,
+    /// The lesson's `evaluate` widget that asks (`<lesson slug>/<key>`), so that it shows the evaluation again.
+    pub widget: Option<String>,
+}
+
+impl Default for EvaluateBody {
+    fn default() -> Self {
+        let r = EvalRequest::default();
+        EvaluateBody {
+            n_eval_episodes: r.n_eval_episodes,
+            deterministic: r.deterministic,
+            seed: r.seed,
+            n_trajectories: r.n_trajectories,
+            widget: None,
+        }
+    }
 }
 
 /// Evaluate a job's policy
@@ -40,7 +80,7 @@ pub fn routes() -> Router<AppState> {
     tag = "evaluations",
     operation_id = "evaluate_job",
     params(("id" = i64, Path, description = "The job's id.")),
-    request_body(content = Option<EvalRequest>, content_type = "application/json"),
+    request_body(content = Option<EvaluateBody>, content_type = "application/json"),
     responses(
         (status = 201, description = "The stored evaluation.", body = Evaluation),
         (status = 400, description = "`invalid_path`, or `invalid_json` (not JSON, an unknown field, a wrong \
@@ -49,17 +89,27 @@ pub fn routes() -> Router<AppState> {
         (status = 404, description = "`job_not_found`, or `model_not_found`: the job has saved neither a model nor a checkpoint.",
             body = ErrorBody),
         (status = 413, description = "`payload_too_large`.", body = ErrorBody),
-        (status = 422, description = "`invalid_evaluation` (`field`: `n_eval_episodes` or `n_trajectories`).",
-            body = ErrorBody),
+        (status = 422, description = "`invalid_evaluation` (`field`: `n_eval_episodes` or `n_trajectories`), \
+            `invalid_widget` (not an `evaluate` widget of the course).", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
 async fn evaluate(
     State(state): State<AppState>,
     Path(id): Path<i64>,
-    body: Option<Json<EvalRequest>>,
+    body: Option<Json<EvaluateBody>>,
 ) -> Result<Response, ApiError> {
-    let request = body.map(|Json(r)| r).unwrap_or_default();
+    let body = body.map(|Json(b)| b).unwrap_or_default();
+    let widget = body
+        .widget
+        .map(|w| lesson_widget(&state.course, &w, WidgetUse::Evaluation).map(|w| w.id.clone()))
+        .transpose()?;
+    let request = EvalRequest {
+        n_eval_episodes: body.n_eval_episodes,
+        deterministic: body.deterministic,
+        seed: body.seed,
+        n_trajectories: body.n_trajectories,
+    };
     request
         .validate()
         .map_err(|e| ApiError::unprocessable("invalid_evaluation", e.message).with_field(e.field))?;
@@ -82,6 +132,7 @@ async fn evaluate(
         seed: request.seed,
         result: report.result,
         baseline: Some(report.baseline),
+        widget,
     };
     let stored = state.jobs.with_store(move |s| s.insert_evaluation(&new)).await?;
     Ok((StatusCode::CREATED, axum::Json(stored)).into_response())
@@ -116,8 +167,138 @@ async fn list(State(state): State<AppState>, Path(id): Path<i64>) -> Result<Resp
     Ok(axum::Json(serde_json::json!({ "evaluations": evaluations })).into_response())
 }
 
+/// `GET /api/jobs/{id}/episode`'s query.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct EpisodeQuery {
+    /// The episode's reset seed (default 0).
+    #[serde(default)]
+    #[param(default = 0)]
+    pub seed: u64,
+    /// Play the checkpoint (or model) saved at this step count, as `GET /api/jobs/{id}/checkpoints` lists
+    /// them; by default the newest policy.
+    pub num_timesteps: Option<u64>,
+    /// The most likely action, as `evaluate_policy` (default); `false` samples.
+    #[serde(default = "yes")]
+    #[param(default = true)]
+    pub deterministic: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// `GET /api/jobs/{id}/episode`'s body: one episode of the policy, step by step.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct EpisodeView {
+    pub job_id: i64,
+    pub env_id: String,
+    /// The step count of the policy that played.
+    pub num_timesteps: u64,
+    pub deterministic: bool,
+    /// Steps played.
+    pub length: usize,
+    /// `seed`, `return`, `success`, `states` (the env's `render_state` after reset and after every step),
+    /// `actions` and `rewards` (one per step), and `end_reason` (in Portuguese).
+    #[serde(flatten)]
+    #[schema(value_type = Object)]
+    pub trajectory: serde_json::Value,
+}
+
+/// Play an episode of a job's policy
+///
+/// One episode of the job's newest policy (or of the checkpoint saved at `num_timesteps`) from the reset
+/// `seed`, step by step: what the pages' "Ver o agente" plays, at the env's real speed (`layout.dt` of
+/// `GET /api/envs/{id}`). Nothing is stored.
+#[utoipa::path(
+    get,
+    path = "/api/jobs/{id}/episode",
+    tag = "evaluations",
+    operation_id = "play_episode",
+    params(("id" = i64, Path, description = "The job's id."), EpisodeQuery),
+    responses(
+        (status = 200, description = "The episode.", body = EpisodeView),
+        (status = 400, description = "`invalid_path`, `invalid_query`.", body = ErrorBody),
+        (status = 404, description = "`job_not_found`, `model_not_found` (no policy saved yet, or none at \
+            `num_timesteps`).", body = ErrorBody),
+        (status = 500, description = "`internal`.", body = ErrorBody),
+    )
+)]
+async fn episode(
+    State(state): State<AppState>,
+    Path(id): Path<i64>,
+    Query(q): Query<EpisodeQuery>,
+) -> Result<Response, ApiError> {
+    let (job, num_timesteps, path) = state.jobs.policy_file(id, q.num_timesteps).await?;
+    let _slot = state.jobs.evaluation_slot().await;
+    let env_id = job.env_id.clone();
+    let (seed, deterministic) = (q.seed, q.deterministic);
+    let played = tokio::task::spawn_blocking(move || {
+        let (policy, _) = load_model(&path).map_err(|e| ApiError::internal(e.to_string()))?;
+        let mut agent = PolicyAgent::new(&policy, deterministic, seed);
+        evaluate_policy(&mut agent, &env_id, &MakeOptions::default(), 1, seed, 1).map_err(ApiError::from)
+    })
+    .await
+    .map_err(ApiError::internal)??;
+    let trajectory = played.trajectories.into_iter().next().ok_or_else(|| ApiError::internal("no trajectory"))?;
+    Ok(axum::Json(EpisodeView {
+        job_id: id,
+        env_id: job.env_id,
+        num_timesteps,
+        deterministic,
+        length: trajectory.rewards.len(),
+        trajectory: serde_json::to_value(&trajectory).map_err(ApiError::internal)?,
+    })
+    .into_response())
+}
+
+/// `GET /api/evaluations`'s body.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct EvaluationPage {
+    /// Newest first.
+    pub evaluations: Vec<Evaluation>,
+    /// When the page is full: pass it as `before` for the next page.
+    pub next_before: Option<i64>,
+}
+
+/// List a widget's evaluations
+///
+/// The evaluations the caller asked for from a lesson's `evaluate` widget (`widget`), on their own jobs,
+/// newest first: what the widget shows again after a reload.
+#[utoipa::path(
+    get,
+    path = "/api/evaluations",
+    tag = "evaluations",
+    operation_id = "list_widget_evaluations",
+    params(RecordsQuery, ("X-Reforco-User" = Option<String>, Header, description = "Whose evaluations.")),
+    responses(
+        (status = 200, description = "A page of evaluations.", body = EvaluationPage),
+        (status = 400, description = "`invalid_query` (`widget` is required), `invalid_user`.", body = ErrorBody),
+    )
+)]
+async fn widget_evaluations(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Query(q): Query<RecordsQuery>,
+) -> Result<Response, ApiError> {
+    let owner = owner(&headers)?;
+    let widget = q.widget.clone().ok_or_else(|| {
+        ApiError::bad_request("invalid_query", "falta widget, o id do widget (<lição>/<key>)").with_field("widget")
+    })?;
+    let limit = q.limit();
+    let evaluations = state
+        .jobs
+        .with_store(move |s| s.widget_evaluations(&owner, &widget, q.before, limit))
+        .await?;
+    Ok(axum::Json(EvaluationPage {
+        next_before: next_before(&evaluations, limit, |e| e.id),
+        evaluations,
+    })
+    .into_response())
+}
+
 /// A policy to compare: `"random"`, a baseline's name, or `{"job": id}` for a job's newest policy.
-#[derive(Clone, Debug, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(untagged)]
 pub enum PolicyRef {
     Named(String),
@@ -125,7 +306,7 @@ pub enum PolicyRef {
 }
 
 /// `POST /api/envs/{id}/compare`'s body: the policies, and the evaluation every one gets.
-#[derive(Clone, Debug, Deserialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CompareRequest {
     /// 1 to [`MAX_COMPARED`] policies.
@@ -139,6 +320,9 @@ pub struct CompareRequest {
     /// Default 5.
     #[serde(default = "compare_trajectories")]
     pub n_trajectories: u32,
+    /// The lesson's `compare` widget that asks (`<lesson slug>/<key>`), so that it shows the comparison again.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub widget: Option<String>,
 }
 
 /// Most policies in one comparison.
@@ -159,6 +343,7 @@ fn compare_trajectories() -> u32 {
 /// `POST /api/envs/{id}/compare`: evaluates each policy (deterministic, as `evaluate_policy`) on the
 /// same reset seeds, and answers, in the request's order, success and collision rates, mean time to the
 /// goal and path length over the successful episodes, and the first `n_trajectories` episodes step by step.
+/// The comparison is kept: `GET /api/comparisons?widget=…` lists it.
 #[utoipa::path(
     post,
     path = "/api/envs/{id}/compare",
@@ -167,19 +352,26 @@ fn compare_trajectories() -> u32 {
     params(("id" = String, Path, description = "An env id.")),
     request_body(content = CompareRequest, content_type = "application/json"),
     responses(
-        (status = 200, description = "One line per policy.", body = Comparison),
-        (status = 400, description = "`invalid_json`.", body = ErrorBody),
+        (status = 200, description = "One line per policy, as stored.", body = ComparisonView),
+        (status = 400, description = "`invalid_json`, `invalid_user`.", body = ErrorBody),
         (status = 404, description = "`unknown_env`, `job_not_found`, `model_not_found`.", body = ErrorBody),
         (status = 422, description = "`invalid_evaluation` (`field`: `policies`, `n_eval_episodes` or \
-            `n_trajectories`), `unknown_policy`, `env_mismatch`.", body = ErrorBody),
+            `n_trajectories`), `unknown_policy`, `env_mismatch`, `invalid_widget`.", body = ErrorBody),
     )
 )]
 async fn compare(
     State(state): State<AppState>,
     Path(env_id): Path<String>,
-    Json(request): Json<CompareRequest>,
+    headers: HeaderMap,
+    Json(mut request): Json<CompareRequest>,
 ) -> Result<Response, ApiError> {
+    let owner = owner(&headers)?;
     let env_id = state.envs.get(&env_id)?.id;
+    request.widget = request
+        .widget
+        .take()
+        .map(|w| lesson_widget(&state.course, &w, WidgetUse::Comparison).map(|w| w.id.clone()))
+        .transpose()?;
     let eval = EvalRequest {
         n_eval_episodes: request.n_eval_episodes,
         deterministic: true,
@@ -244,22 +436,102 @@ async fn compare(
     })
     .await
     .map_err(ApiError::internal)??;
-    Ok(axum::Json(Comparison {
-        env: env_id,
+    let comparison = Comparison {
+        env: env_id.to_string(),
         n_eval_episodes: request.n_eval_episodes,
         seed: request.seed,
         policies: lines,
-    })
-    .into_response())
+    };
+    let new = NewComparison {
+        owner,
+        widget: request.widget.clone(),
+        env_id: env_id.to_string(),
+        request: serde_json::to_value(&request).expect("a request is plain data"),
+        result: serde_json::to_value(&comparison).expect("a comparison is plain data"),
+    };
+    let stored = state.jobs.with_store(move |s| s.insert_comparison(&new)).await?;
+    Ok(axum::Json(ComparisonView::from_row(stored)?).into_response())
 }
 
-/// `POST /api/envs/{id}/compare`'s answer.
-#[derive(Clone, Debug, serde::Serialize, utoipa::ToSchema)]
+/// A comparison's lines: the env, the evaluation every policy got, and one line per policy.
+#[derive(Clone, Debug, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Comparison {
-    pub env: &'static str,
+    pub env: String,
     pub n_eval_episodes: u32,
     /// Episode `k` of every policy reset with `seed + k`.
     pub seed: u64,
     /// In the request's order.
     pub policies: Vec<ComparedPolicy>,
+}
+
+/// A stored comparison, as `POST /api/envs/{id}/compare` answers it and `GET /api/comparisons` lists it.
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
+pub struct ComparisonView {
+    pub id: i64,
+    /// Unix milliseconds.
+    pub created_ms: i64,
+    /// The lesson widget that asked for it, if any.
+    pub widget: Option<String>,
+    #[serde(flatten)]
+    pub comparison: Comparison,
+}
+
+impl ComparisonView {
+    fn from_row(row: store::Comparison) -> Result<ComparisonView, ApiError> {
+        Ok(ComparisonView {
+            id: row.id,
+            created_ms: row.created_ms,
+            widget: row.widget,
+            comparison: serde_json::from_value(row.result).map_err(ApiError::internal)?,
+        })
+    }
+}
+
+/// `GET /api/comparisons`'s body.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct ComparisonPage {
+    /// Newest first.
+    pub comparisons: Vec<ComparisonView>,
+    /// When the page is full: pass it as `before` for the next page.
+    pub next_before: Option<i64>,
+}
+
+/// List a widget's comparisons
+///
+/// The comparisons the caller made from a lesson's `compare` widget (`widget`), newest first.
+#[utoipa::path(
+    get,
+    path = "/api/comparisons",
+    tag = "evaluations",
+    operation_id = "list_comparisons",
+    params(RecordsQuery, ("X-Reforco-User" = Option<String>, Header, description = "Whose comparisons.")),
+    responses(
+        (status = 200, description = "A page of comparisons.", body = ComparisonPage),
+        (status = 400, description = "`invalid_query` (`widget` is required), `invalid_user`.", body = ErrorBody),
+    )
+)]
+async fn comparisons(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Query(q): Query<RecordsQuery>,
+) -> Result<Response, ApiError> {
+    let owner = owner(&headers)?;
+    let widget = q.widget.clone().ok_or_else(|| {
+        ApiError::bad_request("invalid_query", "falta widget, o id do widget (<lição>/<key>)").with_field("widget")
+    })?;
+    let limit = q.limit();
+    let rows = state
+        .jobs
+        .with_store(move |s| s.list_comparisons(&owner, &widget, q.before, limit))
+        .await?;
+    let next_before = next_before(&rows, limit, |c| c.id);
+    let comparisons = rows
+        .into_iter()
+        .map(ComparisonView::from_row)
+        .collect::<Result<_, _>>()?;
+    Ok(axum::Json(ComparisonPage {
+        comparisons,
+        next_before,
+    })
+    .into_response())
 }

@@ -10,11 +10,12 @@ use serde_json::{Map, Value};
 
 use crate::jobs::{stored_history, Job as LiveJob, JobSpec, Start};
 use crate::rl::env;
-use crate::rl::ppo::{preset, Preset};
-use crate::store::{self, NewJob};
+use crate::store::{self, JobFilter, JobStatus};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
+use crate::web::jobs_service::JobRequest;
 use crate::web::state::AppState;
+use crate::web::widgets::{lesson_widget, WidgetUse};
 
 pub fn routes() -> Router<AppState> {
     Router::new()
@@ -25,8 +26,6 @@ pub fn routes() -> Router<AppState> {
         .route("/jobs/{id}/metrics", get(metrics))
 }
 
-/// Total steps of a job when the request does not say.
-pub const DEFAULT_TIMESTEPS: u64 = 100_000;
 /// Who owns a job until sign-in exists: the `X-Reforco-User` header, or this.
 const ANONYMOUS: &str = "anonimo";
 
@@ -58,6 +57,10 @@ pub struct CreateJob {
     /// Envs stepped together; overrides the preset's (`course`: 1; `tuned`: 8).
     #[schema(minimum = 1)]
     pub n_envs: Option<usize>,
+    /// The lesson widget the job comes from (`<lesson slug>/<key>`, a playground or a stepper), so that the
+    /// widget finds it again (`GET /api/jobs?widget=…`) and the lesson's progress counts it.
+    #[schema(example = "02-instalacao-e-primeiro-codigo/curso")]
+    pub widget: Option<String>,
 }
 
 /// A job as the API shows it: the stored row and, while queued, its place in the queue.
@@ -99,8 +102,8 @@ pub(crate) fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
 /// Create a training job
 ///
 /// Starts from the preset, applies `hyperparameters`, `seed` and `n_envs`, validates every value, stores the
-/// job and queues it (`queued`, then `running` when a worker is free). A job refused by a limit (429, 503) is
-/// stored as `failed` with the reason as its `error`.
+/// job and queues it (`queued`, then `running` when a worker is free). A job refused by a limit (429, 503)
+/// leaves no job behind.
 #[utoipa::path(
     post,
     path = "/api/jobs",
@@ -108,9 +111,9 @@ pub(crate) fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
     operation_id = "create_job",
     params(
         ("X-Reforco-User" = Option<String>, Header,
-            description = "The job's owner (until sign-in exists): trimmed, 1 to 64 bytes of visible ASCII; \
-                otherwise, or when left out, the owner is `anonimo`. Each owner may have 3 jobs queued or \
-                running at once."),
+            description = "The job's owner (until sign-in exists): 1 to 64 characters of UTF-8, raw or \
+                percent-encoded, trimmed; when left out, the owner is `anonimo`. Each owner may have as many jobs queued \
+                or running at once as the server's `--max-jobs-per-owner`."),
     ),
     request_body(content = CreateJob, content_type = "application/json"),
     responses(
@@ -123,8 +126,10 @@ pub(crate) fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
         (status = 413, description = "`payload_too_large`: the body is over 2 MB.", body = ErrorBody),
         (status = 422, description = "`invalid_hyperparameter` (`field`: the hyperparameter, or `preset`; the \
             message gives its range), `invalid_total_timesteps` (0), `limit_timesteps` (over the server's \
-            limit, 2000000 by default).", body = ErrorBody),
-        (status = 429, description = "`limit_owner_jobs`: the owner already has 3 jobs queued or running.",
+            limit, 2000000 by default), `invalid_widget` (`field`: `widget`: not a playground or stepper of the \
+            course).", body = ErrorBody),
+        (status = 429, description = "`limit_owner_jobs`: the owner already has as many jobs queued or running \
+            as the server allows (`--max-jobs-per-owner`).",
             body = ErrorBody),
         (status = 503, description = "`queue_full` (200 jobs waiting) or `shutting_down`.", body = ErrorBody),
         (status = 500, description = "`internal`: the detail is in the server's log.", body = ErrorBody),
@@ -135,78 +140,33 @@ async fn create(
     headers: HeaderMap,
     Json(req): Json<CreateJob>,
 ) -> Result<Response, ApiError> {
-    env::spec(&req.env)?;
-    let preset_name = req.preset.clone().unwrap_or_else(|| "course".into());
-    let p: Preset = preset_name
-        .parse()
-        .map_err(|e: crate::rl::ppo::config::ConfigError| ApiError::from(e).with_field("preset"))?;
-    let mut config = preset(p, &req.env);
-    for (name, value) in &req.hyperparameters {
-        config.set(name, value)?;
-    }
-    if let Some(seed) = req.seed {
-        config.seed = seed;
-    }
-    if let Some(n) = req.n_envs {
-        config.n_envs = n;
-    }
-    config.validate()?;
-    let total_timesteps = req.total_timesteps.unwrap_or(DEFAULT_TIMESTEPS);
-    if total_timesteps == 0 {
-        return Err(
-            ApiError::unprocessable("invalid_total_timesteps", "total_timesteps precisa ser pelo menos 1")
-                .with_field("total_timesteps"),
-        );
-    }
-    let limit = state.jobs.pool.limits().max_timesteps;
-    if total_timesteps > limit {
-        return Err(crate::jobs::PoolError::TooManyTimesteps {
-            asked: total_timesteps,
-            limit,
-        }
-        .into());
-    }
-    let owner = owner(&headers)?;
-    let new = NewJob {
-        owner: owner.clone(),
-        env_id: req.env.clone(),
-        preset: Some(preset_name),
-        hyperparameters: config.clone(),
-        total_timesteps,
+    let widget = req
+        .widget
+        .map(|id| lesson_widget(&state.course, &id, WidgetUse::Job).map(|w| w.id.clone()))
+        .transpose()?;
+    let request = JobRequest {
+        owner: owner(&headers)?,
+        env: req.env,
+        preset: req.preset,
+        hyperparameters: req.hyperparameters,
+        total_timesteps: req.total_timesteps,
+        seed: req.seed,
+        n_envs: req.n_envs,
+        widget,
     };
-    let row = state.jobs.with_store(move |s| s.create_job(&new)).await?;
-    let spec = JobSpec {
-        owner,
-        env_id: req.env,
-        config,
-        total_timesteps,
-        start: Default::default(),
-    };
-    let id = row.id;
-    if let Err(e) = state.jobs.pool.submit(LiveJob::new(id, spec, state.jobs.sink())) {
-        // Refused by a limit: the row must not linger as a job that will never run.
-        let msg = e.to_string();
-        state
-            .jobs
-            .with_store(move |s| {
-                s.set_status(id, store::JobStatus::Failed, Some(&msg))?;
-                s.delete_job(id).map(drop)
-            })
-            .await?;
-        return Err(e.into());
-    }
-    let view = view(&state, id).await?;
+    let row = state.jobs.create(request).await?;
+    let view = view(&state, row.id).await?;
     Ok((StatusCode::CREATED, axum::Json(view)).into_response())
 }
 
 /// The stored job with, while a worker holds it, its live status: the store trails the pool by
 /// the writer's batch window, and an answer to a stop or a resume should show what just happened.
-async fn view(state: &AppState, id: i64) -> Result<JobView, ApiError> {
+pub(crate) async fn view(state: &AppState, id: i64) -> Result<JobView, ApiError> {
     let job = state.jobs.with_store(move |s| s.get_job(id)).await?;
     Ok(live_view(state, job))
 }
 
-fn live_view(state: &AppState, mut job: store::Job) -> JobView {
+pub(crate) fn live_view(state: &AppState, mut job: store::Job) -> JobView {
     if let Some(live) = state.jobs.pool.get(job.id) {
         job.status = live.status();
     }
@@ -218,7 +178,8 @@ fn live_view(state: &AppState, mut job: store::Job) -> JobView {
 
 /// List jobs
 ///
-/// Every job, oldest first; `?owner=` keeps one owner's.
+/// Newest first, a page at a time, filtered by any of: owner (`owner`, or `mine=true` for the caller's own),
+/// the lesson widget that started them, env and status. Page on with `before` set to the answer's `next_before`.
 #[utoipa::path(
     get,
     path = "/api/jobs",
@@ -226,21 +187,94 @@ fn live_view(state: &AppState, mut job: store::Job) -> JobView {
     operation_id = "list_jobs",
     params(ListQuery),
     responses(
-        (status = 200, description = "The jobs.", body = Vec<JobView>),
-        (status = 400, description = "`invalid_query`.", body = ErrorBody),
+        (status = 200, description = "A page of jobs, newest first.", body = JobList),
+        (status = 400, description = "`invalid_query`: a parameter of the wrong type, an unknown status, or both \
+            `owner` and `mine`.", body = ErrorBody),
+        (status = 404, description = "`unknown_env`: `env` is not a registered env.", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn list(State(state): State<AppState>, Query(q): Query<ListQuery>) -> Result<axum::Json<Vec<JobView>>, ApiError> {
-    let jobs = state.jobs.with_store(move |s| s.list_jobs(q.owner.as_deref())).await?;
-    Ok(axum::Json(jobs.into_iter().map(|job| live_view(&state, job)).collect()))
+async fn list(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Query(q): Query<ListQuery>,
+) -> Result<axum::Json<JobList>, ApiError> {
+    let owner = match (q.owner, q.mine) {
+        (Some(_), true) => {
+            return Err(ApiError::bad_request(
+                "invalid_query",
+                "use owner (os treinos de alguém) ou mine=true (os seus), não os dois",
+            )
+            .with_field("mine"))
+        }
+        (owner, false) => owner,
+        (None, true) => Some(self::owner(&headers)?),
+    };
+    if let Some(env) = &q.env {
+        env::spec(env)?;
+    }
+    let statuses = match &q.status {
+        None => Vec::new(),
+        Some(list) => list
+            .split(',')
+            .map(|s| s.trim().parse::<JobStatus>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| ApiError::bad_request("invalid_query", e.to_string()).with_field("status"))?,
+    };
+    let limit = q.limit.unwrap_or(DEFAULT_PAGE).clamp(1, MAX_PAGE);
+    let filter = JobFilter {
+        owner,
+        widget: q.widget,
+        env_id: q.env,
+        statuses,
+        before: q.before,
+        limit,
+    };
+    let jobs = state.jobs.with_store(move |s| s.list_jobs(&filter)).await?;
+    let next_before = super::next_before(&jobs, limit, |j| j.id);
+    Ok(axum::Json(JobList {
+        jobs: jobs.into_iter().map(|job| live_view(&state, job)).collect(),
+        next_before,
+    }))
 }
+
+/// Jobs in one page of `GET /api/jobs` when `limit` is not given.
+pub const DEFAULT_PAGE: usize = 100;
+/// Most jobs in one page.
+pub const MAX_PAGE: usize = 1000;
 
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct ListQuery {
     /// Only this owner's jobs (the `X-Reforco-User` they were created with).
     pub owner: Option<String>,
+    /// Only the caller's own jobs (their `X-Reforco-User`, or `anonimo`).
+    #[serde(default)]
+    #[param(default = false)]
+    pub mine: bool,
+    /// Only the jobs started from this lesson widget (`<lesson slug>/<key>`).
+    #[param(example = "03-ambiente-gym-personalizado/treino-v0")]
+    pub widget: Option<String>,
+    /// Only the jobs on this env.
+    #[param(example = "CartPole-v1")]
+    pub env: Option<String>,
+    /// Only the jobs with one of these statuses, comma-separated (`finished,stopped`).
+    #[param(example = "finished,stopped")]
+    pub status: Option<String>,
+    /// Only jobs older than this id: the previous page's `next_before`.
+    pub before: Option<i64>,
+    /// Jobs per page: default 100, clamped to 1..=1000.
+    #[param(default = 100, minimum = 1, maximum = 1000)]
+    pub limit: Option<usize>,
+}
+
+/// `GET /api/jobs`'s body.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct JobList {
+    /// Newest first.
+    pub jobs: Vec<JobView>,
+    /// When the page is full: pass it as `before` for the next page; `null` on the last page.
+    pub next_before: Option<i64>,
 }
 
 /// Read a job
@@ -316,7 +350,8 @@ async fn stop(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum
             `job_active` (it is already queued or running).", body = ErrorBody),
         (status = 422, description = "`limit_timesteps`: its `total_timesteps` is over the server's limit.",
             body = ErrorBody),
-        (status = 429, description = "`limit_owner_jobs`: the owner already has 3 jobs queued or running.",
+        (status = 429, description = "`limit_owner_jobs`: the owner already has as many jobs queued or running \
+            as the server allows (`--max-jobs-per-owner`).",
             body = ErrorBody),
         (status = 503, description = "`queue_full` or `shutting_down`.", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),

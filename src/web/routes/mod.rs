@@ -3,9 +3,36 @@
 pub mod artifacts;
 pub mod envs;
 pub mod evaluations;
+pub mod experiments;
 pub mod health;
 pub mod jobs;
 pub mod pages;
 pub mod progress;
 pub mod sessions;
 pub mod stream;
+
+use serde::Deserialize;
+
+/// A page of the caller's records (experiments, evaluations, comparisons), newest first.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct RecordsQuery {
+    /// Only those of this lesson widget (`<lesson slug>/<key>`).
+    pub widget: Option<String>,
+    /// Only those older than this id: the previous page's `next_before`.
+    pub before: Option<i64>,
+    /// Per page: default 20, clamped to 1..=100.
+    #[param(default = 20, minimum = 1, maximum = 100)]
+    pub limit: Option<usize>,
+}
+
+impl RecordsQuery {
+    pub fn limit(&self) -> usize {
+        self.limit.unwrap_or(20).clamp(1, 100)
+    }
+}
+
+/// The id after which the next page starts, when this one is full (`next_before` in a list's body).
+pub(crate) fn next_before<T>(page: &[T], limit: usize, id: impl Fn(&T) -> i64) -> Option<i64> {
+    (page.len() == limit).then(|| page.last().map(id)).flatten()
+}

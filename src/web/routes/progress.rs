@@ -1,7 +1,9 @@
 //! A student's progress through the course, computed on the server from what they did: the
-//! lessons they opened, and for a lesson that trains, a finished job of theirs on its env.
+//! lessons they read to the end, and in each lesson the widgets that record work (a playground
+//! with a finished job, an experiment whose jobs all finished, an evaluation, a comparison), each
+//! counted only for what was done in that widget.
 
-use std::collections::HashSet;
+use std::collections::HashMap;
 
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
@@ -11,8 +13,8 @@ use axum::Router;
 use serde::{Deserialize, Serialize};
 
 use super::jobs::owner;
-use crate::course::Widget;
-use crate::store::JobStatus;
+use crate::course::{Lesson, LessonWidget, Widget};
+use crate::store::WidgetEvidence;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Json;
 use crate::web::state::AppState;
@@ -23,19 +25,66 @@ pub fn routes() -> Router<AppState> {
         .route("/progress/visits", post(visit))
 }
 
+/// A piece of a lesson that asks the student to do something the server records.
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
+pub struct Activity {
+    /// The widget's id (`<lesson slug>/<key>`); the page's `[data-widget-id]`.
+    pub widget: String,
+    /// `playground`, `experiment`, `evaluate` or `compare`.
+    pub kind: &'static str,
+    /// What counts: in Portuguese, for the index.
+    pub asks: &'static str,
+    /// The student has done it, in this widget.
+    pub done: bool,
+}
+
+impl Activity {
+    /// The activity of `widget`, if its kind records work.
+    fn of(widget: &LessonWidget, evidence: &WidgetEvidence) -> Option<Activity> {
+        let (asks, found) = match &widget.widget {
+            Widget::Playground(_) => ("um treino concluído", &evidence.finished_jobs),
+            Widget::Experiment(_) => ("um experimento com todos os treinos concluídos", &evidence.finished_experiments),
+            Widget::Evaluate(_) => ("uma avaliação", &evidence.evaluations),
+            Widget::Compare(_) => ("uma comparação", &evidence.comparisons),
+            _ => return None,
+        };
+        Some(Activity {
+            widget: widget.id.clone(),
+            kind: widget.widget.kind(),
+            asks,
+            done: found.contains(&widget.id),
+        })
+    }
+}
+
 /// One lesson's line of a student's progress.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct LessonProgress {
     pub slug: String,
     pub title: String,
     /// The student has opened the lesson.
+    pub opened: bool,
+    /// The student has reached the end of the lesson.
     pub read: bool,
-    /// The envs the lesson trains on (its playgrounds and experiments); empty when it trains none.
-    pub practice_envs: Vec<&'static str>,
-    /// A job of the student's on one of `practice_envs` has finished (true when there are none).
-    pub practiced: bool,
-    /// `read` and `practiced`.
+    /// The lesson's pieces that record work, in page order; empty when it has none.
+    pub activities: Vec<Activity>,
+    /// `read`, and every activity done.
     pub done: bool,
+}
+
+impl LessonProgress {
+    fn of(lesson: &Lesson, visit: Option<bool>, evidence: &WidgetEvidence) -> LessonProgress {
+        let activities: Vec<Activity> = lesson.widgets.iter().filter_map(|w| Activity::of(w, evidence)).collect();
+        let read = visit == Some(true);
+        LessonProgress {
+            slug: lesson.slug.clone(),
+            title: lesson.title.clone(),
+            opened: visit.is_some(),
+            read,
+            done: read && activities.iter().all(|a| a.done),
+            activities,
+        }
+    }
 }
 
 /// `GET /api/progress`'s body.
@@ -51,8 +100,8 @@ pub struct Progress {
 
 /// A student's progress
 ///
-/// For the student in `X-Reforco-User`: each lesson read or not, and for the lessons that train, whether one
-/// of their jobs on the lesson's envs has finished.
+/// For the student in `X-Reforco-User`: each lesson opened and read to the end, and each of its pieces that
+/// records work, done or not, counting only what was done in that piece.
 #[utoipa::path(
     get,
     path = "/api/progress",
@@ -67,40 +116,16 @@ pub struct Progress {
 async fn show(State(state): State<AppState>, headers: HeaderMap) -> Result<Response, ApiError> {
     let owner = owner(&headers)?;
     let who = owner.clone();
-    let (visited, jobs) = state
+    let (visits, evidence) = state
         .jobs
-        .with_store(move |s| Ok((s.visited_lessons(&who)?, s.list_jobs(Some(&who))?)))
+        .with_store(move |s| Ok((s.visited_lessons(&who)?, s.widget_evidence(&who)?)))
         .await?;
-    let visited: HashSet<String> = visited.into_iter().collect();
-    let trained: HashSet<String> = jobs
-        .into_iter()
-        .filter(|j| j.status == JobStatus::Finished)
-        .map(|j| j.env_id)
-        .collect();
+    let visits: HashMap<String, bool> = visits.into_iter().map(|v| (v.slug, v.read)).collect();
     let lessons: Vec<LessonProgress> = state
         .course
         .lessons()
         .iter()
-        .map(|l| {
-            let mut practice_envs: Vec<&'static str> = l
-                .widgets
-                .iter()
-                .filter(|w| matches!(w, Widget::Playground(_) | Widget::Experiment(_)))
-                .flat_map(Widget::envs)
-                .collect();
-            practice_envs.sort_unstable();
-            practice_envs.dedup();
-            let read = visited.contains(&l.slug);
-            let practiced = practice_envs.is_empty() || practice_envs.iter().any(|e| trained.contains(*e));
-            LessonProgress {
-                slug: l.slug.clone(),
-                title: l.title.clone(),
-                read,
-                practice_envs,
-                practiced,
-                done: read && practiced,
-            }
-        })
+        .map(|l| LessonProgress::of(l, visits.get(&l.slug).copied(), &evidence))
         .collect();
     let done = lessons.iter().filter(|l| l.done).count();
     Ok(axum::Json(Progress {
@@ -118,12 +143,15 @@ async fn show(State(state): State<AppState>, headers: HeaderMap) -> Result<Respo
 pub struct Visit {
     /// The lesson's slug, as in `/lessons/{slug}`.
     pub slug: String,
+    /// The student reached the end of the lesson (default `false`: they opened it).
+    #[serde(default)]
+    pub read: bool,
 }
 
 /// Record a lesson visit
 ///
-/// Called by the lesson page when the student has chosen a name; an anonymous visit is refused, since it would
-/// be nobody's progress.
+/// Called by the lesson page when the student has chosen a name: once when they open the lesson, and with
+/// `read: true` when they reach its end. An anonymous visit is refused, since it would be nobody's progress.
 #[utoipa::path(
     post,
     path = "/api/progress/visits",
@@ -161,7 +189,7 @@ async fn visit(
     }
     state
         .jobs
-        .with_store(move |s| s.record_visit(&owner, &visit.slug))
+        .with_store(move |s| s.record_visit(&owner, &visit.slug, visit.read))
         .await?;
     Ok(StatusCode::NO_CONTENT)
 }

@@ -1,0 +1,170 @@
+//! Experiments (the course's Part 6): one training job per value of one hyperparameter. The
+//! record lives in the store ([`crate::store::Experiment`]); this service starts its runs.
+//!
+//! A student may have only so many jobs queued or running (`--max-jobs-per-owner`). An
+//! experiment that does not fit starts what fits and leaves the rest `pending`; whenever one of
+//! the pool's jobs ends, the pending runs of every owner are tried again, oldest experiment first,
+//! so that three experiments started in a row all run to the end, a few jobs at a time, with
+//! nobody pressing a button again. Stopping an experiment cancels its pending runs and stops its
+//! active jobs.
+
+use std::sync::Arc;
+
+use serde_json::Map;
+use tokio::sync::Mutex;
+
+use crate::jobs::PoolError;
+use crate::store::{Experiment, NewExperiment, RunState};
+use crate::web::error::ApiError;
+use crate::web::jobs_service::{JobRequest, JobsService};
+
+/// Runs one owner may have waiting over all their experiments.
+pub const MAX_PENDING_RUNS: usize = 16;
+
+pub struct Experiments {
+    jobs: Arc<JobsService>,
+    /// One pass over the pending runs at a time, so that no run starts twice.
+    starting: Mutex<()>,
+}
+
+impl Experiments {
+    /// The service, with a task that starts pending runs as jobs end (and once now, for the runs
+    /// left pending by a previous process). Call from within the tokio runtime.
+    pub fn start(jobs: Arc<JobsService>) -> Arc<Experiments> {
+        let experiments = Arc::new(Experiments {
+            jobs,
+            starting: Mutex::new(()),
+        });
+        let service = experiments.clone();
+        let mut ended = service.jobs.pool.ended();
+        let closed = service.jobs.closed();
+        tokio::spawn(async move {
+            let wake = async {
+                service.start_all_pending().await;
+                loop {
+                    match ended.recv().await {
+                        // Missed some: a pass over everyone covers them.
+                        Ok(_) | Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {
+                            service.start_all_pending().await
+                        }
+                        Err(tokio::sync::broadcast::error::RecvError::Closed) => break,
+                    }
+                }
+            };
+            tokio::select! {
+                () = wake => {}
+                () = closed => {}
+            }
+        });
+        experiments
+    }
+
+    /// Stores the experiment and starts as many of its runs as its owner has room for.
+    pub async fn create(&self, new: NewExperiment) -> Result<Experiment, ApiError> {
+        let owner = new.owner.clone();
+        let waiting = self
+            .jobs
+            .with_store({
+                let owner = owner.clone();
+                move |s| s.pending_runs(&owner)
+            })
+            .await?
+            .len();
+        if waiting + new.values.len() > MAX_PENDING_RUNS {
+            return Err(ApiError::new(
+                axum::http::StatusCode::TOO_MANY_REQUESTS,
+                "limit_pending_runs",
+                format!(
+                    "você já tem {waiting} treinos de experimento esperando a vez (no máximo {MAX_PENDING_RUNS}); \
+                     espere terminarem ou pare um experimento antes de começar outro"
+                ),
+            ));
+        }
+        let experiment = self.jobs.with_store(move |s| s.create_experiment(&new)).await?;
+        self.start_pending(&owner).await;
+        let id = experiment.id;
+        self.jobs.with_store(move |s| s.get_experiment(id)).await
+    }
+
+    /// Cancels the pending runs and stops the active jobs of experiment `id`.
+    pub async fn stop(&self, id: i64) -> Result<Experiment, ApiError> {
+        let _one = self.starting.lock().await;
+        let jobs = self.jobs.with_store(move |s| s.cancel_pending_runs(id)).await?;
+        for job in jobs {
+            match self.jobs.pool.stop(job) {
+                Ok(()) | Err(PoolError::NotActive(_)) => {}
+                Err(e) => return Err(e.into()),
+            }
+        }
+        self.jobs.with_store(move |s| s.get_experiment(id)).await
+    }
+
+    async fn start_all_pending(&self) {
+        match self.jobs.with_store(|s| s.owners_with_pending_runs()).await {
+            Ok(owners) => {
+                for owner in owners {
+                    self.start_pending(&owner).await;
+                }
+            }
+            Err(e) => tracing::error!(error = %e, "cannot read the experiments' pending runs"),
+        }
+    }
+
+    /// Starts `owner`'s pending runs, oldest first, until the pool refuses one.
+    async fn start_pending(&self, owner: &str) {
+        let _one = self.starting.lock().await;
+        let who = owner.to_string();
+        let pending = match self.jobs.with_store(move |s| s.pending_runs(&who)).await {
+            Ok(p) => p,
+            Err(e) => {
+                tracing::error!(owner, error = %e, "cannot read the pending runs");
+                return;
+            }
+        };
+        for (experiment, position) in pending {
+            let run = &experiment.runs[position as usize];
+            debug_assert_eq!(run.state, RunState::Pending);
+            let mut hyperparameters = Map::new();
+            hyperparameters.insert(experiment.parameter.clone(), run.value.clone());
+            let request = JobRequest {
+                owner: experiment.owner.clone(),
+                env: experiment.env_id.clone(),
+                preset: Some(experiment.preset.clone()),
+                hyperparameters,
+                total_timesteps: Some(experiment.total_timesteps),
+                seed: None,
+                n_envs: None,
+                widget: experiment.widget.clone(),
+            };
+            let id = experiment.id;
+            match self.jobs.create(request).await {
+                Ok(job) => {
+                    let job_id = job.id;
+                    let started = self.jobs.with_store(move |s| s.start_run(id, position, job_id)).await;
+                    if !matches!(started, Ok(true)) {
+                        // Stopped while the job was made: it must not train for nobody.
+                        let _ = self.jobs.pool.stop(job_id);
+                    }
+                }
+                // No room yet: the next job to end tries again.
+                Err(e) if e.code == "limit_owner_jobs" => break,
+                Err(e) => {
+                    // A full queue or a shutdown passes: the run waits and says why. Anything else
+                    // would refuse it every time: it is cancelled with the reason.
+                    let passing = e.status.is_server_error();
+                    let message = e.message.clone();
+                    let noted = self
+                        .jobs
+                        .with_store(move |s| s.set_run_error(id, position, &message, !passing))
+                        .await;
+                    if let Err(e) = noted {
+                        tracing::error!(experiment = id, error = %e, "cannot note why a run did not start");
+                    }
+                    if passing {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}
