@@ -89,15 +89,25 @@ export function envCatalog() {
   return catalog;
 }
 
+/** `path` with the query `params` (undefined and null values left out). */
+export function withQuery(path, params) {
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(params)) if (v !== undefined && v !== null) q.set(k, String(v));
+  const text = q.toString();
+  return text ? `${path}?${text}` : path;
+}
+
 /**
- * The student's jobs on `envId` whose status is in `statuses`, newest first (every student's
- * when no name is chosen). Rejects with an ApiError when the list cannot be read.
+ * The student's jobs (the name in the header, or the anonymous ones), newest first, filtered by
+ * `env`, `status` (a list) and `widget`; at most `limit`. Rejects with an ApiError.
  */
-export async function studentJobs(envId, statuses) {
-  const user = currentUser();
-  const jobs = await api(user ? `/api/jobs?owner=${encodeURIComponent(user)}` : '/api/jobs');
-  return jobs.filter((j) => j.env_id === envId && statuses.includes(j.status)).sort((a, b) => b.id - a.id);
+export async function myJobs({ env, status, widget, limit } = {}) {
+  const page = await api(withQuery('/api/jobs', { mine: true, env, status: status?.join(','), widget, limit }));
+  return page.jobs;
 }
 
 /** The student's finished jobs on `envId`; none when the list cannot be read, so a widget still works. */
-export const finishedJobs = (envId) => studentJobs(envId, ['finished']).catch(() => []);
+export const finishedJobs = (envId) => myJobs({ env: envId, status: ['finished'] }).catch(() => []);
+
+/** The lesson widget a placeholder is (`<lesson slug>/<key>`), as the server records its work. */
+export const widgetId = (root) => root.dataset.widgetId || null;

@@ -8,7 +8,7 @@ import { el, fmt, wideScreen } from './ui.js';
 
 let mounted = 0;
 
-export async function mountCheckEnv(root) {
+export async function mount(root) {
   const ids = (root.dataset.envs || root.dataset.env || '').split(/\s+/).filter(Boolean);
   if (!ids.length) throw new Error('nenhum ambiente para verificar');
   const uid = `ce${mounted++}`;

@@ -4,8 +4,8 @@
 // `<div class="widget compare" data-env data-policies data-n-eval-episodes data-seed>`
 // (src/course/widget.rs).
 
-import { api, envCatalog } from './api.js';
-import { reloadJobOptions, MAX_TRAJECTORIES, meanStd, trajectoryComparison } from './evaluation-view.js';
+import { api, envCatalog, widgetId } from './api.js';
+import { episodePlayer, reloadJobOptions, MAX_TRAJECTORIES, meanStd, trajectoryComparison } from './evaluation-view.js';
 import { el, fmt, policyName } from './ui.js';
 
 /** The API's defaults for POST /api/envs/{env}/compare. */
@@ -34,7 +34,7 @@ function policyLabel(name) {
 
 let mounted = 0;
 
-export async function mountCompare(root) {
+export async function mount(root) {
   const uid = `cmp${mounted}`;
   mounted += 1;
   const envId = root.dataset.env;
@@ -42,12 +42,14 @@ export async function mountCompare(root) {
   const info = envs.find((e) => e.id === envId);
   if (!info) throw new Error(`o ambiente ${envId} não existe neste servidor.`);
   const widget = new CompareWidget(root, info, uid);
-  if (!widget.wantsTrained) return;
-  // The jobs listed are the student's: another name, other jobs.
-  window.addEventListener('reforco:user', () => widget.refresh());
-  // A job trained higher up the page becomes choosable as soon as it ends.
-  window.addEventListener('reforco:job-ended', () => widget.refresh());
-  await widget.refresh();
+  if (widget.wantsTrained) {
+    // The jobs listed are the student's: another name, other jobs.
+    window.addEventListener('reforco:user', () => widget.refresh());
+    // A job trained higher up the page becomes choosable as soon as it ends.
+    window.addEventListener('reforco:job-ended', () => widget.refresh());
+    await widget.refresh();
+  }
+  await widget.restore();
 }
 
 class CompareWidget {
@@ -55,6 +57,7 @@ class CompareWidget {
     this.root = root;
     this.info = info;
     this.uid = uid;
+    this.widget = widgetId(root);
     const names = (root.dataset.policies || 'random').split(/\s+/).filter(Boolean);
     this.named = names.filter((p) => p !== 'trained');
     this.wantsTrained = names.includes('trained');
@@ -132,6 +135,20 @@ class CompareWidget {
     this.error.hidden = false;
   }
 
+  /** The student's latest comparison in this widget, as the server kept it. */
+  async restore() {
+    if (!this.widget) return;
+    try {
+      const { comparisons } = await api(`/api/comparisons?widget=${encodeURIComponent(this.widget)}&limit=1`);
+      if (comparisons.length && this.result.hidden) {
+        this.status.textContent = `A sua última comparação aqui (${fmt.date(comparisons[0].created_ms)}).`;
+        this.show(comparisons[0]);
+      }
+    } catch (error) {
+      this.showError(`Não foi possível reencontrar a sua comparação: ${error.message}`);
+    }
+  }
+
   policies() {
     const out = [...this.named];
     const job = this.select && !this.select.disabled ? Number(this.select.value) : 0;
@@ -147,7 +164,7 @@ class CompareWidget {
     this.compareButton.textContent = 'Comparando…';
     this.status.textContent = `Jogando ${n} episódios com cada uma das ${policies.length} políticas…`;
     try {
-      const body = { policies, n_eval_episodes: n, seed: this.seed, n_trajectories: Math.min(MAX_TRAJECTORIES, n) };
+      const body = { policies, n_eval_episodes: n, seed: this.seed, n_trajectories: Math.min(MAX_TRAJECTORIES, n), widget: this.widget ?? undefined };
       const comparison = await api(`/api/envs/${encodeURIComponent(this.info.id)}/compare`, { method: 'POST', body });
       const without = this.wantsTrained && !policies.some((p) => typeof p === 'object');
       this.status.textContent = `Comparação pronta${without ? ', sem a política treinada (você ainda não tem um treino deste ambiente)' : ''}.`;
@@ -218,11 +235,9 @@ class CompareWidget {
       grid,
     );
     this.result.hidden = false;
-    trajectoryComparison(
-      grid,
-      c.env,
-      c.policies.map((p) => ({ title: policyLabel(p.policy), trajectories: p.result?.trajectories })),
-    );
+    const columns = c.policies.map((p) => ({ title: policyLabel(p.policy), trajectories: p.result?.trajectories }));
+    trajectoryComparison(grid, this.info, columns);
+    episodePlayer(grid, this.info, columns);
   }
 }
 

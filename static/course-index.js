@@ -1,5 +1,6 @@
-// The course index's progress: for the student named in the header, each lesson read or not and,
-// for lessons that train, whether one of their jobs there has finished — as the server computes it.
+// The course index's progress: for the student named in the header, each lesson read to the end
+// or not and, for each piece of it that records work (a playground, an experiment, an evaluation,
+// a comparison), whether it was done there — as the server computes it.
 
 import { api, currentUser } from './api.js';
 import { el } from './ui.js';
@@ -24,8 +25,16 @@ async function show() {
   for (const item of items) {
     const p = bySlug.get(item.dataset.slug);
     if (!p) continue;
-    const marks = [p.read ? '✓ lida' : 'não lida'];
-    if (p.practice_envs.length) marks.push(p.practiced ? `✓ treino concluído (${p.practice_envs.join(', ')})` : `falta um treino concluído em ${p.practice_envs.join(' ou ')}`);
+    const marks = [p.read ? '✓ lida até o fim' : p.opened ? 'aberta, ainda não lida até o fim' : 'não aberta'];
+    const done = p.activities.filter((a) => a.done).length;
+    if (p.activities.length) {
+      const missing = p.activities.filter((a) => !a.done).map((a) => a.asks);
+      marks.push(
+        done === p.activities.length
+          ? `✓ ${done} de ${p.activities.length} atividades feitas`
+          : `${done} de ${p.activities.length} atividades feitas (falta: ${[...new Set(missing)].join('; ')})`,
+      );
+    }
     item.dataset.done = String(p.done);
     item.querySelector('.lesson-link').after(el('span', { class: `lesson-status${p.done ? ' done' : ''}`, text: marks.join(' · ') }));
   }

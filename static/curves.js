@@ -35,7 +35,7 @@ const READINGS = {
 
 const ORDER = ['rising', 'plateau', 'falling', 'noisy'];
 
-export async function mountCurves(root) {
+export async function mount(root) {
   const response = await fetch(DATA_URL, { headers: { Accept: 'application/json' } });
   if (!response.ok) throw new Error(`não foi possível ler ${DATA_URL} (${response.status}).`);
   const curves = await response.json();
@@ -59,7 +59,7 @@ function card(c, i, info) {
   const box = el('article', { class: `curve-card curve-${c.kind}`, 'aria-labelledby': titleId, dataset: { kind: c.kind } });
   box.append(el('h3', { id: titleId, class: 'curve-title', text: c.title_pt }));
   const guides = [];
-  if (info?.id?.startsWith('CartPole')) guides.push({ y: info.max_episode_steps, label: `máximo ${fmt.int(info.max_episode_steps)}` });
+  if (Number.isFinite(info?.reward_threshold)) guides.push({ y: info.reward_threshold, label: `resolvido: ${fmt.num(info.reward_threshold)}` });
   const chart = new LineChart(box, {
     title: `${c.env}: rollout/ep_rew_mean`,
     xName: 'passo',

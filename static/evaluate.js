@@ -3,8 +3,8 @@
 // seeds; the module's verdict, and why its bands do not fit every env; the first episodes of both.
 // Mounted on `<div class="widget evaluate" data-env data-n-eval-episodes>` (src/course/widget.rs).
 
-import { api, envCatalog } from './api.js';
-import { evaluationFacts, factList, reloadJobOptions, MAX_TRAJECTORIES, trajectoryComparison } from './evaluation-view.js';
+import { api, envCatalog, widgetId } from './api.js';
+import { episodePlayer, evaluationFacts, factList, reloadJobOptions, MAX_TRAJECTORIES, trajectoryComparison } from './evaluation-view.js';
 import { el, fmt } from './ui.js';
 
 /** SB3's evaluate_policy default, and the API's. */
@@ -21,7 +21,7 @@ export function moduleVerdict(mean) {
 
 let mounted = 0;
 
-export async function mountEvaluate(root) {
+export async function mount(root) {
   const uid = `ev${mounted}`;
   mounted += 1;
   const envId = root.dataset.env;
@@ -34,6 +34,7 @@ export async function mountEvaluate(root) {
   // A job trained higher up the page becomes choosable as soon as it ends.
   window.addEventListener('reforco:job-ended', () => widget.refresh());
   await widget.refresh();
+  await widget.restore();
 }
 
 class EvaluateWidget {
@@ -41,6 +42,7 @@ class EvaluateWidget {
     this.root = root;
     this.info = info;
     this.uid = uid;
+    this.widget = widgetId(root);
     this.episodes = Number(root.dataset.nEvalEpisodes) || DEFAULT_EPISODES;
     this.build();
   }
@@ -110,6 +112,22 @@ class EvaluateWidget {
     this.error.hidden = false;
   }
 
+  /** The student's latest evaluation in this widget, as the server kept it. */
+  async restore() {
+    if (!this.widget) return;
+    try {
+      const { evaluations } = await api(`/api/evaluations?widget=${encodeURIComponent(this.widget)}&limit=1`);
+      if (evaluations.length && this.result.hidden) {
+        const e = evaluations[0];
+        this.status.textContent = `A sua última avaliação aqui (${fmt.date(e.created_ms)}).`;
+        if ([...this.select.options].some((o) => Number(o.value) === e.job_id)) this.select.value = String(e.job_id);
+        this.show(e.job_id, e);
+      }
+    } catch (error) {
+      this.showError(`Não foi possível reencontrar a sua avaliação: ${error.message}`);
+    }
+  }
+
   async evaluate() {
     const id = Number(this.select.value);
     if (!id) return;
@@ -121,7 +139,7 @@ class EvaluateWidget {
     try {
       const evaluation = await api(`/api/jobs/${id}/evaluate`, {
         method: 'POST',
-        body: { n_eval_episodes: n, deterministic: true, seed: SEED, n_trajectories: Math.min(MAX_TRAJECTORIES, n) },
+        body: { n_eval_episodes: n, deterministic: true, seed: SEED, n_trajectories: Math.min(MAX_TRAJECTORIES, n), widget: this.widget ?? undefined },
       });
       this.status.textContent = `Avaliação do treino #${id} pronta.`;
       this.show(id, evaluation);
@@ -148,10 +166,12 @@ class EvaluateWidget {
       plots,
     );
     this.result.hidden = false;
-    trajectoryComparison(plots, this.info.id, [
+    const columns = [
       { title: `Seu modelo (treino #${id})`, trajectories: r.trajectories },
       { title: 'Ao acaso (mesmas sementes)', trajectories: b?.trajectories },
-    ]);
+    ];
+    trajectoryComparison(plots, this.info, columns);
+    episodePlayer(plots, this.info, columns);
   }
 
   /** The module's verdict as the module gives it, then what it misses for this env's scale. */
@@ -174,22 +194,15 @@ class EvaluateWidget {
   scaleNote(r, b) {
     const info = this.info;
     const intro = 'Essas faixas só servem para uma escala de recompensa. ';
-    if (info.id.startsWith('CartPole')) {
-      // +1 per step the pole stays up: the most an episode can return is its step limit.
-      const max = info.max_episode_steps;
-      const threshold = info.reward_threshold;
-      const solved = Number.isFinite(threshold) && r.mean_reward >= threshold;
-      let text = `${intro}No ${info.id} cada passo com a haste de pé vale 1: o máximo é ${fmt.int(max)} (max_episode_steps)`;
-      if (Number.isFinite(threshold)) text += ` e o ambiente conta como resolvido com média ≥ ${fmt.num(threshold)} (reward_threshold)`;
-      text += `. Por essa escala, ${fmt.num(r.mean_reward)} `;
-      text += solved
-        ? 'está resolvido ✓.'
-        : Number.isFinite(threshold)
-          ? `ainda não resolve o ambiente (faltam ${fmt.num(threshold - r.mean_reward)}).`
-          : `está a ${fmt.num(max - r.mean_reward)} do máximo.`;
-      if (b && max > b.mean_reward) {
-        const score = (r.mean_reward - b.mean_reward) / (max - b.mean_reward);
-        text += ` Entre o acaso (0) e o máximo (1), a pontuação normalizada é ${fmt.num(score, 2)}.`;
+    const threshold = info.reward_threshold;
+    if (Number.isFinite(threshold)) {
+      // The env says when it counts as solved: that is its scale.
+      const solved = r.mean_reward >= threshold;
+      let text = `${intro}O ${info.id} conta como resolvido com retorno médio ≥ ${fmt.num(threshold)} (o reward_threshold do Gymnasium, com episódios de até ${fmt.int(info.max_episode_steps)} passos). Por essa escala, ${fmt.num(r.mean_reward)} `;
+      text += solved ? 'resolve o ambiente ✓.' : `ainda não resolve o ambiente (faltam ${fmt.num(threshold - r.mean_reward)}).`;
+      if (b && threshold > b.mean_reward) {
+        const score = (r.mean_reward - b.mean_reward) / (threshold - b.mean_reward);
+        text += ` Entre o acaso (0) e o limiar de resolvido (1), a pontuação normalizada é ${fmt.num(score, 2)}.`;
       }
       if (r.mean_reward > 80 && !solved) text += ' O “excelente” do módulo aqui engana.';
       return text;
@@ -204,8 +217,7 @@ class EvaluateWidget {
       return text;
     }
     let text = `${intro}Compare com a escala de ${info.id}`;
-    if (Number.isFinite(info.reward_threshold)) text += ` (resolvido com média ≥ ${fmt.num(info.reward_threshold)})`;
-    if (b) text += ` e com o acaso nos mesmos episódios (${fmt.num(b.mean_reward)})`;
+    if (b) text += `: o acaso faz ${fmt.num(b.mean_reward)} nos mesmos episódios`;
     return `${text}.`;
   }
 }

@@ -1,16 +1,17 @@
 // Pieces shared by the pages that show evaluations (the job page, the lesson's evaluate and compare
-// widgets): the figures of an evaluation beside the random baseline, and the trajectories of its
-// first episodes — the robot's paths on its arena, or CartPole's cart position and pole angle.
+// widgets): the figures of an evaluation beside the random baseline, the trajectories of its first
+// episodes — the robot's paths on its arena, or CartPole's cart position and pole angle — and a
+// player of each of those episodes. `env` is always the env's entry of GET /api/envs.
 
-import { studentJobs } from './api.js';
+import { myJobs } from './api.js';
 import { LineChart, PALETTE } from './chart.js';
-import { envKind, TrajectoryView } from './robot.js';
+import { limitOf, viewOf } from './env-layout.js';
+import { Player } from './player.js';
+import { TrajectoryView } from './robot.js';
 import { el, fmt, STATUS_LABELS, presetName } from './ui.js';
 
 /** Episodes the pages ask the server to return step by step. */
 export const MAX_TRAJECTORIES = 5;
-const CARTPOLE_THETA_LIMIT_DEG = 12;
-const CARTPOLE_X_LIMIT = 2.4;
 
 const signed = (x, digits) => `${x >= 0 ? '+' : '−'}${fmt.num(Math.abs(x), digits)}`;
 
@@ -59,11 +60,11 @@ export function evaluationFacts(r, b) {
   return facts;
 }
 
-/** CartPole's episodes: the cart's position and the pole's angle over each, with their limits. */
-function cartPoleCharts(parent, trajectories) {
+/** CartPole's episodes: the cart's position and the pole's angle over each, with the env's limits. */
+function cartPoleCharts(parent, env, trajectories) {
   const charts = [
-    { key: 'x', title: 'Posição do carrinho x (m)', scale: 1, limit: CARTPOLE_X_LIMIT, unit: ' m' },
-    { key: 'theta', title: 'Ângulo da haste θ (graus)', scale: 180 / Math.PI, limit: CARTPOLE_THETA_LIMIT_DEG, unit: '°' },
+    { key: 'x', title: 'Posição do carrinho x (m)', scale: 1, limit: limitOf(env, 'x_threshold')?.value, unit: ' m' },
+    { key: 'theta', title: 'Ângulo da haste θ (graus)', scale: 180 / Math.PI, limit: limitOf(env, 'theta_threshold')?.value, unit: '°' },
   ];
   for (const c of charts) {
     const chart = new LineChart(parent, {
@@ -71,10 +72,12 @@ function cartPoleCharts(parent, trajectories) {
       xLabel: 'passo do episódio',
       xName: 'passo',
       height: 220,
-      guides: [
-        { y: c.limit, label: `+${fmt.num(c.limit)}${c.unit}` },
-        { y: -c.limit, label: `−${fmt.num(c.limit)}${c.unit}` },
-      ],
+      guides: Number.isFinite(c.limit)
+        ? [
+            { y: c.limit * c.scale, label: `+${fmt.num(c.limit * c.scale, 2)}${c.unit}` },
+            { y: -c.limit * c.scale, label: `−${fmt.num(c.limit * c.scale, 2)}${c.unit}` },
+          ]
+        : [],
       className: 'trajectory-chart',
     });
     trajectories.forEach((t, i) => {
@@ -94,26 +97,41 @@ function cartPoleCharts(parent, trajectories) {
  * for the robot envs; for CartPole its two charts, straight into `parent` without a `title`, or in
  * a titled group with one.
  */
-export function plotTrajectories(parent, envId, trajectories, { title = '' } = {}) {
+export function plotTrajectories(parent, env, trajectories, { title = '' } = {}) {
   if (!trajectories?.length) return;
-  if (envKind(envId) === 'robot') {
+  if (viewOf(env) === 'robot') {
     new TrajectoryView(parent, { title: title || 'Trajetórias' }).set(trajectories);
     return;
   }
   if (!title) {
-    cartPoleCharts(parent, trajectories);
+    cartPoleCharts(parent, env, trajectories);
     return;
   }
   const group = el('section', { class: 'traj-group', 'aria-label': title }, el('h4', { class: 'traj-group-title', text: title }));
   parent.append(group);
-  cartPoleCharts(group, trajectories);
+  cartPoleCharts(group, env, trajectories);
+}
+
+/**
+ * "Ver o agente" on an evaluation's recorded episodes (`columns`: `[{title, trajectories}]`, the
+ * policies), appended to `parent`: any of them, played back at the env's real speed.
+ */
+export function episodePlayer(parent, env, columns) {
+  const episodes = columns.flatMap((c) =>
+    (c.trajectories ?? []).map((t) => ({
+      label: `${c.title} · semente ${t.seed} · retorno ${fmt.num(t.return)}${t.success === true ? ' · chegou' : t.success === false ? ' · não chegou' : ''}`,
+      episode: t,
+    })),
+  );
+  if (!episodes.length) return null;
+  return new Player(parent, { env, title: 'Ver o agente: os episódios desta avaliação', episodes });
 }
 
 /**
  * The student's jobs on `envId` that have a model (finished, or stopped: a stopped job saves its
  * model too), newest first.
  */
-export const jobsWithModel = (envId) => studentJobs(envId, ['finished', 'stopped']);
+export const jobsWithModel = (envId) => myJobs({ env: envId, status: ['finished', 'stopped'] });
 
 /** Fills `select` with the student's jobs with a model on `envId`, keeping the chosen one; answers the jobs. */
 export async function reloadJobOptions(select, envId) {
@@ -139,15 +157,15 @@ let pickers = 0;
  * changes with the seed (obstacles), the episodes of all seeds on one canvas would pile their
  * obstacles up: a choice of seed then shows that one episode of every policy.
  */
-export function trajectoryComparison(container, envId, columns) {
+export function trajectoryComparison(container, env, columns) {
   const shown = columns.filter((c) => c.trajectories?.length);
   if (!shown.length) return;
   const grid = el('div', { class: 'eval-plots' });
   const perSeed =
-    envKind(envId) === 'robot' && shown.some((c) => c.trajectories.some((t) => Array.isArray(t.states?.[0]?.obstacles) && t.states[0].obstacles.length));
+    viewOf(env) === 'robot' && shown.some((c) => c.trajectories.some((t) => Array.isArray(t.states?.[0]?.obstacles) && t.states[0].obstacles.length));
   if (!perSeed) {
     container.append(grid);
-    for (const c of shown) plotTrajectories(grid, envId, c.trajectories, { title: c.title });
+    for (const c of shown) plotTrajectories(grid, env, c.trajectories, { title: c.title });
     return;
   }
   const seeds = [...new Set(shown.flatMap((c) => c.trajectories.map((t) => t.seed)))].sort((a, b) => a - b);

@@ -1,23 +1,22 @@
 // The lesson's experiment: one training job per value of one hyperparameter, everything else
 // from the preset, their rollout/ep_rew_mean curves overlaid. Mounted on
-// `<div class="widget experiment" data-env data-preset data-parameter data-values
-// data-total-timesteps>` (see src/course/widget.rs). The jobs are remembered per page and widget,
-// so a reload finds the experiment again.
+// `<div class="widget experiment" data-widget-id data-env data-preset data-parameter data-values
+// data-total-timesteps>` (see src/course/widget.rs). The experiment is a record on the server
+// (POST /api/experiments with the widget's id): a reload shows the student's latest one, a new
+// run never overwrites it, and the values that do not fit the student's job limit wait their turn
+// on the server and start by themselves.
 
-import { api, envCatalog } from './api.js';
+import { api, envCatalog, widgetId } from './api.js';
 import { LineChart, PALETTE } from './chart.js';
 import { pageMetrics } from './live.js';
-import { el, fmt, isActive, statusBadge, STATUS_LABELS, presetName, widgetMemory } from './ui.js';
+import { el, fmt, isActive, overshootNote, statusBadge, STATUS_LABELS, presetName } from './ui.js';
 
 /** STATUS_LABELS for more than one job. */
-const STATUS_PLURALS = { finished: 'concluídos', stopped: 'parados', failed: 'falharam', interrupted: 'interrompidos' };
+const STATUS_PLURALS = { finished: 'concluídos', stopped: 'parados', failed: 'falharam', interrupted: 'interrompidos', queued: 'na fila', running: 'treinando' };
 
 const POLL_MS = 2000;
-const SERVER_DEFAULT_TIMESTEPS = 100000;
 /** Polls of a job's metrics after it has ended: its last records reach the store a moment later. */
 const SETTLE_POLLS = 2;
-
-const memory = widgetMemory('experiment');
 
 /** A value as the placeholder writes it (JSON, e.g. `0.0003` or `{"linear":0.001}`). */
 function parseValue(token) {
@@ -43,23 +42,21 @@ const median = (xs) => {
 
 const plural = (n, one, many) => `${n} ${n === 1 ? one : many}`;
 
-let mounted = 0;
-
-export async function mountExperiment(root) {
-  const index = mounted;
-  mounted += 1;
+export async function mount(root) {
   const { env, parameter, values } = root.dataset;
   if (!env || !parameter || !values) throw new Error('faltam data-env, data-parameter ou data-values no experimento.');
   const envs = await envCatalog();
   const info = envs.find((e) => e.id === env);
   if (!info) throw new Error(`o ambiente ${env} não existe neste servidor.`);
-  new Experiment(root, index, info);
+  const experiment = new Experiment(root, info);
+  await experiment.restore();
 }
 
 class Experiment {
-  constructor(root, index, info) {
+  constructor(root, info) {
     this.root = root;
-    this.index = index;
+    this.widget = widgetId(root);
+    this.record = null;
     this.info = info;
     this.env = root.dataset.env;
     this.preset = root.dataset.preset || 'course';
@@ -70,23 +67,17 @@ class Experiment {
       .filter(Boolean)
       .map((token, i) => {
         const value = parseValue(token);
-        return { token, value, label: valueLabel(value, token), color: PALETTE[i % PALETTE.length], job: null, error: null };
+        return { token, value, label: valueLabel(value, token), color: PALETTE[i % PALETTE.length], job: null, state: null, error: null };
       });
     this.timer = 0;
     this.polling = false;
     this.submitting = false;
     this.build();
-    this.restore();
-  }
-
-  /** What the remembered experiment must match to be this one (the lesson may have changed). */
-  get signature() {
-    return [this.env, this.preset, this.parameter, this.total, this.runs.map((r) => r.token).join(' ')].join('|');
   }
 
   build() {
     const n = this.runs.length;
-    const steps = this.total ? fmt.int(this.total) : `${fmt.int(SERVER_DEFAULT_TIMESTEPS)} (o padrão do servidor)`;
+    const steps = fmt.int(this.total);
     const values = this.runs.map((r) => r.label).join(', ');
     this.intro = el(
       'p',
@@ -97,12 +88,12 @@ class Experiment {
     );
     this.runButton = el('button', { type: 'button', class: 'primary', dataset: { action: 'run', start: '' }, text: 'Rodar experimento', onclick: () => this.run() });
     this.stopButton = el('button', { type: 'button', class: 'danger', dataset: { action: 'stop-all', stop: '' }, text: 'Parar todos', disabled: true, onclick: () => this.stopAll() });
-    this.newButton = el('button', { type: 'button', dataset: { action: 'new' }, text: 'Novo experimento', hidden: true, onclick: () => this.reset() });
+    this.newButton = el('button', { type: 'button', dataset: { action: 'new' }, text: 'Rodar de novo', hidden: true, onclick: () => this.run() });
     this.status = el('p', { class: 'status-line xp-status', role: 'status', 'aria-live': 'polite', text: 'Pronto para rodar.' });
     this.error = el('p', { class: 'form-error', role: 'alert', hidden: true });
     this.queueNote = el('p', {
       class: 'field-help xp-queue-note',
-      text: 'Os treinos entram na fila do servidor, que tem poucos processadores: alguns esperam outro terminar para começar. Cada aluno pode ter até 4 treinos na fila ou rodando ao mesmo tempo.',
+      text: 'Os treinos entram na fila do servidor, que tem poucos processadores: alguns esperam outro terminar para começar. Os que passam do seu limite de treinos ao mesmo tempo ficam guardados e começam sozinhos, na ordem, assim que um treino seu terminar: não precisa apertar nada de novo. Cada vez que você roda, o experimento é novo; o anterior continua em Treinos.',
     });
 
     const chartBox = el('div', { class: 'xp-chart' });
@@ -147,6 +138,7 @@ class Experiment {
       ),
     );
     this.fpsNote = el('p', { class: 'xp-fps', hidden: true, 'aria-live': 'polite' });
+    this.overshoot = el('p', { class: 'field-help xp-overshoot', hidden: true });
 
     this.root.replaceChildren(
       this.intro,
@@ -155,6 +147,7 @@ class Experiment {
       this.error,
       chartBox,
       table,
+      this.overshoot,
       this.fpsNote,
     );
     this.render();
@@ -165,52 +158,29 @@ class Experiment {
     this.error.hidden = !message;
   }
 
-  save() {
-    const jobs = {};
-    for (const r of this.runs) if (r.job) jobs[r.token] = r.job.id;
-    memory.set(this.index, Object.keys(jobs).length ? { signature: this.signature, jobs } : null);
-  }
-
-  /** The request that trains one value: `n_envs` has its own field, the rest are hyperparameters. */
-  body(r) {
-    const body = { env: this.env, preset: this.preset, hyperparameters: {} };
-    if (this.total) body.total_timesteps = this.total;
-    if (this.parameter === 'n_envs') body.n_envs = r.value;
-    else body.hyperparameters[this.parameter] = r.value;
-    return body;
-  }
-
-  /** Starts a job for every value that has none yet (all of them, the first time). */
+  /** Starts a new experiment on the server: the runs that fit start now, the others wait their turn there. */
   async run() {
     this.showError('');
     this.submitting = true;
     this.runButton.disabled = true;
+    this.newButton.disabled = true;
     this.status.textContent = 'Enviando…';
-    const refused = [];
-    for (const r of this.runs) {
-      if (r.job) continue;
-      try {
-        r.job = await api('/api/jobs', { method: 'POST', body: this.body(r) });
-        r.error = null;
-        this.prepare(r);
-        this.save();
-      } catch (error) {
-        r.error = error.message;
-        refused.push(`${this.parameter} = ${r.label}: ${error.message}`);
-        // The owner's limit and a full queue refuse the next ones too.
-        if (error.status === 429 || error.status === 503) break;
-      }
+    try {
+      const body = this.widget
+        ? { widget: this.widget }
+        : { env: this.env, preset: this.preset, parameter: this.parameter, values: this.runs.map((r) => r.value), total_timesteps: this.total ?? undefined };
+      const record = await api('/api/experiments', { method: 'POST', body });
+      for (const r of this.runs) this.prepare(r);
+      this.apply(record);
+      this.root.dataset.started = 'true';
+    } catch (error) {
+      this.showError(`O servidor não aceitou o experimento: ${error.message}`);
+    } finally {
+      this.submitting = false;
+      this.newButton.disabled = false;
       this.render();
+      this.poll();
     }
-    this.submitting = false;
-    if (this.runs.some((r) => r.job)) this.root.dataset.started = 'true';
-    if (refused.length) {
-      this.showError(
-        `O servidor não aceitou ${plural(refused.length, 'treino', 'treinos')} — ${refused.join(' · ')}. Quando houver vaga (pare ou espere um treino seu terminar), aperte “Rodar os que faltam”.`,
-      );
-    }
-    this.render();
-    this.poll();
   }
 
   prepare(r) {
@@ -220,144 +190,154 @@ class Experiment {
     r.fps = [];
     r.lastTotal = 0;
     r.settle = SETTLE_POLLS;
+    r.jobId = null;
     this.chart.replace(r.token, [], []);
   }
 
+  /** Takes the server's record of the experiment: each run's state, job and error. */
+  apply(record) {
+    this.record = record;
+    this.root.dataset.experimentId = String(record.id);
+    record.runs.forEach((run, i) => {
+      const r = this.runs[i];
+      if (!r) return;
+      if (r.jobId !== (run.job?.id ?? null) && run.job) {
+        // A run that started since the last look: its curve starts now.
+        r.cursor = { progress: 0, episode: 0 };
+        r.xs = [];
+        r.ys = [];
+        r.fps = [];
+        r.settle = SETTLE_POLLS;
+        this.chart.replace(r.token, [], []);
+      }
+      r.jobId = run.job?.id ?? null;
+      r.job = run.job;
+      r.state = run.state;
+      r.error = run.error;
+    });
+  }
+
   async stopAll() {
+    if (!this.record) return;
     this.showError('');
     this.stopButton.disabled = true;
     this.status.textContent = 'Parando…';
-    const errors = [];
-    await Promise.all(
-      this.runs
-        .filter((r) => r.job && isActive(r.job.status))
-        .map((r) =>
-          api(`/api/jobs/${r.job.id}/stop`, { method: 'POST' }).catch((error) => {
-            if (error.status !== 409) errors.push(`#${r.job.id}: ${error.message}`);
-          }),
-        ),
-    );
-    if (errors.length) this.showError(`Não foi possível parar: ${errors.join(' · ')}`);
-    this.poll();
-  }
-
-  /** Forgets this experiment (its jobs stay on the server, listed in Treinos) for a new one. */
-  reset() {
-    window.clearTimeout(this.timer);
-    for (const r of this.runs) {
-      r.job = null;
-      r.error = null;
-      this.chart.replace(r.token, [], []);
+    try {
+      this.apply(await api(`/api/experiments/${this.record.id}/stop`, { method: 'POST' }));
+    } catch (error) {
+      this.showError(`Não foi possível parar: ${error.message}`);
     }
-    memory.set(this.index, null);
-    this.showError('');
-    this.status.textContent = 'Pronto para rodar.';
-    this.render();
-    this.runButton.focus();
-  }
-
-  async restore() {
-    const saved = memory.get(this.index);
-    if (!saved || saved.signature !== this.signature || !saved.jobs) return;
-    this.status.textContent = 'Reencontrando o experimento…';
-    await Promise.all(
-      this.runs.map(async (r) => {
-        const id = saved.jobs[r.token];
-        if (!id) return;
-        try {
-          r.job = await api(`/api/jobs/${id}`);
-          this.prepare(r);
-        } catch (error) {
-          if (error.status !== 404) r.error = error.message;
-        }
-      }),
-    );
-    this.save();
     this.render();
     this.poll();
   }
 
-  /** One round: each unsettled job's row and new progress records; again in a moment while any moves. */
+  /** The student's latest experiment of this widget, as the server kept it. */
+  async restore() {
+    if (!this.widget) return;
+    this.status.textContent = 'Reencontrando o seu experimento…';
+    try {
+      const { experiments } = await api(`/api/experiments?widget=${encodeURIComponent(this.widget)}&limit=1`);
+      if (!experiments.length || this.record) {
+        if (!this.record) this.status.textContent = 'Pronto para rodar.';
+        return;
+      }
+      for (const r of this.runs) this.prepare(r);
+      this.apply(experiments[0]);
+    } catch (error) {
+      this.showError(`Não foi possível reencontrar o experimento: ${error.message}`);
+    }
+    this.render();
+    this.poll();
+  }
+
+  /** One round: the record (which runs started), then each unsettled job's new progress records; again in a moment while any moves. */
   async poll() {
-    if (this.polling) return;
+    if (this.polling || !this.record) return;
     this.polling = true;
     window.clearTimeout(this.timer);
     try {
+      const id = this.record.id;
+      const record = await api(`/api/experiments/${id}`);
+      if (this.record?.id !== id) return;
+      this.apply(record);
       await Promise.all(this.runs.filter((r) => r.job && r.settle > 0).map((r) => this.update(r)));
+    } catch (error) {
+      this.showError(error.message);
     } finally {
       this.polling = false;
     }
     this.render();
-    if (this.runs.some((r) => r.job && r.settle > 0)) this.timer = window.setTimeout(() => this.poll(), POLL_MS);
+    if (this.record?.active || this.runs.some((r) => r.job && r.settle > 0)) this.timer = window.setTimeout(() => this.poll(), POLL_MS);
   }
 
   async update(r) {
-    const asked = r.job;
-    // A reset (or a new run) while the answer travels: it is about a job no longer shown.
-    const current = () => r.job === asked || r.job?.id === asked.id;
-    try {
-      const row = await api(`/api/jobs/${asked.id}`);
-      if (!current()) return;
-      r.job = row;
-      await pageMetrics(row.id, r.cursor, {
-        onProgress: (rows) => {
-          if (!current()) return;
-          const xs = [];
-          const ys = [];
-          for (const { record } of rows) {
-            const x = record['time/total_timesteps'];
-            r.lastTotal = Math.max(r.lastTotal, x || 0);
-            if (Number.isFinite(record['time/fps'])) r.fps.push(record['time/fps']);
-            const y = record['rollout/ep_rew_mean'];
-            if (!Number.isFinite(x) || !Number.isFinite(y)) continue;
-            xs.push(x);
-            ys.push(y);
-          }
-          r.xs.push(...xs);
-          r.ys.push(...ys);
-          this.chart.extend(r.token, xs, ys);
-        },
-      });
-      if (current() && !isActive(row.status)) r.settle -= 1;
-    } catch (error) {
-      if (!current()) return;
-      if (error.status === 404) {
-        r.job = null;
-        r.error = 'o treino foi excluído';
-        this.save();
-      } else {
-        r.error = error.message;
-      }
-    }
+    const job = r.job;
+    await pageMetrics(job.id, r.cursor, {
+      onProgress: (rows) => {
+        if (r.job?.id !== job.id) return;
+        const xs = [];
+        const ys = [];
+        for (const { record } of rows) {
+          const x = record['time/total_timesteps'];
+          r.lastTotal = Math.max(r.lastTotal, x || 0);
+          if (Number.isFinite(record['time/fps'])) r.fps.push(record['time/fps']);
+          const y = record['rollout/ep_rew_mean'];
+          if (!Number.isFinite(x) || !Number.isFinite(y)) continue;
+          xs.push(x);
+          ys.push(y);
+        }
+        r.xs.push(...xs);
+        r.ys.push(...ys);
+        this.chart.extend(r.token, xs, ys);
+      },
+    });
+    if (!isActive(job.status)) r.settle -= 1;
   }
 
   render() {
-    const withJob = this.runs.filter((r) => r.job);
-    const active = withJob.filter((r) => isActive(r.job.status));
-    const missing = this.runs.length - withJob.length;
-    this.runButton.hidden = missing === 0;
-    this.runButton.textContent = withJob.length ? 'Rodar os que faltam' : 'Rodar experimento';
-    this.stopButton.disabled = active.length === 0;
-    // A new experiment once this one has ended (or been stopped): its jobs stay in Treinos.
-    this.newButton.hidden = withJob.length === 0 || active.length > 0;
-    const empty = withJob.length ? 'Os pontos chegam a cada atualização.' : 'Aperte Rodar experimento.';
+    const record = this.record;
+    const active = Boolean(record?.active);
+    this.runButton.hidden = Boolean(record);
+    this.runButton.disabled = this.submitting;
+    this.stopButton.disabled = !active;
+    // Again, as a new experiment, once this one has ended (or been stopped): it stays in Treinos.
+    this.newButton.hidden = !record || active;
+    const empty = record ? 'Os pontos chegam a cada atualização.' : 'Aperte Rodar experimento.';
     if (this.chart.emptyText !== empty) {
       this.chart.emptyText = empty;
       this.chart.schedule();
     }
-    this.runButton.disabled = this.submitting;
-    if (withJob.length && !this.submitting) this.status.textContent = this.summary(withJob, missing);
+    if (record && !this.submitting) this.status.textContent = this.summary();
+    this.root.dataset.finished = String(Boolean(record?.finished));
+    this.root.dataset.active = String(active);
     this.tbody.replaceChildren(...this.runs.map((r) => this.row(r)));
+    const over = this.runs.map((r) => (r.job ? overshootNote(r.job) : '')).find(Boolean) ?? '';
+    this.overshoot.textContent = over;
+    this.overshoot.hidden = !over;
     this.renderFps();
   }
 
-  summary(withJob, missing) {
+  summary() {
     const counts = new Map();
-    for (const r of withJob) counts.set(r.job.status, (counts.get(r.job.status) || 0) + 1);
-    const parts = [...counts].map(([status, n]) => `${n} ${(n > 1 && STATUS_PLURALS[status]) || STATUS_LABELS[status] || status}`);
-    if (missing) parts.push(`${missing} sem treino`);
-    const queued = withJob.filter((r) => r.job.status === 'queued');
-    let text = `Experimento: ${parts.join(', ')}.`;
+    const add = (key) => counts.set(key, (counts.get(key) || 0) + 1);
+    for (const r of this.runs) {
+      if (r.job) add(r.job.status);
+      else if (r.state === 'pending') add('pending');
+      else add('none');
+    }
+    const words = { pending: ['esperando a vez', 'esperando a vez'], none: ['sem treino', 'sem treino'] };
+    const parts = [...counts].map(([key, n]) => {
+      const [one, many] = words[key] ?? [STATUS_LABELS[key] ?? key, STATUS_PLURALS[key] ?? STATUS_LABELS[key] ?? key];
+      return `${n} ${n > 1 ? many : one}`;
+    });
+    let text = `Experimento #${this.record.id}: ${parts.join(', ')}.`;
+    if (counts.get('pending')) {
+      const n = counts.get('pending');
+      text += n === 1
+        ? ' 1 treino espera você ter vaga (o seu limite de treinos ao mesmo tempo) e começa sozinho assim que um treino seu terminar.'
+        : ` ${n} treinos esperam você ter vaga (o seu limite de treinos ao mesmo tempo) e começam sozinhos, na ordem, assim que os seus treinos forem terminando.`;
+    }
+    const queued = this.runs.filter((r) => r.job?.status === 'queued');
     if (queued.length) {
       const first = Math.min(...queued.map((r) => (Number.isInteger(r.job.queue_position) ? r.job.queue_position : Infinity)));
       if (!Number.isFinite(first)) text += ' Na fila, esperando um processador livre.';
@@ -371,23 +351,23 @@ class Experiment {
     const job = r.job;
     const value = el('th', { scope: 'row' }, el('span', { class: 'swatch xp-swatch', style: `background:${r.color}`, 'aria-hidden': 'true' }), el('code', { text: r.label }));
     if (!job) {
-      return el(
-        'tr',
-        { dataset: { value: r.token } },
-        value,
-        el('td', { colspan: 5, class: r.error ? 'bad' : 'muted', text: r.error ? `sem treino: ${r.error}` : 'ainda não rodou' }),
-      );
+      let text = 'ainda não rodou';
+      let cls = 'muted';
+      if (r.state === 'pending') text = r.error ? `esperando a vez (${r.error})` : 'esperando a vez: começa quando um treino seu terminar';
+      else if (r.state === 'cancelled') [text, cls] = [r.error ? `cancelado: ${r.error}` : 'cancelado (o experimento foi parado antes)', r.error ? 'bad' : 'muted'];
+      else if (r.state === 'started') [text, cls] = ['o treino foi excluído', 'bad'];
+      return el('tr', { dataset: { value: r.token, state: r.state ?? 'none' } }, value, el('td', { colspan: 5, class: cls, text }));
     }
     const done = Math.max(job.num_timesteps || 0, r.lastTotal || 0);
     const last = r.ys?.length ? r.ys[r.ys.length - 1] : NaN;
     const fps = median(r.fps || []);
     return el(
       'tr',
-      { dataset: { value: r.token, jobId: job.id, status: job.status } },
+      { dataset: { value: r.token, jobId: job.id, status: job.status, state: r.state } },
       value,
       el('td', {}, statusBadge(job.status, job.queue_position), job.status === 'failed' && job.error ? el('span', { class: 'progress-text', text: job.error }) : null),
       el('td', { class: 'num hide-narrow' }, `${fmt.int(done)}`, el('span', { class: 'progress-text', text: `de ${fmt.int(job.total_timesteps)}` })),
-      el('td', { class: 'num', text: fmt.num(last) }),
+      el('td', { class: 'num', dataset: { last: Number.isFinite(last) ? last : '' }, text: fmt.num(last) }),
       el('td', { class: 'num', text: Number.isFinite(fps) ? fmt.int(fps) : '—' }),
       el('td', {}, el('a', { href: `/jobs/${job.id}`, text: `#${job.id}`, 'aria-label': `ver o treino #${job.id} (${this.parameter} = ${r.label})` })),
     );

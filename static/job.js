@@ -3,8 +3,8 @@
 // its checkpoints and hyperparameters.
 
 import { api, envCatalog } from './api.js';
-import { evaluationFacts, factList, MAX_TRAJECTORIES, plotTrajectories, trajectoryComparison } from './evaluation-view.js';
-import { envKind } from './robot.js';
+import { episodePlayer, evaluationFacts, factList, MAX_TRAJECTORIES, plotTrajectories, trajectoryComparison } from './evaluation-view.js';
+import { viewOf } from './env-layout.js';
 import { TrainingView } from './training.js';
 import { connectionNote, el, fmt, isActive, perFrame, sleep, statusSentence } from './ui.js';
 
@@ -50,7 +50,7 @@ class JobPage {
     this.actionError = el('p', { class: 'form-error', role: 'alert', hidden: true });
 
     const curves = el('div');
-    this.view = new TrainingView(curves, { envId: this.job.env_id });
+    this.view = new TrainingView(curves, { env: this.env });
 
     this.evalResult = el('div', { class: 'eval-result', hidden: true, 'aria-live': 'polite' });
     this.evalError = el('p', { class: 'form-error', role: 'alert', hidden: true });
@@ -165,17 +165,19 @@ class JobPage {
 
   plotTrajectories(parent, policy, random) {
     if (!policy.length) return;
-    if (envKind(this.job.env_id) === 'robot') {
-      trajectoryComparison(parent, this.job.env_id, [
-        { title: 'Política treinada', trajectories: policy },
-        { title: 'Ao acaso (mesmas sementes)', trajectories: random },
-      ]);
-      return;
+    const columns = [
+      { title: 'Política treinada', trajectories: policy },
+      { title: 'Ao acaso (mesmas sementes)', trajectories: random },
+    ];
+    if (viewOf(this.env) === 'robot') {
+      trajectoryComparison(parent, this.env, columns);
+    } else {
+      // CartPole: the policy's episodes only, the cart's position and the pole's angle.
+      const grid = el('div', { class: 'eval-plots' });
+      parent.append(grid);
+      plotTrajectories(grid, this.env, policy);
     }
-    // CartPole: the policy's episodes only, the cart's position and the pole's angle.
-    const grid = el('div', { class: 'eval-plots' });
-    parent.append(grid);
-    plotTrajectories(grid, this.job.env_id, policy);
+    episodePlayer(parent, this.env, columns);
   }
 
   async loadEvaluations(showLatest) {
@@ -322,6 +324,8 @@ class JobPage {
         break;
       case 'model':
         this.hasModel = true;
+        // One count of steps: what the saved model trained.
+        this.job.num_timesteps = e.num_timesteps;
         this.render();
         this.refreshFiles();
         break;

@@ -1,13 +1,42 @@
-// The jobs page: every job with its status and progress, refreshed every 2 s, and the
-// `rollout/ep_rew_mean` curves of the jobs ticked for comparison, overlaid in one chart.
+// The jobs page: the jobs, newest first, a page at a time, with their status and progress,
+// refreshed every 2 s, and the `rollout/ep_rew_mean` curves of the jobs ticked for comparison,
+// overlaid in one chart. Each job is named by what sets it apart: its env, its preset, the
+// hyperparameters it changed from the preset, and the lesson widget it came from.
 
-import { api } from './api.js';
+import { api, envCatalog, withQuery } from './api.js';
 import { LineChart } from './chart.js';
 import { pageMetrics } from './live.js';
-import { el, fmt, isActive, statusBadge } from './ui.js';
+import { el, fmt, isActive, presetName, statusBadge } from './ui.js';
 
 const REFRESH_MS = 2000;
+const PAGE = 100;
 const CURVE_KEY = 'rollout/ep_rew_mean';
+let shown = PAGE;
+let envs = [];
+
+/** A hyperparameter's value as it reads in a label: `0.001`, `linear de 0.001`. */
+const valueText = (v) => (v && typeof v === 'object' && 'linear' in v ? `linear de ${v.linear}` : String(v));
+
+/** The hyperparameters `job` changed from its preset: `["learning_rate = 1e-05"]`. */
+function changes(job) {
+  const preset = envs.find((e) => e.id === job.env_id)?.presets?.[job.preset];
+  if (!preset) return [];
+  return Object.entries(job.hyperparameters)
+    .filter(([k, v]) => k !== 'seed' && JSON.stringify(v) !== JSON.stringify(preset[k]))
+    .map(([k, v]) => `${k} = ${valueText(v)}`);
+}
+
+/** What sets a job apart: `CartPole-v1 · curso · learning_rate = 1e-05`. */
+function jobLabel(job) {
+  return [job.env_id, presetName(job.preset), ...changes(job)].join(' · ');
+}
+
+/** Where the job came from: its lesson widget (`06 · learning-rate`), or a script. */
+function origin(job) {
+  if (!job.widget) return el('span', { class: 'muted', text: 'API' });
+  const [slug, key] = job.widget.split('/');
+  return el('a', { href: `/lessons/${slug}`, title: job.widget, text: `lição ${slug.split('-')[0]} · ${key}` });
+}
 
 const app = document.getElementById('jobs-app');
 const rows = new Map(); // job id → { tr, job, ... }
@@ -37,8 +66,8 @@ const table = el(
         {},
         el('th', { scope: 'col' }, el('span', { class: 'sr-only', text: 'Comparar' })),
         el('th', { scope: 'col', class: 'num', text: '#' }),
-        el('th', { scope: 'col', text: 'Ambiente' }),
-        el('th', { scope: 'col', class: 'hide-narrow', text: 'Preset' }),
+        el('th', { scope: 'col', text: 'Treino' }),
+        el('th', { scope: 'col', class: 'hide-narrow', text: 'Origem' }),
         el('th', { scope: 'col', text: 'Status' }),
         el('th', { scope: 'col', text: 'Progresso' }),
         el('th', { scope: 'col', class: 'hide-narrow', text: 'Criado' }),
@@ -61,7 +90,11 @@ const chart = new LineChart(compareSection, {
   className: 'compare-chart',
   emptyText: 'Marque um ou mais treinos na tabela.',
 });
-app.replaceChildren(banner, empty, table, compareSection);
+const more = el('button', { type: 'button', hidden: true, dataset: { action: 'more' }, text: `Mostrar mais ${PAGE} treinos, mais antigos`, onclick: () => {
+  shown += PAGE;
+  refresh();
+} });
+app.replaceChildren(banner, empty, table, more, compareSection);
 
 function newRow(job) {
   const check = el('input', {
@@ -78,8 +111,8 @@ function newRow(job) {
     { dataset: { jobId: job.id } },
     el('td', {}, check),
     el('td', { class: 'num' }, el('a', { href: `/jobs/${job.id}`, text: `#${job.id}` })),
-    el('td', { text: job.env_id }),
-    el('td', { class: 'hide-narrow', text: job.preset ?? '—' }),
+    el('td', { class: 'job-label', text: jobLabel(job) }),
+    el('td', { class: 'hide-narrow' }, origin(job)),
     status,
     el('td', { class: 'progress-cell' }, progress, progressText),
     el('td', { class: 'hide-narrow', text: fmt.date(job.created_ms) }),
@@ -92,13 +125,13 @@ function updateRow(row, job) {
   row.status.replaceChildren(statusBadge(job.status, job.queue_position));
   row.progress.max = job.total_timesteps;
   row.progress.value = Math.min(job.num_timesteps, job.total_timesteps);
-  row.progressText.textContent = `${fmt.compact(job.num_timesteps)} / ${fmt.compact(job.total_timesteps)}`;
+  row.progressText.textContent = `${fmt.int(job.num_timesteps)} de ${fmt.int(job.total_timesteps)}`;
 }
 
 async function compare(job) {
   const cursor = { progress: 0, episode: 0 };
   compared.set(job.id, cursor);
-  chart.addSeries(job.id, { label: `#${job.id} ${job.env_id}${job.preset ? ` (${job.preset})` : ''}` });
+  chart.addSeries(job.id, { label: `#${job.id} ${jobLabel(job)}` });
   await readCurve(job.id);
 }
 
@@ -123,7 +156,9 @@ async function readCurve(id) {
 
 async function refresh() {
   try {
-    const jobs = await api('/api/jobs');
+    const page = await api(withQuery('/api/jobs', { limit: Math.min(shown, 1000) }));
+    const { jobs } = page;
+    more.hidden = !page.next_before || shown >= 1000;
     banner.hidden = true;
     empty.hidden = jobs.length > 0;
     table.hidden = jobs.length === 0;
@@ -160,4 +195,9 @@ async function loop() {
   setTimeout(loop, REFRESH_MS);
 }
 
-loop();
+envCatalog()
+  .then((list) => {
+    envs = list;
+  })
+  .catch(() => {})
+  .finally(loop);

@@ -2,33 +2,29 @@
 // learn. Mounted on `<div class="widget playground" data-env data-preset data-total-timesteps
 // data-controls>` placeholders (see src/course/widget.rs).
 
-import { api, ApiError, envCatalog } from './api.js';
-import { connectionNote, el, fmt, isActive, perFrame, statusSentence, wideScreen, PRESET_LABELS, widgetMemory } from './ui.js';
+import { api, ApiError, envCatalog, myJobs, widgetId } from './api.js';
+import { connectionNote, el, fmt, isActive, perFrame, statusSentence, PRESET_LABELS } from './ui.js';
 import { ALL_CONTROLS, TrainingView } from './training.js';
 
 /** PpoConfig's `Schedule` fields: a number, or `{"linear": initial}` decaying to 0. */
 const SCHEDULES = new Set(['learning_rate', 'clip_range']);
-const DEFAULT_TIMESTEPS = 100000;
 
 const asSchedule = (v) => (v && typeof v === 'object' && 'linear' in v ? { mode: 'linear', value: v.linear } : { mode: 'constant', value: v });
 
-const memory = widgetMemory('playground');
-
 let mounted = 0;
 
-export async function mountPlayground(root) {
-  const index = mounted;
-  mounted += 1;
+export async function mount(root) {
   const envs = await envCatalog();
-  new Playground(root, envs, index);
+  const playground = new Playground(root, envs, `pg${mounted++}`);
+  await playground.restore();
 }
 
 class Playground {
-  constructor(root, envs, index) {
+  constructor(root, envs, uid) {
     this.root = root;
     this.envs = envs;
-    this.index = index;
-    this.uid = `pg${index}`;
+    this.widget = widgetId(root);
+    this.uid = uid;
     this.job = null;
     this.controls = new Set((root.dataset.controls || ALL_CONTROLS.join(' ')).split(/\s+/).filter(Boolean));
     this.fields = new Map();
@@ -37,7 +33,6 @@ class Playground {
     this.renderSoon = perFrame(() => this.render());
     this.build();
     this.setEnv(this.envs.some((e) => e.id === root.dataset.env) ? root.dataset.env : this.envs[0].id, root.dataset.preset || 'course');
-    this.restore();
   }
 
   get env() {
@@ -67,7 +62,7 @@ class Playground {
       min: 1,
       step: 1,
       inputmode: 'numeric',
-      value: this.root.dataset.totalTimesteps || DEFAULT_TIMESTEPS,
+      value: this.root.dataset.totalTimesteps,
       'aria-describedby': `${id('total_timesteps')}-help ${id('total_timesteps')}-error`,
     });
     this.envSelect.addEventListener('change', () => this.setEnv(this.envSelect.value, this.presetSelect.value));
@@ -129,7 +124,7 @@ class Playground {
     this.root.replaceChildren(form);
     const live = el('div', { class: 'pg-live' });
     this.root.append(live);
-    this.view = new TrainingView(live, { envId: this.root.dataset.env, controls: [...this.controls] });
+    this.view = new TrainingView(live, { env: this.env ?? this.envs.find((e) => e.id === this.root.dataset.env), controls: [...this.controls] });
   }
 
   /**
@@ -154,7 +149,7 @@ class Playground {
     this.envSelect.value = envId;
     this.presetSelect.value = presetName;
     this.description.textContent = this.env.description;
-    this.view.setEnv(envId);
+    this.view.setEnv(this.env);
     this.buildHyperparameters();
     this.fillFromPreset();
   }
@@ -186,7 +181,7 @@ class Playground {
         );
         control = el('div', { class: 'schedule' }, input, mode);
       }
-      const help = `${p.help} Permitido: de ${fmt.num(p.min)} a ${fmt.num(p.max)}.`;
+      const help = `${p.help} Permitido: ${Number.isFinite(p.max) ? `de ${fmt.num(p.min)} a ${fmt.num(p.max)}` : `a partir de ${fmt.num(p.min)}`}.`;
       const node = this.field(p.name, p.name, control, help, input);
       const update = () => this.markChanged();
       input.addEventListener('input', update);
@@ -272,6 +267,7 @@ class Playground {
       preset: this.presetSelect.value,
       hyperparameters: this.changed(),
       total_timesteps: Number(this.timesteps.value),
+      widget: this.widget ?? undefined,
     };
     this.trainButton.disabled = true;
     this.status.textContent = 'Enviando…';
@@ -299,27 +295,39 @@ class Playground {
     }
   }
 
-  /** Finds this playground's last job again after a reload. */
+  /** Shows the student's latest job of this playground again, as the server recorded it. */
   async restore() {
-    const saved = memory.get(this.index);
-    if (!saved?.id) return;
+    if (!this.widget) return;
     try {
-      const job = await api(`/api/jobs/${saved.id}`);
-      if (this.job) return; // a new training started meanwhile
+      const [job] = await myJobs({ widget: this.widget, limit: 1 });
+      if (!job || this.job) return; // nothing yet, or a new training started meanwhile
       this.setEnv(job.env_id, job.preset in PRESET_LABELS ? job.preset : 'course');
       this.fillFromPreset(job.hyperparameters);
       this.timesteps.value = job.total_timesteps;
       this.attach(job);
+      if (job.final_evaluation_id) this.showFinalEvaluation(job);
     } catch (error) {
-      if (error.status === 404) memory.set(this.index, null);
-      else this.showError(error);
+      this.showError(error);
     }
+  }
+
+  /** The final evaluation of a job that ended before the page loaded. */
+  async showFinalEvaluation(job) {
+    const { evaluations } = await api(`/api/jobs/${job.id}/evaluations`);
+    const e = evaluations.find((x) => x.id === job.final_evaluation_id);
+    if (e && this.job?.id === job.id) this.describeEvaluation(e.result, e.baseline, e.n_eval_episodes);
+  }
+
+  describeEvaluation(r, b, n) {
+    const success = Number.isFinite(r.success_rate) ? `, sucesso ${fmt.pct(r.success_rate)}` : '';
+    const random = b ? ` Ao acaso, nas mesmas sementes: ${fmt.num(b.mean_reward)} ± ${fmt.num(b.std_reward)}.` : '';
+    this.evaluation.textContent = `Avaliação final (${n} episódios, sem exploração): retorno ${fmt.num(r.mean_reward)} ± ${fmt.num(r.std_reward)}${success}.${random}`;
+    this.evaluation.hidden = false;
   }
 
   attach(job) {
     this.job = job;
     this.checkpoints?.refresh(job);
-    memory.set(this.index, { id: job.id });
     this.root.dataset.jobId = job.id;
     this.root.dataset.started = 'true';
     this.link.href = `/jobs/${job.id}`;
@@ -359,14 +367,11 @@ class Playground {
       job.num_timesteps = event.record['time/total_timesteps'];
       this.renderSoon();
     } else if (event.type === 'model') {
-      job.saved_timesteps = event.num_timesteps;
+      // One count of steps: what the saved model trained (a stop counts the rollout under way).
+      job.num_timesteps = event.num_timesteps;
       this.render();
     } else if (event.type === 'evaluation' && event.final) {
-      const r = event.result;
-      const b = event.baseline;
-      const success = Number.isFinite(r.success_rate) ? `, sucesso ${fmt.pct(r.success_rate)}` : '';
-      this.evaluation.textContent = `Avaliação final (${event.request?.n_eval_episodes ?? r.episode_rewards?.length} episódios, sem exploração): retorno ${fmt.num(r.mean_reward)} ± ${fmt.num(r.std_reward)}${success}. Ao acaso, nas mesmas sementes: ${fmt.num(b.mean_reward)} ± ${fmt.num(b.std_reward)}.`;
-      this.evaluation.hidden = false;
+      this.describeEvaluation(event.result, event.baseline, event.request?.n_eval_episodes ?? event.result.episode_rewards?.length);
     }
   }
 

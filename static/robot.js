@@ -1,31 +1,24 @@
 // Canvas views of the envs' `render_state`: CartPole as Gymnasium draws it, and the 2-D robot in
 // its arena (goal, success circle, the episode's trail, obstacles and LIDAR rays when the env
-// sends them). The canvases follow their CSS size at the screen's pixel density.
+// sends them). The canvases follow their CSS size at the screen's pixel density. How to draw an
+// env, and the limits the pictures mark, come from its layout (static/env-layout.js).
 
 import { el, fmt, perFrame } from './ui.js';
 import { PALETTE } from './chart.js';
+import { limitOf, viewOf } from './env-layout.js';
 
-/** Gymnasium's CartPole, in metres: its 600 px screen shows 4.8 m, the cart is 50 × 30 px, the pole 10 × 125 px. */
+/**
+ * Gymnasium's CartPole picture, in metres: its 600 px screen shows 4.8 m, the cart is 50 × 30 px,
+ * the pole 10 × 125 px. (The limits the picture marks are the env's.)
+ */
 const CARTPOLE = {
-  xLimit: 2.4,
-  thetaLimit: (12 * Math.PI) / 180,
   cartWidth: 0.4,
   cartHeight: 0.24,
   poleWidth: 0.08,
   poleLength: 1.0,
-  // Slightly wider than Gymnasium's 4.8 m so that the ±2.4 m limits are inside the picture.
-  viewWidth: 5.4,
+  // Slightly wider than Gymnasium's 4.8 m, so that the track's limits are inside the picture.
+  viewMargin: 0.3,
   trackFromBottom: 0.25,
-};
-
-/** The view to expect before any frame arrives (afterwards the state's own shape decides). */
-export const envKind = (envId) => (String(envId).startsWith('CartPole') ? 'cartpole' : 'robot');
-
-const kindOf = (state) => {
-  if (!state || typeof state !== 'object') return null;
-  if (Array.isArray(state.goal) || 'y' in state) return 'robot';
-  if ('x' in state && 'theta' in state) return 'cartpole';
-  return null;
 };
 
 const degrees = (rad) => (rad * 180) / Math.PI;
@@ -60,29 +53,35 @@ class Surface {
 
 // ---- CartPole ------------------------------------------------------------------------------
 
-function drawCartPole(ctx, w, h, state) {
+/** CartPole's limits from the env's layout: where the track ends (m), how far the pole may lean (rad). */
+function cartLimits(env) {
+  return { x: limitOf(env, 'x_threshold')?.value ?? NaN, theta: limitOf(env, 'theta_threshold')?.value ?? NaN };
+}
+
+function drawCartPole(ctx, w, h, state, env) {
   const c = CARTPOLE;
-  const scale = w / c.viewWidth;
+  const limits = cartLimits(env);
+  const scale = w / (2 * (Number.isFinite(limits.x) ? limits.x : 2.4) + 2 * c.viewMargin);
   const X = (x) => w / 2 + x * scale;
   const trackY = h * (1 - c.trackFromBottom);
   ctx.fillStyle = '#fff';
   ctx.fillRect(0, 0, w, h);
 
-  // The limits: past ±2.4 m, or past ±12°, the episode ends.
+  // The limits: past them the episode ends.
   ctx.save();
   ctx.strokeStyle = '#b3261e';
   ctx.fillStyle = '#b3261e';
   ctx.setLineDash([5, 4]);
   ctx.lineWidth = 1.5;
   ctx.font = '12px system-ui, sans-serif';
-  for (const sign of [-1, 1]) {
-    const x = X(sign * c.xLimit);
+  for (const sign of Number.isFinite(limits.x) ? [-1, 1] : []) {
+    const x = X(sign * limits.x);
     ctx.beginPath();
     ctx.moveTo(x, trackY - 1.5 * scale * c.poleLength);
     ctx.lineTo(x, trackY + 14);
     ctx.stroke();
     ctx.textAlign = sign < 0 ? 'left' : 'right';
-    ctx.fillText(`${sign < 0 ? '−' : '+'}2,4 m`, x + sign * -4, trackY + 28);
+    ctx.fillText(`${sign < 0 ? '−' : '+'}${fmt.num(limits.x)} m`, x + sign * -4, trackY + 28);
   }
   ctx.restore();
 
@@ -99,14 +98,14 @@ function drawCartPole(ctx, w, h, state) {
   const axleY = trackY - (c.cartHeight / 4) * scale;
   ctx.save();
   if (!state) ctx.globalAlpha = 0.3;
-  // The ±12° wedge around the pole's pivot.
+  // The wedge the pole must stay in, around its pivot.
   ctx.save();
   ctx.strokeStyle = 'rgba(179, 38, 30, 0.35)';
   ctx.setLineDash([3, 4]);
-  for (const sign of [-1, 1]) {
+  for (const sign of Number.isFinite(limits.theta) ? [-1, 1] : []) {
     ctx.beginPath();
     ctx.moveTo(cartX, axleY);
-    ctx.lineTo(cartX + Math.sin(sign * c.thetaLimit) * c.poleLength * scale, axleY - Math.cos(c.thetaLimit) * c.poleLength * scale);
+    ctx.lineTo(cartX + Math.sin(sign * limits.theta) * c.poleLength * scale, axleY - Math.cos(limits.theta) * c.poleLength * scale);
     ctx.stroke();
   }
   ctx.restore();
@@ -125,8 +124,9 @@ function drawCartPole(ctx, w, h, state) {
   ctx.restore();
 }
 
-function describeCartPole(state) {
-  return `Carrinho em x = ${fmt.num(state.x, 2)} m (limite ±2,4 m), haste inclinada ${fmt.num(degrees(state.theta), 2)}° da vertical (limite ±12°).`;
+function describeCartPole(state, env) {
+  const limits = cartLimits(env);
+  return `Carrinho em x = ${fmt.num(state.x, 2)} m (limite ±${fmt.num(limits.x)} m), haste inclinada ${fmt.num(degrees(state.theta), 2)}° da vertical (limite ±${fmt.num(degrees(limits.theta), 2)}°).`;
 }
 
 // ---- The robot's arena -----------------------------------------------------------------------
@@ -308,19 +308,24 @@ function describeRobot(s) {
 
 // ---- The live view -------------------------------------------------------------------------
 
-/** The env as the current policy plays it, frame by frame (`{"type":"frame"}` events). */
+/**
+ * An env's picture: a canvas that draws one `render_state` at a time (CartPole, or the robot with
+ * the trail of its episode). Fed frame by frame while a job trains (`push`), or a recorded episode
+ * at one of its steps (`showStep`). `env` is the env's entry of GET /api/envs.
+ */
 export class EnvView {
-  constructor(parent, { envId }) {
+  constructor(parent, { env }) {
     this.canvas = el('canvas', { role: 'img', tabindex: 0, class: 'env-canvas', 'data-frames': 0 });
     this.caption = el('figcaption', { class: 'env-caption' });
     this.element = el('figure', { class: 'env-view' }, this.canvas, this.caption);
     parent.append(this.element);
     this.surface = new Surface(this.canvas, (ctx, w, h) => this.paint(ctx, w, h));
-    this.setEnv(envId);
+    this.setEnv(env);
   }
 
-  setEnv(envId) {
-    this.kind = envKind(envId);
+  setEnv(env) {
+    this.env = env;
+    this.kind = viewOf(env);
     this.reset();
   }
 
@@ -336,35 +341,54 @@ export class EnvView {
     this.surface.schedule();
   }
 
-  /** One `frame` event: `{num_timesteps, episode, step, state}`. */
-  push(frame) {
-    const kind = kindOf(frame.state);
-    if (!kind) return;
-    if (kind !== this.kind) {
-      this.kind = kind;
-      this.element.dataset.kind = kind;
-    }
+  /** What the state shows, in words (for the canvas's label). */
+  describe(state) {
+    return this.kind === 'robot' ? describeRobot(state) : describeCartPole(state, this.env);
+  }
+
+  /**
+   * Shows `state` with `caption`; `trail` is the robot's path so far ([x, y] pairs); `fit`, a
+   * whole episode's states, zooms in on the part of the arena it visits.
+   */
+  draw(state, caption, trail, fit = null) {
+    this.fit = fit;
+    this.state = state;
+    this.trail = trail;
+    this.frames += 1;
+    this.canvas.dataset.frames = String(this.frames);
+    this.caption.textContent = caption;
+    this.canvas.setAttribute('aria-label', `${caption}. ${this.describe(state)}`);
+    this.surface.schedule();
+  }
+
+  /** One `frame` event while a job trains: `{num_timesteps, episode, step, state}`. */
+  push(frame, caption) {
+    if (!frame.state || typeof frame.state !== 'object') return;
     if (frame.episode !== this.episode || frame.step === 0) {
       this.trail = [];
       this.episode = frame.episode;
     }
-    this.state = frame.state;
-    if (kind === 'robot') this.trail.push([frame.state.x, frame.state.y]);
-    this.frames += 1;
-    this.canvas.dataset.frames = String(this.frames);
-    const where = kind === 'robot' ? describeRobot(frame.state) : describeCartPole(frame.state);
-    this.caption.textContent = `Política após ${fmt.int(frame.num_timesteps)} passos de treino · episódio ${fmt.int(frame.episode + 1)}, passo ${fmt.int(frame.step)}`;
-    this.canvas.setAttribute('aria-label', `${this.caption.textContent}. ${where}`);
-    this.surface.schedule();
+    if (this.kind === 'robot') this.trail.push([frame.state.x, frame.state.y]);
+    this.draw(
+      frame.state,
+      caption ?? `Política após ${fmt.int(frame.num_timesteps)} passos de treino · episódio ${fmt.int(frame.episode + 1)}, passo ${fmt.int(frame.step)}`,
+      this.trail,
+    );
+  }
+
+  /** Step `k` of a recorded episode's `states`, with the trail up to it, zoomed on the episode. */
+  showStep(states, k, caption) {
+    const trail = this.kind === 'robot' ? states.slice(0, k + 1).map((s) => [s.x, s.y]) : [];
+    this.draw(states[k], caption, trail, states);
   }
 
   paint(ctx, w, h) {
     if (this.kind === 'cartpole') {
-      drawCartPole(ctx, w, h, this.state);
+      drawCartPole(ctx, w, h, this.state, this.env);
       return;
     }
     const s = this.state;
-    const v = arenaView(w, h, s?.arena ?? 10);
+    const v = this.fit ? fitView(w, h, [{ states: this.fit }]) : arenaView(w, h, s?.arena ?? 10);
     drawArena(ctx, w, h, v);
     if (!s) return;
     drawObstacles(ctx, v, s.obstacles);
@@ -395,7 +419,7 @@ export class TrajectoryView {
 
   /** `[{seed, return, success, states: [render_state…]}]`. */
   set(trajectories) {
-    this.trajectories = trajectories.filter((t) => t.states?.length && kindOf(t.states[0]) === 'robot');
+    this.trajectories = trajectories.filter((t) => t.states?.length && Array.isArray(t.states[0].goal));
     this.legend.replaceChildren(
       ...this.trajectories.map((t, i) =>
         el(

@@ -1,16 +1,15 @@
 // Part 5 made visible: while a policy drives a LIDAR robot, the three ROS 2 messages of each step —
 // /scan (sensor_msgs/msg/LaserScan) and /odom (nav_msgs/msg/Odometry), which the robot publishes,
 // and /cmd_vel (geometry_msgs/msg/Twist), which the policy node publishes — as rosbridge's JSON,
-// in real time (the env's dt is 0,1 s: 10 messages a second). Mounted on `<div class="widget ros2"
-// data-env>` placeholders; the messages are the server's (src/course/ros2.rs).
+// in real time (one message of each per step of the env's dt). Mounted on `<div class="widget
+// ros2" data-env>` placeholders; the messages are the server's (src/course/ros2.rs).
 
 import { envCatalog, finishedJobs } from './api.js';
-import { el, sleep } from './ui.js';
+import { el, fmt, playLabel, sleep } from './ui.js';
 import { EnvView } from './robot.js';
-import { EnvSession, dec, endReason, playLabel, policyBody, policyOptions, prettyJson, showFrame } from './stepper.js';
+import { dec, stepSeconds } from './env-layout.js';
+import { EnvSession, endReason, policyBody, policyOptions, prettyJson, showFrame } from './stepper.js';
 
-/** The env's dt: one step is 0,1 s of simulated time, played in real time. */
-const STEP_MS = 100;
 /** The pause at the end of an episode before the next one starts. */
 const BETWEEN_EPISODES_MS = 1000;
 
@@ -34,8 +33,10 @@ const TOPICS = [
     key: 'cmd_vel',
     topic: '/cmd_vel',
     type: 'geometry_msgs/msg/Twist',
-    direction:
-      'O nó da política publica (a ação, em m/s e rad/s: linear.x = 0,5·a0, angular.z = 1,0·a1); o robô assina e aplica as velocidades.',
+    direction: (env) => {
+      const [v, w] = env.layout.action.components.map((c) => `${dec(c.applied.scale, 3)}·${c.symbol}`);
+      return `O nó da política publica (a ação, em m/s e rad/s: linear.x = ${v}, angular.z = ${w}); o robô assina e aplica as velocidades.`;
+    },
     comments: {},
   },
 ];
@@ -67,7 +68,7 @@ function inMessageOrder(msg) {
 
 let mounted = 0;
 
-export async function mountRos2(root) {
+export async function mount(root) {
   const envId = root.dataset.env;
   const envs = await envCatalog();
   const env = envs.find((e) => e.id === envId);
@@ -108,7 +109,7 @@ class Ros2View {
   build() {
     const id = (name) => `${this.uid}-${name}`;
     const figure = el('div', { class: 'ros-figure' });
-    this.envView = new EnvView(figure, { envId: this.env.id });
+    this.envView = new EnvView(figure, { env: this.env });
     this.policySelect = el('select', { id: id('policy'), name: 'policy' });
     this.policySelect.addEventListener('change', () => this.announce(`Política: ${this.policySelect.selectedOptions[0]?.textContent}.`));
     this.playButton = el('button', { type: 'button', class: 'primary', dataset: { action: 'play', start: '', stop: '' }, onclick: () => this.toggle() }, playLabel(false, 'rodar'));
@@ -126,7 +127,7 @@ class Ros2View {
         'section',
         { class: `ros-panel ros-${t.key}`, 'aria-labelledby': id(t.key) },
         el('h4', { id: id(t.key) }, el('code', { text: t.topic }), ' — ', el('code', { text: t.type })),
-        el('p', { class: 'ros-direction' }, t.direction, ' ', age),
+        el('p', { class: 'ros-direction' }, typeof t.direction === 'function' ? t.direction(this.env) : t.direction, ' ', age),
         pre,
       );
     });
@@ -145,7 +146,7 @@ class Ros2View {
       el('code', { text: '/cmd_vel' }),
       ' → ',
       el('strong', { text: 'robô' }),
-      ' (10 vezes por segundo: dt = 0,1 s)',
+      ` (${fmt.num(1 / stepSeconds(this.env))} vezes por segundo: dt = ${dec(stepSeconds(this.env), 3)} s)`,
     );
 
     const controls = el(
@@ -199,7 +200,7 @@ class Ros2View {
       }
       const t0 = performance.now();
       if (!(await this.call(() => this.session.step(policyBody(this.policySelect.value)), false))) break;
-      const wait = STEP_MS - (performance.now() - t0);
+      const wait = 1000 * stepSeconds(this.env) - (performance.now() - t0);
       if (wait > 0) await sleep(wait);
     }
     this.playing = false;
@@ -235,7 +236,7 @@ class Ros2View {
   }
 
   reasonText() {
-    return (endReason(this.view, this.env) || '').replace(/(terminated|truncated) = true: /g, '');
+    return this.view.end_reason ?? (endReason(this.view) || '');
   }
 
   // ---- Showing ----
@@ -245,7 +246,7 @@ class Ros2View {
     if (reset) this.episode += 1;
     this.root.dataset.step = String(view.step);
     if (view.step > 0) this.root.dataset.started = 'true';
-    const t = view.step * 0.1;
+    const t = view.step * stepSeconds(this.env);
     showFrame(this.envView, this.episode, view, `Episódio ${this.episode} (semente ${view.seed}) · passo ${view.step} · t = ${dec(t, 1)} s`);
     this.clock.textContent = `Episódio ${this.episode} · passo ${view.step} · tempo simulado ${dec(t, 1)} s · retorno ${dec(view.return, 3)}`;
     const messages = view.ros2 || {};

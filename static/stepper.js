@@ -7,9 +7,10 @@
 // Also the home of what the ROS 2 widget shares: the session client, the policy options and the
 // compact JSON printer.
 
-import { api, ApiError, envCatalog, finishedJobs } from './api.js';
-import { el, fmt, sleep, policyName } from './ui.js';
-import { envKind, EnvView } from './robot.js';
+import { api, ApiError, envCatalog, finishedJobs, widgetId } from './api.js';
+import { el, fmt, playLabel, policyName, sleep } from './ui.js';
+import { EnvView } from './robot.js';
+import { appliedRule, appliedText, bound, dec, describeAction, goalFromState, shortAction, viewOf } from './env-layout.js';
 
 // ---- Sessions ---------------------------------------------------------------------------------
 
@@ -100,152 +101,13 @@ export const policyBody = (value) =>
 
 // ---- Wording ----------------------------------------------------------------------------------
 
-const isCartPole = (envId) => envKind(envId) === 'cartpole';
-const isRobot = (envId) => envKind(envId) === 'robot';
-const MAX_LINEAR = 0.5;
-const MAX_ANGULAR = 1.0;
-const clip = (x) => Math.max(-1, Math.min(1, x));
 const deg = (rad) => (rad * 180) / Math.PI;
-const num = (x, digits = 3) => fmt.num(x, digits);
-const fixedFormats = new Map();
-/** `x` to at most `decimals` decimals, so that float noise (1e-16) reads 0: 0,0628 · -0,2175 · 1. */
-export function dec(x, decimals = 4) {
-  if (!Number.isFinite(x)) return '—';
-  if (!fixedFormats.has(decimals)) fixedFormats.set(decimals, new Intl.NumberFormat('pt-BR', { maximumFractionDigits: decimals }));
-  const r = Number(x.toFixed(decimals));
-  return fixedFormats.get(decimals).format(Object.is(r, -0) ? 0 : r);
-}
 
-/** Why the episode ended, in Portuguese, or null while it goes on. */
-export function endReason(view, env) {
+/** Why the episode ended (the env's own words, from the server), or null while it goes on. */
+export function endReason(view) {
   if (!view.terminated && !view.truncated) return null;
-  const reasons = [];
-  if (view.terminated) {
-    let why = 'o episódio terminou';
-    if (isCartPole(env.id)) {
-      const [x, , theta] = view.observation;
-      if (Math.abs(x) > 2.4) why = 'o carrinho saiu da pista (|x| > 2,4 m)';
-      else if (Math.abs(theta) > (12 * Math.PI) / 180) why = 'o poste caiu (|θ| > 12°)';
-    } else if (view.info?.is_success) why = 'objetivo alcançado';
-    else if (view.info?.collision) why = 'colisão (com um obstáculo ou a parede)';
-    else if (isRobot(env.id)) why = 'o robô saiu da arena (|x| ou |y| > 10 m)';
-    reasons.push(`terminated = true: ${why}`);
-  }
-  if (view.truncated) reasons.push(`truncated = true: limite de ${fmt.int(env.max_episode_steps)} passos`);
-  return reasons.join(' · ');
-}
-
-/** The action applied, in words: `1 (empurrar para a direita)`, `[1; 0] → v = 0,5 m/s, ω = 0 rad/s`. */
-export function describeAction(action, env) {
-  if (action === null || action === undefined) return '—';
-  if (typeof action === 'number') {
-    if (isCartPole(env.id)) return `${action} (${action === 0 ? 'empurrar para a esquerda' : 'empurrar para a direita'})`;
-    return String(action);
-  }
-  const list = `[${action.map((a) => dec(a, 2)).join('; ')}]`;
-  if (isRobot(env.id) && action.length === 2) {
-    return `${list} → v = ${dec(MAX_LINEAR * clip(action[0]), 3)} m/s, ω = ${dec(MAX_ANGULAR * clip(action[1]), 2)} rad/s`;
-  }
-  return list;
-}
-
-/** A short action for the trace table. */
-function shortAction(action, env) {
-  if (action === null || action === undefined) return 'reset';
-  if (typeof action === 'number') return isCartPole(env.id) ? `${action} ${action === 0 ? '←' : '→'}` : String(action);
-  return `[${action.map((a) => dec(a, 2)).join('; ')}]`;
-}
-
-/**
- * The observation's components, grouped and named: `[{title, lidar?, items: [{i, sym, name,
- * unit?, angle?}]}]`, from the envs' docs (src/rl/env/*.rs).
- */
-export function observationLayout(env) {
-  const n = observationSize(env);
-  const id = env.id;
-  const item = (i, sym, name, extra = {}) => ({ i, sym, name, ...extra });
-  if (isCartPole(id) && n === 4) {
-    return [
-      {
-        title: 'Carrinho e poste',
-        items: [
-          item(0, 'x', 'posição do carrinho', { unit: 'm' }),
-          item(1, 'ẋ', 'velocidade do carrinho', { unit: 'm/s' }),
-          item(2, 'θ', 'ângulo do poste', { unit: 'rad', angle: true }),
-          item(3, 'θ̇', 'velocidade angular do poste', { unit: 'rad/s' }),
-        ],
-      },
-    ];
-  }
-  if (id === 'ReachGoal-v0' && n === 5) {
-    return [
-      {
-        title: 'Robô, no referencial do mundo',
-        items: [
-          item(0, 'x', 'posição x do robô', { unit: 'm' }),
-          item(1, 'y', 'posição y do robô', { unit: 'm' }),
-          item(2, 'θ', 'direção do robô', { unit: 'rad', angle: true }),
-        ],
-      },
-      {
-        title: 'Objetivo, no referencial do mundo',
-        items: [item(3, 'gx', 'posição x do objetivo', { unit: 'm' }), item(4, 'gy', 'posição y do objetivo', { unit: 'm' })],
-      },
-    ];
-  }
-  const goalItems = (k) => [
-    item(k, 'min(d/10, 1)', 'distância ao objetivo ÷ 10 m (no máximo 1)'),
-    item(k + 1, 'cos e', 'cosseno do erro de direção e'),
-    item(k + 2, 'sin e', 'seno do erro de direção e (positivo: objetivo à esquerda)'),
-  ];
-  if (id.startsWith('ReachGoal') && n === 3) {
-    return [{ title: 'Objetivo visto do robô (egocêntrico)', goal: 0, items: goalItems(0) }];
-  }
-  if (id.startsWith('ObstacleAvoid') && n > 5) {
-    const rays = n - 5;
-    return [
-      {
-        title: `LIDAR: ${rays} raios em 360°, distância ÷ 5 m (1 = nada até 5 m)`,
-        lidar: true,
-        items: Array.from({ length: rays }, (_, i) =>
-          item(i, `r${i}`, `raio ${i} (${fmt.num(deg(-Math.PI + (i * 2 * Math.PI) / rays), 3)}°)`),
-        ),
-      },
-      { title: 'Objetivo visto do robô', goal: rays, items: goalItems(rays) },
-      {
-        title: 'Última ação aplicada (0 depois do reset)',
-        items: [item(rays + 3, 'v/0,5', 'velocidade linear ÷ 0,5 m/s'), item(rays + 4, 'ω/1,0', 'velocidade angular ÷ 1 rad/s')],
-      },
-    ];
-  }
-  return [{ title: 'Observação', items: Array.from({ length: n }, (_, i) => item(i, `obs[${i}]`, `componente ${i}`)) }];
-}
-
-const observationSize = (env) => {
-  const s = env.observation_space;
-  return s.type === 'Box' ? s.low.length : 1;
-};
-
-/** The action space's components, as the widget explains them. */
-function actionLayout(env) {
-  const s = env.action_space;
-  if (s.type === 'Discrete') {
-    const names = isCartPole(env.id) ? ['empurrar o carrinho para a esquerda', 'empurrar o carrinho para a direita'] : [];
-    return Array.from({ length: s.n }, (_, i) => ({ i, name: names[i] || `ação ${i}` }));
-  }
-  if (isRobot(env.id) && s.low.length === 2) {
-    return [
-      { i: 0, sym: 'a0', name: 'velocidade linear: v = 0,5·a0 m/s (negativa: ré)' },
-      { i: 1, sym: 'a1', name: 'velocidade angular: ω = 1,0·a1 rad/s (positiva: gira à esquerda)' },
-    ];
-  }
-  return s.low.map((_, i) => ({ i, sym: `a${i}`, name: `componente ${i}` }));
-}
-
-/** A float32 bound as the student should read it; serde writes ±inf as null, f32::MAX as 3.4e38. */
-function bound(x, sign) {
-  if (x === null || !Number.isFinite(x) || Math.abs(x) >= 3.4e38) return sign < 0 ? '−∞' : '+∞';
-  return fmt.num(x, 4);
+  const flags = [view.terminated && 'terminated = true', view.truncated && 'truncated = true'].filter(Boolean).join(', ');
+  return view.end_reason ? `${flags}: ${view.end_reason}` : flags;
 }
 
 /** `Discrete(2)`, `Box(-1, 1, (2,), float32)`: the space as Gymnasium prints it. */
@@ -312,15 +174,6 @@ export function prettyJson(value, { digits = 3, indent = '  ', comments = {} } =
   return write(value, '');
 }
 
-/**
- * A play/pause button's content: ▶ or ⏸ (drawn with CSS, as ⏸ is missing from many fonts) and
- * the word.
- */
-export function playLabel(playing, playText) {
-  return playing
-    ? [el('span', { class: 'icon-pause', 'aria-hidden': 'true' }), 'pausar']
-    : [el('span', { 'aria-hidden': 'true', text: '▶' }), playText];
-}
 
 /** A value as Python prints it (numbers to 4 decimals); `array` for a float32 observation. */
 function pyRepr(v, array = false) {
@@ -337,12 +190,7 @@ function pyRepr(v, array = false) {
 
 /** Draws a session's state on an EnvView, with our own caption (EnvView's speaks of training). */
 export function showFrame(envView, episode, view, caption) {
-  envView.push({ num_timesteps: 0, episode, step: view.step, state: view.state });
-  const label = envView.canvas.getAttribute('aria-label') || '';
-  const prefix = envView.caption.textContent;
-  const where = label.startsWith(prefix) ? label.slice(prefix.length).replace(/^\.\s*/, '') : '';
-  envView.caption.textContent = caption;
-  envView.canvas.setAttribute('aria-label', `${caption}. ${where}`);
+  envView.push({ num_timesteps: 0, episode, step: view.step, state: view.state }, caption);
 }
 
 // ---- The widget -------------------------------------------------------------------------------
@@ -361,7 +209,7 @@ const ROBOT_MOVES = [
 
 let mounted = 0;
 
-export async function mountStepper(root) {
+export async function mount(root) {
   const envId = root.dataset.env;
   const envs = await envCatalog();
   const env = envs.find((e) => e.id === envId);
@@ -371,14 +219,16 @@ export async function mountStepper(root) {
     seed: Number.isFinite(seed) && seed >= 0 ? seed : Math.floor(Math.random() * 1000),
     showSpaces: root.dataset.showSpaces === 'true',
     uid: `st${mounted++}`,
+    widget: widgetId(root),
   });
   await stepper.start();
 }
 
 class Stepper {
-  constructor(root, env, { seed, showSpaces, uid }) {
+  constructor(root, env, { seed, showSpaces, uid, widget }) {
     this.root = root;
     this.env = env;
+    this.widget = widget;
     this.firstSeed = seed;
     this.showSpaces = showSpaces;
     this.uid = uid;
@@ -396,6 +246,9 @@ class Stepper {
   async start() {
     const [view, jobs] = await Promise.all([this.session.open(this.firstSeed), finishedJobs(this.env.id)]);
     this.policySelect.append(...policyOptions(this.env.baselines, jobs));
+    // The agent trained here before a reload is the one to watch again.
+    const quick = this.widget ? jobs.find((j) => j.widget === this.widget) : null;
+    if (quick) this.policySelect.value = `job:${quick.id}`;
     this.show(view, { reset: true });
     this.root.dataset.sessionId = String(view.id);
   }
@@ -406,24 +259,27 @@ class Stepper {
     const env = this.env;
     const id = (name) => `${this.uid}-${name}`;
     const figure = el('div', { class: 'st-figure' });
-    this.envView = new EnvView(figure, { envId: env.id });
+    this.envView = new EnvView(figure, { env });
 
     // Manual actions.
     this.actionButtons = [];
     let manual;
-    if (env.action_space.type === 'Discrete' && isCartPole(env.id)) {
-      const left = this.actionButton('← empurrar para a esquerda (0)', 0, 'ArrowLeft');
-      const right = this.actionButton('empurrar para a direita (1) →', 1, 'ArrowRight');
+    const actions = env.layout.action;
+    if (actions.type === 'Discrete' && actions.choices.length === 2) {
+      // Two choices read as a push to each side, with the arrow keys.
+      const left = this.actionButton(`← ${actions.choices[0]} (0)`, 0, 'ArrowLeft');
+      const right = this.actionButton(`${actions.choices[1]} (1) →`, 1, 'ArrowRight');
       manual = el('div', { class: 'st-cart-buttons' }, left, right);
-      this.hint = 'Atalhos: com o foco no widget (clique no desenho), ← empurra para a esquerda e → para a direita.';
-    } else if (env.action_space.type === 'Discrete') {
+      this.hint = 'Atalhos: com o foco no widget (clique no desenho), ← escolhe a ação 0 e → a ação 1.';
+    } else if (actions.type === 'Discrete') {
       manual = el(
         'div',
         { class: 'st-cart-buttons' },
-        Array.from({ length: env.action_space.n }, (_, a) => this.actionButton(`ação ${a}`, a, null)),
+        actions.choices.map((label, a) => this.actionButton(`${a}: ${label}`, a, null)),
       );
       this.hint = '';
     } else {
+      this.actionComponents = actions.components;
       const pad = el(
         'div',
         { class: 'st-pad', role: 'group', 'aria-label': 'Ações prontas' },
@@ -469,8 +325,7 @@ class Stepper {
         el(
           'div',
           { class: 'st-sliders' },
-          sliderField(0, 'a0 (velocidade linear)'),
-          sliderField(1, 'a1 (velocidade angular)'),
+          actions.components.map((c, i) => sliderField(i, `${c.symbol} (${c.label})`)),
           this.applyButton,
         ),
       );
@@ -482,7 +337,7 @@ class Stepper {
     this.newButton = el('button', { type: 'button', text: 'Novo episódio', dataset: { action: 'new-episode' }, onclick: () => this.reset(undefined) });
     this.sameButton = el('button', { type: 'button', text: 'Mesmo início', dataset: { action: 'same-start' }, onclick: () => this.reset(this.view?.seed) });
     this.policySelect = el('select', { id: id('policy'), name: 'policy' });
-    this.trainer = new QuickTrainer(this.env, (job) => {
+    this.trainer = new QuickTrainer(this.env, this.widget, (job) => {
       this.policySelect.append(...policyOptions([], [job]));
       this.policySelect.value = `job:${job.id}`;
     });
@@ -570,9 +425,9 @@ class Stepper {
   }
 
   updateSliderText() {
-    const [a0, a1] = this.sliders.map((s) => Number(s.input.value));
-    this.sliders[0].out.textContent = `a0 = ${fmt.num(a0, 2)} → v = ${fmt.num(MAX_LINEAR * a0, 2)} m/s`;
-    this.sliders[1].out.textContent = `a1 = ${fmt.num(a1, 2)} → ω = ${fmt.num(MAX_ANGULAR * a1, 2)} rad/s`;
+    this.sliders.forEach((s, i) => {
+      s.out.textContent = appliedText(this.actionComponents[i], Number(s.input.value));
+    });
   }
 
   buildSpaces() {
@@ -580,31 +435,33 @@ class Stepper {
     const obs = env.observation_space;
     const act = env.action_space;
     const rows = [];
-    for (const group of observationLayout(env)) {
-      if (group.lidar && obs.type === 'Box') {
-        const first = group.items[0].i;
-        const last = group.items[group.items.length - 1].i;
+    for (const group of env.layout.observation) {
+      const first = group.components[0];
+      const rays = group.components.every((c) => c.reading === 'ray');
+      if (rays) {
+        // A scan is one row: its rays share their meaning and their bounds.
+        const last = group.components[group.components.length - 1];
         rows.push(
           el(
             'tr',
             {},
-            el('td', { class: 'num', text: `${first}–${last}` }),
-            el('td', {}, `LIDAR: ${group.items.length} raios, distância ÷ 5 m`),
-            el('td', { class: 'num', text: bound(obs.low[first], -1) }),
-            el('td', { class: 'num', text: bound(obs.high[first], 1) }),
+            el('td', { class: 'num', text: `${first.index}–${last.index}` }),
+            el('td', {}, group.title),
+            el('td', { class: 'num', text: bound(first.low, -1) }),
+            el('td', { class: 'num', text: bound(first.high, 1) }),
           ),
         );
         continue;
       }
-      for (const it of group.items) {
+      for (const c of group.components) {
         rows.push(
           el(
             'tr',
             {},
-            el('td', { class: 'num', text: String(it.i) }),
-            el('td', {}, el('code', { text: it.sym }), ` ${it.name}${it.unit ? ` (${it.unit})` : ''}`),
-            el('td', { class: 'num', text: obs.type === 'Box' ? bound(obs.low[it.i], -1) : '0' }),
-            el('td', { class: 'num', text: obs.type === 'Box' ? bound(obs.high[it.i], 1) : String(obs.n - 1) }),
+            el('td', { class: 'num', text: String(c.index) }),
+            el('td', {}, el('code', { text: c.symbol }), ` ${c.label}${c.unit ? ` (${c.unit})` : ''}`),
+            el('td', { class: 'num', text: bound(c.low, -1) }),
+            el('td', { class: 'num', text: bound(c.high, 1) }),
           ),
         );
       }
@@ -619,11 +476,11 @@ class Stepper {
         el('tbody', {}, rows),
       ),
     );
-    const actItems = actionLayout(env).map((a) =>
-      act.type === 'Discrete'
-        ? el('li', {}, el('code', { text: String(a.i) }), `: ${a.name}`)
-        : el('li', {}, el('code', { text: a.sym }), ` de ${bound(act.low[a.i], -1)} a ${bound(act.high[a.i], 1)}: ${a.name}`),
-    );
+    const actions = env.layout.action;
+    const actItems =
+      actions.type === 'Discrete'
+        ? actions.choices.map((label, i) => el('li', {}, el('code', { text: String(i) }), `: ${label}`))
+        : actions.components.map((c) => el('li', {}, el('code', { text: c.symbol }), ` de ${bound(c.low, -1)} a ${bound(c.high, 1)}: ${appliedRule(c)}`));
     const shape = obs.type === 'Box' ? `forma (${obs.shape.join(', ')}${obs.shape.length === 1 ? ',' : ''}), float32` : `${obs.n} valores`;
 
     this.resetJson = el('pre', { class: 'st-json', tabindex: 0, 'aria-label': 'O que reset devolveu' });
@@ -798,66 +655,68 @@ class Stepper {
     this.summary.replaceChildren(
       ...parts.flatMap((p, i) => [el('span', { class: 'st-sep', 'aria-hidden': 'true', text: ' · ' }), el('span', { text: p })]).slice(1),
     );
-    const reason = endReason(view, env);
+    const reason = endReason(view);
     this.ending.hidden = !reason;
     this.ending.textContent = reason ? `Fim do episódio: ${reason}. Clique em “Novo episódio” ou “Mesmo início”.` : '';
     this.ending.classList.toggle('good', Boolean(view.info?.is_success));
+    // The time running out is news, not a mistake.
+    this.ending.classList.toggle('info', Boolean(view.truncated && !view.terminated));
     this.renderObservation(view);
   }
 
   renderObservation(view) {
     const obs = view.observation;
-    const groups = observationLayout(this.env).map((group) => {
-      if (group.lidar) {
+    const state = view.state;
+    const groups = this.env.layout.observation.map((group) => {
+      const title = el('p', { class: 'st-obs-title', text: group.title });
+      const note = group.note ? el('p', { class: 'field-help', text: group.note }) : null;
+      if (group.components.every((c) => c.reading === 'ray')) {
+        // The scan in metres is the render state's (the LaserScan), the bars are the observation.
+        const ranges = state?.lidar?.ranges ?? [];
         return el(
           'div',
           { class: 'st-obs-group' },
-          el('p', { class: 'st-obs-title', text: group.title }),
+          title,
           el(
             'ol',
             { class: 'st-lidar', start: 0 },
-            group.items.map((it) => {
-              const v = obs[it.i];
+            group.components.map((c, i) => {
+              const v = obs[c.index];
+              const metres = Number.isFinite(ranges[i]) ? ` — o raio mede ${fmt.num(ranges[i], 2)} m` : '';
               return el(
                 'li',
-                { style: `--v:${Math.max(0, Math.min(1, v))}`, title: `${it.name}: ${fmt.num(v, 2)} (${fmt.num(v * 5, 2)} m)` },
-                el('span', { class: 'sr-only', text: `${it.name}: ` }),
+                { style: `--v:${Math.max(0, Math.min(1, v))}`, title: `${c.label}: ${fmt.num(v, 2)}${metres}`, dataset: { index: c.index } },
+                el('span', { class: 'sr-only', text: `${c.label}: ` }),
                 fmt.num(v, 2),
               );
             }),
           ),
-          el('p', { class: 'field-help', text: 'Raio 0 aponta para trás, o do meio para a frente; a barra é a distância livre.' }),
+          note,
         );
       }
-      const rows = group.items.map((it) => {
-        const v = obs[it.i];
-        let extra = '';
-        if (it.angle) extra = ` (${dec(deg(v), 1)}°)`;
+      const rows = group.components.map((c) => {
+        const v = obs[c.index];
+        const extra = c.reading === 'angle' ? ` (${dec(deg(v), 1)}°)` : '';
         return el(
           'div',
-          { class: 'st-obs-row' },
-          el('dt', {}, el('code', { text: it.sym }), ` ${it.name}`),
-          el('dd', { text: `${dec(v, 4)}${it.unit ? ` ${it.unit}` : ''}${extra}` }),
+          { class: 'st-obs-row', dataset: { index: c.index } },
+          el('dt', {}, el('code', { text: c.symbol }), ` ${c.label}`),
+          el('dd', { text: `${dec(v, 4)}${c.unit ? ` ${c.unit}` : ''}${extra}` }),
         );
       });
-      if (group.goal !== undefined) {
-        const [d10, c, s] = obs.slice(group.goal, group.goal + 3);
-        rows.push(
-          el(
-            'div',
-            { class: 'st-obs-row st-derived' },
-            el('dt', { text: 'ou seja' }),
-            el('dd', { text: `d ${d10 >= 1 ? '≥ 10' : `≈ ${dec(d10 * 10, 2)}`} m, e = ${dec(deg(Math.atan2(s, c)), 1)}°` }),
-          ),
-        );
-      }
-      return el('div', { class: 'st-obs-group' }, el('p', { class: 'st-obs-title', text: group.title }), el('dl', {}, rows));
+      return el('div', { class: 'st-obs-group' }, title, el('dl', {}, rows), note);
     });
+    // Where the goal is, in metres and degrees, from the render state the canvas draws.
+    const goal = viewOf(this.env) === 'robot' ? goalFromState(state) : null;
+    const where = goal
+      ? el('p', { class: 'st-obs-derived' }, el('strong', { text: 'ou seja: ' }), `o objetivo está a ${dec(goal.d, 2)} m, ${dec(deg(goal.e), 1)}° da frente do robô (positivo: à esquerda).`)
+      : null;
     const info = Object.entries(view.info || {});
     const infoText = info.length ? info.map(([k, v]) => `${k} = ${typeof v === 'number' ? dec(v, 4) : v}`).join(', ') : '{} (vazio)';
     this.obsBox.replaceChildren(
       el('p', { class: 'st-obs-head' }, 'Observação ', el('code', { text: 'obs' }), ` (${obs.length} números):`),
       ...groups,
+      where,
       el('p', { class: 'st-info' }, el('code', { text: 'info' }), `: ${infoText}`),
     );
   }
@@ -876,7 +735,7 @@ class Stepper {
         el('td', { class: 'num', text: dec(v.return, 3) }),
       ),
     );
-    const reason = endReason(this.view, this.env);
+    const reason = endReason(this.view);
     if (reason) rows.push(el('tr', { class: 'st-trace-end' }, el('td', { colspan: 4, text: reason })));
     this.traceBody.replaceChildren(...rows);
     this.traceWrap.scrollTop = this.traceWrap.scrollHeight;
@@ -929,18 +788,17 @@ class Stepper {
 }
 
 
-/** Steps a quick training run takes, per env: enough for the `tuned` preset to drive well. */
-const QUICK_TIMESTEPS = { 'CartPole-v1': 50000, 'ReachGoal-v1': 50000, 'ObstacleAvoid-v0': 200000 };
-
 /**
  * "Watch a trained policy" for a student who has none yet: trains one on the server with the
- * env's `tuned` preset (a few seconds), then hands the finished job to `onTrained`.
+ * env's `tuned` preset for the steps the env says it needs (a few seconds), recorded as this
+ * widget's, then hands the finished job to `onTrained`.
  */
 class QuickTrainer {
-  constructor(env, onTrained) {
+  constructor(env, widget, onTrained) {
     this.env = env;
+    this.widget = widget;
     this.onTrained = onTrained;
-    this.steps = QUICK_TIMESTEPS[env.id] ?? 50000;
+    this.steps = env.quick_timesteps;
     this.button = el('button', {
       type: 'button',
       dataset: { action: 'quick-train' },
@@ -955,7 +813,8 @@ class QuickTrainer {
     this.button.disabled = true;
     this.status.textContent = 'Enviando o treino…';
     try {
-      let job = await api('/api/jobs', { method: 'POST', body: { env: this.env.id, preset: 'tuned', total_timesteps: this.steps } });
+      const body = { env: this.env.id, preset: 'tuned', total_timesteps: this.steps, widget: this.widget ?? undefined };
+      let job = await api('/api/jobs', { method: 'POST', body });
       while (job.status === 'queued' || job.status === 'running') {
         this.status.textContent =
           job.status === 'queued'

@@ -1,10 +1,12 @@
-// The live view of one training run — the episode-return chart, the small charts of the update's
-// metrics and the env played by the current policy — fed by a job's events. Shared by the lesson
-// playground and the job page.
+// The view of one training run — the episode-return chart, the small charts of the update's
+// metrics, the env played live by the current policy while it trains, and "Ver o agente" once it
+// has a saved model — fed by a job's events. Shared by the lesson playground and the job page.
 
+import { api } from './api.js';
 import { LineChart, PALETTE } from './chart.js';
 import { EnvView } from './robot.js';
 import { followJob, loadMetrics } from './live.js';
+import { jobEpisodes, Player, policySources } from './player.js';
 import { el, isActive, wideScreen } from './ui.js';
 
 /** SB3's logger keys shown as small charts, with what each tells. */
@@ -20,9 +22,13 @@ export const METRIC_CHARTS = [
 
 export const ALL_CONTROLS = ['hyperparameters', 'reward', 'losses', 'robot'];
 
+/** Statuses after which a job has a policy to watch. */
+const WATCHABLE = ['finished', 'stopped', 'interrupted'];
+
 export class TrainingView {
-  /** `controls`: which of 'reward', 'losses', 'robot' to show. */
-  constructor(parent, { envId, controls = ALL_CONTROLS }) {
+  /** `env`: its GET /api/envs entry; `controls`: which of 'reward', 'losses', 'robot' to show. */
+  constructor(parent, { env, controls = ALL_CONTROLS }) {
+    this.envInfo = env;
     const show = new Set(controls);
     this.element = el('div', { class: 'training' });
     parent.append(this.element);
@@ -43,7 +49,11 @@ export class TrainingView {
       this.reward.addSeries('return', { label: 'Retorno', smooth: true, color: PALETTE[0] });
       this.reward.addSeries('mean100', { label: 'Média (100 episódios)', movingAverageOf: 'return', window: 100, dash: true, color: PALETTE[1] });
     }
-    if (show.has('robot')) this.env = new EnvView(main, { envId });
+    if (show.has('robot')) this.env = new EnvView(main, { env });
+    // Where "Ver o agente" goes once the job has a model (in the live view's place).
+    this.agent = el('div', { class: 'training-agent', hidden: true });
+    main.append(this.agent);
+    this.player = null;
     this.metrics = [];
     if (show.has('losses')) {
       const grid = el('div', { class: 'metric-grid' });
@@ -71,8 +81,9 @@ export class TrainingView {
     this.watcher = null;
   }
 
-  setEnv(envId) {
-    this.env?.setEnv(envId);
+  setEnv(env) {
+    this.envInfo = env;
+    this.env?.setEnv(env);
   }
 
   reset() {
@@ -81,11 +92,31 @@ export class TrainingView {
     this.env?.reset();
   }
 
-  /** Frames exist only while a job trains: a stored run has no animation to show. */
+  /** Frames exist only while a job trains; afterwards the panel is "Ver o agente". */
   showEnv(shown) {
-    if (!this.env) return;
-    this.env.element.hidden = !shown;
-    this.main.classList.toggle('without-env', !shown);
+    if (this.env) this.env.element.hidden = !shown;
+    this.agent.hidden = true;
+    this.main.classList.toggle('without-env', !shown || !this.env);
+  }
+
+  /**
+   * "Ver o agente" for `job` once it has a model: an episode of its policy from `seed` (by
+   * default the live view's last one), played at once with `autoplay`, in the live view's place.
+   */
+  showAgent(job, { autoplay = false, seed = this.lastSeed ?? 0 } = {}) {
+    if (!WATCHABLE.includes(job.status)) return;
+    if (this.env) this.env.element.hidden = true;
+    this.main.classList.remove('without-env');
+    this.agent.replaceChildren();
+    this.agent.hidden = false;
+    this.player = new Player(this.agent, {
+      env: this.envInfo,
+      title: job.status === 'finished' ? 'Ver o agente treinado' : 'Ver o agente (até onde treinou)',
+      load: jobEpisodes(api, job.id),
+      sources: () => policySources(api, job),
+      seed,
+    });
+    this.player.fetch({ autoplay });
   }
 
   /** One job event; the ones a view does not draw are ignored. */
@@ -103,6 +134,7 @@ export class TrainingView {
         this.reward?.push('return', event.num_timesteps, event.return);
         break;
       case 'frame':
+        this.lastSeed = event.seed;
         this.env?.push(event);
         break;
       case 'resumed':
@@ -127,11 +159,15 @@ export class TrainingView {
         onEvent: (e) => {
           this.handle(e);
           onEvent(e);
+          // Training is over: the final policy plays its episode to the end, instead of the
+          // live view freezing mid-episode.
+          if (e.type === 'status' && WATCHABLE.includes(e.status)) this.showAgent({ ...job, status: e.status }, { autoplay: true });
         },
         onConnection,
       });
       return;
     }
+    this.showAgent(job);
     let stopped = false;
     this.watcher = { close: () => (stopped = true) };
     this.reset();

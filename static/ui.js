@@ -19,14 +19,20 @@ export function el(tag, attrs = {}, ...children) {
 
 const LOCALE = 'pt-BR';
 const intFormat = new Intl.NumberFormat(LOCALE, { maximumFractionDigits: 0 });
-const compactFormat = new Intl.NumberFormat(LOCALE, { notation: 'compact', maximumFractionDigits: 1 });
+const oneDecimal = new Intl.NumberFormat(LOCALE, { maximumFractionDigits: 1 });
 const dateFormat = new Intl.DateTimeFormat(LOCALE, { dateStyle: 'short', timeStyle: 'short' });
 
 export const fmt = {
   /** 50000 → "50.000". */
   int: (n) => (Number.isFinite(n) ? intFormat.format(n) : '—'),
-  /** 50000 → "50 mil": axis ticks and tight spaces. */
-  compact: (n) => (Number.isFinite(n) ? compactFormat.format(n) : '—'),
+  /** 50000 → "50 mil", 1200000 → "1,2 mi": axis ticks and tight spaces (never "m", which reads as metres). */
+  compact(n) {
+    if (!Number.isFinite(n)) return '—';
+    const abs = Math.abs(n);
+    if (abs >= 1e6) return `${oneDecimal.format(n / 1e6)} mi`;
+    if (abs >= 1e3) return `${oneDecimal.format(n / 1e3)} mil`;
+    return oneDecimal.format(n);
+  },
   /** A measured value with `digits` significant digits: 0.000312 → "0,000312", 487.25 → "487". */
   num(x, digits = 3) {
     if (!Number.isFinite(x)) return '—';
@@ -61,7 +67,6 @@ export const fmt = {
   },
 };
 
-/** The job statuses, as the API names them, in Portuguese. */
 /** The presets as the pages name them; the API's names (`course`, `tuned`) follow in brackets. */
 export const PRESET_LABELS = { course: 'curso (padrões do SB3)', tuned: 'ajustado para o ambiente' };
 export const presetName = (preset) => ({ course: 'curso', tuned: 'ajustado' })[preset] ?? preset ?? 'preset ?';
@@ -96,23 +101,38 @@ export function statusBadge(status, queuePosition) {
   return el('span', { class: `status status-${status}`, dataset: { status }, text });
 }
 
-/** One sentence about where a job stands, for a status line. */
+/** Steps of one rollout of `job`: `n_steps × n_envs`. */
+export const rolloutSize = (job) => (job.hyperparameters?.n_steps ?? NaN) * (job.n_envs ?? job.hyperparameters?.n_envs ?? NaN);
+
 /**
- * The status line of a job. `saved_timesteps`, when known (the `model` event), is the step count of
- * the saved model: on a stop it includes the rollout under way, which the last update does not.
+ * Why a job trained past its `total_timesteps`, in one line (or ''): as in SB3, training stops at
+ * the end of the rollout that reaches the total.
  */
-export function statusSentence({ status, queue_position: queuePosition, error, num_timesteps: done, total_timesteps: total, saved_timesteps: saved }) {
+export function overshootNote(job) {
+  const done = job.num_timesteps;
+  const total = job.total_timesteps;
+  const rollout = rolloutSize(job);
+  if (!(done > total) || !Number.isFinite(rollout)) return '';
+  return `Passou de ${fmt.int(total)} porque o treino só para no fim de um rollout, como no SB3: cada um tem n_steps × n_envs = ${fmt.int(rollout)} passos.`;
+}
+
+/**
+ * The status line of a job. `num_timesteps` is the step count the API reports: after a stop, that
+ * of the saved model, which includes the rollout under way.
+ */
+export function statusSentence(job) {
+  const { status, queue_position: queuePosition, error, num_timesteps: done, total_timesteps: total } = job;
   const steps = Number.isFinite(done) && Number.isFinite(total) ? `${fmt.int(done)} de ${fmt.int(total)} passos` : '';
+  const over = overshootNote(job);
   switch (status) {
     case 'queued':
       if (!Number.isInteger(queuePosition)) return 'Na fila, esperando um processador livre…';
       return queuePosition === 0 ? 'Na fila: é o próximo a treinar.' : `Na fila: ${queuePosition} treino(s) na frente.`;
     case 'running':
-      return steps ? `Treinando: ${steps} (${fmt.pct(done / total)}).` : 'Treinando…';
+      return steps ? `Treinando: ${steps} (${fmt.pct(Math.min(1, done / total))}).` : 'Treinando…';
     case 'finished':
-      return steps ? `Concluído: ${fmt.int(done)} passos.` : 'Concluído.';
+      return `${Number.isFinite(done) ? `Concluído: ${fmt.int(done)} passos.` : 'Concluído.'}${over ? ` ${over}` : ''}`;
     case 'stopped':
-      if (Number.isFinite(saved)) return `Parado: o modelo guardado treinou ${fmt.int(saved)} passos.`;
       return `Parado${Number.isFinite(done) ? ` em ${fmt.int(done)} passos` : ''}; o modelo treinado até ali foi guardado.`;
     case 'failed':
       return `O treino falhou: ${error || 'erro desconhecido'}.`;
@@ -147,29 +167,14 @@ export function perFrame(fn) {
   };
 }
 
-export const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
-
 /**
- * What a widget remembers across reloads (its jobs), per page and per widget `index`, under
- * `reforco:<kind>:<path>:<index>` in localStorage.
+ * A play/pause button's content: ▶ or ⏸ (drawn with CSS, as ⏸ is missing from many fonts) and
+ * the word.
  */
-export function widgetMemory(kind) {
-  const key = (index) => `reforco:${kind}:${window.location.pathname}:${index}`;
-  return {
-    get(index) {
-      try {
-        return JSON.parse(window.localStorage.getItem(key(index)));
-      } catch {
-        return null;
-      }
-    },
-    set(index, value) {
-      try {
-        if (value === null) window.localStorage.removeItem(key(index));
-        else window.localStorage.setItem(key(index), JSON.stringify(value));
-      } catch {
-        // Private windows may refuse storage; the widget works without it.
-      }
-    },
-  };
+export function playLabel(playing, playText) {
+  return playing
+    ? [el('span', { class: 'icon-pause', 'aria-hidden': 'true' }), 'pausar']
+    : [el('span', { 'aria-hidden': 'true', text: '▶' }), playText];
 }
+
+export const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));

@@ -36,19 +36,37 @@ function mount(slot) {
   show();
 }
 
-/** Tells the server the student opened this lesson (the index's "lida"). */
-async function recordVisit() {
-  const lesson = document.querySelector('article.lesson[data-slug]');
+const lesson = document.querySelector('article.lesson[data-slug]');
+
+/** Tells the server the student opened this lesson, or with `read` reached its end (the index's progress). */
+async function recordVisit(read = false) {
   if (!lesson || !currentUser()) return;
   try {
-    await api('/api/progress/visits', { method: 'POST', body: { slug: lesson.dataset.slug } });
+    await api('/api/progress/visits', { method: 'POST', body: { slug: lesson.dataset.slug, read } });
   } catch (error) {
     if (!(error instanceof ApiError)) throw error;
     console.warn('progresso não registrado:', error.message);
   }
 }
 
+/** A lesson counts as read once its last lines have been on screen, not on opening it. */
+function watchTheEnd() {
+  if (!lesson) return;
+  const end = document.querySelector('.lesson-nav') ?? lesson.lastElementChild;
+  if (!end) return;
+  const seen = new IntersectionObserver((entries) => {
+    if (!entries.some((e) => e.isIntersecting)) return;
+    seen.disconnect();
+    lesson.dataset.read = 'true';
+    recordVisit(true);
+  });
+  seen.observe(end);
+}
+
 const slot = document.getElementById('user-slot');
 if (slot) mount(slot);
 recordVisit();
-window.addEventListener('reforco:user', recordVisit);
+watchTheEnd();
+window.addEventListener('reforco:user', () => {
+  recordVisit(lesson?.dataset.read === 'true');
+});

@@ -325,7 +325,7 @@ mod tests {
             "{}",
             l.html
         );
-        assert!(!l.html.contains("data-total-timesteps"), "{}", l.html);
+        assert!(l.html.contains(r#"data-total-timesteps="100000""#), "the server's default: {}", l.html);
     }
 
     #[test]

@@ -99,7 +99,7 @@ impl Widget {
                 .attr("preset", w.preset_name())
                 .attr("parameter", &w.parameter)
                 .attr("values", join(&w.values))
-                .attr_opt("total-timesteps", w.total_timesteps)
+                .attr("total-timesteps", total_or_default(w.total_timesteps))
                 .render(),
             Widget::Compare(w) => Placeholder::new(id, "compare", "a comparação de políticas em", w.env)
                 .attr("policies", w.policies.join(" "))
@@ -224,10 +224,20 @@ impl Playground {
         preset_name(self.preset)
     }
 
+    /// `data-total-timesteps`: the form's initial total.
+    fn total_attr(&self) -> u64 {
+        total_or_default(self.total_timesteps)
+    }
+
     /// `data-controls`: the names, space-separated.
     fn controls_attr(&self) -> String {
         self.controls.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(" ")
     }
+}
+
+/// A widget's `total_timesteps`, or what the server trains when a request gives none.
+fn total_or_default(total: Option<std::num::NonZeroU64>) -> u64 {
+    total.map_or(crate::jobs::DEFAULT_TIMESTEPS, std::num::NonZeroU64::get)
 }
 
 /// The playground's placeholder: its options are more than `data-` pairs can say plainly.

@@ -9,6 +9,9 @@ pub mod persist;
 pub mod pool;
 pub mod runner;
 
+/// Total steps of a job when its request does not say.
+pub const DEFAULT_TIMESTEPS: u64 = 100_000;
+
 pub use evaluation::{evaluate_with_baseline, EvalReport, EvalRequest};
 pub use events::{JobEvent, JobStatus, LiveEvent};
 pub use job::{Job, JobId, JobSpec, PersistSink, Start};

@@ -11,14 +11,13 @@ use axum::http::StatusCode;
 use serde_json::{Map, Value};
 use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
+pub use crate::jobs::DEFAULT_TIMESTEPS;
 use crate::jobs::{spawn_store_writer, Job as LiveJob, JobSpec, Limits, LocalRunner, PersistSink, Pool, PoolError};
 use crate::rl::env;
 use crate::rl::ppo::{preset, Preset};
 use crate::store::{Job, JobStatus, NewJob, Store, StoreError};
 use crate::web::error::ApiError;
 
-/// Total steps of a job when the request does not say.
-pub const DEFAULT_TIMESTEPS: u64 = 100_000;
 
 /// A training job to create, as its owner asked for it (every field but `env` optional).
 #[derive(Clone, Debug, Default, PartialEq)]

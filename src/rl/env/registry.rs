@@ -68,7 +68,7 @@ static REGISTRY: &[EnvSpec] = &[
     EnvSpec {
         id: "ObstacleAvoid-v0",
         description: "O miniprojeto do curso: o mesmo robô diferencial precisa chegar ao objetivo \
-                  desviando de 4 a 8 obstáculos aleatórios (círculos e caixas) entre a partida e o \
+                  desviando de 8 a 12 obstáculos aleatórios (círculos e caixas) entre a partida e o \
                   objetivo. Observa um LIDAR simulado de 16 raios em 360° (até 5 m, na ordem do \
                   LaserScan.ranges do ROS), o objetivo no referencial do robô e as velocidades; \
                   ganha o progresso em direção ao objetivo, +10 ao chegar, -10 ao colidir, com \
@@ -104,4 +104,32 @@ pub fn make(id: &str, options: &MakeOptions) -> Result<Box<dyn Env>, EnvError> {
         });
     }
     Ok(Box::new(TimeLimit::new(inner, steps)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::env::layout::pt;
+    use crate::rl::env::{obstacle_avoid as oa, reach_goal as rg};
+
+    /// The descriptions are prose a student reads: every number they quote is the env's own.
+    #[test]
+    fn descriptions_quote_the_constants() {
+        let text = |id: &str| spec(id).unwrap().description.split_whitespace().collect::<Vec<_>>().join(" ");
+        let quotes = [
+            ("CartPole-v1", format!("até {} passos", spec("CartPole-v1").unwrap().max_episode_steps)),
+            ("ReachGoal-v0", format!("a menos de {} m", pt(rg::GOAL_RADIUS))),
+            ("ReachGoal-v0", format!("até {} passos", rg::MAX_EPISODE_STEPS)),
+            (
+                "ObstacleAvoid-v0",
+                format!("de {} a {} obstáculos", oa::MIN_OBSTACLES, oa::MAX_OBSTACLES),
+            ),
+            ("ObstacleAvoid-v0", format!("{} raios em 360°", oa::DEFAULT_RAYS)),
+            ("ObstacleAvoid-v0", format!("até {} m", pt(oa::RANGE_MAX))),
+            ("ObstacleAvoid-v0", format!("até {} passos", oa::MAX_EPISODE_STEPS)),
+        ];
+        for (id, quote) in quotes {
+            assert!(text(id).contains(&quote), "{id}'s description should say \"{quote}\": {}", text(id));
+        }
+    }
 }
