@@ -246,40 +246,93 @@ async fn policies_are_compared_on_the_same_seeds() {
     assert_eq!(s, 200, "{c}");
     assert_eq!(c["policies"][1]["policy"], format!("job:{job}"));
     assert!(c["policies"][1]["mean_time_to_goal"].is_null(), "CartPole has no goal");
+
+    // A comparison asked for from a lesson's compare widget is kept, for that student.
+    let widget = "07-mini-projeto-desvio-de-obstaculos/comparar";
+    let list = |user: &'static str| {
+        let app = &app;
+        async move { get_as(app, &format!("/api/comparisons?widget={widget}"), user).await }
+    };
+    assert_eq!(list("ana").await.1["comparisons"], json!([]));
+    let body = json!({"policies": ["random", "potential"], "n_eval_episodes": 3, "n_trajectories": 1, "widget": widget});
+    let (s, first) = app.post("/api/envs/ObstacleAvoid-v0/compare", body.clone(), "ana").await;
+    assert_eq!(s, 200, "{first}");
+    assert_eq!(first["widget"], widget);
+    let (_, second) = app.post("/api/envs/ObstacleAvoid-v0/compare", body, "ana").await;
+    let (s, listed) = list("ana").await;
+    assert_eq!(s, 200, "{listed}");
+    let listed = listed["comparisons"].as_array().unwrap().clone();
+    assert_eq!(listed, vec![second.clone(), first.clone()], "newest first, as answered");
+    assert_eq!(list("bia").await.1["comparisons"], json!([]), "another student's are not listed");
+    let (s, page) = get_as(&app, &format!("/api/comparisons?widget={widget}&limit=1"), "ana").await;
+    assert_eq!((s, page["next_before"].as_i64()), (200, second["id"].as_i64()));
+    let (s, e) = app
+        .post(
+            "/api/envs/ObstacleAvoid-v0/compare",
+            json!({"policies": ["random"], "widget": "07-mini-projeto-desvio-de-obstaculos/treino"}),
+            "ana",
+        )
+        .await;
+    assert_eq!((s, e["error"]["code"].as_str()), (422, Some("invalid_widget")), "a playground is not a compare widget: {e}");
+    let (s, e) = get_as(&app, "/api/comparisons", "ana").await;
+    assert_eq!((s, e["error"]["field"].as_str()), (400, Some("widget")));
     app.shutdown().await;
 }
 
 #[tokio::test(flavor = "multi_thread")]
-async fn progress_comes_from_lessons_opened_and_jobs_finished() {
-    let app = spawn(1, None).await;
+async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widgets() {
+    let app = spawn(2, None).await;
+    let slug = "00-playground";
+    let line = |p: &Value| {
+        p["lessons"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["slug"] == slug)
+            .unwrap()
+            .clone()
+    };
     let (s, p) = get_as(&app, "/api/progress", "ana").await;
     assert_eq!(s, 200, "{p}");
-    let lessons = p["lessons"].as_array().unwrap();
-    assert!(lessons.len() >= 10, "every part of the module has a lesson: {p}");
+    assert!(p["lessons"].as_array().unwrap().len() >= 10, "every part of the module has a lesson: {p}");
     assert_eq!((p["done"].as_u64(), p["owner"].as_str()), (Some(0), Some("ana")));
-    let first_training = lessons
+    let l = line(&p);
+    assert_eq!((l["opened"].as_bool(), l["read"].as_bool()), (Some(false), Some(false)));
+    let widgets: Vec<&str> = l["activities"]
+        .as_array()
+        .unwrap()
         .iter()
-        .find(|l| {
-            l["practice_envs"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .any(|e| e == "CartPole-v1")
-        })
-        .expect("a lesson trains CartPole")
-        .clone();
-    let slug = first_training["slug"].as_str().unwrap();
-    assert_eq!(first_training["practiced"], false);
+        .map(|a| a["widget"].as_str().unwrap())
+        .collect();
+    assert_eq!(widgets, ["00-playground/cartpole", "00-playground/reachgoal"], "{l}");
 
-    let visit = app
-        .client
-        .post(format!("{}/api/progress/visits", app.url))
-        .header("x-reforco-user", "ana")
-        .json(&json!({ "slug": slug }))
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(visit.status().as_u16(), 204);
+    let visit = |read: bool| {
+        let app = &app;
+        async move {
+            app.client
+                .post(format!("{}/api/progress/visits", app.url))
+                .header("x-reforco-user", "ana")
+                .json(&json!({ "slug": slug, "read": read }))
+                .send()
+                .await
+                .unwrap()
+                .status()
+                .as_u16()
+        }
+    };
+    assert_eq!(visit(false).await, 204);
+    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    assert_eq!(
+        (line(&p)["opened"].as_bool(), line(&p)["read"].as_bool()),
+        (Some(true), Some(false)),
+        "opening a lesson is not reading it"
+    );
+    assert_eq!(visit(true).await, 204);
+    assert_eq!(visit(false).await, 204);
+    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    assert_eq!(line(&p)["read"], true, "a read stays read: {p}");
+    assert_eq!(line(&p)["done"], false);
+
     let (s, e) = app
         .post("/api/progress/visits", json!({"slug": "nao-existe"}), "ana")
         .await;
@@ -291,32 +344,45 @@ async fn progress_comes_from_lessons_opened_and_jobs_finished() {
         .send()
         .await
         .unwrap();
-    assert_eq!(
-        anonymous.status().as_u16(),
-        422,
-        "an anonymous visit is nobody's progress"
+    assert_eq!(anonymous.status().as_u16(), 422, "an anonymous visit is nobody's progress");
+
+    // A finished job on the same env, from elsewhere, is not this lesson's work.
+    let elsewhere = app.create(small(2048), "ana").await;
+    let mut from_lesson_02 = small(2048);
+    from_lesson_02["widget"] = json!("02-instalacao-e-primeiro-codigo/curso");
+    let other_lesson = app.create(from_lesson_02, "ana").await;
+    app.wait_status(elsewhere, &["finished"]).await;
+    app.wait_status(other_lesson, &["finished"]).await;
+    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    assert!(
+        line(&p)["activities"].as_array().unwrap().iter().all(|a| a["done"] == false),
+        "{}",
+        line(&p)
     );
 
-    let line = |p: &Value| {
-        p["lessons"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|l| l["slug"] == slug)
-            .unwrap()
-            .clone()
-    };
+    let mut cartpole = small(2048);
+    cartpole["widget"] = json!("00-playground/cartpole");
+    let id = app.create(cartpole, "ana").await;
+    app.wait_status(id, &["finished"]).await;
     let (_, p) = get_as(&app, "/api/progress", "ana").await;
-    assert_eq!(
-        (line(&p)["read"].as_bool(), line(&p)["done"].as_bool()),
-        (Some(true), Some(false))
-    );
-    let job = app.create(small(2048), "ana").await;
-    app.wait_status(job, &["finished"]).await;
+    let done: Vec<bool> = line(&p)["activities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["done"].as_bool().unwrap())
+        .collect();
+    assert_eq!(done, [true, false], "{}", line(&p));
+    assert_eq!(line(&p)["done"], false);
+
+    let reach = json!({"env": "ReachGoal-v1", "hyperparameters": {"n_steps": 256, "n_epochs": 1}, "total_timesteps": 512,
+        "widget": "00-playground/reachgoal"});
+    let id = app.create(reach, "ana").await;
+    app.wait_status(id, &["finished"]).await;
     let (_, p) = get_as(&app, "/api/progress", "ana").await;
     assert_eq!(line(&p)["done"], true, "{p}");
     assert!(p["done"].as_u64().unwrap() >= 1);
     let (_, bia) = get_as(&app, "/api/progress", "bia").await;
     assert_eq!(line(&bia)["read"], false, "progress is per student");
+    assert!(line(&bia)["activities"].as_array().unwrap().iter().all(|a| a["done"] == false));
     app.shutdown().await;
 }

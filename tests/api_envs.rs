@@ -141,14 +141,43 @@ async fn envs_lists_every_env_with_spaces_presets_and_hyperparameters() {
             assert!(names.contains(&name), "{id}: {name} missing from {names:?}");
         }
         for p in params {
-            assert!(p["min"].as_f64().unwrap() <= p["max"].as_f64().unwrap(), "{p}");
+            // `null` is no upper bound (the seed).
+            let max = p["max"].as_f64().unwrap_or(f64::INFINITY);
+            assert!(p["min"].as_f64().unwrap() <= max, "{p}");
             assert!(p["integer"].is_boolean(), "{p}");
             assert!(!p["help"].as_str().unwrap().is_empty(), "{p}");
         }
         let gamma = params.iter().find(|p| p["name"] == "gamma").unwrap();
         assert_eq!((gamma["min"].as_f64(), gamma["max"].as_f64()), (Some(0.0), Some(1.0)));
         assert_eq!(params.iter().find(|p| p["name"] == "n_steps").unwrap()["integer"], true);
+        assert!(params.iter().find(|p| p["name"] == "seed").unwrap()["max"].is_null(), "any seed from 0");
+
+        // What every number means, from the env itself: one component per observation index.
+        let layout = &env["layout"];
+        let indices: Vec<u64> = layout["observation"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|g| g["components"].as_array().unwrap().iter().map(|c| c["index"].as_u64().unwrap()))
+            .collect();
+        let dim = env["observation_space"]["shape"][0].as_u64().unwrap();
+        assert_eq!(indices, (0..dim).collect::<Vec<_>>(), "{id}");
+        assert!(layout["dt"].as_f64().unwrap() > 0.0 && layout["view"].is_string(), "{id}: {layout}");
+        assert!(env["quick_timesteps"].as_u64().unwrap() > 0);
     }
+    let limit = |name: &str| {
+        cartpole["layout"]["limits"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["name"] == name)
+            .unwrap()["value"]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(limit("x_threshold"), 2.4, "Gymnasium's");
+    assert!((limit("theta_threshold") - 12f64.to_radians()).abs() < 1e-12);
+    assert_eq!(cartpole["layout"]["dt"], 0.02, "Gymnasium's tau");
     // CartPole's tuned preset is rl-baselines3-zoo's, with its linear schedules.
     let tuned = &cartpole["presets"]["tuned"];
     assert_eq!(tuned["n_envs"], 8);

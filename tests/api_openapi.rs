@@ -376,13 +376,23 @@ async fn probe(
     if url_path.contains('{') {
         return Err(format!("{path}: a parameter left to substitute"));
     }
+    // The lists of a widget's records need the widget, one of the course's.
+    let query = match id {
+        "list_widget_evaluations" => "?widget=04-entendendo-e-visualizando-resultados/avaliar-cartpole",
+        "list_comparisons" => "?widget=07-mini-projeto-desvio-de-obstaculos/comparar",
+        "list_jobs" => "?mine=true&status=finished,stopped&limit=5",
+        _ => "",
+    };
+    let url_path = format!("{url_path}{query}");
     let what = format!("{} {url_path} ({id})", method.to_uppercase());
     let mut req = app
         .client
-        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url));
+        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url))
+        .header("X-Reforco-User", "openapi");
     match id {
-        "create_job" => req = req.header("X-Reforco-User", "openapi").json(&common::small(2048)),
+        "create_job" => req = req.json(&common::small(2048)),
         "evaluate_job" => req = req.json(&json!({"n_eval_episodes": 2, "n_trajectories": 1})),
+        "create_experiment" => req = req.json(&json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate"})),
         _ => {}
     }
     let resp = req.send().await.unwrap();
@@ -497,6 +507,11 @@ async fn every_documented_route_exists_and_answers_as_documented() {
         "list_job_checkpoints",
         "evaluate_job",
         "list_job_evaluations",
+        "list_widget_evaluations",
+        "play_episode",
+        "list_comparisons",
+        "create_experiment",
+        "list_experiments",
         "delete_job",
         "healthz",
         "openapi_document",

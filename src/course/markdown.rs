@@ -39,16 +39,30 @@ pub(super) fn render(body: &str, slug: &str) -> Result<Rendered, BodyError> {
     let mut out: Vec<Event<'_>> = Vec::new();
     let mut widgets = Vec::new();
     let mut ids: HashSet<String> = RESERVED_IDS.iter().map(|s| s.to_string()).collect();
+    // A `continues` block goes on from a `run` block earlier in the lesson.
+    let mut program = false;
     while let Some((event, range)) = events.next() {
         match event {
             Event::Start(Tag::CodeBlock(CodeBlockKind::Fenced(info))) => {
                 let Some(kind) = widget_kind(&info) else {
                     let info = match CodeMark::language_of(&info) {
                         Some(language) => {
-                            CodeMark::parse(&info).map_err(|message| BodyError {
+                            let mark = CodeMark::parse(&info).map_err(|message| BodyError {
                                 offset: range.start,
                                 message,
                             })?;
+                            match mark.kind {
+                                CodeKind::Run => program = true,
+                                CodeKind::Continues if !program => {
+                                    return Err(BodyError {
+                                        offset: range.start,
+                                        message: "um bloco python continues continua um programa: ele precisa de um bloco \
+                                                  python run antes, nesta lição"
+                                            .into(),
+                                    })
+                                }
+                                _ => {}
+                            }
                             // The page shows the code, not how the lesson-code bench treats it.
                             CowStr::from(language.to_string())
                         }
@@ -373,8 +387,10 @@ mod tests {
         for bad in ["python", "python rodar", "python sketch wrong=X", "python continues file=a.py", "python run file=robo", "python run x=1"] {
             assert!(mark(bad).is_err(), "{bad}");
         }
-        let r = render("texto\n\n```python continues wrong=ValueError\nx = 1\n```\n").unwrap();
-        assert!(r.html.contains(r#"<code class="language-python">x = 1"#), "{}", r.html);
+        let r = render("```python run\nx = 1\n```\n\n```python continues wrong=ValueError\ny = x\n```\n").unwrap();
+        assert!(r.html.contains(r#"<code class="language-python">y = x"#), "{}", r.html);
+        let e = render("```python sketch\nx = 1\n```\n\n```python continues\ny = x\n```\n").err().unwrap();
+        assert!(e.message.contains("python run antes"), "a continues needs a run before it: {e:?}");
         let e = render("texto\n\n```python\nx = 1\n```\n").err().unwrap();
         assert_eq!(e.offset, 7, "points at the fence: {e:?}");
         assert!(e.message.contains("sem marca"), "{e:?}");
