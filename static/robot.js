@@ -12,6 +12,7 @@ import { limitOf, viewOf } from './env-layout.js';
  * the pole 10 × 125 px. (The limits the picture marks are the env's.)
  */
 const CARTPOLE = {
+  screenWidth: 4.8,
   cartWidth: 0.4,
   cartHeight: 0.24,
   poleWidth: 0.08,
@@ -61,7 +62,8 @@ function cartLimits(env) {
 function drawCartPole(ctx, w, h, state, env) {
   const c = CARTPOLE;
   const limits = cartLimits(env);
-  const scale = w / (2 * (Number.isFinite(limits.x) ? limits.x : 2.4) + 2 * c.viewMargin);
+  const track = Number.isFinite(limits.x) ? 2 * limits.x : c.screenWidth;
+  const scale = w / (track + 2 * c.viewMargin);
   const X = (x) => w / 2 + x * scale;
   const trackY = h * (1 - c.trackFromBottom);
   ctx.fillStyle = '#fff';

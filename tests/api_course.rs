@@ -7,17 +7,6 @@ mod common;
 use common::{small, spawn};
 use serde_json::{json, Value};
 
-async fn get_as(app: &common::App, path: &str, user: &str) -> (u16, Value) {
-    let r = app
-        .client
-        .get(format!("{}{path}", app.url))
-        .header("x-reforco-user", user)
-        .send()
-        .await
-        .unwrap();
-    (r.status().as_u16(), r.json().await.unwrap())
-}
-
 #[tokio::test(flavor = "multi_thread")]
 async fn a_session_is_stepped_by_hand_and_by_a_policy() {
     let app = spawn(1, None).await;
@@ -251,11 +240,14 @@ async fn policies_are_compared_on_the_same_seeds() {
     let widget = "07-mini-projeto-desvio-de-obstaculos/comparar";
     let list = |user: &'static str| {
         let app = &app;
-        async move { get_as(app, &format!("/api/comparisons?widget={widget}"), user).await }
+        async move { app.get_as(&format!("/api/comparisons?widget={widget}"), user).await }
     };
     assert_eq!(list("ana").await.1["comparisons"], json!([]));
-    let body = json!({"policies": ["random", "potential"], "n_eval_episodes": 3, "n_trajectories": 1, "widget": widget});
-    let (s, first) = app.post("/api/envs/ObstacleAvoid-v0/compare", body.clone(), "ana").await;
+    let body =
+        json!({"policies": ["random", "potential"], "n_eval_episodes": 3, "n_trajectories": 1, "widget": widget});
+    let (s, first) = app
+        .post("/api/envs/ObstacleAvoid-v0/compare", body.clone(), "ana")
+        .await;
     assert_eq!(s, 200, "{first}");
     assert_eq!(first["widget"], widget);
     let (_, second) = app.post("/api/envs/ObstacleAvoid-v0/compare", body, "ana").await;
@@ -263,8 +255,14 @@ async fn policies_are_compared_on_the_same_seeds() {
     assert_eq!(s, 200, "{listed}");
     let listed = listed["comparisons"].as_array().unwrap().clone();
     assert_eq!(listed, vec![second.clone(), first.clone()], "newest first, as answered");
-    assert_eq!(list("bia").await.1["comparisons"], json!([]), "another student's are not listed");
-    let (s, page) = get_as(&app, &format!("/api/comparisons?widget={widget}&limit=1"), "ana").await;
+    assert_eq!(
+        list("bia").await.1["comparisons"],
+        json!([]),
+        "another student's are not listed"
+    );
+    let (s, page) = app
+        .get_as(&format!("/api/comparisons?widget={widget}&limit=1"), "ana")
+        .await;
     assert_eq!((s, page["next_before"].as_i64()), (200, second["id"].as_i64()));
     let (s, e) = app
         .post(
@@ -273,8 +271,12 @@ async fn policies_are_compared_on_the_same_seeds() {
             "ana",
         )
         .await;
-    assert_eq!((s, e["error"]["code"].as_str()), (422, Some("invalid_widget")), "a playground is not a compare widget: {e}");
-    let (s, e) = get_as(&app, "/api/comparisons", "ana").await;
+    assert_eq!(
+        (s, e["error"]["code"].as_str()),
+        (422, Some("invalid_widget")),
+        "a playground is not a compare widget: {e}"
+    );
+    let (s, e) = app.get_as("/api/comparisons", "ana").await;
     assert_eq!((s, e["error"]["field"].as_str()), (400, Some("widget")));
     app.shutdown().await;
 }
@@ -292,9 +294,12 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
             .unwrap()
             .clone()
     };
-    let (s, p) = get_as(&app, "/api/progress", "ana").await;
+    let (s, p) = app.get_as("/api/progress", "ana").await;
     assert_eq!(s, 200, "{p}");
-    assert!(p["lessons"].as_array().unwrap().len() >= 10, "every part of the module has a lesson: {p}");
+    assert!(
+        p["lessons"].as_array().unwrap().len() >= 10,
+        "every part of the module has a lesson: {p}"
+    );
     assert_eq!((p["done"].as_u64(), p["owner"].as_str()), (Some(0), Some("ana")));
     let l = line(&p);
     assert_eq!((l["opened"].as_bool(), l["read"].as_bool()), (Some(false), Some(false)));
@@ -321,7 +326,7 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
         }
     };
     assert_eq!(visit(false).await, 204);
-    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    let (_, p) = app.get_as("/api/progress", "ana").await;
     assert_eq!(
         (line(&p)["opened"].as_bool(), line(&p)["read"].as_bool()),
         (Some(true), Some(false)),
@@ -329,7 +334,7 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
     );
     assert_eq!(visit(true).await, 204);
     assert_eq!(visit(false).await, 204);
-    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    let (_, p) = app.get_as("/api/progress", "ana").await;
     assert_eq!(line(&p)["read"], true, "a read stays read: {p}");
     assert_eq!(line(&p)["done"], false);
 
@@ -344,7 +349,11 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
         .send()
         .await
         .unwrap();
-    assert_eq!(anonymous.status().as_u16(), 422, "an anonymous visit is nobody's progress");
+    assert_eq!(
+        anonymous.status().as_u16(),
+        422,
+        "an anonymous visit is nobody's progress"
+    );
 
     // A finished job on the same env, from elsewhere, is not this lesson's work.
     let elsewhere = app.create(small(2048), "ana").await;
@@ -353,9 +362,13 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
     let other_lesson = app.create(from_lesson_02, "ana").await;
     app.wait_status(elsewhere, &["finished"]).await;
     app.wait_status(other_lesson, &["finished"]).await;
-    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    let (_, p) = app.get_as("/api/progress", "ana").await;
     assert!(
-        line(&p)["activities"].as_array().unwrap().iter().all(|a| a["done"] == false),
+        line(&p)["activities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|a| a["done"] == false),
         "{}",
         line(&p)
     );
@@ -364,7 +377,7 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
     cartpole["widget"] = json!("00-playground/cartpole");
     let id = app.create(cartpole, "ana").await;
     app.wait_status(id, &["finished"]).await;
-    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    let (_, p) = app.get_as("/api/progress", "ana").await;
     let done: Vec<bool> = line(&p)["activities"]
         .as_array()
         .unwrap()
@@ -378,11 +391,15 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
         "widget": "00-playground/reachgoal"});
     let id = app.create(reach, "ana").await;
     app.wait_status(id, &["finished"]).await;
-    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    let (_, p) = app.get_as("/api/progress", "ana").await;
     assert_eq!(line(&p)["done"], true, "{p}");
     assert!(p["done"].as_u64().unwrap() >= 1);
-    let (_, bia) = get_as(&app, "/api/progress", "bia").await;
+    let (_, bia) = app.get_as("/api/progress", "bia").await;
     assert_eq!(line(&bia)["read"], false, "progress is per student");
-    assert!(line(&bia)["activities"].as_array().unwrap().iter().all(|a| a["done"] == false));
+    assert!(line(&bia)["activities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|a| a["done"] == false));
     app.shutdown().await;
 }

@@ -150,7 +150,10 @@ async fn envs_lists_every_env_with_spaces_presets_and_hyperparameters() {
         let gamma = params.iter().find(|p| p["name"] == "gamma").unwrap();
         assert_eq!((gamma["min"].as_f64(), gamma["max"].as_f64()), (Some(0.0), Some(1.0)));
         assert_eq!(params.iter().find(|p| p["name"] == "n_steps").unwrap()["integer"], true);
-        assert!(params.iter().find(|p| p["name"] == "seed").unwrap()["max"].is_null(), "any seed from 0");
+        assert!(
+            params.iter().find(|p| p["name"] == "seed").unwrap()["max"].is_null(),
+            "any seed from 0"
+        );
 
         // What every number means, from the env itself: one component per observation index.
         let layout = &env["layout"];
@@ -158,11 +161,20 @@ async fn envs_lists_every_env_with_spaces_presets_and_hyperparameters() {
             .as_array()
             .unwrap()
             .iter()
-            .flat_map(|g| g["components"].as_array().unwrap().iter().map(|c| c["index"].as_u64().unwrap()))
+            .flat_map(|g| {
+                g["components"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|c| c["index"].as_u64().unwrap())
+            })
             .collect();
         let dim = env["observation_space"]["shape"][0].as_u64().unwrap();
         assert_eq!(indices, (0..dim).collect::<Vec<_>>(), "{id}");
-        assert!(layout["dt"].as_f64().unwrap() > 0.0 && layout["view"].is_string(), "{id}: {layout}");
+        assert!(
+            layout["dt"].as_f64().unwrap() > 0.0 && layout["view"].is_string(),
+            "{id}: {layout}"
+        );
         assert!(env["quick_timesteps"].as_u64().unwrap() > 0);
     }
     let limit = |name: &str| {

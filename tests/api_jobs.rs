@@ -183,10 +183,7 @@ async fn after_a_crash_jobs_left_running_or_queued_come_back_interrupted() {
     }
     let app = spawn(1, Some(dir)).await;
     let jobs = app.jobs("").await;
-    let statuses: Vec<&str> = jobs
-        .iter()
-        .map(|j| j["status"].as_str().unwrap())
-        .collect();
+    let statuses: Vec<&str> = jobs.iter().map(|j| j["status"].as_str().unwrap()).collect();
     assert_eq!(statuses, vec!["interrupted", "interrupted"]);
     app.shutdown().await;
 }

@@ -10,17 +10,6 @@ use std::time::{Duration, Instant};
 use common::{small, spawn};
 use serde_json::{json, Value};
 
-async fn get_as(app: &common::App, path: &str, user: &str) -> (u16, Value) {
-    let r = app
-        .client
-        .get(format!("{}{path}", app.url))
-        .header("x-reforco-user", user)
-        .send()
-        .await
-        .unwrap();
-    (r.status().as_u16(), r.json().await.unwrap())
-}
-
 fn ids(jobs: &[Value]) -> Vec<i64> {
     jobs.iter().map(|j| j["id"].as_i64().unwrap()).collect()
 }
@@ -41,7 +30,8 @@ async fn jobs_record_their_widget_and_the_list_filters_and_pages() {
     let b = app.create(with_widget(small(1024), &ajustado), "ana").await;
     let c = app.create(with_widget(small(1024), &curso), "ana").await;
     let other = app.create(with_widget(small(1024), &curso), "bia").await;
-    let reach = json!({"env": "ReachGoal-v1", "hyperparameters": {"n_steps": 256, "n_epochs": 1}, "total_timesteps": 512});
+    let reach =
+        json!({"env": "ReachGoal-v1", "hyperparameters": {"n_steps": 256, "n_epochs": 1}, "total_timesteps": 512});
     let script = app.create(reach, "ana").await;
     for id in [a, b, c, other, script] {
         app.wait_status(id, &["finished"]).await;
@@ -53,19 +43,36 @@ async fn jobs_record_their_widget_and_the_list_filters_and_pages() {
         let app = &app;
         let query = query.to_string();
         async move {
-            let (s, page) = get_as(app, &format!("/api/jobs?mine=true&{query}"), "ana").await;
+            let (s, page) = app.get_as(&format!("/api/jobs?mine=true&{query}"), "ana").await;
             assert_eq!(s, 200, "{query}: {page}");
             page
         }
     };
     // A widget finds its own jobs, newest first, never another widget's or another student's.
-    assert_eq!(ids(mine(&format!("widget={curso}")).await["jobs"].as_array().unwrap()), [c, a]);
-    assert_eq!(ids(mine(&format!("widget={ajustado}")).await["jobs"].as_array().unwrap()), [b]);
-    assert_eq!(ids(mine(&format!("widget={curso}&limit=1")).await["jobs"].as_array().unwrap()), [c]);
-    assert_eq!(ids(mine("env=ReachGoal-v1").await["jobs"].as_array().unwrap()), [script]);
+    assert_eq!(
+        ids(mine(&format!("widget={curso}")).await["jobs"].as_array().unwrap()),
+        [c, a]
+    );
+    assert_eq!(
+        ids(mine(&format!("widget={ajustado}")).await["jobs"].as_array().unwrap()),
+        [b]
+    );
+    assert_eq!(
+        ids(mine(&format!("widget={curso}&limit=1")).await["jobs"]
+            .as_array()
+            .unwrap()),
+        [c]
+    );
+    assert_eq!(
+        ids(mine("env=ReachGoal-v1").await["jobs"].as_array().unwrap()),
+        [script]
+    );
     assert_eq!(mine("status=running,queued").await["jobs"], json!([]));
-    assert_eq!(ids(mine("status=finished").await["jobs"].as_array().unwrap()), [script, c, b, a]);
-    let (_, bia) = get_as(&app, &format!("/api/jobs?mine=true&widget={curso}"), "bia").await;
+    assert_eq!(
+        ids(mine("status=finished").await["jobs"].as_array().unwrap()),
+        [script, c, b, a]
+    );
+    let (_, bia) = app.get_as(&format!("/api/jobs?mine=true&widget={curso}"), "bia").await;
     assert_eq!(ids(bia["jobs"].as_array().unwrap()), [other]);
 
     // Pages: full pages say where the next one starts, the last one says null.
@@ -93,7 +100,11 @@ async fn jobs_record_their_widget_and_the_list_filters_and_pages() {
         let (s, e) = app.get(&format!("/api/jobs?{query}")).await;
         assert_eq!((s, e["error"]["code"].as_str()), (status, Some(code)), "{query}: {e}");
     }
-    for widget in ["nao/existe", "06-hiperparametros-e-troubleshooting/learning-rate", "sem-barra"] {
+    for widget in [
+        "nao/existe",
+        "06-hiperparametros-e-troubleshooting/learning-rate",
+        "sem-barra",
+    ] {
         let (s, e) = app.post("/api/jobs", with_widget(small(1024), widget), "ana").await;
         assert_eq!(
             (s, e["error"]["code"].as_str(), e["error"]["field"].as_str()),
@@ -143,7 +154,10 @@ async fn experiments_past_the_owner_limit_wait_their_turn_and_all_finish() {
     for widget in [&lr, &n_envs, &clip] {
         let (s, x) = app.post("/api/experiments", json!({ "widget": widget }), "ana").await;
         assert_eq!(s, 201, "{x}");
-        assert_eq!((x["widget"].as_str(), x["active"].as_bool()), (Some(widget.as_str()), Some(true)));
+        assert_eq!(
+            (x["widget"].as_str(), x["active"].as_bool()),
+            (Some(widget.as_str()), Some(true))
+        );
         made.push(x);
     }
     assert_eq!(states(&made[0]), ["started"; 3]);
@@ -152,7 +166,12 @@ async fn experiments_past_the_owner_limit_wait_their_turn_and_all_finish() {
     assert!(made[1]["runs"][1]["job"].is_null());
     let x = &made[0];
     assert_eq!(
-        (x["env_id"].as_str(), x["preset"].as_str(), x["parameter"].as_str(), x["total_timesteps"].as_u64()),
+        (
+            x["env_id"].as_str(),
+            x["preset"].as_str(),
+            x["parameter"].as_str(),
+            x["total_timesteps"].as_u64()
+        ),
         (Some("CartPole-v1"), Some("course"), Some("learning_rate"), Some(50_000)),
         "the lesson's experiment: {x}"
     );
@@ -169,14 +188,23 @@ async fn experiments_past_the_owner_limit_wait_their_turn_and_all_finish() {
     for x in &ended {
         assert_eq!(states(x), ["started"; 3], "{x}");
         assert_eq!(x["active"], false);
-        let values: Vec<Value> = x["runs"].as_array().unwrap().iter().map(|r| r["value"].clone()).collect();
+        let values: Vec<Value> = x["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["value"].clone())
+            .collect();
         for (run, value) in x["runs"].as_array().unwrap().iter().zip(&values) {
             let job = &run["job"];
             assert_eq!(job["status"], "finished", "{x}");
-            assert_eq!(&job["hyperparameters"][x["parameter"].as_str().unwrap()], value, "{job}");
+            assert_eq!(
+                &job["hyperparameters"][x["parameter"].as_str().unwrap()],
+                value,
+                "{job}"
+            );
         }
     }
-    let (_, p) = get_as(&app, "/api/progress", "ana").await;
+    let (_, p) = app.get_as("/api/progress", "ana").await;
     let activity = |widget: &str| {
         p["lessons"]
             .as_array()
@@ -186,12 +214,20 @@ async fn experiments_past_the_owner_limit_wait_their_turn_and_all_finish() {
             .find(|a| a["widget"] == widget)
             .unwrap()
     };
-    assert_eq!(activity(&lr)["done"], true, "a finished experiment counts for its widget");
-    assert_eq!(activity(&format!("{lesson}/n-steps"))["done"], false, "not another one's");
+    assert_eq!(
+        activity(&lr)["done"],
+        true,
+        "a finished experiment counts for its widget"
+    );
+    assert_eq!(
+        activity(&format!("{lesson}/n-steps"))["done"],
+        false,
+        "not another one's"
+    );
 
     // Each run is a new experiment: the old one stays as it was; the list is newest first.
     let (_, again) = app.post("/api/experiments", json!({ "widget": lr }), "ana").await;
-    let (s, listed) = get_as(&app, &format!("/api/experiments?widget={lr}"), "ana").await;
+    let (s, listed) = app.get_as(&format!("/api/experiments?widget={lr}"), "ana").await;
     assert_eq!(s, 200, "{listed}");
     let listed_ids: Vec<i64> = listed["experiments"]
         .as_array()
@@ -199,10 +235,16 @@ async fn experiments_past_the_owner_limit_wait_their_turn_and_all_finish() {
         .iter()
         .map(|x| x["id"].as_i64().unwrap())
         .collect();
-    assert_eq!(listed_ids, [again["id"].as_i64().unwrap(), ended[0]["id"].as_i64().unwrap()]);
+    assert_eq!(
+        listed_ids,
+        [again["id"].as_i64().unwrap(), ended[0]["id"].as_i64().unwrap()]
+    );
     let (_, old) = app.get(&format!("/api/experiments/{}", ended[0]["id"])).await;
-    assert_eq!(old["finished"], true, "a later experiment does not overwrite a finished one");
-    let (_, bia) = get_as(&app, &format!("/api/experiments?widget={lr}"), "bia").await;
+    assert_eq!(
+        old["finished"], true,
+        "a later experiment does not overwrite a finished one"
+    );
+    let (_, bia) = app.get_as(&format!("/api/experiments?widget={lr}"), "bia").await;
     assert_eq!(bia["experiments"], json!([]));
 
     // Stopping cancels what waits and stops what runs.
@@ -230,13 +272,41 @@ async fn an_experiment_of_ones_own_is_checked_like_a_lessons() {
     let x = wait_experiment(&app, x["id"].as_i64().unwrap(), |x| x["finished"] == true).await;
     assert_eq!(x["runs"][1]["job"]["hyperparameters"]["n_epochs"], 2);
     for (body, code, field) in [
-        (json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate", "env": "CartPole-v1"}), "invalid_experiment", "env"),
-        (json!({"widget": "02-instalacao-e-primeiro-codigo/curso"}), "invalid_widget", "widget"),
-        (json!({"parameter": "n_epochs", "values": [1, 2]}), "invalid_experiment", "env"),
-        (json!({"env": "CartPole-v1", "values": [1, 2]}), "invalid_experiment", "parameter"),
-        (json!({"env": "CartPole-v1", "parameter": "n_epochs", "values": [1]}), "invalid_experiment", "values"),
-        (json!({"env": "CartPole-v1", "parameter": "n_epochs", "values": [1, 0]}), "invalid_experiment", "values"),
-        (json!({"env": "CartPole-v1", "parameter": "n_epochs", "values": [1, 2], "total_timesteps": 0}), "invalid_total_timesteps", "total_timesteps"),
+        (
+            json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate", "env": "CartPole-v1"}),
+            "invalid_experiment",
+            "env",
+        ),
+        (
+            json!({"widget": "02-instalacao-e-primeiro-codigo/curso"}),
+            "invalid_widget",
+            "widget",
+        ),
+        (
+            json!({"parameter": "n_epochs", "values": [1, 2]}),
+            "invalid_experiment",
+            "env",
+        ),
+        (
+            json!({"env": "CartPole-v1", "values": [1, 2]}),
+            "invalid_experiment",
+            "parameter",
+        ),
+        (
+            json!({"env": "CartPole-v1", "parameter": "n_epochs", "values": [1]}),
+            "invalid_experiment",
+            "values",
+        ),
+        (
+            json!({"env": "CartPole-v1", "parameter": "n_epochs", "values": [1, 0]}),
+            "invalid_experiment",
+            "values",
+        ),
+        (
+            json!({"env": "CartPole-v1", "parameter": "n_epochs", "values": [1, 2], "total_timesteps": 0}),
+            "invalid_total_timesteps",
+            "total_timesteps",
+        ),
     ] {
         let (s, e) = app.post("/api/experiments", body.clone(), "ana").await;
         assert_eq!(
@@ -257,38 +327,69 @@ async fn evaluations_are_found_by_their_widget_and_episodes_play_step_by_step() 
     app.wait_status(job, &["finished"]).await;
     let widget = "04-entendendo-e-visualizando-resultados/avaliar-cartpole";
     let (s, e) = app
-        .post(&format!("/api/jobs/{job}/evaluate"), json!({"n_eval_episodes": 3, "seed": 5, "n_trajectories": 1, "widget": widget}), "ana")
+        .post(
+            &format!("/api/jobs/{job}/evaluate"),
+            json!({"n_eval_episodes": 3, "seed": 5, "n_trajectories": 1, "widget": widget}),
+            "ana",
+        )
         .await;
     assert_eq!(s, 201, "{e}");
     assert_eq!(e["widget"], widget);
-    let (s, listed) = get_as(&app, &format!("/api/evaluations?widget={widget}"), "ana").await;
+    let (s, listed) = app.get_as(&format!("/api/evaluations?widget={widget}"), "ana").await;
     assert_eq!(s, 200, "{listed}");
     assert_eq!(listed["evaluations"], json!([e.clone()]));
-    let (_, bia) = get_as(&app, &format!("/api/evaluations?widget={widget}"), "bia").await;
+    let (_, bia) = app.get_as(&format!("/api/evaluations?widget={widget}"), "bia").await;
     assert_eq!(bia["evaluations"], json!([]), "the evaluations of ana's jobs are ana's");
     let (s, err) = app
-        .post(&format!("/api/jobs/{job}/evaluate"), json!({"widget": "04-entendendo-e-visualizando-resultados/curvas"}), "ana")
+        .post(
+            &format!("/api/jobs/{job}/evaluate"),
+            json!({"widget": "04-entendendo-e-visualizando-resultados/curvas"}),
+            "ana",
+        )
         .await;
-    assert_eq!((s, err["error"]["code"].as_str()), (422, Some("invalid_widget")), "{err}");
+    assert_eq!(
+        (s, err["error"]["code"].as_str()),
+        (422, Some("invalid_widget")),
+        "{err}"
+    );
 
     // An episode of the policy, step by step: the evaluation's own first episode, replayed.
     let (s, ep) = app.get(&format!("/api/jobs/{job}/episode?seed=5")).await;
     assert_eq!(s, 200, "{ep}");
     let recorded = &e["result"]["trajectories"][0];
-    assert_eq!(ep["states"], recorded["states"], "the same seed, the same deterministic episode");
+    assert_eq!(
+        ep["states"], recorded["states"],
+        "the same seed, the same deterministic episode"
+    );
     assert_eq!(ep["rewards"], recorded["rewards"]);
     let n = ep["length"].as_u64().unwrap() as usize;
-    assert_eq!((ep["states"].as_array().unwrap().len(), ep["actions"].as_array().unwrap().len()), (n + 1, n));
-    let sum: f64 = ep["rewards"].as_array().unwrap().iter().map(|r| r.as_f64().unwrap()).sum();
+    assert_eq!(
+        (
+            ep["states"].as_array().unwrap().len(),
+            ep["actions"].as_array().unwrap().len()
+        ),
+        (n + 1, n)
+    );
+    let sum: f64 = ep["rewards"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_f64().unwrap())
+        .sum();
     assert!((sum - ep["return"].as_f64().unwrap()).abs() < 1e-9);
     assert_eq!(ep["num_timesteps"].as_u64(), Some(4096));
     let reason = ep["end_reason"].as_str().unwrap();
-    assert!(reason.contains("haste") || reason.contains("carrinho") || reason.contains("limite"), "{reason}");
+    assert!(
+        reason.contains("haste") || reason.contains("carrinho") || reason.contains("limite"),
+        "{reason}"
+    );
 
     // Any checkpoint's policy, by its step count.
     let (_, ckpts) = app.get(&format!("/api/jobs/{job}/checkpoints")).await;
     let first = ckpts["checkpoints"][0]["num_timesteps"].as_u64().unwrap();
-    let (s, early) = app.get(&format!("/api/jobs/{job}/episode?seed=5&num_timesteps={first}")).await;
+    let (s, early) = app
+        .get(&format!("/api/jobs/{job}/episode?seed=5&num_timesteps={first}"))
+        .await;
     assert_eq!((s, early["num_timesteps"].as_u64()), (200, Some(first)), "{early}");
     let (s, missing) = app.get(&format!("/api/jobs/{job}/episode?num_timesteps=7")).await;
     assert_eq!(
@@ -325,11 +426,18 @@ async fn a_stopped_job_counts_the_steps_its_saved_model_trained() {
         if let Some(last) = last.filter(|c| c["num_timesteps"] == job["num_timesteps"]) {
             break (job, last["num_timesteps"].as_u64().unwrap());
         }
-        assert!(Instant::now() < deadline, "the job's steps never became its model's: {job} {ckpts}");
+        assert!(
+            Instant::now() < deadline,
+            "the job's steps never became its model's: {job} {ckpts}"
+        );
         tokio::time::sleep(Duration::from_millis(50)).await;
     };
     let (_, ep) = app.get(&format!("/api/jobs/{id}/episode")).await;
-    assert_eq!(ep["num_timesteps"].as_u64(), Some(model_steps), "the model is the stop's");
+    assert_eq!(
+        ep["num_timesteps"].as_u64(),
+        Some(model_steps),
+        "the model is the stop's"
+    );
     assert_eq!(job["num_timesteps"].as_u64(), Some(model_steps));
     app.shutdown().await;
 }

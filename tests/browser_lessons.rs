@@ -1,8 +1,9 @@
 //! Every lesson in a real browser (headless Chromium over WebDriver): each interactive piece
 //! mounts, names an env (and preset) the server has, starts — its `[data-start]` control pressed
 //! until the widget reports `data-started`, then stopped — and the page records no script error.
-//! Screenshots of each lesson, laptop and phone sized, go to `target/browser-artifacts/` for
-//! people to look at; on the phone no lesson scrolls sideways.
+//! After a reload, every piece that records work shows the student's again. Screenshots of each
+//! lesson after that reload, laptop and phone sized, go to `target/browser-artifacts/` for people
+//! to look at; on the phone no lesson scrolls sideways.
 //!
 //! Skips loudly where Chromium is missing, and fails there under `REFORCO_REQUIRE_BROWSER=1`.
 
@@ -150,6 +151,32 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         tokio::time::sleep(Duration::from_millis(500)).await;
         let errors = b.script_errors().await;
         assert!(errors.is_empty(), "{slug}: script errors: {errors:?}");
+
+        // After a reload, the pieces that record work show it again, each its own.
+        b.client.refresh().await.unwrap();
+        b.wait_for(
+            "[...document.querySelectorAll('[data-widget]')].every((w) => w.dataset.mounted)",
+            &format!("{slug}: every widget to mount again"),
+        )
+        .await;
+        for (i, w) in widgets.iter().enumerate() {
+            let root = format!("document.querySelectorAll('[data-widget]')[{i}]");
+            let restored = match w["kind"].as_str().unwrap() {
+                "playground" => format!("!!{root}.dataset.jobId"),
+                "experiment" => format!("!!{root}.dataset.experimentId"),
+                "evaluate" => format!("!!{root}.querySelector('.eval-result:not([hidden])')"),
+                "compare" => format!("!!{root}.querySelector('.cmp-result:not([hidden])')"),
+                _ => continue,
+            };
+            b.wait_for(
+                &restored,
+                &format!("{slug}: widget {i} ({}) to show its work again", w["kind"]),
+            )
+            .await;
+        }
+        tokio::time::sleep(Duration::from_millis(800)).await;
+        let errors = b.script_errors().await;
+        assert!(errors.is_empty(), "{slug} (reloaded): script errors: {errors:?}");
         b.screenshot_scrolled(&format!("lesson-{slug}")).await;
     }
 

@@ -258,7 +258,10 @@ fn jobs_are_listed_newest_first_and_counted_per_owner() {
         ..JobFilter::default()
     };
     assert_eq!(list(with_status(vec![JobStatus::Running])), vec![a2]);
-    assert_eq!(list(with_status(vec![JobStatus::Running, JobStatus::Queued])), vec![a2, a1]);
+    assert_eq!(
+        list(with_status(vec![JobStatus::Running, JobStatus::Queued])),
+        vec![a2, a1]
+    );
     assert_eq!(
         list(JobFilter {
             env_id: Some("ReachGoal-v1".into()),

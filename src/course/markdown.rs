@@ -45,29 +45,29 @@ pub(super) fn render(body: &str, slug: &str) -> Result<Rendered, BodyError> {
         match event {
             Event::Start(Tag::CodeBlock(CodeBlockKind::Fenced(info))) => {
                 let Some(kind) = widget_kind(&info) else {
-                    let info = match CodeMark::language_of(&info) {
-                        Some(language) => {
-                            let mark = CodeMark::parse(&info).map_err(|message| BodyError {
-                                offset: range.start,
-                                message,
-                            })?;
-                            match mark.kind {
-                                CodeKind::Run => program = true,
-                                CodeKind::Continues if !program => {
-                                    return Err(BodyError {
+                    let info =
+                        match CodeMark::language_of(&info) {
+                            Some(language) => {
+                                let mark = CodeMark::parse(&info).map_err(|message| BodyError {
+                                    offset: range.start,
+                                    message,
+                                })?;
+                                match mark.kind {
+                                    CodeKind::Run => program = true,
+                                    CodeKind::Continues if !program => return Err(BodyError {
                                         offset: range.start,
-                                        message: "um bloco python continues continua um programa: ele precisa de um bloco \
+                                        message:
+                                            "um bloco python continues continua um programa: ele precisa de um bloco \
                                                   python run antes, nesta lição"
-                                            .into(),
-                                    })
+                                                .into(),
+                                    }),
+                                    _ => {}
                                 }
-                                _ => {}
+                                // The page shows the code, not how the lesson-code bench treats it.
+                                CowStr::from(language.to_string())
                             }
-                            // The page shows the code, not how the lesson-code bench treats it.
-                            CowStr::from(language.to_string())
-                        }
-                        None => info,
-                    };
+                            None => info,
+                        };
                     out.push(Event::Start(Tag::CodeBlock(CodeBlockKind::Fenced(info))));
                     continue;
                 };
@@ -381,16 +381,31 @@ mod tests {
                 wrong: None
             }
         );
-        assert_eq!(mark("python continues wrong=AttributeError").unwrap().wrong.as_deref(), Some("AttributeError"));
+        assert_eq!(
+            mark("python continues wrong=AttributeError").unwrap().wrong.as_deref(),
+            Some("AttributeError")
+        );
         assert_eq!(mark("python sketch").unwrap().kind, CodeKind::Sketch);
         assert_eq!(mark("python ros2").unwrap().kind, CodeKind::Ros2);
-        for bad in ["python", "python rodar", "python sketch wrong=X", "python continues file=a.py", "python run file=robo", "python run x=1"] {
+        for bad in [
+            "python",
+            "python rodar",
+            "python sketch wrong=X",
+            "python continues file=a.py",
+            "python run file=robo",
+            "python run x=1",
+        ] {
             assert!(mark(bad).is_err(), "{bad}");
         }
         let r = render("```python run\nx = 1\n```\n\n```python continues wrong=ValueError\ny = x\n```\n").unwrap();
         assert!(r.html.contains(r#"<code class="language-python">y = x"#), "{}", r.html);
-        let e = render("```python sketch\nx = 1\n```\n\n```python continues\ny = x\n```\n").err().unwrap();
-        assert!(e.message.contains("python run antes"), "a continues needs a run before it: {e:?}");
+        let e = render("```python sketch\nx = 1\n```\n\n```python continues\ny = x\n```\n")
+            .err()
+            .unwrap();
+        assert!(
+            e.message.contains("python run antes"),
+            "a continues needs a run before it: {e:?}"
+        );
         let e = render("texto\n\n```python\nx = 1\n```\n").err().unwrap();
         assert_eq!(e.offset, 7, "points at the fence: {e:?}");
         assert!(e.message.contains("sem marca"), "{e:?}");
@@ -401,11 +416,17 @@ mod tests {
     fn widgets_need_a_key_of_their_own() {
         let e = render("```stepper\nenv = \"CartPole-v1\"\n```\n").err().unwrap();
         assert!(e.message.contains("falta key"), "{e:?}");
-        let e = render("```stepper\nkey = \"Passo 1\"\nenv = \"CartPole-v1\"\n```\n").err().unwrap();
+        let e = render("```stepper\nkey = \"Passo 1\"\nenv = \"CartPole-v1\"\n```\n")
+            .err()
+            .unwrap();
         assert!(e.message.contains("minúsculas"), "{e:?}");
         let md = "```stepper\nkey = \"a\"\nenv = \"CartPole-v1\"\n```\n\n```curves\nkey = \"a\"\n```\n";
         let e = render(md).err().unwrap();
-        assert_eq!(md[..e.offset].matches('\n').count() + 1, 7, "the second key's line: {e:?}");
+        assert_eq!(
+            md[..e.offset].matches('\n').count() + 1,
+            7,
+            "the second key's line: {e:?}"
+        );
         assert!(e.message.contains("stepper"), "names the widget that has it: {e:?}");
         let r = render("```curves\nkey = \"curvas\"\n```\n").unwrap();
         assert_eq!(r.widgets[0].id, "01-teste/curvas");

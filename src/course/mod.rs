@@ -312,7 +312,9 @@ mod tests {
 
     #[test]
     fn playground_defaults() {
-        let l = lesson(&format!("{FRONT}```playground\nkey = \"p\"\nenv = \"CartPole-v1\"\n```\n"));
+        let l = lesson(&format!(
+            "{FRONT}```playground\nkey = \"p\"\nenv = \"CartPole-v1\"\n```\n"
+        ));
         let Widget::Playground(p) = &l.widgets[0].widget else {
             panic!("{:?}", l.widgets)
         };
@@ -325,7 +327,11 @@ mod tests {
             "{}",
             l.html
         );
-        assert!(l.html.contains(r#"data-total-timesteps="100000""#), "the server's default: {}", l.html);
+        assert!(
+            l.html.contains(r#"data-total-timesteps="100000""#),
+            "the server's default: {}",
+            l.html
+        );
     }
 
     #[test]

@@ -41,7 +41,7 @@ impl Default for Limits {
 pub enum PoolError {
     #[error("total_timesteps = {asked} passa do limite deste servidor: no máximo {limit} passos por treino")]
     TooManyTimesteps { asked: u64, limit: u64 },
-    #[error("{owner} já tem {active} treinos na fila ou rodando; o limite é {limit}. Pare um antes de começar outro")]
+    #[error("{owner} já tem {active} treinos na fila ou rodando; o limite é {limit}. Espere um terminar, ou pare um (na página Treinos), e tente de novo")]
     OwnerLimit { owner: String, active: usize, limit: usize },
     #[error("a fila está cheia ({0} treinos esperando); tente de novo daqui a pouco")]
     QueueFull(usize),

@@ -216,9 +216,17 @@ mod tests {
         assert_eq!(a.trajectories.len(), 2);
         let t = &a.trajectories[0];
         assert_eq!(t.states.len(), a.episode_lengths[0] as usize + 1);
-        assert_eq!((t.actions.len(), t.rewards.len()), (t.states.len() - 1, t.states.len() - 1));
+        assert_eq!(
+            (t.actions.len(), t.rewards.len()),
+            (t.states.len() - 1, t.states.len() - 1)
+        );
         assert!((t.rewards.iter().sum::<f64>() - t.ep_return).abs() < 1e-9);
-        assert!(t.end_reason.as_deref().is_some_and(|r| r.contains("haste") || r.contains("carrinho")), "{t:?}");
+        assert!(
+            t.end_reason
+                .as_deref()
+                .is_some_and(|r| r.contains("haste") || r.contains("carrinho")),
+            "{t:?}"
+        );
         assert_eq!(a.success_rate, None);
     }
 }

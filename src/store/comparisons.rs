@@ -65,7 +65,13 @@ impl Store {
     }
 
     /// `owner`'s comparisons from `widget`, newest first, at most `limit`, older than `before` when set.
-    pub fn list_comparisons(&self, owner: &str, widget: &str, before: Option<i64>, limit: usize) -> Result<Vec<Comparison>> {
+    pub fn list_comparisons(
+        &self,
+        owner: &str,
+        widget: &str,
+        before: Option<i64>,
+        limit: usize,
+    ) -> Result<Vec<Comparison>> {
         let mut stmt = self.conn.prepare_cached(&format!(
             "SELECT {COLUMNS} FROM comparisons WHERE owner = ?1 AND widget = ?2 AND (?3 IS NULL OR id < ?3)
              ORDER BY id DESC LIMIT ?4"

@@ -145,7 +145,13 @@ impl Store {
 
     /// The evaluations `owner` asked for from `widget` (on their own jobs), newest first, at most
     /// `limit`, older than `before` when set.
-    pub fn widget_evaluations(&self, owner: &str, widget: &str, before: Option<i64>, limit: usize) -> Result<Vec<Evaluation>> {
+    pub fn widget_evaluations(
+        &self,
+        owner: &str,
+        widget: &str,
+        before: Option<i64>,
+        limit: usize,
+    ) -> Result<Vec<Evaluation>> {
         let columns = EVAL_COLUMNS
             .split(", ")
             .map(|c| format!("e.{c}"))

@@ -48,7 +48,9 @@ impl FromSql for RunState {
             "pending" => Ok(RunState::Pending),
             "started" => Ok(RunState::Started),
             "cancelled" => Ok(RunState::Cancelled),
-            other => Err(FromSqlError::Other(format!("estado de execução desconhecido '{other}'").into())),
+            other => Err(FromSqlError::Other(
+                format!("estado de execução desconhecido '{other}'").into(),
+            )),
         }
     }
 }
@@ -70,11 +72,10 @@ pub struct NewExperiment {
 }
 
 /// One value of an experiment and its job.
-#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ExperimentRun {
     /// 0-based, in the experiment's order of values.
     pub position: u32,
-    #[schema(value_type = Object)]
     pub value: Value,
     pub state: RunState,
     /// Set once started; `null` again if the job was deleted.
@@ -137,7 +138,15 @@ impl Store {
         let id: i64 = tx.query_row(
             "INSERT INTO experiments (owner, widget, env_id, preset, parameter, total_timesteps, created_ms)
              VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7) RETURNING id",
-            params![new.owner, new.widget, new.env_id, new.preset, new.parameter, total, now_ms()],
+            params![
+                new.owner,
+                new.widget,
+                new.env_id,
+                new.preset,
+                new.parameter,
+                total,
+                now_ms()
+            ],
             |r| r.get(0),
         )?;
         for (position, value) in values.iter().enumerate() {
@@ -154,15 +163,17 @@ impl Store {
     pub fn get_experiment(&self, id: i64) -> Result<Experiment> {
         let mut experiment = self
             .conn
-            .query_row(&format!("SELECT {COLUMNS} FROM experiments WHERE id = ?1"), [id], from_row)
+            .query_row(
+                &format!("SELECT {COLUMNS} FROM experiments WHERE id = ?1"),
+                [id],
+                from_row,
+            )
             .optional()?
             .ok_or(StoreError::ExperimentNotFound(id))?;
         let mut stmt = self.conn.prepare_cached(
             "SELECT position, value, state, job_id, error FROM experiment_runs WHERE experiment_id = ?1 ORDER BY position",
         )?;
-        experiment.runs = stmt
-            .query_map([id], run_from_row)?
-            .collect::<rusqlite::Result<_>>()?;
+        experiment.runs = stmt.query_map([id], run_from_row)?.collect::<rusqlite::Result<_>>()?;
         Ok(experiment)
     }
 
@@ -258,7 +269,9 @@ impl Store {
             let mut stmt = tx.prepare(
                 "SELECT job_id FROM experiment_runs WHERE experiment_id = ?1 AND job_id IS NOT NULL ORDER BY position",
             )?;
-            let jobs = stmt.query_map([experiment_id], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?;
+            let jobs = stmt
+                .query_map([experiment_id], |r| r.get(0))?
+                .collect::<rusqlite::Result<_>>()?;
             jobs
         };
         tx.commit()?;
@@ -290,7 +303,10 @@ mod tests {
         let b = store.create_experiment(&new("ana", "06/lr")).unwrap();
         store.create_experiment(&new("bia", "06/lr")).unwrap();
         assert_eq!(a.runs.len(), 2);
-        assert!(a.runs.iter().all(|r| r.state == RunState::Pending && r.job_id.is_none()));
+        assert!(a
+            .runs
+            .iter()
+            .all(|r| r.state == RunState::Pending && r.job_id.is_none()));
         let order: Vec<(i64, u32)> = store
             .pending_runs("ana")
             .unwrap()
@@ -311,14 +327,20 @@ mod tests {
             })
             .unwrap();
         assert!(store.start_run(a.id, 0, job.id).unwrap());
-        assert!(!store.start_run(a.id, 0, job.id).unwrap(), "a started run does not start twice");
+        assert!(
+            !store.start_run(a.id, 0, job.id).unwrap(),
+            "a started run does not start twice"
+        );
         assert_eq!(store.cancel_pending_runs(a.id).unwrap(), [job.id]);
         let a = store.get_experiment(a.id).unwrap();
         assert_eq!(
             a.runs.iter().map(|r| r.state).collect::<Vec<_>>(),
             [RunState::Started, RunState::Cancelled]
         );
-        assert!(!store.start_run(a.id, 1, job.id).unwrap(), "a cancelled run stays cancelled");
+        assert!(
+            !store.start_run(a.id, 1, job.id).unwrap(),
+            "a cancelled run stays cancelled"
+        );
         let listed: Vec<i64> = store
             .list_experiments("ana", Some("06/lr"), None, 10)
             .unwrap()
@@ -326,13 +348,23 @@ mod tests {
             .map(|x| x.id)
             .collect();
         assert_eq!(listed, [b.id, a.id], "newest first");
-        assert_eq!(store.list_experiments("ana", Some("06/lr"), Some(b.id), 10).unwrap()[0].id, a.id);
+        assert_eq!(
+            store.list_experiments("ana", Some("06/lr"), Some(b.id), 10).unwrap()[0].id,
+            a.id
+        );
         store.delete_job(job.id).unwrap_err(); // still queued
         store
             .set_status(job.id, crate::store::JobStatus::Stopped, None)
             .unwrap();
         store.delete_job(job.id).unwrap();
-        assert_eq!(store.get_experiment(a.id).unwrap().runs[0].job_id, None, "a deleted job leaves its run");
-        assert!(matches!(store.get_experiment(999), Err(StoreError::ExperimentNotFound(999))));
+        assert_eq!(
+            store.get_experiment(a.id).unwrap().runs[0].job_id,
+            None,
+            "a deleted job leaves its run"
+        );
+        assert!(matches!(
+            store.get_experiment(999),
+            Err(StoreError::ExperimentNotFound(999))
+        ));
     }
 }

@@ -302,7 +302,14 @@ impl Store {
         ))?;
         let jobs = stmt
             .query_map(
-                params![filter.owner, filter.widget, filter.env_id, statuses, filter.before, limit],
+                params![
+                    filter.owner,
+                    filter.widget,
+                    filter.env_id,
+                    statuses,
+                    filter.before,
+                    limit
+                ],
                 job_from_row,
             )?
             .collect::<rusqlite::Result<_>>()?;

@@ -197,7 +197,10 @@ mod tests {
                 |r| r.get(0),
             )
             .unwrap();
-        assert_eq!(tables, 9, "V1's five tables, V2's lesson_visits, V3's comparisons and experiments");
+        assert_eq!(
+            tables, 9,
+            "V1's five tables, V2's lesson_visits, V3's comparisons and experiments"
+        );
     }
 
     #[test]

@@ -56,15 +56,15 @@ use std::time::Duration;
 
 use rusqlite::{Connection, Transaction, TransactionBehavior};
 
-pub use error::{Result, StoreError};
 pub use comparisons::{Comparison, NewComparison};
+pub use error::{Result, StoreError};
 pub use evaluations::{Evaluation, NewEvaluation};
 pub use experiments::{Experiment, ExperimentRun, NewExperiment, RunState};
 pub use files::{FileKind, FileRow, OrphanFile, Orphans};
 pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus};
-pub use progress::{Visit, WidgetEvidence};
 pub use metrics::{Episode, EpisodeRow, NewProgress, ProgressRow, Truncated};
 pub use migrations::SCHEMA_VERSION;
+pub use progress::{Visit, WidgetEvidence};
 
 /// The data dir used when none is given.
 pub const DEFAULT_DATA_DIR: &str = "data";

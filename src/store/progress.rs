@@ -66,7 +66,9 @@ impl Store {
     pub fn widget_evidence(&self, owner: &str) -> Result<WidgetEvidence> {
         let set = |sql: &str| -> Result<HashSet<String>> {
             let mut stmt = self.conn.prepare_cached(sql)?;
-            let rows = stmt.query_map([owner], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?;
+            let rows = stmt
+                .query_map([owner], |r| r.get(0))?
+                .collect::<rusqlite::Result<_>>()?;
             Ok(rows)
         };
         Ok(WidgetEvidence {

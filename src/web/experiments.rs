@@ -11,6 +11,7 @@
 use std::sync::Arc;
 
 use serde_json::Map;
+use tokio::sync::broadcast::error::RecvError;
 use tokio::sync::Mutex;
 
 use crate::jobs::PoolError;
@@ -41,14 +42,9 @@ impl Experiments {
         tokio::spawn(async move {
             let wake = async {
                 service.start_all_pending().await;
-                loop {
-                    match ended.recv().await {
-                        // Missed some: a pass over everyone covers them.
-                        Ok(_) | Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => {
-                            service.start_all_pending().await
-                        }
-                        Err(tokio::sync::broadcast::error::RecvError::Closed) => break,
-                    }
+                // Missed some (lagged): a pass over everyone covers them too.
+                while let Ok(_) | Err(RecvError::Lagged(_)) = ended.recv().await {
+                    service.start_all_pending().await;
                 }
             };
             tokio::select! {

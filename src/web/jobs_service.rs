@@ -18,7 +18,6 @@ use crate::rl::ppo::{preset, Preset};
 use crate::store::{Job, JobStatus, NewJob, Store, StoreError};
 use crate::web::error::ApiError;
 
-
 /// A training job to create, as its owner asked for it (every field but `env` optional).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct JobRequest {
@@ -109,20 +108,7 @@ impl JobsService {
         }
         config.validate()?;
         let total_timesteps = request.total_timesteps.unwrap_or(DEFAULT_TIMESTEPS);
-        if total_timesteps == 0 {
-            return Err(
-                ApiError::unprocessable("invalid_total_timesteps", "total_timesteps precisa ser pelo menos 1")
-                    .with_field("total_timesteps"),
-            );
-        }
-        let limit = self.pool.limits().max_timesteps;
-        if total_timesteps > limit {
-            return Err(PoolError::TooManyTimesteps {
-                asked: total_timesteps,
-                limit,
-            }
-            .into());
-        }
+        self.check_total_timesteps(total_timesteps)?;
         let new = NewJob {
             owner: request.owner.clone(),
             env_id: request.env.clone(),
@@ -151,6 +137,25 @@ impl JobsService {
             return Err(e.into());
         }
         Ok(row)
+    }
+
+    /// A job's `total_timesteps`, if at least 1 and within the server's limit.
+    pub fn check_total_timesteps(&self, total_timesteps: u64) -> Result<(), ApiError> {
+        if total_timesteps == 0 {
+            return Err(
+                ApiError::unprocessable("invalid_total_timesteps", "total_timesteps precisa ser pelo menos 1")
+                    .with_field("total_timesteps"),
+            );
+        }
+        let limit = self.pool.limits().max_timesteps;
+        if total_timesteps > limit {
+            return Err(PoolError::TooManyTimesteps {
+                asked: total_timesteps,
+                limit,
+            }
+            .into());
+        }
+        Ok(())
     }
 
     /// A sender for a new job's lasting events.

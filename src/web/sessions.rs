@@ -171,7 +171,11 @@ impl Session {
             reward,
             terminated,
             truncated,
-            end_reason: if terminated || truncated { self.env.end_reason() } else { None },
+            end_reason: if terminated || truncated {
+                self.env.end_reason()
+            } else {
+                None
+            },
             info: self.info.clone(),
             state,
             ros2,

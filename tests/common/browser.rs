@@ -140,7 +140,12 @@ impl Browser {
 
     /// Waits (20 s at most) until the JS expression is truthy.
     pub async fn wait_for(&self, expr: &str, what: &str) {
-        let deadline = Instant::now() + Duration::from_secs(20);
+        self.wait_within(expr, what, 20).await
+    }
+
+    /// Waits (`secs` at most) until the JS expression is truthy.
+    pub async fn wait_within(&self, expr: &str, what: &str, secs: u64) {
+        let deadline = Instant::now() + Duration::from_secs(secs);
         loop {
             let v = self.eval(expr).await;
             if v.as_bool() == Some(true) || v.as_f64().is_some_and(|x| x != 0.0) {

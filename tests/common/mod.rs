@@ -70,6 +70,18 @@ impl App {
         (r.status().as_u16(), r.json().await.unwrap())
     }
 
+    /// `GET path` as `user` (`X-Reforco-User`).
+    pub async fn get_as(&self, path: &str, user: &str) -> (u16, Value) {
+        let r = self
+            .client
+            .get(format!("{}{path}", self.url))
+            .header("x-reforco-user", user)
+            .send()
+            .await
+            .unwrap();
+        (r.status().as_u16(), r.json().await.unwrap())
+    }
+
     pub async fn get(&self, path: &str) -> (u16, Value) {
         let r = self.client.get(format!("{}{path}", self.url)).send().await.unwrap();
         (r.status().as_u16(), r.json().await.unwrap())

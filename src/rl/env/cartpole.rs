@@ -256,7 +256,12 @@ impl Env for CartPole {
                     [
                         item("x", "posição do carrinho", Some("m"), Reading::Plain),
                         item("ẋ", "velocidade do carrinho", Some("m/s"), Reading::Plain),
-                        item("θ", "ângulo da haste (positivo: inclinada para a direita)", Some("rad"), Reading::Angle),
+                        item(
+                            "θ",
+                            "ângulo da haste (positivo: inclinada para a direita)",
+                            Some("rad"),
+                            Reading::Angle,
+                        ),
                         item("θ̇", "velocidade angular da haste", Some("rad/s"), Reading::Plain),
                     ],
                 ),
@@ -274,7 +279,10 @@ impl Env for CartPole {
                     name: "x_threshold",
                     value: X_THRESHOLD,
                     unit: "m",
-                    label: format!("o episódio termina com o carrinho a mais de {} m do centro", pt(X_THRESHOLD)),
+                    label: format!(
+                        "o episódio termina com o carrinho a mais de {} m do centro",
+                        pt(X_THRESHOLD)
+                    ),
                 },
                 Limit {
                     name: "theta_threshold",

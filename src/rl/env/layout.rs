@@ -145,7 +145,12 @@ fn bounds(space: &Space, index: usize) -> (Option<f64>, Option<f64>) {
 }
 
 /// `(symbol, label, unit, reading)` for [`components`].
-pub fn item(symbol: &str, label: &str, unit: Option<&'static str>, reading: Reading) -> (String, String, Option<&'static str>, Reading) {
+pub fn item(
+    symbol: &str,
+    label: &str,
+    unit: Option<&'static str>,
+    reading: Reading,
+) -> (String, String, Option<&'static str>, Reading) {
     (symbol.to_string(), label.to_string(), unit, reading)
 }
 
@@ -193,11 +198,7 @@ mod tests {
     #[test]
     fn bounds_come_from_the_space_and_unbounded_reads_none() {
         let space = Space::vector_box(vec![-1.0, -f32::MAX, f32::NEG_INFINITY], vec![1.0, f32::MAX, 2.0]);
-        let c = components(
-            &space,
-            0,
-            ["a", "b", "c"].map(|s| item(s, s, None, Reading::Plain)),
-        );
+        let c = components(&space, 0, ["a", "b", "c"].map(|s| item(s, s, None, Reading::Plain)));
         let b: Vec<_> = c.iter().map(|c| (c.low, c.high)).collect();
         assert_eq!(b, [(Some(-1.0), Some(1.0)), (None, None), (None, Some(2.0))]);
         assert_eq!(pt(0.5), "0,5");
@@ -217,7 +218,11 @@ mod tests {
             let n = env.observation_space().flat_dim();
             assert_eq!(indices, (0..n).collect::<Vec<_>>(), "{}", spec.id);
             for c in layout.observation.iter().flat_map(|g| &g.components) {
-                assert!(!c.label.starts_with("componente"), "{}: {c:?} has no label of its own", spec.id);
+                assert!(
+                    !c.label.starts_with("componente"),
+                    "{}: {c:?} has no label of its own",
+                    spec.id
+                );
             }
             match (&layout.action, env.action_space()) {
                 (ActionLayout::Discrete { choices }, Space::Discrete { n }) => assert_eq!(choices.len(), *n),

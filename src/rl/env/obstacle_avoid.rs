@@ -64,8 +64,8 @@
 use rand::Rng;
 use serde_json::{json, Map, Value};
 
-use super::layout::{components, item, pt, EnvLayout, Group, Limit, Reading, View};
-use super::reach_goal::{egocentric_goal, robot_actions, robot_limits, ARENA, DT, GOAL_RADIUS, MAX_ANGULAR, MAX_LINEAR};
+use super::layout::{components, item, pt, EnvLayout, Group, Limit, Reading};
+use super::reach_goal::{egocentric_goal, robot_layout, ARENA, GOAL_RADIUS, MAX_ANGULAR, MAX_LINEAR};
 use super::{invalid_action, wrap_angle, Env, EnvError, Info, Pose, Transition};
 use crate::rl::rng::{from_entropy, seeded, EnvRng};
 use crate::rl::space::{Action, Space};
@@ -491,8 +491,7 @@ impl Env for ObstacleAvoid {
         );
         // nearness(r) is 1 up to this range.
         let near = NEARNESS_GAIN - NEARNESS_OFFSET;
-        let mut limits = robot_limits();
-        limits.extend([
+        let limits = vec![
             Limit {
                 name: "range_max",
                 value: RANGE_MAX,
@@ -500,61 +499,68 @@ impl Env for ObstacleAvoid {
                 label: format!("alcance do LIDAR: nada até {} m lê {} m", pt(RANGE_MAX), pt(RANGE_MAX)),
             },
             Limit {
+                name: "min_obstacles",
+                value: MIN_OBSTACLES as f64,
+                unit: "",
+                label: format!("cada episódio sorteia de {MIN_OBSTACLES} a {MAX_OBSTACLES} obstáculos"),
+            },
+            Limit {
+                name: "max_obstacles",
+                value: MAX_OBSTACLES as f64,
+                unit: "",
+                label: format!("cada episódio sorteia de {MIN_OBSTACLES} a {MAX_OBSTACLES} obstáculos"),
+            },
+            Limit {
                 name: "robot_radius",
                 value: ROBOT_RADIUS,
                 unit: "m",
                 label: format!("o robô é um disco de {} m de raio", pt(ROBOT_RADIUS)),
             },
-        ]);
-        EnvLayout {
-            observation: vec![
-                Group {
-                    title: format!(
-                        "LIDAR: {n} raios em 360°, como proximidade min(1, {} / (r + {}))",
-                        pt(NEARNESS_GAIN),
-                        pt(NEARNESS_OFFSET)
-                    ),
-                    note: Some(format!(
-                        "r é a distância medida pelo raio, em metros. A proximidade é 1 com um obstáculo a até {} m \
+        ];
+        let observation = vec![
+            Group {
+                title: format!(
+                    "LIDAR: {n} raios em 360°, como proximidade min(1, {} / (r + {}))",
+                    pt(NEARNESS_GAIN),
+                    pt(NEARNESS_OFFSET)
+                ),
+                note: Some(format!(
+                    "r é a distância medida pelo raio, em metros. A proximidade é 1 com um obstáculo a até {} m \
                          do centro do robô ({} m da borda) e cai para {} quando nada aparece até {} m. O raio 0 \
                          aponta para trás, o raio {} para a frente, no sentido anti-horário.",
-                        pt(near),
-                        pt(near - ROBOT_RADIUS),
-                        pt((nearness(RANGE_MAX) * 1000.0).round() / 1000.0),
-                        pt(RANGE_MAX),
-                        n / 2
-                    )),
-                    components: rays,
-                },
-                egocentric_goal(space, n),
-                Group {
-                    title: "Última ação aplicada (0 depois do reset)".into(),
-                    note: None,
-                    components: components(
-                        space,
-                        n + 3,
-                        [
-                            item(
-                                &format!("v/{}", pt(MAX_LINEAR)),
-                                &format!("velocidade linear ÷ {} m/s", pt(MAX_LINEAR)),
-                                None,
-                                Reading::Plain,
-                            ),
-                            item(
-                                &format!("ω/{}", pt(MAX_ANGULAR)),
-                                &format!("velocidade angular ÷ {} rad/s", pt(MAX_ANGULAR)),
-                                None,
-                                Reading::Plain,
-                            ),
-                        ],
-                    ),
-                },
-            ],
-            action: robot_actions(&self.action_space),
-            dt: DT,
-            view: View::Robot,
-            limits,
-        }
+                    pt(near),
+                    pt(near - ROBOT_RADIUS),
+                    pt((nearness(RANGE_MAX) * 1000.0).round() / 1000.0),
+                    pt(RANGE_MAX),
+                    n / 2
+                )),
+                components: rays,
+            },
+            egocentric_goal(space, n),
+            Group {
+                title: "Última ação aplicada (0 depois do reset)".into(),
+                note: None,
+                components: components(
+                    space,
+                    n + 3,
+                    [
+                        item(
+                            &format!("v/{}", pt(MAX_LINEAR)),
+                            &format!("velocidade linear ÷ {} m/s", pt(MAX_LINEAR)),
+                            None,
+                            Reading::Plain,
+                        ),
+                        item(
+                            &format!("ω/{}", pt(MAX_ANGULAR)),
+                            &format!("velocidade angular ÷ {} rad/s", pt(MAX_ANGULAR)),
+                            None,
+                            Reading::Plain,
+                        ),
+                    ],
+                ),
+            },
+        ];
+        robot_layout(observation, &self.action_space, limits)
     }
 
     fn end_reason(&self) -> Option<String> {

@@ -94,7 +94,7 @@
 use rand::Rng;
 use serde_json::{json, Map, Value};
 
-use super::layout::{components, item, pt, Applied, ActionLayout, EnvLayout, Group, Limit, Reading, View};
+use super::layout::{components, item, pt, ActionLayout, Applied, EnvLayout, Group, Limit, Reading, View};
 use super::{invalid_action, Env, EnvError, Info, Transition};
 use crate::rl::rng::{from_entropy, seeded, EnvRng};
 use crate::rl::space::{Action, Space};
@@ -193,9 +193,8 @@ pub fn proportional_action(pose: Pose, goal: [f64; 2], allow_reverse: bool) -> [
     }
 }
 
-/// The robot's action layout, shared by every env that drives it: `a0` the linear speed, `a1` the
-/// angular speed, each in [-1, 1].
-pub(super) fn robot_actions(space: &Space) -> ActionLayout {
+/// The robot's action layout: `a0` the linear speed, `a1` the angular speed, each in [-1, 1].
+fn robot_actions(space: &Space) -> ActionLayout {
     let mut c = components(
         space,
         0,
@@ -219,8 +218,22 @@ pub(super) fn robot_actions(space: &Space) -> ActionLayout {
     ActionLayout::Box { components: c }
 }
 
+/// The layout of an env that drives the robot: `observation` over its action space, its pace and
+/// its limits (the robot's, then `extra`).
+pub(super) fn robot_layout(observation: Vec<Group>, actions: &Space, extra: Vec<Limit>) -> EnvLayout {
+    let mut limits = robot_limits();
+    limits.extend(extra);
+    EnvLayout {
+        observation,
+        action: robot_actions(actions),
+        dt: DT,
+        view: View::Robot,
+        limits,
+    }
+}
+
 /// The limits every robot env quotes.
-pub(super) fn robot_limits() -> Vec<Limit> {
+fn robot_limits() -> Vec<Limit> {
     vec![
         Limit {
             name: "arena",
@@ -270,7 +283,12 @@ pub(super) fn egocentric_goal(space: &Space, first: usize) -> Group {
                     Reading::Plain,
                 ),
                 item("cos e", "cosseno do erro de direção e", None, Reading::Plain),
-                item("sin e", "seno do erro de direção e (positivo: objetivo à esquerda)", None, Reading::Plain),
+                item(
+                    "sin e",
+                    "seno do erro de direção e (positivo: objetivo à esquerda)",
+                    None,
+                    Reading::Plain,
+                ),
             ],
         ),
     }
@@ -492,39 +510,34 @@ impl Env for ReachGoalV0 {
 
     fn layout(&self) -> EnvLayout {
         let space = &self.observation_space;
-        EnvLayout {
-            observation: vec![
-                Group {
-                    title: "Robô, no referencial do mundo".into(),
-                    note: None,
-                    components: components(
-                        space,
-                        0,
-                        [
-                            item("x", "posição x do robô", Some("m"), Reading::Plain),
-                            item("y", "posição y do robô", Some("m"), Reading::Plain),
-                            item("θ", "direção do robô (0: olhando para +x)", Some("rad"), Reading::Angle),
-                        ],
-                    ),
-                },
-                Group {
-                    title: "Objetivo, no referencial do mundo".into(),
-                    note: None,
-                    components: components(
-                        space,
-                        3,
-                        [
-                            item("gx", "posição x do objetivo", Some("m"), Reading::Plain),
-                            item("gy", "posição y do objetivo", Some("m"), Reading::Plain),
-                        ],
-                    ),
-                },
-            ],
-            action: robot_actions(&self.core.action_space),
-            dt: DT,
-            view: View::Robot,
-            limits: robot_limits(),
-        }
+        let observation = vec![
+            Group {
+                title: "Robô, no referencial do mundo".into(),
+                note: None,
+                components: components(
+                    space,
+                    0,
+                    [
+                        item("x", "posição x do robô", Some("m"), Reading::Plain),
+                        item("y", "posição y do robô", Some("m"), Reading::Plain),
+                        item("θ", "direção do robô (0: olhando para +x)", Some("rad"), Reading::Angle),
+                    ],
+                ),
+            },
+            Group {
+                title: "Objetivo, no referencial do mundo".into(),
+                note: None,
+                components: components(
+                    space,
+                    3,
+                    [
+                        item("gx", "posição x do objetivo", Some("m"), Reading::Plain),
+                        item("gy", "posição y do objetivo", Some("m"), Reading::Plain),
+                    ],
+                ),
+            },
+        ];
+        robot_layout(observation, &self.core.action_space, Vec::new())
     }
 
     fn end_reason(&self) -> Option<String> {
@@ -622,13 +635,11 @@ impl Env for ReachGoalV1 {
     }
 
     fn layout(&self) -> EnvLayout {
-        EnvLayout {
-            observation: vec![egocentric_goal(&self.observation_space, 0)],
-            action: robot_actions(&self.core.action_space),
-            dt: DT,
-            view: View::Robot,
-            limits: robot_limits(),
-        }
+        robot_layout(
+            vec![egocentric_goal(&self.observation_space, 0)],
+            &self.core.action_space,
+            Vec::new(),
+        )
     }
 
     fn end_reason(&self) -> Option<String> {

@@ -115,9 +115,19 @@ mod tests {
     /// The descriptions are prose a student reads: every number they quote is the env's own.
     #[test]
     fn descriptions_quote_the_constants() {
-        let text = |id: &str| spec(id).unwrap().description.split_whitespace().collect::<Vec<_>>().join(" ");
+        let text = |id: &str| {
+            spec(id)
+                .unwrap()
+                .description
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
         let quotes = [
-            ("CartPole-v1", format!("até {} passos", spec("CartPole-v1").unwrap().max_episode_steps)),
+            (
+                "CartPole-v1",
+                format!("até {} passos", spec("CartPole-v1").unwrap().max_episode_steps),
+            ),
             ("ReachGoal-v0", format!("a menos de {} m", pt(rg::GOAL_RADIUS))),
             ("ReachGoal-v0", format!("até {} passos", rg::MAX_EPISODE_STEPS)),
             (
@@ -129,7 +139,11 @@ mod tests {
             ("ObstacleAvoid-v0", format!("até {} passos", oa::MAX_EPISODE_STEPS)),
         ];
         for (id, quote) in quotes {
-            assert!(text(id).contains(&quote), "{id}'s description should say \"{quote}\": {}", text(id));
+            assert!(
+                text(id).contains(&quote),
+                "{id}'s description should say \"{quote}\": {}",
+                text(id)
+            );
         }
     }
 }

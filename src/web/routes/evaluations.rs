@@ -15,8 +15,8 @@ use crate::jobs::evaluation::{compare_policies, ComparedPolicy};
 use crate::jobs::{evaluate_with_baseline, EvalRequest};
 use crate::rl::baselines::{baseline, baselines_for};
 use crate::rl::checkpoint::load_model;
-use crate::rl::env::DT;
 use crate::rl::env::MakeOptions;
+use crate::rl::env::DT;
 use crate::rl::eval::{evaluate_policy, Agent, PolicyAgent};
 use crate::store::{self, Evaluation, NewComparison, NewEvaluation};
 use crate::web::error::{ApiError, ErrorBody};
@@ -198,11 +198,23 @@ pub struct EpisodeView {
     pub deterministic: bool,
     /// Steps played.
     pub length: usize,
-    /// `seed`, `return`, `success`, `states` (the env's `render_state` after reset and after every step),
-    /// `actions` and `rewards` (one per step), and `end_reason` (in Portuguese).
-    #[serde(flatten)]
-    #[schema(value_type = Object)]
-    pub trajectory: serde_json::Value,
+    /// The reset seed.
+    pub seed: u64,
+    /// The sum of the rewards.
+    #[serde(rename = "return")]
+    pub ep_return: f64,
+    /// Whether it reached the goal, where the env has one.
+    pub success: Option<bool>,
+    /// The env's `render_state` after reset and after every step (`length + 1` of them).
+    #[schema(value_type = Vec<Object>)]
+    pub states: Vec<serde_json::Value>,
+    /// Each step's action: an integer (`Discrete`) or an array of numbers (`Box`).
+    #[schema(value_type = Vec<serde_json::Value>)]
+    pub actions: Vec<crate::rl::space::OwnedAction>,
+    /// Each step's reward.
+    pub rewards: Vec<f64>,
+    /// Why the episode ended, in Portuguese.
+    pub end_reason: Option<String>,
 }
 
 /// Play an episode of a job's policy
@@ -240,14 +252,24 @@ async fn episode(
     })
     .await
     .map_err(ApiError::internal)??;
-    let trajectory = played.trajectories.into_iter().next().ok_or_else(|| ApiError::internal("no trajectory"))?;
+    let t = played
+        .trajectories
+        .into_iter()
+        .next()
+        .ok_or_else(|| ApiError::internal("no trajectory"))?;
     Ok(axum::Json(EpisodeView {
         job_id: id,
         env_id: job.env_id,
         num_timesteps,
         deterministic,
-        length: trajectory.rewards.len(),
-        trajectory: serde_json::to_value(&trajectory).map_err(ApiError::internal)?,
+        length: t.rewards.len(),
+        seed: t.seed,
+        ep_return: t.ep_return,
+        success: t.success,
+        states: t.states,
+        actions: t.actions,
+        rewards: t.rewards,
+        end_reason: t.end_reason,
     })
     .into_response())
 }
@@ -282,9 +304,7 @@ async fn widget_evaluations(
     Query(q): Query<RecordsQuery>,
 ) -> Result<Response, ApiError> {
     let owner = owner(&headers)?;
-    let widget = q.widget.clone().ok_or_else(|| {
-        ApiError::bad_request("invalid_query", "falta widget, o id do widget (<lição>/<key>)").with_field("widget")
-    })?;
+    let widget = q.required_widget()?;
     let limit = q.limit();
     let evaluations = state
         .jobs
@@ -516,9 +536,7 @@ async fn comparisons(
     Query(q): Query<RecordsQuery>,
 ) -> Result<Response, ApiError> {
     let owner = owner(&headers)?;
-    let widget = q.widget.clone().ok_or_else(|| {
-        ApiError::bad_request("invalid_query", "falta widget, o id do widget (<lição>/<key>)").with_field("widget")
-    })?;
+    let widget = q.required_widget()?;
     let limit = q.limit();
     let rows = state
         .jobs

@@ -14,7 +14,6 @@ use serde_json::Value;
 use super::jobs::{live_view, owner, JobView};
 use super::{next_before, RecordsQuery};
 use crate::course::{widget::EnvId, Widget};
-use crate::jobs::PoolError;
 use crate::rl::ppo::Preset;
 use crate::store::{self, NewExperiment, RunState};
 use crate::web::error::{ApiError, ErrorBody};
@@ -45,8 +44,7 @@ pub struct CreateExperiment {
     pub preset: Option<String>,
     /// Without `widget`: the hyperparameter that changes, by its SB3 name (`n_envs` too).
     pub parameter: Option<String>,
-    /// Without `widget`: its values, 2 to 4, one job each.
-    #[schema(value_type = Option<Vec<Object>>)]
+    /// Without `widget`: its values, 2 to 4, one job each (a number, or a schedule `{"linear": v}`).
     pub values: Option<Vec<Value>>,
     /// Without `widget`: steps of each job (default 100000).
     pub total_timesteps: Option<u64>,
@@ -57,7 +55,7 @@ pub struct CreateExperiment {
 pub struct RunView {
     /// 0-based, in the order of the values.
     pub position: u32,
-    #[schema(value_type = Object)]
+    /// The hyperparameter's value: a number, or a schedule `{"linear": v}`.
     pub value: Value,
     /// `pending` (waits until the owner has room for another job), `started` or `cancelled`.
     pub state: RunState,
@@ -104,9 +102,11 @@ fn experiment_view(state: &AppState, x: store::Experiment, jobs: Vec<Option<stor
     let active = runs
         .iter()
         .any(|r| r.state == RunState::Pending || r.job.as_ref().is_some_and(|j| j.job.status.is_active()));
-    let finished = runs
-        .iter()
-        .all(|r| r.job.as_ref().is_some_and(|j| j.job.status == store::JobStatus::Finished));
+    let finished = runs.iter().all(|r| {
+        r.job
+            .as_ref()
+            .is_some_and(|j| j.job.status == store::JobStatus::Finished)
+    });
     ExperimentView {
         id: x.id,
         owner: x.owner,
@@ -140,7 +140,10 @@ async fn views(state: &AppState, experiments: Vec<store::Experiment>) -> Result<
                 .collect::<store::Result<Vec<_>>>()
         })
         .await?;
-    Ok(read.into_iter().map(|(x, jobs)| experiment_view(state, x, jobs)).collect())
+    Ok(read
+        .into_iter()
+        .map(|(x, jobs)| experiment_view(state, x, jobs))
+        .collect())
 }
 
 async fn one(state: &AppState, x: store::Experiment) -> Result<ExperimentView, ApiError> {
@@ -176,7 +179,8 @@ async fn create(
     Json(req): Json<CreateExperiment>,
 ) -> Result<Response, ApiError> {
     let owner = owner(&headers)?;
-    let invalid = |field: &str, message: String| ApiError::unprocessable("invalid_experiment", message).with_field(field);
+    let invalid =
+        |field: &str, message: String| ApiError::unprocessable("invalid_experiment", message).with_field(field);
     let (widget, experiment) = match req.widget {
         Some(id) => {
             let w = lesson_widget(&state.course, &id, WidgetUse::Experiment)?;
@@ -215,27 +219,17 @@ async fn create(
             let values = req
                 .values
                 .ok_or_else(|| invalid("values", "faltam values, os valores de parameter".into()))?;
-            let total = match req.total_timesteps {
-                Some(n) => Some(NonZeroU64::new(n).ok_or_else(|| {
-                    ApiError::unprocessable("invalid_total_timesteps", "total_timesteps precisa ser pelo menos 1")
-                        .with_field("total_timesteps")
-                })?),
-                None => None,
-            };
+            if let Some(n) = req.total_timesteps {
+                state.jobs.check_total_timesteps(n)?;
+            }
+            let total = req.total_timesteps.and_then(NonZeroU64::new);
             let x = crate::course::widget::Experiment::new(env, preset, parameter, values, total)
                 .map_err(|message| invalid("values", message))?;
             (None, x)
         }
     };
     let total_timesteps = experiment.total_timesteps.map_or(DEFAULT_TIMESTEPS, NonZeroU64::get);
-    let limit = state.jobs.pool.limits().max_timesteps;
-    if total_timesteps > limit {
-        return Err(PoolError::TooManyTimesteps {
-            asked: total_timesteps,
-            limit,
-        }
-        .into());
-    }
+    state.jobs.check_total_timesteps(total_timesteps)?;
     let new = NewExperiment {
         owner,
         widget,

@@ -30,6 +30,14 @@ impl RecordsQuery {
     pub fn limit(&self) -> usize {
         self.limit.unwrap_or(20).clamp(1, 100)
     }
+
+    /// `widget`, for the lists that are always one widget's.
+    pub fn required_widget(&self) -> Result<String, crate::web::ApiError> {
+        self.widget.clone().ok_or_else(|| {
+            crate::web::ApiError::bad_request("invalid_query", "falta widget, o id do widget (<lição>/<key>)")
+                .with_field("widget")
+        })
+    }
 }
 
 /// The id after which the next page starts, when this one is full (`next_before` in a list's body).

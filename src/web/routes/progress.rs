@@ -43,7 +43,10 @@ impl Activity {
     fn of(widget: &LessonWidget, evidence: &WidgetEvidence) -> Option<Activity> {
         let (asks, found) = match &widget.widget {
             Widget::Playground(_) => ("um treino concluído", &evidence.finished_jobs),
-            Widget::Experiment(_) => ("um experimento com todos os treinos concluídos", &evidence.finished_experiments),
+            Widget::Experiment(_) => (
+                "um experimento com todos os treinos concluídos",
+                &evidence.finished_experiments,
+            ),
             Widget::Evaluate(_) => ("uma avaliação", &evidence.evaluations),
             Widget::Compare(_) => ("uma comparação", &evidence.comparisons),
             _ => return None,
@@ -74,7 +77,11 @@ pub struct LessonProgress {
 
 impl LessonProgress {
     fn of(lesson: &Lesson, visit: Option<bool>, evidence: &WidgetEvidence) -> LessonProgress {
-        let activities: Vec<Activity> = lesson.widgets.iter().filter_map(|w| Activity::of(w, evidence)).collect();
+        let activities: Vec<Activity> = lesson
+            .widgets
+            .iter()
+            .filter_map(|w| Activity::of(w, evidence))
+            .collect();
         let read = visit == Some(true);
         LessonProgress {
             slug: lesson.slug.clone(),

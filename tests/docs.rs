@@ -1,0 +1,245 @@
+//! Numbers that prose quotes are the code's. Each quote below is written from the constant or
+//! setting it states and must appear, word for word (whitespace aside), in the document that
+//! quotes it: the README, the lessons, the OpenAPI document. A changed default or limit then
+//! fails here, naming the sentence to change, instead of leaving a page that says something else.
+//! The env descriptions are checked beside the registry (`rl::env::registry`), and the pages take
+//! every env's numbers from its served layout (`tests/browser_widgets.rs`), so neither is here.
+
+use reforco::jobs::{Limits, DEFAULT_TIMESTEPS};
+use reforco::web::experiments::MAX_PENDING_RUNS;
+use reforco::web::routes::envs::EnvCatalog;
+use serde_json::Value;
+
+/// `text` with every run of whitespace made one space.
+fn squash(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn read(path: &str) -> String {
+    let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    squash(&std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{path}: {e}")))
+}
+
+/// A number as the Portuguese prose writes it: `0,3`, `5`.
+fn pt(x: f64) -> String {
+    format!("{x}").replace('.', ",")
+}
+
+fn limit(env: &Value, name: &str) -> f64 {
+    env["layout"]["limits"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == name)
+        .unwrap_or_else(|| panic!("{}: no limit {name}", env["id"]))["value"]
+        .as_f64()
+        .unwrap()
+}
+
+#[test]
+fn the_readme_lessons_and_api_docs_quote_the_code() {
+    let limits = Limits::default();
+    let catalog = EnvCatalog::build().unwrap();
+    let env = |id: &str| serde_json::to_value(catalog.get(id).unwrap()).unwrap();
+    let (cartpole, reach, obstacles) = (env("CartPole-v1"), env("ReachGoal-v1"), env("ObstacleAvoid-v0"));
+    let steps = |e: &Value| e["max_episode_steps"].as_u64().unwrap();
+    let rays = obstacles["observation_space"]["shape"][0].as_u64().unwrap() - 5;
+    let openapi = squash(reforco::web::openapi::document());
+
+    let quotes: Vec<(&str, String)> = vec![
+        // The README's settings and errors.
+        (
+            "README.md",
+            format!(
+                "| `--max-timesteps` | `REFORCO_MAX_TIMESTEPS` | `{}` |",
+                limits.max_timesteps
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "| `--max-jobs-per-owner` | `REFORCO_MAX_JOBS_PER_OWNER` | `{}` |",
+                limits.max_active_per_owner
+            ),
+        ),
+        (
+            "README.md",
+            format!("| `--max-queued` | `REFORCO_MAX_QUEUED` | `{}` |", limits.max_queued),
+        ),
+        (
+            "README.md",
+            format!(
+                "`limit_owner_jobs` | the owner already has {} jobs queued or running",
+                limits.max_active_per_owner
+            ),
+        ),
+        (
+            "README.md",
+            format!("`limit_pending_runs` | the owner's experiments already have {MAX_PENDING_RUNS} runs waiting"),
+        ),
+        (
+            "README.md",
+            format!("`queue_full` | {} jobs are already waiting", limits.max_queued),
+        ),
+        (
+            "README.md",
+            format!(
+                "`limit_timesteps` | `total_timesteps` over the server's limit, {}",
+                limits.max_timesteps
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "`total_timesteps` {DEFAULT_TIMESTEPS}, at most {}",
+                limits.max_timesteps
+            ),
+        ),
+        (
+            "README.md",
+            "| `GET` | `/api/jobs` | `{\"jobs\": [...], \"next_before\"}`: the jobs, newest first".into(),
+        ),
+        // The lessons.
+        (
+            "lessons/08-troubleshooting.md",
+            format!(
+                "cada pessoa pode ter até {} treinos na fila ou rodando",
+                limits.max_active_per_owner
+            ),
+        ),
+        (
+            "lessons/00-playground.md",
+            format!("o episódio é cortado em {} passos", steps(&cartpole)),
+        ),
+        (
+            "lessons/02-instalacao-e-primeiro-codigo.md",
+            format!("ou {} passos |", steps(&cartpole)),
+        ),
+        (
+            "lessons/02-instalacao-e-primeiro-codigo.md",
+            format!(
+                "haste inclinada mais de {}°",
+                limit(&cartpole, "theta_threshold").to_degrees().round()
+            ),
+        ),
+        (
+            "lessons/00-playground.md",
+            format!(
+                "a menos de {} m do objetivo (a estrela) em até {} passos",
+                pt(limit(&reach, "goal_radius")),
+                steps(&reach)
+            ),
+        ),
+        (
+            "lessons/03-ambiente-gym-personalizado.md",
+            format!(
+                "limite de {} passos e raio de {} m",
+                steps(&reach),
+                pt(limit(&reach, "goal_radius"))
+            ),
+        ),
+        (
+            "lessons/05-integracao-com-ros-2.md",
+            format!("o LIDAR tem {rays} raios em 360°"),
+        ),
+        (
+            "lessons/05-integracao-com-ros-2.md",
+            format!("`range_max = {}` m", pt(limit(&obstacles, "range_max"))),
+        ),
+        (
+            "lessons/07-mini-projeto-desvio-de-obstaculos.md",
+            format!(
+                "| obstáculos | de {} a {},",
+                limit(&obstacles, "min_obstacles"),
+                limit(&obstacles, "max_obstacles")
+            ),
+        ),
+        (
+            "lessons/07-mini-projeto-desvio-de-obstaculos.md",
+            format!("| LIDAR | {rays} raios em 360°"),
+        ),
+        (
+            "lessons/07-mini-projeto-desvio-de-obstaculos.md",
+            format!("os episódios aqui vão até {} passos", steps(&obstacles)),
+        ),
+    ];
+    let mut missing = Vec::new();
+    for (path, quote) in &quotes {
+        if !read(path).contains(&squash(quote)) {
+            missing.push(format!("{path}: \"{quote}\""));
+        }
+    }
+    // The API's own docs.
+    for quote in [
+        format!("limit, {} by default", limits.max_timesteps),
+        format!("`queue_full` ({} jobs waiting)", limits.max_queued),
+    ] {
+        if !openapi.contains(&quote) {
+            missing.push(format!("the OpenAPI document: \"{quote}\""));
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "prose that no longer says what the code does:\n{}",
+        missing.join("\n")
+    );
+
+    // And nothing says the newest-first list is oldest first.
+    let readme = read("README.md");
+    assert!(
+        !readme.contains("`/api/jobs` | Every job, oldest first"),
+        "the jobs list is newest first"
+    );
+}
+
+/// The pages keep no copy of what an env is: no env id, and none of the numbers the layouts
+/// serve, written in `static/`'s code (comments may name envs, as examples).
+#[test]
+fn static_holds_no_env_layout_or_limit() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("static");
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("js") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            let code = code.trim_start();
+            if code.starts_with('*') || code.starts_with("/*") {
+                continue; // a doc comment
+            }
+            for needle in [
+                "CartPole-v",
+                "ReachGoal-v",
+                "ObstacleAvoid-v",
+                "startsWith('CartPole",
+                "startsWith('ReachGoal",
+                "2.4",
+                "2,4",
+                "12 * Math.PI",
+                "MAX_LINEAR",
+                "MAX_ANGULAR",
+                "÷ 5",
+                "0,5·a0",
+                "1,0·a1",
+                "dt = 0,1",
+            ] {
+                if code.contains(needle) {
+                    found.push(format!(
+                        "{}:{}: {needle}: {}",
+                        path.file_name().unwrap().to_string_lossy(),
+                        n + 1,
+                        line.trim()
+                    ));
+                }
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "static/ keeps its own copy of an env:\n{}",
+        found.join("\n")
+    );
+}
