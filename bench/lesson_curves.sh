@@ -34,12 +34,12 @@ SPECS="$LOGS/specs.jsonl"
 : >"$SPECS"
 
 # run KIND ARGS…: trains with ARGS, logging to $LOGS/KIND.jsonl, and records the command as a
-# student would type it from the repo root.
+# student would type it (the reforco command line; the log and model files are this script's).
 run() {
     local kind=$1
     shift
+    local shown="reforco train $*"
     local args=("$@" --out "$LOGS/$kind.safetensors" --log-json "$LOGS/$kind.jsonl")
-    local shown="./target/release/reforco train ${args[*]}"
     echo "== $kind: $shown" >&2
     rm -f "$LOGS/$kind.jsonl"
     "$REFORCO" train "${args[@]}" >"$LOGS/$kind.out" 2>&1

@@ -39,6 +39,17 @@ function niceTicks(lo, hi, count) {
   return { ticks, lo: start, hi: end, step };
 }
 
+/** `text` in lines of at most `width` characters, broken between words. */
+function wrapWords(text, width) {
+  const lines = [];
+  for (const word of String(text).split(/\s+/)) {
+    const last = lines.length ? lines[lines.length - 1] : null;
+    if (last !== null && (last + ' ' + word).length <= width) lines[lines.length - 1] = `${last} ${word}`;
+    else lines.push(word);
+  }
+  return lines;
+}
+
 /** The index in sorted `xs` nearest to `x`. */
 function nearestIndex(xs, x) {
   let lo = 0;
@@ -359,7 +370,11 @@ export class LineChart {
     if (!ext) {
       this.gSeries.replaceChildren();
       this.gHover.replaceChildren();
-      this.gAxes.innerHTML = `<text class="empty" x="${W / 2}" y="${H / 2}" text-anchor="middle">${escapeXml(this.emptyText)}</text>`;
+      // Wrapped to the chart's width: SVG text does not wrap by itself, and a phone is narrow.
+      const lines = wrapWords(this.emptyText, Math.max(12, Math.floor((W - 24) / 7.5)));
+      const y0 = H / 2 - ((lines.length - 1) * 18) / 2;
+      const spans = lines.map((l, i) => `<tspan x="${W / 2}" y="${y0 + i * 18}">${escapeXml(l)}</tspan>`).join('');
+      this.gAxes.innerHTML = `<text class="empty" text-anchor="middle">${spans}</text>`;
       this.scales = null;
       return;
     }

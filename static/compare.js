@@ -141,8 +141,12 @@ class CompareWidget {
     try {
       const { comparisons } = await api(`/api/comparisons?widget=${encodeURIComponent(this.widget)}&limit=1`);
       if (comparisons.length && this.result.hidden) {
-        this.status.textContent = `A sua última comparação aqui (${fmt.date(comparisons[0].created_ms)}).`;
-        this.show(comparisons[0]);
+        const c = comparisons[0];
+        this.status.textContent = `A sua última comparação aqui (${fmt.date(c.created_ms)}).`;
+        // The trained policy it compared is the one the picker shows.
+        const trained = c.policies.map((p) => /^job:(\d+)$/.exec(p.policy)?.[1]).find(Boolean);
+        if (trained && this.select && [...this.select.options].some((o) => o.value === trained)) this.select.value = trained;
+        this.show(c);
       }
     } catch (error) {
       this.showError(`Não foi possível reencontrar a sua comparação: ${error.message}`);

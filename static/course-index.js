@@ -28,11 +28,13 @@ async function show() {
     const marks = [p.read ? '✓ lida até o fim' : p.opened ? 'aberta, ainda não lida até o fim' : 'não aberta'];
     const done = p.activities.filter((a) => a.done).length;
     if (p.activities.length) {
-      const missing = p.activities.filter((a) => !a.done).map((a) => a.asks);
+      const missing = new Map();
+      for (const a of p.activities.filter((x) => !x.done)) missing.set(a.asks, (missing.get(a.asks) ?? 0) + 1);
+      const list = [...missing].map(([asks, n]) => (n > 1 ? `${n} × ${asks}` : asks)).join('; ');
       marks.push(
         done === p.activities.length
           ? `✓ ${done} de ${p.activities.length} atividades feitas`
-          : `${done} de ${p.activities.length} atividades feitas (falta: ${[...new Set(missing)].join('; ')})`,
+          : `${done} de ${p.activities.length} atividades feitas (falta: ${list})`,
       );
     }
     item.dataset.done = String(p.done);

@@ -77,7 +77,7 @@ function card(c, i, info) {
     el('p', { class: 'curve-verdict' }, el('span', { class: 'muted', text: 'Leitura do módulo: ' }), el('strong', { text: reading.verdict })),
     reading.note ? el('p', { class: 'curve-note', text: reading.note }) : null,
     el('p', { class: 'curve-explanation', text: c.explanation_pt }),
-    el('p', { class: 'curve-command-label', text: 'Para reproduzir:' }),
+    el('p', { class: 'curve-command-label', text: 'Para reproduzir, com a linha de comando do Reforço (README, “Command line”):' }),
     el('pre', { class: 'curve-command' }, el('code', {}, commandParts(c.command))),
   );
   return box;

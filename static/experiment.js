@@ -302,7 +302,11 @@ class Experiment {
     this.stopButton.disabled = !active;
     // Again, as a new experiment, once this one has ended (or been stopped): it stays in Treinos.
     this.newButton.hidden = !record || active;
-    const empty = record ? 'Os pontos chegam a cada atualização.' : 'Aperte Rodar experimento.';
+    const empty = !record
+      ? 'Aperte Rodar experimento.'
+      : active
+        ? 'Os pontos chegam a cada atualização.'
+        : 'Os treinos pararam antes da primeira atualização: ainda não há pontos.';
     if (this.chart.emptyText !== empty) {
       this.chart.emptyText = empty;
       this.chart.schedule();
@@ -365,7 +369,13 @@ class Experiment {
       'tr',
       { dataset: { value: r.token, jobId: job.id, status: job.status, state: r.state } },
       value,
-      el('td', {}, statusBadge(job.status, job.queue_position), job.status === 'failed' && job.error ? el('span', { class: 'progress-text', text: job.error }) : null),
+      el(
+        'td',
+        {},
+        statusBadge(job.status, job.queue_position),
+        job.status === 'failed' && job.error ? el('span', { class: 'progress-text', text: job.error }) : null,
+        job.status === 'stopped' && !job.started_ms ? el('span', { class: 'progress-text', text: 'antes de começar' }) : null,
+      ),
       el('td', { class: 'num hide-narrow' }, `${fmt.int(done)}`, el('span', { class: 'progress-text', text: `de ${fmt.int(job.total_timesteps)}` })),
       el('td', { class: 'num', dataset: { last: Number.isFinite(last) ? last : '' }, text: fmt.num(last) }),
       el('td', { class: 'num', text: Number.isFinite(fps) ? fmt.int(fps) : '—' }),

@@ -6,7 +6,7 @@ import { api, envCatalog } from './api.js';
 import { episodePlayer, evaluationFacts, factList, MAX_TRAJECTORIES, plotTrajectories, trajectoryComparison } from './evaluation-view.js';
 import { viewOf } from './env-layout.js';
 import { TrainingView } from './training.js';
-import { connectionNote, el, fmt, isActive, perFrame, sleep, statusSentence } from './ui.js';
+import { connectionNote, el, fmt, isActive, perFrame, presetName, sleep, statusSentence } from './ui.js';
 
 const root = document.getElementById('job-app');
 const jobId = Number(root.dataset.jobId);
@@ -261,7 +261,7 @@ class JobPage {
         el(
           'thead',
           {},
-          el('tr', {}, el('th', { scope: 'col', text: 'Nome (SB3)' }), el('th', { scope: 'col', text: 'Valor' }), el('th', { scope: 'col', text: `Preset ${this.job.preset ?? ''}` })),
+          el('tr', {}, el('th', { scope: 'col', text: 'Nome (SB3)' }), el('th', { scope: 'col', text: 'Valor' }), el('th', { scope: 'col', text: `Preset ${presetName(this.job.preset)}` })),
         ),
         el('tbody', {}, rows),
       ),
@@ -278,7 +278,7 @@ class JobPage {
     const ran = job.started_ms ? (job.finished_ms ?? Date.now()) - job.started_ms : NaN;
     const facts = [
       ['Ambiente', job.env_id],
-      ['Preset', job.preset ?? '—'],
+      ['Preset', job.preset ? `${presetName(job.preset)} (${job.preset})` : '—'],
       ['Passos', `${fmt.int(job.num_timesteps)} de ${fmt.int(job.total_timesteps)}`],
       ['Ambientes em paralelo', String(job.n_envs)],
       ['Semente', String(job.seed)],
@@ -319,7 +319,8 @@ class JobPage {
         break;
       }
       case 'progress':
-        this.job.num_timesteps = e.record['time/total_timesteps'];
+        // Live progress; a stored run's count is the row's (its saved model's, after a stop).
+        if (isActive(this.job.status)) this.job.num_timesteps = e.record['time/total_timesteps'];
         this.renderSoon();
         break;
       case 'model':

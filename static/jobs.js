@@ -68,7 +68,7 @@ const table = el(
         el('th', { scope: 'col', class: 'num', text: '#' }),
         el('th', { scope: 'col', text: 'Treino' }),
         el('th', { scope: 'col', class: 'hide-narrow', text: 'Origem' }),
-        el('th', { scope: 'col', text: 'Status' }),
+        el('th', { scope: 'col', text: 'Situação' }),
         el('th', { scope: 'col', text: 'Progresso' }),
         el('th', { scope: 'col', class: 'hide-narrow', text: 'Criado' }),
       ),

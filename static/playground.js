@@ -364,7 +364,8 @@ class Playground {
       if (event.status === 'finished' || event.status === 'stopped') window.dispatchEvent(new CustomEvent('reforco:job-ended'));
       this.render();
     } else if (event.type === 'progress') {
-      job.num_timesteps = event.record['time/total_timesteps'];
+      // Live progress; a stored run's count is the row's (its saved model's, after a stop).
+      if (isActive(job.status)) job.num_timesteps = event.record['time/total_timesteps'];
       this.renderSoon();
     } else if (event.type === 'model') {
       // One count of steps: what the saved model trained (a stop counts the rollout under way).

@@ -373,7 +373,7 @@ export class EnvView {
     if (this.kind === 'robot') this.trail.push([frame.state.x, frame.state.y]);
     this.draw(
       frame.state,
-      caption ?? `Política após ${fmt.int(frame.num_timesteps)} passos de treino · episódio ${fmt.int(frame.episode + 1)}, passo ${fmt.int(frame.step)}`,
+      caption ?? `Política atual (o treino está no passo ${fmt.int(frame.num_timesteps)}) · episódio ${fmt.int(frame.episode + 1)}, passo ${fmt.int(frame.step)}`,
       this.trail,
     );
   }

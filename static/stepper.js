@@ -526,7 +526,7 @@ class Stepper {
             { class: 'st-tuple-help field-help' },
             el('li', {}, el('code', { text: 'obs' }), ': a nova observação, depois da ação;'),
             el('li', {}, el('code', { text: 'reward' }), ': a recompensa deste passo (um número);'),
-            el('li', {}, el('code', { text: 'terminated' }), ': o episódio acabou por uma regra do próprio problema (objetivo, colisão, poste caiu);'),
+            el('li', {}, el('code', { text: 'terminated' }), ': o episódio acabou por uma regra do próprio problema (objetivo, colisão, haste caiu);'),
             el('li', {}, el('code', { text: 'truncated' }), ': o episódio foi cortado de fora, pelo limite de passos;'),
             el('li', {}, el('code', { text: 'info' }), ': um dicionário com dados extras, que o agente não usa para decidir.'),
           ),

@@ -17,10 +17,15 @@ export const METRIC_CHARTS = [
   { key: 'train/entropy_loss', title: 'Entropia', help: 'train/entropy_loss: menos a entropia; sobe rumo a 0 quando a política fica decidida.' },
   { key: 'train/approx_kl', title: 'KL aproximada', help: 'train/approx_kl: quanto a política mudou na atualização; picos indicam passos grandes.' },
   { key: 'train/clip_fraction', title: 'Fração cortada', help: 'train/clip_fraction: parte das amostras com a razão fora de [1 − ε, 1 + ε].' },
+  { key: 'train/explained_variance', title: 'Variância explicada', help: 'train/explained_variance: quanto da variação do retorno o crítico V(s) explica; 1 é perfeito.' },
+  { key: 'rollout/ep_len_mean', title: 'Duração dos episódios', help: 'rollout/ep_len_mean: a média de passos dos últimos 100 episódios de treino.' },
   { key: 'time/fps', title: 'Passos por segundo', help: 'time/fps: a velocidade do treino.' },
 ];
 
 export const ALL_CONTROLS = ['hyperparameters', 'reward', 'losses', 'robot'];
+
+const EMPTY_REWARD = 'Aperte Treinar: cada episódio terminado vira um ponto.';
+const EMPTY_METRIC = 'Chega a cada atualização.';
 
 /** Statuses after which a job has a policy to watch. */
 const WATCHABLE = ['finished', 'stopped', 'interrupted'];
@@ -44,7 +49,7 @@ export class TrainingView {
         smoothing: 0.6,
         height: 280,
         className: 'reward-chart',
-        emptyText: 'Aperte Treinar: cada episódio terminado vira um ponto.',
+        emptyText: EMPTY_REWARD,
       });
       this.reward.addSeries('return', { label: 'Retorno', smooth: true, color: PALETTE[0] });
       this.reward.addSeries('mean100', { label: 'Média (100 episódios)', movingAverageOf: 'return', window: 100, dash: true, color: PALETTE[1] });
@@ -71,7 +76,7 @@ export class TrainingView {
           help: m.help,
           height: 170,
           className: 'metric-chart',
-          emptyText: 'Chega a cada atualização.',
+          emptyText: EMPTY_METRIC,
         });
         chart.element.dataset.key = m.key;
         chart.addSeries('value', { label: m.title, color: PALETTE[0] });
@@ -87,6 +92,8 @@ export class TrainingView {
   }
 
   reset() {
+    if (this.reward) this.reward.emptyText = EMPTY_REWARD;
+    for (const m of this.metrics) m.chart.emptyText = EMPTY_METRIC;
     this.reward?.clear();
     for (const m of this.metrics) m.chart.clear();
     this.env?.reset();
@@ -171,6 +178,15 @@ export class TrainingView {
     let stopped = false;
     this.watcher = { close: () => (stopped = true) };
     this.reset();
+    // A stored run with no finished episode says so, instead of asking for Treinar.
+    if (this.reward) {
+      this.reward.emptyText = 'Nenhum episódio de treino terminou antes de o treino parar.';
+      this.reward.schedule();
+    }
+    for (const m of this.metrics) {
+      m.chart.emptyText = 'O treino parou antes da primeira atualização.';
+      m.chart.schedule();
+    }
     const each = (events) => events.forEach((e) => !stopped && (this.handle(e), onEvent(e)));
     loadMetrics(job.id, {
       onProgress: (rows) => each(rows.map((r) => ({ type: 'progress', record: r.record }))),

@@ -133,6 +133,9 @@ export function statusSentence(job) {
     case 'finished':
       return `${Number.isFinite(done) ? `Concluído: ${fmt.int(done)} passos.` : 'Concluído.'}${over ? ` ${over}` : ''}`;
     case 'stopped':
+      if (done < rolloutSize(job)) {
+        return `Parado em ${fmt.int(done)} passos, antes da primeira atualização da política (uma a cada n_steps × n_envs = ${fmt.int(rolloutSize(job))} passos): o modelo guardado ainda é o inicial, que age quase ao acaso.`;
+      }
       return `Parado${Number.isFinite(done) ? ` em ${fmt.int(done)} passos` : ''}; o modelo treinado até ali foi guardado.`;
     case 'failed':
       return `O treino falhou: ${error || 'erro desconhecido'}.`;

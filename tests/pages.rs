@@ -63,8 +63,8 @@ async fn the_pages_render() {
         "<h1>Playground: treine um agente</h1>",
         r#"<h2 id="como-ler-a-curva-de-recompensa">"#,
         r#"<code class="language-python">"#,
-        r#"data-widget="playground" data-env="CartPole-v1" data-preset="course" data-total-timesteps="50000" data-controls="hyperparameters reward losses robot""#,
-        r#"data-widget="playground" data-env="ReachGoal-v1" data-preset="tuned""#,
+        r#"data-widget="playground" data-widget-id="00-playground/cartpole" data-env="CartPole-v1" data-preset="course" data-total-timesteps="50000" data-controls="hyperparameters reward losses robot""#,
+        r#"data-widget="playground" data-widget-id="00-playground/reachgoal" data-env="ReachGoal-v1" data-preset="tuned""#,
         r#"<script type="module" src="/static/lesson.js"></script>"#,
     ] {
         assert!(lesson.contains(part), "the lesson lacks {part}:\n{lesson}");

@@ -74,12 +74,6 @@ struct State {
     shutting_down: bool,
 }
 
-impl State {
-    fn active_of(&self, owner: &str) -> usize {
-        self.active.values().filter(|j| j.spec.owner == owner).count()
-    }
-}
-
 /// A job that has left the pool (finished, stopped, failed or interrupted): its owner has room
 /// for another one.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -145,11 +139,6 @@ impl Pool {
         self.shared.ended.subscribe()
     }
 
-    /// The owner's queued and running jobs.
-    pub fn active_of(&self, owner: &str) -> usize {
-        self.shared.state.lock().expect("pool lock").active_of(owner)
-    }
-
     /// Queues `job` (its status becomes `queued` with its position), or refuses it.
     pub fn submit(&self, job: Job) -> Result<Arc<Job>, PoolError> {
         let limits = &self.shared.limits;
@@ -166,7 +155,7 @@ impl Pool {
         if st.active.contains_key(&job.id) {
             return Err(PoolError::AlreadyActive(job.id));
         }
-        let active = st.active_of(&job.spec.owner);
+        let active = st.active.values().filter(|j| j.spec.owner == job.spec.owner).count();
         if active >= limits.max_active_per_owner {
             return Err(PoolError::OwnerLimit {
                 owner: job.spec.owner.clone(),

@@ -268,8 +268,8 @@ impl Env for CartPole {
             }],
             action: ActionLayout::Discrete {
                 choices: vec![
-                    format!("empurrar o carrinho para a esquerda ({} N)", pt(FORCE_MAG)),
-                    format!("empurrar o carrinho para a direita ({} N)", pt(FORCE_MAG)),
+                    format!("empurrar o carrinho para a esquerda, com {} N", pt(FORCE_MAG)),
+                    format!("empurrar o carrinho para a direita, com {} N", pt(FORCE_MAG)),
                 ],
             },
             dt: TAU,

@@ -267,8 +267,9 @@ pub(super) fn egocentric_goal(space: &Space, first: usize) -> Group {
     Group {
         title: "Objetivo visto do robô (egocêntrico)".into(),
         note: Some(format!(
-            "d é a distância ao objetivo e e o erro de direção, o ângulo da frente do robô até o objetivo \
-             (positivo: objetivo à esquerda); d/{} passa de 1 a mais de {} m",
+            "d é a distância ao objetivo; e, o erro de direção: o ângulo da frente do robô até o \
+             objetivo (positivo: objetivo à esquerda). A observação guarda d/{}, que fica em 1 a partir \
+             de {} m.",
             pt(V1_D_SCALE),
             pt(V1_D_SCALE)
         )),
@@ -282,10 +283,10 @@ pub(super) fn egocentric_goal(space: &Space, first: usize) -> Group {
                     None,
                     Reading::Plain,
                 ),
-                item("cos e", "cosseno do erro de direção e", None, Reading::Plain),
+                item("cos e", "cosseno de e, o erro de direção", None, Reading::Plain),
                 item(
                     "sin e",
-                    "seno do erro de direção e (positivo: objetivo à esquerda)",
+                    "seno de e, o erro de direção (positivo: objetivo à esquerda)",
                     None,
                     Reading::Plain,
                 ),

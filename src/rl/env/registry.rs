@@ -60,7 +60,7 @@ static REGISTRY: &[EnvSpec] = &[
         description: "O mesmo robô, arena e objetivos do ReachGoal-v0, redesenhado para que o PPO \
                   aprenda: observa a distância ao objetivo e o erro de direção (cosseno e seno), \
                   e ganha a distância percorrida em direção ao objetivo a cada passo, +10 ao \
-                  chegar e -10 ao sair da arena. O PPO passa de 94 % de sucesso.",
+                  chegar e -10 ao sair da arena. O PPO passa de 94\u{a0}% de sucesso.",
         max_episode_steps: super::reach_goal::MAX_EPISODE_STEPS,
         reward_threshold: None,
         build: |kw| boxed(ReachGoalV1::from_kwargs(kw)),

@@ -73,7 +73,7 @@ impl<E: Env> Env for TimeLimit<E> {
         self.inner.end_reason().or_else(|| {
             (self.elapsed >= self.max_episode_steps).then(|| {
                 format!(
-                    "o tempo acabou: limite de {} passos (truncated, o TimeLimit do registro)",
+                    "o tempo acabou, no limite de {} passos (truncated, o TimeLimit do registro)",
                     self.max_episode_steps
                 )
             })
