@@ -134,6 +134,12 @@ impl Pool {
         &self.shared.limits
     }
 
+    /// The owner's queued and running jobs.
+    pub fn active_of(&self, owner: &str) -> usize {
+        let st = self.shared.state.lock().expect("pool lock");
+        st.active.values().filter(|j| j.spec.owner == owner).count()
+    }
+
     /// Each job that leaves the pool, as it leaves.
     pub fn ended(&self) -> broadcast::Receiver<Ended> {
         self.shared.ended.subscribe()

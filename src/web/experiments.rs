@@ -117,7 +117,12 @@ impl Experiments {
                 return;
             }
         };
+        let room = self.jobs.pool.limits().max_active_per_owner;
         for (experiment, position) in pending {
+            // Asked first, so that a run with no room makes no job (and spends no job id).
+            if self.jobs.pool.active_of(owner) >= room {
+                break;
+            }
             let run = &experiment.runs[position as usize];
             debug_assert_eq!(run.state, RunState::Pending);
             let mut hyperparameters = Map::new();
