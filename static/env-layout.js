@@ -14,9 +14,6 @@ export const stepSeconds = (env) => env.layout.dt;
 /** The limit `name` (`x_threshold`, `max_linear`…) of the env: `{name, value, unit, label}`. */
 export const limitOf = (env, name) => env.layout.limits.find((l) => l.name === name);
 
-/** The observation's components, flat, in index order. */
-export const observationComponents = (env) => env.layout.observation.flatMap((g) => g.components);
-
 /** A number as the lessons write it: `x` to at most `decimals` decimals, float noise read as 0. */
 const formats = new Map();
 export function dec(x, decimals = 4) {

@@ -441,3 +441,39 @@ async fn a_stopped_job_counts_the_steps_its_saved_model_trained() {
     assert_eq!(job["num_timesteps"].as_u64(), Some(model_steps));
     app.shutdown().await;
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn experiments_may_leave_only_so_many_runs_waiting() {
+    let app = spawn(1, None).await;
+    let long =
+        json!({"env": "CartPole-v1", "parameter": "n_epochs", "values": [1, 2, 3, 4], "total_timesteps": 2_000_000});
+    let limit = reforco::jobs::Limits::default().max_active_per_owner;
+    let max = reforco::web::experiments::MAX_PENDING_RUNS;
+    // The first fills the owner's room; each next one leaves all its runs waiting.
+    let mut made = Vec::new();
+    for _ in 0..(1 + max / 4) {
+        let (s, x) = app.post("/api/experiments", long.clone(), "ana").await;
+        assert_eq!(s, 201, "{x}");
+        made.push(x["id"].as_i64().unwrap());
+    }
+    assert_eq!(limit, 4, "the first experiment's four runs fill the default room");
+    let (_, first) = app.get(&format!("/api/experiments/{}", made[0])).await;
+    assert_eq!(states(&first), ["started"; 4]);
+    let (s, e) = app.post("/api/experiments", long.clone(), "ana").await;
+    assert_eq!(
+        (s, e["error"]["code"].as_str()),
+        (429, Some("limit_pending_runs")),
+        "{e}"
+    );
+    assert!(
+        e["error"]["message"].as_str().unwrap().contains(&max.to_string()),
+        "{e}"
+    );
+    let (s, _) = app.post("/api/experiments", long, "bia").await;
+    assert_eq!(s, 201, "another student's room is their own");
+    for id in made {
+        let (s, _) = app.post(&format!("/api/experiments/{id}/stop"), json!({}), "ana").await;
+        assert_eq!(s, 200);
+    }
+    app.shutdown().await;
+}

@@ -66,7 +66,18 @@ impl Experiments {
             })
             .await?
             .len();
-        if waiting + new.values.len() > MAX_PENDING_RUNS {
+        // The runs this one would leave waiting: those its owner has no room for now (older
+        // waiting runs take any room first).
+        let room = match waiting {
+            0 => self
+                .jobs
+                .pool
+                .limits()
+                .max_active_per_owner
+                .saturating_sub(self.jobs.pool.active_of(&owner)),
+            _ => 0,
+        };
+        if waiting + new.values.len().saturating_sub(room) > MAX_PENDING_RUNS {
             return Err(ApiError::new(
                 axum::http::StatusCode::TOO_MANY_REQUESTS,
                 "limit_pending_runs",
