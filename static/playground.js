@@ -124,7 +124,7 @@ class Playground {
     this.root.replaceChildren(form);
     const live = el('div', { class: 'pg-live' });
     this.root.append(live);
-    this.view = new TrainingView(live, { env: this.env ?? this.envs.find((e) => e.id === this.root.dataset.env), controls: [...this.controls] });
+    this.view = new TrainingView(live, { env: this.envs.find((e) => e.id === this.root.dataset.env), controls: [...this.controls] });
   }
 
   /**

@@ -16,5 +16,5 @@ pub use evaluation::{evaluate_with_baseline, EvalReport, EvalRequest};
 pub use events::{JobEvent, JobStatus, LiveEvent};
 pub use job::{Job, JobId, JobSpec, PersistSink, Start};
 pub use persist::{spawn_store_writer, stored_history};
-pub use pool::{Ended, Limits, Pool, PoolError};
+pub use pool::{Limits, Pool, PoolError};
 pub use runner::{LocalRunner, RunOutcome, Runner};

@@ -74,29 +74,20 @@ struct State {
     shutting_down: bool,
 }
 
-/// A job that has left the pool (finished, stopped, failed or interrupted): its owner has room
-/// for another one.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Ended {
-    pub id: JobId,
-    pub owner: String,
-}
-
 struct Shared {
     state: Mutex<State>,
     work: Condvar,
     limits: Limits,
     runner: Arc<dyn Runner>,
-    ended: broadcast::Sender<Ended>,
+    /// The id of each job that leaves the pool (finished, stopped, failed or interrupted): its
+    /// owner has room for another one.
+    ended: broadcast::Sender<JobId>,
 }
 
 impl Shared {
     fn announce_end(&self, job: &Job) {
         // Nobody listening is fine: then nobody waits for room.
-        let _ = self.ended.send(Ended {
-            id: job.id,
-            owner: job.spec.owner.clone(),
-        });
+        let _ = self.ended.send(job.id);
     }
 }
 
@@ -141,7 +132,7 @@ impl Pool {
     }
 
     /// Each job that leaves the pool, as it leaves.
-    pub fn ended(&self) -> broadcast::Receiver<Ended> {
+    pub fn ended(&self) -> broadcast::Receiver<JobId> {
         self.shared.ended.subscribe()
     }
 

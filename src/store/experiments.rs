@@ -99,6 +99,13 @@ pub struct Experiment {
     pub runs: Vec<ExperimentRun>,
 }
 
+impl Experiment {
+    /// The runs still waiting to start, in order.
+    pub fn pending(&self) -> impl Iterator<Item = &ExperimentRun> {
+        self.runs.iter().filter(|r| r.state == RunState::Pending)
+    }
+}
+
 const COLUMNS: &str = "id, owner, widget, env_id, preset, parameter, total_timesteps, created_ms";
 
 fn from_row(row: &Row<'_>) -> rusqlite::Result<Experiment> {
@@ -199,23 +206,20 @@ impl Store {
         ids.into_iter().map(|id| self.get_experiment(id)).collect()
     }
 
-    /// The pending runs of `owner`'s experiments, oldest experiment first, each in its order of values:
-    /// the order in which they start.
-    pub fn pending_runs(&self, owner: &str) -> Result<Vec<(Experiment, u32)>> {
-        let pairs: Vec<(i64, u32)> = {
+    /// `owner`'s experiments with pending runs, oldest first: their pending runs, each in its order
+    /// of values, start in that order.
+    pub fn with_pending_runs(&self, owner: &str) -> Result<Vec<Experiment>> {
+        let ids: Vec<i64> = {
             let mut stmt = self.conn.prepare_cached(
-                "SELECT r.experiment_id, r.position FROM experiment_runs r JOIN experiments x ON x.id = r.experiment_id
-                 WHERE r.state = 'pending' AND x.owner = ?1 ORDER BY r.experiment_id, r.position",
+                "SELECT DISTINCT r.experiment_id FROM experiment_runs r JOIN experiments x ON x.id = r.experiment_id
+                 WHERE r.state = 'pending' AND x.owner = ?1 ORDER BY r.experiment_id",
             )?;
-            let pairs = stmt
-                .query_map([owner], |r| Ok((r.get(0)?, r.get(1)?)))?
+            let ids = stmt
+                .query_map([owner], |r| r.get(0))?
                 .collect::<rusqlite::Result<_>>()?;
-            pairs
+            ids
         };
-        pairs
-            .into_iter()
-            .map(|(id, position)| Ok((self.get_experiment(id)?, position)))
-            .collect()
+        ids.into_iter().map(|id| self.get_experiment(id)).collect()
     }
 
     /// The owners with pending runs (at start-up, whose experiments to move on).
@@ -308,10 +312,10 @@ mod tests {
             .iter()
             .all(|r| r.state == RunState::Pending && r.job_id.is_none()));
         let order: Vec<(i64, u32)> = store
-            .pending_runs("ana")
+            .with_pending_runs("ana")
             .unwrap()
             .iter()
-            .map(|(x, p)| (x.id, *p))
+            .flat_map(|x| x.pending().map(|r| (x.id, r.position)))
             .collect();
         assert_eq!(order, [(a.id, 0), (a.id, 1), (b.id, 0), (b.id, 1)]);
         assert_eq!(store.owners_with_pending_runs().unwrap(), ["ana", "bia"]);

@@ -15,7 +15,7 @@ use tokio::sync::broadcast::error::RecvError;
 use tokio::sync::Mutex;
 
 use crate::jobs::PoolError;
-use crate::store::{Experiment, NewExperiment, RunState};
+use crate::store::{Experiment, NewExperiment};
 use crate::web::error::ApiError;
 use crate::web::jobs_service::{JobRequest, JobsService};
 
@@ -58,14 +58,16 @@ impl Experiments {
     /// Stores the experiment and starts as many of its runs as its owner has room for.
     pub async fn create(&self, new: NewExperiment) -> Result<Experiment, ApiError> {
         let owner = new.owner.clone();
-        let waiting = self
+        let waiting: usize = self
             .jobs
             .with_store({
                 let owner = owner.clone();
-                move |s| s.pending_runs(&owner)
+                move |s| s.with_pending_runs(&owner)
             })
             .await?
-            .len();
+            .iter()
+            .map(|x| x.pending().count())
+            .sum();
         // The runs this one would leave waiting: those its owner has no room for now (older
         // waiting runs take any room first).
         let room = match waiting {
@@ -121,21 +123,24 @@ impl Experiments {
     async fn start_pending(&self, owner: &str) {
         let _one = self.starting.lock().await;
         let who = owner.to_string();
-        let pending = match self.jobs.with_store(move |s| s.pending_runs(&who)).await {
-            Ok(p) => p,
+        let experiments = match self.jobs.with_store(move |s| s.with_pending_runs(&who)).await {
+            Ok(x) => x,
             Err(e) => {
                 tracing::error!(owner, error = %e, "cannot read the pending runs");
                 return;
             }
         };
         let room = self.jobs.pool.limits().max_active_per_owner;
+        let pending: Vec<(&Experiment, u32)> = experiments
+            .iter()
+            .flat_map(|x| x.pending().map(move |r| (x, r.position)))
+            .collect();
         for (experiment, position) in pending {
             // Asked first, so that a run with no room makes no job (and spends no job id).
             if self.jobs.pool.active_of(owner) >= room {
                 break;
             }
             let run = &experiment.runs[position as usize];
-            debug_assert_eq!(run.state, RunState::Pending);
             let mut hyperparameters = Map::new();
             hyperparameters.insert(experiment.parameter.clone(), run.value.clone());
             let request = JobRequest {
