@@ -18,7 +18,10 @@
 //! and an error names the file and the line, so a broken lesson stops the server at start-up
 //! instead of failing in a student's browser.
 
+pub mod checklist;
+pub mod grading;
 mod markdown;
+pub mod quiz;
 pub mod ros2;
 pub mod widget;
 
@@ -75,6 +78,7 @@ pub struct Lesson {
 #[derive(Clone, Debug, Default)]
 pub struct Course {
     lessons: Vec<Lesson>,
+    quizzes: Vec<quiz::Quiz>,
 }
 
 impl Course {
@@ -91,7 +95,48 @@ impl Course {
             })?;
             sources.push((file, text));
         }
-        Course::from_sources(sources)
+        let mut course = Course::from_sources(sources)?;
+        for name in LessonFiles::iter().filter(|name| name.starts_with("quizzes/") && name.ends_with(".toml")) {
+            let file = format!("lessons/{name}");
+            let data = LessonFiles::get(&name).map(|f| f.data.into_owned()).unwrap_or_default();
+            let text = String::from_utf8_lossy(&data);
+            let quiz = quiz::Quiz::parse(&file, &text)?;
+            if course.lessons.iter().all(|l| l.slug != quiz.lesson) {
+                return Err(CourseError {
+                    file,
+                    line: 1,
+                    message: format!("lesson = \"{}\" não é uma lição do curso", quiz.lesson),
+                });
+            }
+            course.quizzes.push(quiz);
+        }
+        course.quizzes.sort_by(|a, b| a.id.cmp(&b.id));
+        for lesson in &course.lessons {
+            for w in &lesson.widgets {
+                if let Widget::Quiz(q) = &w.widget {
+                    if course.quiz(&q.quiz).is_none() {
+                        return Err(CourseError {
+                            file: format!("lessons/{}.md", lesson.slug),
+                            line: 1,
+                            message: format!(
+                                "o widget {} pede o quiz \"{}\", que não existe em lessons/quizzes/",
+                                w.id, q.quiz
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+        Ok(course)
+    }
+
+    /// The quizzes, by id.
+    pub fn quizzes(&self) -> &[quiz::Quiz] {
+        &self.quizzes
+    }
+
+    pub fn quiz(&self, id: &str) -> Option<&quiz::Quiz> {
+        self.quizzes.iter().find(|q| q.id == id)
     }
 
     /// The lessons from `(path, text)` pairs; a lesson's slug is its file name without `.md`.
@@ -113,7 +158,10 @@ impl Course {
         }
         let mut lessons: Vec<Lesson> = lessons.into_iter().map(|(_, l, _)| l).collect();
         lessons.sort_by_key(|l| l.order);
-        Ok(Course { lessons })
+        Ok(Course {
+            lessons,
+            quizzes: Vec::new(),
+        })
     }
 
     /// In order.

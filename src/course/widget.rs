@@ -49,6 +49,14 @@ pub enum Widget {
     Experiment(Experiment),
     /// Policies evaluated on the same seeds, side by side (the mini-project).
     Compare(Compare),
+    /// A quiz of the checklist's conceptual items, graded on the server (Parts 1, 4 and 5).
+    Quiz(QuizWidget),
+    /// Upload the `.zip` that SB3's `model.save()` wrote on the student's machine (Part 2).
+    Upload(Upload),
+    /// The mini-project's written report, graded by the instructor (Part 7, section 9).
+    Report(Report),
+    /// The student's live checklist (the conclusion).
+    Checklist(Checklist),
 }
 
 impl Widget {
@@ -63,6 +71,10 @@ impl Widget {
         "ros2",
         "experiment",
         "compare",
+        "quiz",
+        "upload",
+        "report",
+        "checklist",
     ];
 
     /// The kind's name, as in the lesson's fence and `data-widget`.
@@ -76,6 +88,10 @@ impl Widget {
             Widget::Ros2(_) => "ros2",
             Widget::Experiment(_) => "experiment",
             Widget::Compare(_) => "compare",
+            Widget::Quiz(_) => "quiz",
+            Widget::Upload(_) => "upload",
+            Widget::Report(_) => "report",
+            Widget::Checklist(_) => "checklist",
         }
     }
 
@@ -106,6 +122,10 @@ impl Widget {
                 .attr_opt("n-eval-episodes", w.n_eval_episodes)
                 .attr_opt("seed", w.seed)
                 .render(),
+            Widget::Quiz(w) => Placeholder::new(id, "quiz", "o quiz", None).attr("quiz", &w.quiz).render(),
+            Widget::Upload(_) => Placeholder::new(id, "upload", "o envio do modelo do SB3", None).render(),
+            Widget::Report(_) => Placeholder::new(id, "report", "o relatório do mini-projeto", None).render(),
+            Widget::Checklist(_) => Placeholder::new(id, "checklist", "o seu checklist", None).render(),
         }
     }
 
@@ -120,6 +140,7 @@ impl Widget {
             Widget::Ros2(w) => vec![w.env.0],
             Widget::Experiment(w) => vec![w.env.0],
             Widget::Compare(w) => vec![w.env.0],
+            Widget::Quiz(_) | Widget::Upload(_) | Widget::Report(_) | Widget::Checklist(_) => Vec::new(),
         }
     }
 }
@@ -347,6 +368,28 @@ pub struct CheckEnv {
     #[serde(deserialize_with = "env_list")]
     pub envs: Vec<EnvId>,
 }
+
+/// `quiz`: one of `lessons/quizzes/` by id (checked when the course loads).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuizWidget {
+    pub quiz: String,
+}
+
+/// `upload`: the student's SB3 model, read and evaluated on the server.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Upload {}
+
+/// `report`: the mini-project's report.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Report {}
+
+/// `checklist`: the 11 items as the server grades them for the signed-in student.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checklist {}
 
 /// `curves`: the four shapes of learning curve, from the runs recorded in `static/data/curves.json`.
 #[derive(Clone, Debug, PartialEq, Deserialize)]

@@ -16,6 +16,24 @@ pub enum StoreError {
     #[error("o experimento {0} não existe")]
     ExperimentNotFound(i64),
 
+    #[error("a turma {0} não existe")]
+    ClassNotFound(i64),
+
+    #[error("o aluno {0} não existe")]
+    StudentNotFound(i64),
+
+    #[error("o código de turma {0} já é de outra turma")]
+    CodeTaken(String),
+
+    #[error("a tentativa de quiz {0} não existe")]
+    AttemptNotFound(i64),
+
+    #[error("o relatório {0} não existe")]
+    ReportNotFound(i64),
+
+    #[error("o certificado {0} não existe")]
+    CertificateNotFound(String),
+
     #[error("o treino {id} está '{from}' e não pode passar para '{to}'; a partir de '{from}' {allowed}")]
     InvalidTransition {
         id: JobId,

@@ -167,6 +167,24 @@ impl Store {
         Ok(rows)
     }
 
+    /// The evaluations `owner` asked for on their own jobs (not the final one each job takes by
+    /// itself), oldest first.
+    pub fn requested_evaluations(&self, owner: &str) -> Result<Vec<Evaluation>> {
+        let columns = EVAL_COLUMNS
+            .split(", ")
+            .map(|c| format!("e.{c}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let mut stmt = self.conn.prepare_cached(&format!(
+            "SELECT {columns} FROM evaluations e JOIN jobs j ON j.id = e.job_id
+             WHERE j.owner = ?1 AND e.id IS NOT j.final_evaluation_id ORDER BY e.id"
+        ))?;
+        let rows = stmt
+            .query_map([owner], evaluation_from_row)?
+            .collect::<rusqlite::Result<_>>()?;
+        Ok(rows)
+    }
+
     /// The job's evaluations, oldest first.
     pub fn list_evaluations(&self, job_id: JobId) -> Result<Vec<Evaluation>> {
         let mut stmt = self.conn.prepare_cached(&format!(

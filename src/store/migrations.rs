@@ -145,8 +145,173 @@ CREATE INDEX experiment_runs_state ON experiment_runs (state, experiment_id);
 ALTER TABLE lesson_visits ADD COLUMN read_ms INTEGER;
 "#;
 
+/// Version 4: who is who, and what a grade rests on. Classes and their students; sign-in (cookie
+/// sessions, API tokens, both stored as hashes only); the server's secrets; and the evidence and
+/// records of grading: quiz attempts, uploaded SB3 models, the held-out evaluations the grader
+/// ran, mini-project reports, trajectories opened on the page, the instructor's overrides with
+/// their audit log, and certificates. The owners of V1–V3 (typed-in names) become students of the
+/// default class, so nothing they did is lost; `owner` columns hold the student's id from here on.
+const V4: &str = r#"
+CREATE TABLE classes (
+    id          INTEGER PRIMARY KEY AUTOINCREMENT,
+    name        TEXT NOT NULL,
+    code        TEXT NOT NULL UNIQUE,  -- what students type to join, upper case
+    open        INTEGER NOT NULL DEFAULT 1 CHECK (open IN (0, 1)),  -- closed: nobody new joins
+    is_default  INTEGER NOT NULL DEFAULT 0 CHECK (is_default IN (0, 1)),
+    created_ms  INTEGER NOT NULL
+);
+INSERT INTO classes (id, name, code, open, is_default, created_ms) VALUES (1, 'Turma aberta', 'ABERTA', 1, 1, 0);
+
+CREATE TABLE students (
+    id            INTEGER PRIMARY KEY AUTOINCREMENT,
+    class_id      INTEGER NOT NULL REFERENCES classes (id),
+    display_name  TEXT NOT NULL,
+    resume_hash   TEXT UNIQUE,  -- HMAC of the resume code; NULL for students carried over from V3
+    created_ms    INTEGER NOT NULL
+);
+CREATE INDEX students_class ON students (class_id, id);
+
+INSERT INTO students (class_id, display_name, created_ms)
+    SELECT 1, owner, 0 FROM (
+        SELECT owner FROM jobs UNION SELECT owner FROM lesson_visits
+        UNION SELECT owner FROM comparisons UNION SELECT owner FROM experiments
+    ) ORDER BY owner;
+UPDATE jobs SET owner = (SELECT CAST(s.id AS TEXT) FROM students s WHERE s.display_name = jobs.owner);
+UPDATE lesson_visits SET owner = (SELECT CAST(s.id AS TEXT) FROM students s WHERE s.display_name = lesson_visits.owner);
+UPDATE comparisons SET owner = (SELECT CAST(s.id AS TEXT) FROM students s WHERE s.display_name = comparisons.owner);
+UPDATE experiments SET owner = (SELECT CAST(s.id AS TEXT) FROM students s WHERE s.display_name = experiments.owner);
+
+-- Cookie sessions: a student's (student_id set) or the instructor's (NULL). The cookie holds the
+-- token; only its SHA-256 is kept. `csrf` is the value state-changing requests must echo.
+CREATE TABLE auth_sessions (
+    token_hash  TEXT PRIMARY KEY,
+    student_id  INTEGER REFERENCES students (id) ON DELETE CASCADE,
+    csrf        TEXT NOT NULL,
+    created_ms  INTEGER NOT NULL,
+    last_ms     INTEGER NOT NULL
+) WITHOUT ROWID;
+
+-- A student's bearer tokens for their own scripts (SHA-256 only).
+CREATE TABLE api_tokens (
+    id            INTEGER PRIMARY KEY AUTOINCREMENT,
+    student_id    INTEGER NOT NULL REFERENCES students (id) ON DELETE CASCADE,
+    token_hash    TEXT NOT NULL UNIQUE,
+    label         TEXT NOT NULL,
+    created_ms    INTEGER NOT NULL,
+    last_used_ms  INTEGER,
+    revoked_ms    INTEGER
+);
+CREATE INDEX api_tokens_student ON api_tokens (student_id, id);
+
+-- Made at first start: the grading secret, the pepper of resume codes, the instructor token's hash.
+CREATE TABLE secrets (
+    name   TEXT PRIMARY KEY,
+    value  TEXT NOT NULL
+) WITHOUT ROWID;
+
+-- A quiz as drawn for one attempt (questions and option order), and the answers once submitted.
+CREATE TABLE quiz_attempts (
+    id            INTEGER PRIMARY KEY AUTOINCREMENT,
+    owner         TEXT NOT NULL,
+    quiz          TEXT NOT NULL,
+    drawn         TEXT NOT NULL CHECK (json_valid(drawn)),
+    answers       TEXT CHECK (answers IS NULL OR json_valid(answers)),
+    correct       INTEGER CHECK (correct >= 0),
+    total         INTEGER NOT NULL CHECK (total >= 1),
+    passed        INTEGER CHECK (passed IN (0, 1)),
+    created_ms    INTEGER NOT NULL,
+    submitted_ms  INTEGER
+);
+CREATE INDEX quiz_attempts_owner ON quiz_attempts (owner, quiz, id);
+
+-- SB3 zips students trained on their own machine; kept whole for the instructor.
+CREATE TABLE uploads (
+    id           INTEGER PRIMARY KEY AUTOINCREMENT,
+    owner        TEXT NOT NULL,
+    env_id       TEXT NOT NULL,
+    file_name    TEXT NOT NULL,
+    sb3_version  TEXT,
+    size_bytes   INTEGER NOT NULL CHECK (size_bytes >= 0),
+    zip          BLOB NOT NULL,
+    created_ms   INTEGER NOT NULL
+);
+CREATE INDEX uploads_owner ON uploads (owner, id);
+
+-- The grader's own evaluations of a student's model (a job's or an upload's) on held-out seeds,
+-- with a baseline on the same seeds where a rule compares against one.
+CREATE TABLE heldout_evaluations (
+    id          INTEGER PRIMARY KEY AUTOINCREMENT,
+    owner       TEXT NOT NULL,
+    job_id      INTEGER REFERENCES jobs (id) ON DELETE CASCADE,
+    upload_id   INTEGER REFERENCES uploads (id) ON DELETE CASCADE,
+    env_id      TEXT NOT NULL,
+    n_episodes  INTEGER NOT NULL CHECK (n_episodes >= 1),
+    result      TEXT NOT NULL CHECK (json_valid(result)),
+    baseline    TEXT CHECK (baseline IS NULL OR json_valid(baseline)),
+    created_ms  INTEGER NOT NULL,
+    CHECK ((job_id IS NULL) <> (upload_id IS NULL)),
+    UNIQUE (job_id),
+    UNIQUE (upload_id)
+);
+CREATE INDEX heldout_owner ON heldout_evaluations (owner, env_id);
+
+-- The mini-project's written report (lesson 07, section 9), each submission kept.
+CREATE TABLE reports (
+    id            INTEGER PRIMARY KEY AUTOINCREMENT,
+    owner         TEXT NOT NULL,
+    body          TEXT NOT NULL,
+    submitted_ms  INTEGER NOT NULL,
+    verdict       TEXT CHECK (verdict IS NULL OR verdict IN ('aprovado', 'revisar')),
+    comment       TEXT,
+    graded_ms     INTEGER
+);
+CREATE INDEX reports_owner ON reports (owner, id);
+
+-- An evaluation's trajectories opened on the page (the browser says when; the server checks what).
+CREATE TABLE trajectory_views (
+    owner          TEXT NOT NULL,
+    evaluation_id  INTEGER NOT NULL REFERENCES evaluations (id) ON DELETE CASCADE,
+    trajectories   INTEGER NOT NULL CHECK (trajectories >= 0),
+    viewed_ms      INTEGER NOT NULL,
+    PRIMARY KEY (owner, evaluation_id)
+) WITHOUT ROWID;
+
+-- The instructor's word on an item, over what the rules say; the newest per (owner, item) holds.
+CREATE TABLE grade_overrides (
+    owner       TEXT NOT NULL,
+    item        TEXT NOT NULL,
+    status      TEXT NOT NULL CHECK (status IN ('nao_iniciado', 'em_andamento', 'concluido', 'revisar')),
+    comment     TEXT NOT NULL,
+    created_ms  INTEGER NOT NULL,
+    PRIMARY KEY (owner, item)
+) WITHOUT ROWID;
+
+-- Every manual grade and override: who, when, what, from what to what, why. Never updated.
+CREATE TABLE audit_log (
+    id          INTEGER PRIMARY KEY AUTOINCREMENT,
+    at_ms       INTEGER NOT NULL,
+    actor       TEXT NOT NULL,
+    owner       TEXT NOT NULL,
+    item        TEXT NOT NULL,
+    old_value   TEXT NOT NULL,
+    new_value   TEXT NOT NULL,
+    comment     TEXT NOT NULL
+);
+
+CREATE TABLE certificates (
+    id              TEXT PRIMARY KEY,  -- the public verification id
+    owner           TEXT NOT NULL,
+    display_name    TEXT NOT NULL,
+    class_name      TEXT NOT NULL,
+    issued_ms       INTEGER NOT NULL,
+    revoked_ms      INTEGER,
+    revoked_reason  TEXT
+) WITHOUT ROWID;
+CREATE INDEX certificates_owner ON certificates (owner);
+"#;
+
 /// The migrations, in order.
-const MIGRATIONS: &[&str] = &[V1, V2, V3];
+const MIGRATIONS: &[&str] = &[V1, V2, V3, V4];
 
 /// The schema version this build writes and reads.
 pub const SCHEMA_VERSION: u32 = MIGRATIONS.len() as u32;
@@ -198,8 +363,8 @@ mod tests {
             )
             .unwrap();
         assert_eq!(
-            tables, 9,
-            "V1's five tables, V2's lesson_visits, V3's comparisons and experiments"
+            tables, 22,
+            "V1's five tables, V2's lesson_visits, V3's comparisons and experiments, V4's thirteen"
         );
     }
 

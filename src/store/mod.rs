@@ -49,7 +49,9 @@ mod files;
 mod jobs;
 mod metrics;
 mod migrations;
+mod grading;
 mod progress;
+mod students;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -64,7 +66,9 @@ pub use files::{FileKind, FileRow, OrphanFile, Orphans};
 pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus};
 pub use metrics::{Episode, EpisodeRow, NewProgress, ProgressRow, Truncated};
 pub use migrations::SCHEMA_VERSION;
+pub use grading::{AuditEntry, Certificate, HeldoutEvaluation, NewHeldout, Override, QuizAttempt, Report, Upload};
 pub use progress::{Visit, WidgetEvidence};
+pub use students::{owner_key, ApiToken, AuthSession, Class, Student};
 
 /// The data dir used when none is given.
 pub const DEFAULT_DATA_DIR: &str = "data";

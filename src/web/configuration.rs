@@ -11,6 +11,9 @@
 //! | `limits.max_timesteps` | `--max-timesteps` | `REFORCO_MAX_TIMESTEPS` | 2,000,000 steps per job |
 //! | `limits.max_active_per_owner` | `--max-jobs-per-owner` | `REFORCO_MAX_JOBS_PER_OWNER` | 4 queued or running (an experiment of Part 6 runs 4) |
 //! | `limits.max_queued` | `--max-queued` | `REFORCO_MAX_QUEUED` | 200 waiting, over all owners |
+//! | `public_url` | `--public-url` | `REFORCO_PUBLIC_URL` | none: links use the request's `Host` |
+//! | `instructor_token` | `--instructor-token` | `REFORCO_INSTRUCTOR_TOKEN` | none: one is made at the first start and printed once |
+//! | `dev_user_header` | `--dev-user-header` | `REFORCO_DEV_USER_HEADER` | off: `X-Reforco-User` is ignored |
 //!
 //! An environment variable that is set but empty counts as unset.
 
@@ -30,6 +33,9 @@ pub const ENV_WORKERS: &str = "REFORCO_WORKERS";
 pub const ENV_MAX_TIMESTEPS: &str = "REFORCO_MAX_TIMESTEPS";
 pub const ENV_MAX_JOBS_PER_OWNER: &str = "REFORCO_MAX_JOBS_PER_OWNER";
 pub const ENV_MAX_QUEUED: &str = "REFORCO_MAX_QUEUED";
+pub const ENV_PUBLIC_URL: &str = "REFORCO_PUBLIC_URL";
+pub const ENV_INSTRUCTOR_TOKEN: &str = "REFORCO_INSTRUCTOR_TOKEN";
+pub const ENV_DEV_USER_HEADER: &str = "REFORCO_DEV_USER_HEADER";
 
 /// The resolved settings of one server.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -42,6 +48,14 @@ pub struct Settings {
     pub workers: usize,
     /// What one job and one owner may ask for.
     pub limits: Limits,
+    /// The URL students reach the server at (`https://…` makes cookies `Secure`); certificates'
+    /// verification links start with it.
+    pub public_url: Option<String>,
+    /// The instructor's token; when `None`, the one stored (made and printed at the first start).
+    pub instructor_token: Option<String>,
+    /// Development only: `X-Reforco-User: <name>` acts as the student of that name in the default
+    /// class, made on first use, with no sign-in.
+    pub dev_user_header: bool,
 }
 
 impl Default for Settings {
@@ -51,6 +65,9 @@ impl Default for Settings {
             data_dir: PathBuf::from(DEFAULT_DATA_DIR),
             workers: default_workers(),
             limits: Limits::default(),
+            public_url: None,
+            instructor_token: None,
+            dev_user_header: false,
         }
     }
 }
@@ -82,6 +99,15 @@ pub struct ServeArgs {
     /// Jobs waiting in the queue, over all owners [env: REFORCO_MAX_QUEUED] [default: 200].
     #[arg(long, value_name = "N")]
     pub max_queued: Option<String>,
+    /// The URL students open, e.g. https://rl.escola.br; https makes cookies Secure [env: REFORCO_PUBLIC_URL].
+    #[arg(long, value_name = "URL")]
+    pub public_url: Option<String>,
+    /// The instructor's token [env: REFORCO_INSTRUCTOR_TOKEN] [default: made at the first start, printed once].
+    #[arg(long, value_name = "TOKEN")]
+    pub instructor_token: Option<String>,
+    /// Development only: trust the X-Reforco-User header as the student's name [env: REFORCO_DEV_USER_HEADER=1].
+    #[arg(long)]
+    pub dev_user_header: bool,
 }
 
 /// A setting whose value could not be read, worded for the terminal.
@@ -150,11 +176,29 @@ impl Settings {
                 |src, v| parse_count(src, v, "treinos esperando na fila, por exemplo 200"),
             )?,
         };
+        let public_url = match (&flags.public_url, env(ENV_PUBLIC_URL)) {
+            (Some(v), _) => Some(parse_public_url("--public-url", v)?),
+            (None, Some(v)) => Some(parse_public_url(ENV_PUBLIC_URL, &v)?),
+            (None, None) => None,
+        };
+        let instructor_token = match (&flags.instructor_token, env(ENV_INSTRUCTOR_TOKEN)) {
+            (Some(v), _) => Some(parse_token("--instructor-token", v)?),
+            (None, Some(v)) => Some(parse_token(ENV_INSTRUCTOR_TOKEN, &v)?),
+            (None, None) => None,
+        };
+        let dev_user_header = flags.dev_user_header
+            || match env(ENV_DEV_USER_HEADER) {
+                Some(v) => parse_flag(ENV_DEV_USER_HEADER, &v)?,
+                None => false,
+            };
         Ok(Self {
             addr,
             data_dir,
             workers,
             limits,
+            public_url,
+            instructor_token,
+            dev_user_header,
         })
     }
 }
@@ -181,6 +225,42 @@ fn invalid(source_name: &str, value: &str, expected: &str) -> ConfigurationError
         source_name: source_name.to_string(),
         value: value.to_string(),
         expected: expected.to_string(),
+    }
+}
+
+fn parse_public_url(source_name: &str, value: &str) -> Result<String, ConfigurationError> {
+    let v = value.trim().trim_end_matches('/');
+    let rest = v.strip_prefix("https://").or_else(|| v.strip_prefix("http://"));
+    match rest {
+        Some(host) if !host.is_empty() && !host.contains(char::is_whitespace) => Ok(v.to_string()),
+        _ => Err(invalid(
+            source_name,
+            value,
+            "use o endereço que os alunos abrem, com http:// ou https://, por exemplo https://rl.escola.br",
+        )),
+    }
+}
+
+/// Shortest instructor token accepted from configuration.
+pub const MIN_INSTRUCTOR_TOKEN_CHARS: usize = 16;
+
+fn parse_token(source_name: &str, value: &str) -> Result<String, ConfigurationError> {
+    let v = value.trim();
+    if v.chars().count() < MIN_INSTRUCTOR_TOKEN_CHARS || v.chars().any(|c| c.is_whitespace() || c.is_control()) {
+        return Err(invalid(
+            source_name,
+            "(oculto)",
+            &format!("use pelo menos {MIN_INSTRUCTOR_TOKEN_CHARS} caracteres sem espaços (um segredo, não uma senha curta)"),
+        ));
+    }
+    Ok(v.to_string())
+}
+
+fn parse_flag(source_name: &str, value: &str) -> Result<bool, ConfigurationError> {
+    match value.trim() {
+        "1" | "true" | "yes" => Ok(true),
+        "0" | "false" | "no" => Ok(false),
+        _ => Err(invalid(source_name, value, "use 1 (ligado) ou 0 (desligado)")),
     }
 }
 

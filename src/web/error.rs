@@ -64,6 +64,12 @@ impl ApiError {
         self
     }
 
+    /// The same error with another stable code.
+    pub fn with_code(mut self, code: &'static str) -> Self {
+        self.code = code;
+        self
+    }
+
     /// 404 `not_found`.
     pub fn not_found(message: impl Into<String>) -> Self {
         Self::new(StatusCode::NOT_FOUND, "not_found", message)
@@ -308,6 +314,13 @@ impl From<crate::store::StoreError> for ApiError {
         match &e {
             S::JobNotFound(..) => Self::new(StatusCode::NOT_FOUND, "job_not_found", e.to_string()),
             S::ExperimentNotFound(..) => Self::new(StatusCode::NOT_FOUND, "experiment_not_found", e.to_string()),
+            S::EvaluationNotFound(..) => Self::new(StatusCode::NOT_FOUND, "evaluation_not_found", e.to_string()),
+            S::ClassNotFound(..) => Self::new(StatusCode::NOT_FOUND, "class_not_found", e.to_string()),
+            S::StudentNotFound(..) => Self::new(StatusCode::NOT_FOUND, "student_not_found", e.to_string()),
+            S::AttemptNotFound(..) => Self::new(StatusCode::NOT_FOUND, "attempt_not_found", e.to_string()),
+            S::ReportNotFound(..) => Self::new(StatusCode::NOT_FOUND, "report_not_found", e.to_string()),
+            S::CertificateNotFound(..) => Self::new(StatusCode::NOT_FOUND, "certificate_not_found", e.to_string()),
+            S::CodeTaken(..) => Self::new(StatusCode::CONFLICT, "class_code_taken", e.to_string()),
             S::InvalidTransition { .. } => Self::new(StatusCode::CONFLICT, "invalid_transition", e.to_string()),
             S::JobActive { .. } => Self::new(StatusCode::CONFLICT, "job_active", e.to_string()),
             _ => Self::internal(e),

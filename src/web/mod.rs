@@ -3,15 +3,18 @@
 //! - [`configuration`]: [`Settings`] from flags, environment variables and defaults;
 //! - [`startup`]: [`Application`] (bind, serve, graceful shutdown) and [`router`];
 //! - [`state`]: [`AppState`], what handlers share;
+//! - [`auth`]: who is asking, a `Student` or the `Instructor`, as extractors;
 //! - [`error`]: [`ApiError`], the one JSON error of the API;
 //! - [`extract`]: `Json`, `Path`, `Query` whose rejections are [`ApiError`]s;
 //! - [`routes`]: one module per resource;
 //! - [`openapi`]: the API's OpenAPI document, `GET /api/openapi.json`.
 
+pub mod auth;
 pub mod configuration;
 pub mod error;
 pub mod experiments;
 pub mod extract;
+pub mod grader;
 pub mod jobs_service;
 pub mod openapi;
 pub mod routes;

@@ -267,41 +267,51 @@ impl Sessions {
         Ok(view)
     }
 
-    /// Resets session `id` with `seed` (the next seed after the current one when `None`).
-    pub fn reset(&self, id: u64, seed: Option<u64>) -> Result<SessionView, SessionError> {
-        self.with(id, |s| {
+    /// Resets `owner`'s session `id` with `seed` (the next seed after the current one when `None`).
+    pub fn reset(&self, id: u64, owner: &str, seed: Option<u64>) -> Result<SessionView, SessionError> {
+        self.with(id, owner, |s| {
             let seed = seed.unwrap_or(s.seed.wrapping_add(1));
             s.reset(seed)?;
             Ok(())
         })
     }
 
-    /// One step of session `id`, the action chosen by `actor`.
-    pub fn step(&self, id: u64, actor: Actor<'_>) -> Result<SessionView, SessionError> {
-        self.with(id, |s| s.step(actor))
+    /// One step of `owner`'s session `id`, the action chosen by `actor`.
+    pub fn step(&self, id: u64, owner: &str, actor: Actor<'_>) -> Result<SessionView, SessionError> {
+        self.with(id, owner, |s| s.step(actor))
     }
 
-    /// The env id of session `id`.
-    pub fn env_id(&self, id: u64) -> Result<String, SessionError> {
+    /// The env id of `owner`'s session `id`.
+    pub fn env_id(&self, id: u64, owner: &str) -> Result<String, SessionError> {
         let sessions = self.sessions.lock().expect("sessions lock");
         sessions
             .get(&id)
+            .filter(|s| s.owner == owner)
             .map(|s| s.env.id().to_string())
             .ok_or(SessionError::NotFound(id))
     }
 
-    /// Closes session `id`; closing one that is gone is not an error.
-    pub fn close(&self, id: u64) {
-        self.sessions.lock().expect("sessions lock").remove(&id);
+    /// Closes `owner`'s session `id`; closing one that is gone (or someone else's) changes nothing.
+    pub fn close(&self, id: u64, owner: &str) {
+        let mut sessions = self.sessions.lock().expect("sessions lock");
+        if sessions.get(&id).is_some_and(|s| s.owner == owner) {
+            sessions.remove(&id);
+        }
     }
 
+    /// Runs `f` on session `id` if `owner` has it: another student's session is as missing as one
+    /// that never was.
     fn with(
         &self,
         id: u64,
+        owner: &str,
         f: impl FnOnce(&mut Session) -> Result<(), SessionError>,
     ) -> Result<SessionView, SessionError> {
         let mut sessions = self.sessions.lock().expect("sessions lock");
-        let s = sessions.get_mut(&id).ok_or(SessionError::NotFound(id))?;
+        let s = sessions
+            .get_mut(&id)
+            .filter(|s| s.owner == owner)
+            .ok_or(SessionError::NotFound(id))?;
         s.used = Instant::now();
         f(s)?;
         Ok(s.view(id))
@@ -360,25 +370,25 @@ mod tests {
         let mut total = 0.0;
         let mut last = v;
         while !last.terminated {
-            last = sessions.step(last.id, Actor::Manual(&Value::from(1))).unwrap();
+            last = sessions.step(last.id, "ana", Actor::Manual(&Value::from(1))).unwrap();
             total += last.reward.unwrap();
         }
         assert_eq!(last.ep_return, total);
         assert!(matches!(
-            sessions.step(last.id, Actor::Manual(&Value::from(1))),
+            sessions.step(last.id, "ana", Actor::Manual(&Value::from(1))),
             Err(SessionError::EpisodeOver)
         ));
         assert!(matches!(
-            sessions.step(last.id, Actor::Manual(&Value::from(2))),
+            sessions.step(last.id, "ana", Actor::Manual(&Value::from(2))),
             Err(SessionError::EpisodeOver)
         ));
-        let again = sessions.reset(last.id, Some(5)).unwrap();
+        let again = sessions.reset(last.id, "ana", Some(5)).unwrap();
         assert_eq!(
             again.observation,
             sessions.create("ana", "CartPole-v1", 5, false).unwrap().observation
         );
         assert!(matches!(
-            sessions.step(again.id, Actor::Manual(&Value::from(2))),
+            sessions.step(again.id, "ana", Actor::Manual(&Value::from(2))),
             Err(SessionError::InvalidAction(_))
         ));
     }
@@ -388,7 +398,7 @@ mod tests {
         let sessions = Sessions::default();
         let v = sessions.create("ana", "ObstacleAvoid-v0", 1, true).unwrap();
         assert!(v.ros2.as_ref().unwrap().cmd_vel.is_none());
-        let v = sessions.step(v.id, Actor::Baseline("potential")).unwrap();
+        let v = sessions.step(v.id, "ana", Actor::Baseline("potential")).unwrap();
         let ros = v.ros2.unwrap();
         let a = v.action.unwrap();
         assert_eq!(
@@ -396,7 +406,7 @@ mod tests {
             a[0].as_f64().unwrap().clamp(-1.0, 1.0) * 0.5
         );
         assert!(matches!(
-            sessions.step(v.id, Actor::Baseline("reactive-ish")),
+            sessions.step(v.id, "ana", Actor::Baseline("reactive-ish")),
             Err(SessionError::UnknownPolicy(..))
         ));
     }
@@ -408,8 +418,14 @@ mod tests {
         for _ in 0..MAX_PER_OWNER {
             sessions.create("ana", "CartPole-v1", 0, false).unwrap();
         }
-        assert!(matches!(sessions.reset(first, None), Err(SessionError::NotFound(_))));
+        assert!(matches!(sessions.reset(first, "ana", None), Err(SessionError::NotFound(_))));
         let other = sessions.create("bia", "CartPole-v1", 0, false).unwrap().id;
-        assert!(sessions.reset(other, None).is_ok());
+        assert!(sessions.reset(other, "bia", None).is_ok());
+        assert!(
+            matches!(sessions.reset(other, "ana", None), Err(SessionError::NotFound(_))),
+            "another owner's session is not found"
+        );
+        sessions.close(other, "ana");
+        assert!(sessions.reset(other, "bia", None).is_ok(), "nor closed by them");
     }
 }

@@ -129,6 +129,10 @@ pub fn router(state: AppState) -> Router {
         .merge(routes::stream::routes())
         .merge(routes::sessions::routes())
         .merge(routes::progress::routes())
+        .merge(routes::students::routes())
+        .merge(routes::checklist::routes())
+        .merge(routes::certificates::routes())
+        .merge(routes::instructor::routes())
         .merge(super::openapi::routes())
         .fallback(api_not_found)
         .method_not_allowed_fallback(api_method_not_allowed);

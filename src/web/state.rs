@@ -3,6 +3,8 @@
 
 use std::sync::Arc;
 
+use super::auth::Secrets;
+use super::grader::Grader;
 use super::configuration::Settings;
 use super::experiments::Experiments;
 use super::jobs_service::JobsService;
@@ -25,6 +27,10 @@ pub struct AppState {
     pub sessions: Arc<Sessions>,
     /// Trained policies loaded for sessions.
     pub policies: Arc<PolicyCache>,
+    /// The grading secret, the resume codes' pepper and the instructor token's hash.
+    pub auth: Arc<Secrets>,
+    /// Evaluates students' models on held-out seeds; gathers what grades rest on.
+    pub grader: Arc<Grader>,
 }
 
 impl AppState {
@@ -39,7 +45,19 @@ impl AppState {
             settings.workers,
             settings.limits.clone(),
         )?);
+        let store = crate::store::Store::open(&settings.data_dir)?;
+        let (auth, made) = Secrets::load(&store, settings.instructor_token.as_deref())?;
+        if let Some(token) = made {
+            // Printed once: only its hash is stored, so this is the one time anyone can read it.
+            eprintln!(
+                "\nToken do instrutor (guarde-o agora: ele não será mostrado de novo):\n\n    {token}\n\n\
+                 Entre com ele em /instrutor. Para escolher outro, inicie com --instructor-token.\n"
+            );
+        }
+        let auth = Arc::new(auth);
         Ok(Self {
+            grader: Grader::start(jobs.clone(), auth.clone()),
+            auth,
             settings: Arc::new(settings),
             envs,
             experiments: Experiments::start(jobs.clone()),

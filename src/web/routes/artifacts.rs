@@ -9,6 +9,7 @@ use axum::Router;
 use serde::Serialize;
 
 use crate::store::{FileKind, FileRow};
+use crate::web::auth::Reader;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Path;
 use crate::web::state::AppState;
@@ -41,7 +42,8 @@ pub fn routes() -> Router<AppState> {
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn model(State(state): State<AppState>, Path(id): Path<i64>) -> Result<Response, ApiError> {
+async fn model(State(state): State<AppState>, reader: Reader, Path(id): Path<i64>) -> Result<Response, ApiError> {
+    super::readable_job(&state, &reader, id).await?;
     let (job, file) = state
         .jobs
         .with_store(move |s| {
@@ -114,7 +116,8 @@ impl From<FileRow> for Checkpoint {
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn checkpoints(State(state): State<AppState>, Path(id): Path<i64>) -> Result<Response, ApiError> {
+async fn checkpoints(State(state): State<AppState>, reader: Reader, Path(id): Path<i64>) -> Result<Response, ApiError> {
+    super::readable_job(&state, &reader, id).await?;
     let files = state
         .jobs
         .with_store(move |s| {

@@ -2,15 +2,15 @@
 //! number a student sees (or a grade uses) is computed here, never in the browser.
 
 use axum::extract::State;
-use axum::http::{HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
 
 use serde::{Deserialize, Serialize};
 
-use super::jobs::owner;
-use super::{next_before, RecordsQuery};
+use super::{next_before, owned_job, readable_job, RecordsQuery};
+use crate::web::auth::{Reader, Student};
 use crate::jobs::evaluation::{compare_policies, ComparedPolicy};
 use crate::jobs::{evaluate_with_baseline, EvalRequest};
 use crate::rl::baselines::{baseline, baselines_for};
@@ -96,9 +96,11 @@ impl Default for EvaluateBody {
 )]
 async fn evaluate(
     State(state): State<AppState>,
+    student: Student,
     Path(id): Path<i64>,
     body: Option<Json<EvaluateBody>>,
 ) -> Result<Response, ApiError> {
+    owned_job(&state, &student, id).await?;
     let body = body.map(|Json(b)| b).unwrap_or_default();
     let widget = body
         .widget
@@ -155,14 +157,9 @@ async fn evaluate(
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn list(State(state): State<AppState>, Path(id): Path<i64>) -> Result<Response, ApiError> {
-    let mut evaluations = state
-        .jobs
-        .with_store(move |s| {
-            s.get_job(id)?;
-            s.list_evaluations(id)
-        })
-        .await?;
+async fn list(State(state): State<AppState>, reader: Reader, Path(id): Path<i64>) -> Result<Response, ApiError> {
+    readable_job(&state, &reader, id).await?;
+    let mut evaluations = state.jobs.with_store(move |s| s.list_evaluations(id)).await?;
     evaluations.reverse();
     Ok(axum::Json(serde_json::json!({ "evaluations": evaluations })).into_response())
 }
@@ -238,9 +235,11 @@ pub struct EpisodeView {
 )]
 async fn episode(
     State(state): State<AppState>,
+    reader: Reader,
     Path(id): Path<i64>,
     Query(q): Query<EpisodeQuery>,
 ) -> Result<Response, ApiError> {
+    readable_job(&state, &reader, id).await?;
     let (job, num_timesteps, path) = state.jobs.policy_file(id, q.num_timesteps).await?;
     let _slot = state.jobs.evaluation_slot().await;
     let env_id = job.env_id.clone();
@@ -292,18 +291,19 @@ pub struct EvaluationPage {
     path = "/api/evaluations",
     tag = "evaluations",
     operation_id = "list_widget_evaluations",
-    params(RecordsQuery, ("X-Reforco-User" = Option<String>, Header, description = "Whose evaluations.")),
+    params(RecordsQuery),
+    security(("session" = []), ("bearer" = [])),
     responses(
         (status = 200, description = "A page of evaluations.", body = EvaluationPage),
-        (status = 400, description = "`invalid_query` (`widget` is required), `invalid_user`.", body = ErrorBody),
+        (status = 400, description = "`invalid_query` (`widget` is required), `sign_in_required` (401).", body = ErrorBody),
     )
 )]
 async fn widget_evaluations(
     State(state): State<AppState>,
-    headers: HeaderMap,
+    student: Student,
     Query(q): Query<RecordsQuery>,
 ) -> Result<Response, ApiError> {
-    let owner = owner(&headers)?;
+    let owner = student.owner;
     let widget = q.required_widget()?;
     let limit = q.limit();
     let evaluations = state
@@ -373,7 +373,7 @@ fn compare_trajectories() -> u32 {
     request_body(content = CompareRequest, content_type = "application/json"),
     responses(
         (status = 200, description = "One line per policy, as stored.", body = ComparisonView),
-        (status = 400, description = "`invalid_json`, `invalid_user`.", body = ErrorBody),
+        (status = 400, description = "`invalid_json`, `sign_in_required` (401).", body = ErrorBody),
         (status = 404, description = "`unknown_env`, `job_not_found`, `model_not_found`.", body = ErrorBody),
         (status = 422, description = "`invalid_evaluation` (`field`: `policies`, `n_eval_episodes` or \
             `n_trajectories`), `unknown_policy`, `env_mismatch`, `invalid_widget`.", body = ErrorBody),
@@ -382,10 +382,9 @@ fn compare_trajectories() -> u32 {
 async fn compare(
     State(state): State<AppState>,
     Path(env_id): Path<String>,
-    headers: HeaderMap,
+    student: Student,
     Json(mut request): Json<CompareRequest>,
 ) -> Result<Response, ApiError> {
-    let owner = owner(&headers)?;
     let env_id = state.envs.get(&env_id)?.id;
     request.widget = request
         .widget
@@ -421,6 +420,7 @@ async fn compare(
             }
             PolicyRef::Named(name) => files.push((name.clone(), None)),
             PolicyRef::Job { job } => {
+                owned_job(&state, &student, *job).await?;
                 let (row, _, path) = state.jobs.newest_policy(*job).await?;
                 if row.env_id != env_id {
                     return Err(ApiError::unprocessable(
@@ -463,7 +463,7 @@ async fn compare(
         policies: lines,
     };
     let new = NewComparison {
-        owner,
+        owner: student.owner,
         widget: request.widget.clone(),
         env_id: env_id.to_string(),
         request: serde_json::to_value(&request).expect("a request is plain data"),
@@ -524,18 +524,19 @@ pub struct ComparisonPage {
     path = "/api/comparisons",
     tag = "evaluations",
     operation_id = "list_comparisons",
-    params(RecordsQuery, ("X-Reforco-User" = Option<String>, Header, description = "Whose comparisons.")),
+    params(RecordsQuery),
+    security(("session" = []), ("bearer" = [])),
     responses(
         (status = 200, description = "A page of comparisons.", body = ComparisonPage),
-        (status = 400, description = "`invalid_query` (`widget` is required), `invalid_user`.", body = ErrorBody),
+        (status = 400, description = "`invalid_query` (`widget` is required), `sign_in_required` (401).", body = ErrorBody),
     )
 )]
 async fn comparisons(
     State(state): State<AppState>,
-    headers: HeaderMap,
+    student: Student,
     Query(q): Query<RecordsQuery>,
 ) -> Result<Response, ApiError> {
-    let owner = owner(&headers)?;
+    let owner = student.owner;
     let widget = q.required_widget()?;
     let limit = q.limit();
     let rows = state

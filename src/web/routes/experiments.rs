@@ -4,14 +4,15 @@
 use std::num::NonZeroU64;
 
 use axum::extract::State;
-use axum::http::{HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::jobs::{live_view, owner, JobView};
+use super::jobs::{live_view, JobView};
+use crate::web::auth::{Reader, Student};
 use super::{next_before, RecordsQuery};
 use crate::course::{widget::EnvId, Widget};
 use crate::rl::ppo::Preset;
@@ -160,11 +161,11 @@ async fn one(state: &AppState, x: store::Experiment) -> Result<ExperimentView, A
     path = "/api/experiments",
     tag = "experiments",
     operation_id = "create_experiment",
-    params(("X-Reforco-User" = Option<String>, Header, description = "The owner (UTF-8, raw or percent-encoded).")),
+    security(("session" = []), ("bearer" = [])),
     request_body(content = CreateExperiment, content_type = "application/json"),
     responses(
         (status = 201, description = "The experiment, with the runs that started.", body = ExperimentView),
-        (status = 400, description = "`invalid_json`, `invalid_user`.", body = ErrorBody),
+        (status = 400, description = "`invalid_json`, `sign_in_required` (401).", body = ErrorBody),
         (status = 404, description = "`unknown_env`.", body = ErrorBody),
         (status = 422, description = "`invalid_widget` (not an experiment widget of the course), \
             `invalid_experiment` (a missing or extra field, or a value the preset cannot take: `field` says which), \
@@ -175,10 +176,10 @@ async fn one(state: &AppState, x: store::Experiment) -> Result<ExperimentView, A
 )]
 async fn create(
     State(state): State<AppState>,
-    headers: HeaderMap,
+    student: Student,
     Json(req): Json<CreateExperiment>,
 ) -> Result<Response, ApiError> {
-    let owner = owner(&headers)?;
+    let owner = student.owner.clone();
     let invalid =
         |field: &str, message: String| ApiError::unprocessable("invalid_experiment", message).with_field(field);
     let (widget, experiment) = match req.widget {
@@ -260,18 +261,19 @@ pub struct ExperimentList {
     path = "/api/experiments",
     tag = "experiments",
     operation_id = "list_experiments",
-    params(RecordsQuery, ("X-Reforco-User" = Option<String>, Header, description = "Whose experiments.")),
+    params(RecordsQuery),
+    security(("session" = []), ("bearer" = [])),
     responses(
         (status = 200, description = "A page of experiments.", body = ExperimentList),
-        (status = 400, description = "`invalid_query`, `invalid_user`.", body = ErrorBody),
+        (status = 400, description = "`invalid_query`, `sign_in_required` (401).", body = ErrorBody),
     )
 )]
 async fn list(
     State(state): State<AppState>,
-    headers: HeaderMap,
+    student: Student,
     Query(q): Query<RecordsQuery>,
 ) -> Result<Response, ApiError> {
-    let owner = owner(&headers)?;
+    let owner = student.owner.clone();
     let limit = q.limit();
     let experiments = state
         .jobs
@@ -299,9 +301,19 @@ async fn list(
         (status = 404, description = "`experiment_not_found`.", body = ErrorBody),
     )
 )]
-async fn read(State(state): State<AppState>, Path(id): Path<i64>) -> Result<Response, ApiError> {
-    let x = state.jobs.with_store(move |s| s.get_experiment(id)).await?;
+async fn read(State(state): State<AppState>, reader: Reader, Path(id): Path<i64>) -> Result<Response, ApiError> {
+    let x = readable_experiment(&state, &reader, id).await?;
     Ok(axum::Json(one(&state, x).await?).into_response())
+}
+
+/// Experiment `id` if `reader` may see it, else the 404 of one that does not exist.
+async fn readable_experiment(state: &AppState, reader: &Reader, id: i64) -> Result<store::Experiment, ApiError> {
+    let x = state.jobs.with_store(move |s| s.get_experiment(id)).await?;
+    if reader.may_read(&x.owner) {
+        Ok(x)
+    } else {
+        Err(store::StoreError::ExperimentNotFound(id).into())
+    }
 }
 
 /// Stop an experiment
@@ -321,7 +333,8 @@ async fn read(State(state): State<AppState>, Path(id): Path<i64>) -> Result<Resp
         (status = 404, description = "`experiment_not_found`.", body = ErrorBody),
     )
 )]
-async fn stop(State(state): State<AppState>, Path(id): Path<i64>) -> Result<Response, ApiError> {
+async fn stop(State(state): State<AppState>, student: Student, Path(id): Path<i64>) -> Result<Response, ApiError> {
+    readable_experiment(&state, &Reader::Student(student), id).await?;
     let x = state.experiments.stop(id).await?;
     Ok(axum::Json(one(&state, x).await?).into_response())
 }

@@ -1,7 +1,7 @@
 //! The jobs API: create, list, read, stop, resume, delete, and page through a job's metrics.
 
 use axum::extract::State;
-use axum::http::{HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
@@ -11,6 +11,8 @@ use serde_json::{Map, Value};
 use crate::jobs::{stored_history, Job as LiveJob, JobSpec, Start};
 use crate::rl::env;
 use crate::store::{self, JobFilter, JobStatus};
+use super::{owned_job, readable_job};
+use crate::web::auth::{Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::jobs_service::JobRequest;
@@ -26,8 +28,6 @@ pub fn routes() -> Router<AppState> {
         .route("/jobs/{id}/metrics", get(metrics))
 }
 
-/// Who owns a job until sign-in exists: the `X-Reforco-User` header, or this.
-const ANONYMOUS: &str = "anonimo";
 
 /// `POST /api/jobs`. Everything but `env` is optional; unknown fields are refused.
 #[derive(Debug, Deserialize, utoipa::ToSchema)]
@@ -74,31 +74,6 @@ pub struct JobView {
     pub queue_position: Option<usize>,
 }
 
-/// Longest owner name, in characters.
-const MAX_OWNER_CHARS: usize = 64;
-
-/// The job's owner from `X-Reforco-User`, or [`ANONYMOUS`] when the header is absent. The name is
-/// UTF-8, raw or percent-encoded (browsers can only send `Jo%C3%A3o`), so "João" stays João. A
-/// header that is present but unusable is an error, not a silent "anonimo".
-pub(crate) fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
-    let Some(value) = headers.get("x-reforco-user") else {
-        return Ok(ANONYMOUS.to_string());
-    };
-    let decoded = percent_encoding::percent_decode(value.as_bytes()).decode_utf8();
-    let name = decoded.as_deref().map(str::trim).unwrap_or("");
-    let chars = name.chars().count();
-    if chars == 0 || chars > MAX_OWNER_CHARS || name.chars().any(char::is_control) {
-        return Err(ApiError::bad_request(
-            "invalid_user",
-            format!(
-                "o cabeçalho X-Reforco-User precisa ser um nome em UTF-8 de 1 a {MAX_OWNER_CHARS} caracteres, sem caracteres de controle"
-            ),
-        )
-        .with_field("X-Reforco-User"));
-    }
-    Ok(name.to_string())
-}
-
 /// Create a training job
 ///
 /// Starts from the preset, applies `hyperparameters`, `seed` and `n_envs`, validates every value, stores the
@@ -109,12 +84,7 @@ pub(crate) fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
     path = "/api/jobs",
     tag = "jobs",
     operation_id = "create_job",
-    params(
-        ("X-Reforco-User" = Option<String>, Header,
-            description = "The job's owner (until sign-in exists): 1 to 64 characters of UTF-8, raw or \
-                percent-encoded, trimmed; when left out, the owner is `anonimo`. Each owner may have as many jobs queued \
-                or running at once as the server's `--max-jobs-per-owner`."),
-    ),
+    security(("session" = []), ("bearer" = [])),
     request_body(content = CreateJob, content_type = "application/json"),
     responses(
         (status = 201, description = "The job, usually `queued` (the store follows the pool within about \
@@ -137,7 +107,7 @@ pub(crate) fn owner(headers: &HeaderMap) -> Result<String, ApiError> {
 )]
 async fn create(
     State(state): State<AppState>,
-    headers: HeaderMap,
+    student: Student,
     Json(req): Json<CreateJob>,
 ) -> Result<Response, ApiError> {
     let widget = req
@@ -145,7 +115,7 @@ async fn create(
         .map(|id| lesson_widget(&state.course, &id, WidgetUse::Job).map(|w| w.id.clone()))
         .transpose()?;
     let request = JobRequest {
-        owner: owner(&headers)?,
+        owner: student.owner,
         env: req.env,
         preset: req.preset,
         hyperparameters: req.hyperparameters,
@@ -178,8 +148,8 @@ pub(crate) fn live_view(state: &AppState, mut job: store::Job) -> JobView {
 
 /// List jobs
 ///
-/// Newest first, a page at a time, filtered by any of: owner (`owner`, or `mine=true` for the caller's own),
-/// the lesson widget that started them, env and status. Page on with `before` set to the answer's `next_before`.
+/// The caller's own jobs (the instructor's: every student's, or one's with `student`), newest first, a page
+/// at a time, filtered by any of: the lesson widget that started them, env and status. Page on with `before` set to the answer's `next_before`.
 #[utoipa::path(
     get,
     path = "/api/jobs",
@@ -188,27 +158,31 @@ pub(crate) fn live_view(state: &AppState, mut job: store::Job) -> JobView {
     params(ListQuery),
     responses(
         (status = 200, description = "A page of jobs, newest first.", body = JobList),
-        (status = 400, description = "`invalid_query`: a parameter of the wrong type, an unknown status, or both \
-            `owner` and `mine`.", body = ErrorBody),
+        (status = 400, description = "`invalid_query`: a parameter of the wrong type or an unknown status.",
+            body = ErrorBody),
+        (status = 401, description = "`sign_in_required`, `invalid_token`.", body = ErrorBody),
+        (status = 403, description = "`forbidden`: a student asked for another student's jobs.", body = ErrorBody),
         (status = 404, description = "`unknown_env`: `env` is not a registered env.", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
 async fn list(
     State(state): State<AppState>,
-    headers: HeaderMap,
+    reader: Reader,
     Query(q): Query<ListQuery>,
 ) -> Result<axum::Json<JobList>, ApiError> {
-    let owner = match (q.owner, q.mine) {
-        (Some(_), true) => {
-            return Err(ApiError::bad_request(
-                "invalid_query",
-                "use owner (os treinos de alguém) ou mine=true (os seus), não os dois",
+    let owner = match (&reader, q.student) {
+        (Reader::Student(s), None) => Some(s.owner.clone()),
+        (Reader::Student(s), Some(id)) if id == s.id() => Some(s.owner.clone()),
+        (Reader::Student(_), Some(_)) => {
+            return Err(ApiError::new(
+                StatusCode::FORBIDDEN,
+                "forbidden",
+                "um aluno vê só os próprios treinos; tire o parâmetro student",
             )
-            .with_field("mine"))
+            .with_field("student"))
         }
-        (owner, false) => owner,
-        (None, true) => Some(self::owner(&headers)?),
+        (Reader::Instructor, student) => student.map(store::owner_key),
     };
     if let Some(env) = &q.env {
         env::spec(env)?;
@@ -246,12 +220,8 @@ pub const MAX_PAGE: usize = 1000;
 #[derive(Debug, Deserialize, utoipa::IntoParams)]
 #[into_params(parameter_in = Query)]
 pub struct ListQuery {
-    /// Only this owner's jobs (the `X-Reforco-User` they were created with).
-    pub owner: Option<String>,
-    /// Only the caller's own jobs (their `X-Reforco-User`, or `anonimo`).
-    #[serde(default)]
-    #[param(default = false)]
-    pub mine: bool,
+    /// The instructor only: this student's jobs (their id).
+    pub student: Option<i64>,
     /// Only the jobs started from this lesson widget (`<lesson slug>/<key>`).
     #[param(example = "03-ambiente-gym-personalizado/treino-v0")]
     pub widget: Option<String>,
@@ -291,8 +261,13 @@ pub struct JobList {
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn read(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum::Json<JobView>, ApiError> {
-    Ok(axum::Json(view(&state, id).await?))
+async fn read(
+    State(state): State<AppState>,
+    reader: Reader,
+    Path(id): Path<i64>,
+) -> Result<axum::Json<JobView>, ApiError> {
+    let job = readable_job(&state, &reader, id).await?;
+    Ok(axum::Json(live_view(&state, job)))
 }
 
 /// Stop a job
@@ -314,8 +289,12 @@ async fn read(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn stop(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum::Json<JobView>, ApiError> {
-    let job = state.jobs.with_store(move |s| s.get_job(id)).await?;
+async fn stop(
+    State(state): State<AppState>,
+    student: Student,
+    Path(id): Path<i64>,
+) -> Result<axum::Json<JobView>, ApiError> {
+    let job = owned_job(&state, &student, id).await?;
     if !job.status.is_active() {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
@@ -357,7 +336,12 @@ async fn stop(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn resume(State(state): State<AppState>, Path(id): Path<i64>) -> Result<axum::Json<JobView>, ApiError> {
+async fn resume(
+    State(state): State<AppState>,
+    student: Student,
+    Path(id): Path<i64>,
+) -> Result<axum::Json<JobView>, ApiError> {
+    owned_job(&state, &student, id).await?;
     let (job, checkpoint, earlier) = state
         .jobs
         .with_store(move |s| {
@@ -410,7 +394,8 @@ async fn resume(State(state): State<AppState>, Path(id): Path<i64>) -> Result<ax
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn delete(State(state): State<AppState>, Path(id): Path<i64>) -> Result<StatusCode, ApiError> {
+async fn delete(State(state): State<AppState>, student: Student, Path(id): Path<i64>) -> Result<StatusCode, ApiError> {
+    owned_job(&state, &student, id).await?;
     state
         .jobs
         .with_store(move |s| {
@@ -459,9 +444,11 @@ pub struct Since {
 )]
 async fn metrics(
     State(state): State<AppState>,
+    reader: Reader,
     Path(id): Path<i64>,
     Query(q): Query<Since>,
 ) -> Result<axum::Json<Value>, ApiError> {
+    readable_job(&state, &reader, id).await?;
     let limit = q.limit.unwrap_or(1000).clamp(1, 10_000);
     let (progress, episodes) = state
         .jobs

@@ -1,15 +1,19 @@
 //! The HTTP routes, one module per resource.
 
 pub mod artifacts;
+pub mod certificates;
+pub mod checklist;
 pub mod envs;
 pub mod evaluations;
 pub mod experiments;
 pub mod health;
+pub mod instructor;
 pub mod jobs;
 pub mod pages;
 pub mod progress;
 pub mod sessions;
 pub mod stream;
+pub mod students;
 
 use serde::Deserialize;
 
@@ -43,4 +47,28 @@ impl RecordsQuery {
 /// The id after which the next page starts, when this one is full (`next_before` in a list's body).
 pub(crate) fn next_before<T>(page: &[T], limit: usize, id: impl Fn(&T) -> i64) -> Option<i64> {
     (page.len() == limit).then(|| page.last().map(id)).flatten()
+}
+
+/// Job `id` if `reader` may see it: its owner, or the instructor. Anyone else gets the very 404 of a
+/// job that does not exist, so nobody learns which ids belong to others.
+pub(crate) async fn readable_job(
+    state: &crate::web::AppState,
+    reader: &crate::web::auth::Reader,
+    id: i64,
+) -> Result<crate::store::Job, crate::web::ApiError> {
+    let job = state.jobs.with_store(move |s| s.get_job(id)).await?;
+    if reader.may_read(&job.owner) {
+        Ok(job)
+    } else {
+        Err(crate::store::StoreError::JobNotFound(id).into())
+    }
+}
+
+/// Job `id` if `student` owns it (to act on it), else the 404 of a job that does not exist.
+pub(crate) async fn owned_job(
+    state: &crate::web::AppState,
+    student: &crate::web::auth::Student,
+    id: i64,
+) -> Result<crate::store::Job, crate::web::ApiError> {
+    readable_job(state, &crate::web::auth::Reader::Student(student.clone()), id).await
 }

@@ -11,7 +11,9 @@ use axum::Router;
 use rust_embed::RustEmbed;
 
 use crate::course::Lesson;
-use crate::store::{Job, StoreError};
+use crate::store::{self, Job, StoreError};
+use crate::web::auth::{MaybeStudent, Reader};
+use crate::web::routes::certificates::{self, base_url, verification_url};
 use crate::web::extract::Path;
 use crate::web::state::AppState;
 
@@ -21,6 +23,11 @@ pub fn routes() -> Router<AppState> {
         .route("/lessons/{slug}", get(lesson))
         .route("/jobs", get(jobs))
         .route("/jobs/{id}", get(job))
+        .route("/entrar", get(join))
+        .route("/progresso", get(progress))
+        .route("/instrutor", get(instructor))
+        .route("/certificado", get(my_certificate))
+        .route("/certificados/{id}", get(public_certificate))
         .route("/static/{*path}", get(static_file))
 }
 
@@ -29,6 +36,7 @@ pub fn routes() -> Router<AppState> {
 pub enum Nav {
     Course,
     Jobs,
+    Progress,
     None,
 }
 
@@ -65,6 +73,47 @@ struct JobsPage {
 struct JobPage {
     nav: Nav,
     job: Job,
+}
+
+#[derive(Template)]
+#[template(path = "entrar.html")]
+struct JoinPage {
+    nav: Nav,
+    /// The default class's code, when it is open.
+    default_code: Option<String>,
+}
+
+#[derive(Template)]
+#[template(path = "progresso.html")]
+struct ProgressPage {
+    nav: Nav,
+}
+
+#[derive(Template)]
+#[template(path = "instrutor.html")]
+struct InstructorPage {
+    nav: Nav,
+}
+
+#[derive(Template)]
+#[template(path = "certificado.html")]
+struct CertificatePage {
+    nav: Nav,
+    c: store::Certificate,
+    issued: String,
+    verify_url: String,
+    assertion_url: String,
+    certificate_name: &'static str,
+    issuer_name: &'static str,
+    /// The student's own view (with how to share it), not the public verification.
+    owner_view: bool,
+}
+
+#[derive(Template)]
+#[template(path = "certificado_ausente.html")]
+struct NoCertificatePage {
+    nav: Nav,
+    message: String,
 }
 
 #[derive(Template)]
@@ -152,7 +201,88 @@ async fn jobs() -> Response {
     render(StatusCode::OK, &JobsPage { nav: Nav::Jobs })
 }
 
-async fn job(State(state): State<AppState>, Path(id): Path<String>) -> Response {
+async fn join(State(state): State<AppState>) -> Response {
+    match state.jobs.with_store(|s| s.default_class()).await {
+        Ok(class) => render(
+            StatusCode::OK,
+            &JoinPage {
+                nav: Nav::None,
+                default_code: class.open.then_some(class.code),
+            },
+        ),
+        Err(e) => internal_error(e),
+    }
+}
+
+async fn progress() -> Response {
+    render(StatusCode::OK, &ProgressPage { nav: Nav::Progress })
+}
+
+async fn instructor() -> Response {
+    render(StatusCode::OK, &InstructorPage { nav: Nav::None })
+}
+
+fn certificate_page(state: &AppState, headers: &HeaderMap, c: store::Certificate, owner_view: bool) -> Response {
+    let base = base_url(state, headers);
+    render(
+        StatusCode::OK,
+        &CertificatePage {
+            nav: Nav::Progress,
+            issued: certificates::date_br(c.issued_ms),
+            verify_url: verification_url(&base, &c.id),
+            assertion_url: format!("{base}/api/badges/assertions/{}", c.id),
+            certificate_name: certificates::CERTIFICATE_NAME,
+            issuer_name: certificates::ISSUER_NAME,
+            owner_view,
+            c,
+        },
+    )
+}
+
+/// The signed-in student's certificate, printable.
+async fn my_certificate(State(state): State<AppState>, headers: HeaderMap, student: MaybeStudent) -> Response {
+    let Some(student) = student.0 else {
+        return render(
+            StatusCode::UNAUTHORIZED,
+            &NoCertificatePage {
+                nav: Nav::Progress,
+                message: "Entre na sua turma (em /entrar) para ver o seu certificado.".into(),
+            },
+        );
+    };
+    let owner = student.owner;
+    match state.jobs.with_store(move |s| s.valid_certificate(&owner)).await {
+        Ok(Some(c)) => certificate_page(&state, &headers, c, true),
+        Ok(None) => render(
+            StatusCode::NOT_FOUND,
+            &NoCertificatePage {
+                nav: Nav::Progress,
+                message: "O certificado ainda não foi emitido: ele fica disponível quando os 11 itens do checklist \
+                          estiverem concluídos."
+                    .into(),
+            },
+        ),
+        Err(e) => internal_error(e),
+    }
+}
+
+/// The public verification page of a certificate: anyone with the link may open it.
+async fn public_certificate(State(state): State<AppState>, headers: HeaderMap, Path(id): Path<String>) -> Response {
+    match certificates::find(&state, &id).await {
+        Ok(c) => certificate_page(&state, &headers, c, false),
+        Err(e) if e.status == StatusCode::NOT_FOUND => not_found_page(format!(
+            "Não há certificado com o ID “{id}” neste servidor. Confira o ID com quem o compartilhou."
+        )),
+        Err(e) => internal_error(e),
+    }
+}
+
+async fn job(
+    State(state): State<AppState>,
+    reader: Result<Reader, crate::web::ApiError>,
+    Path(id): Path<String>,
+) -> Response {
+    let reader = reader.ok();
     let missing = || {
         not_found_page(format!(
             "Não há um treino “{id}”. Os treinos estão na lista de treinos."
@@ -170,7 +300,18 @@ async fn job(State(state): State<AppState>, Path(id): Path<String>) -> Response 
         })
         .await;
     match found {
-        Ok(Some(job)) => render(StatusCode::OK, &JobPage { nav: Nav::Jobs, job }),
+        // Another student's job is as missing as one that never was.
+        Ok(Some(job)) if reader.as_ref().is_some_and(|r| r.may_read(&job.owner)) => {
+            render(StatusCode::OK, &JobPage { nav: Nav::Jobs, job })
+        }
+        Ok(Some(_)) if reader.is_none() => render(
+            StatusCode::UNAUTHORIZED,
+            &NotFoundPage {
+                nav: Nav::Jobs,
+                message: "Entre na sua turma (em /entrar) para ver os seus treinos.".into(),
+            },
+        ),
+        Ok(Some(_)) => missing(),
         Ok(None) => missing(),
         Err(e) => internal_error(e),
     }

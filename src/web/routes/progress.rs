@@ -6,13 +6,13 @@
 use std::collections::HashMap;
 
 use axum::extract::State;
-use axum::http::{HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
 use serde::{Deserialize, Serialize};
 
-use super::jobs::owner;
+use crate::web::auth::Student;
 use crate::course::{Lesson, LessonWidget, Widget};
 use crate::store::WidgetEvidence;
 use crate::web::error::{ApiError, ErrorBody};
@@ -97,7 +97,8 @@ impl LessonProgress {
 /// `GET /api/progress`'s body.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct Progress {
-    pub owner: String,
+    /// The student's display name.
+    pub name: String,
     /// In course order.
     pub lessons: Vec<LessonProgress>,
     /// Lessons `done`.
@@ -107,22 +108,21 @@ pub struct Progress {
 
 /// A student's progress
 ///
-/// For the student in `X-Reforco-User`: each lesson opened and read to the end, and each of its pieces that
+/// For the signed-in student: each lesson opened and read to the end, and each of its pieces that
 /// records work, done or not, counting only what was done in that piece.
 #[utoipa::path(
     get,
     path = "/api/progress",
     tag = "progress",
     operation_id = "get_progress",
-    params(("X-Reforco-User" = Option<String>, Header, description = "The student (UTF-8, raw or percent-encoded).")),
+    security(("session" = []), ("bearer" = [])),
     responses(
         (status = 200, description = "The progress.", body = Progress),
-        (status = 400, description = "`invalid_user`.", body = ErrorBody),
+        (status = 401, description = "`sign_in_required`.", body = ErrorBody),
     )
 )]
-async fn show(State(state): State<AppState>, headers: HeaderMap) -> Result<Response, ApiError> {
-    let owner = owner(&headers)?;
-    let who = owner.clone();
+async fn show(State(state): State<AppState>, student: Student) -> Result<Response, ApiError> {
+    let who = student.owner.clone();
     let (visits, evidence) = state
         .jobs
         .with_store(move |s| Ok((s.visited_lessons(&who)?, s.widget_evidence(&who)?)))
@@ -136,7 +136,7 @@ async fn show(State(state): State<AppState>, headers: HeaderMap) -> Result<Respo
         .collect();
     let done = lessons.iter().filter(|l| l.done).count();
     Ok(axum::Json(Progress {
-        owner,
+        name: student.student.display_name,
         total: lessons.len(),
         done,
         lessons,
@@ -157,35 +157,28 @@ pub struct Visit {
 
 /// Record a lesson visit
 ///
-/// Called by the lesson page when the student has chosen a name: once when they open the lesson, and with
-/// `read: true` when they reach its end. An anonymous visit is refused, since it would be nobody's progress.
+/// Called by the lesson page of a signed-in student: once when they open the lesson, and with `read: true`
+/// when they reach its end.
 #[utoipa::path(
     post,
     path = "/api/progress/visits",
     tag = "progress",
     operation_id = "record_visit",
-    params(("X-Reforco-User" = String, Header, description = "The student (UTF-8, raw or percent-encoded).")),
+    security(("session" = []), ("bearer" = [])),
     request_body(content = Visit, content_type = "application/json"),
     responses(
         (status = 204, description = "Recorded."),
-        (status = 400, description = "`invalid_json`, `invalid_user`.", body = ErrorBody),
+        (status = 400, description = "`invalid_json`.", body = ErrorBody),
+        (status = 401, description = "`sign_in_required`.", body = ErrorBody),
         (status = 404, description = "`lesson_not_found`.", body = ErrorBody),
-        (status = 422, description = "`user_required`: no `X-Reforco-User`.", body = ErrorBody),
     )
 )]
 async fn visit(
     State(state): State<AppState>,
-    headers: HeaderMap,
+    student: Student,
     Json(visit): Json<Visit>,
 ) -> Result<StatusCode, ApiError> {
-    if headers.get("x-reforco-user").is_none() {
-        return Err(ApiError::unprocessable(
-            "user_required",
-            "escolha um nome (no topo da página) para o Reforço guardar o seu progresso",
-        )
-        .with_field("X-Reforco-User"));
-    }
-    let owner = owner(&headers)?;
+    let owner = student.owner;
     if state.course.get(&visit.slug).is_none() {
         return Err(ApiError::new(
             StatusCode::NOT_FOUND,

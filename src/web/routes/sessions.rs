@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use axum::extract::State;
-use axum::http::{HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::routing::{delete, post};
 use axum::Router;
@@ -13,6 +13,7 @@ use serde_json::Value;
 
 use crate::rl::checkpoint::load_model;
 use crate::rl::ppo::policy::ActorCritic;
+use crate::web::auth::Student;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path};
 use crate::web::sessions::{Actor, CachedPolicy, SessionError, SessionView};
@@ -52,7 +53,7 @@ pub struct CreateSession {
 
 /// Open an env session
 ///
-/// Makes the env, resets it with `seed` and answers its first observation. The owner (`X-Reforco-User`)
+/// Makes the env, resets it with `seed` and answers its first observation. Each student
 /// keeps at most 8 sessions: a 9th closes their least recently used. Sessions unused for 30 minutes end.
 #[utoipa::path(
     post,
@@ -63,7 +64,7 @@ pub struct CreateSession {
     request_body(content = Option<CreateSession>, content_type = "application/json"),
     responses(
         (status = 201, description = "The new session, after reset.", body = SessionView),
-        (status = 400, description = "`invalid_json`, `invalid_user`.", body = ErrorBody),
+        (status = 400, description = "`invalid_json`.", body = ErrorBody),
         (status = 404, description = "`unknown_env`.", body = ErrorBody),
         (status = 503, description = "`sessions_full`.", body = ErrorBody),
     )
@@ -71,10 +72,10 @@ pub struct CreateSession {
 async fn create(
     State(state): State<AppState>,
     Path(env_id): Path<String>,
-    headers: HeaderMap,
+    student: Student,
     body: Option<Json<CreateSession>>,
 ) -> Result<Response, ApiError> {
-    let owner = super::jobs::owner(&headers)?;
+    let owner = student.owner;
     let env_id = state.envs.get(&env_id)?.id;
     let request = body.map(|Json(b)| b).unwrap_or_default();
     let view = state.sessions.create(&owner, env_id, request.seed, request.ros2)?;
@@ -113,20 +114,22 @@ pub struct StepSession {
 )]
 async fn step(
     State(state): State<AppState>,
+    student: Student,
     Path(id): Path<u64>,
     Json(request): Json<StepSession>,
 ) -> Result<Response, ApiError> {
+    let owner = student.owner.as_str();
     let view = match (&request.action, request.policy.as_deref()) {
-        (Some(action), None) => state.sessions.step(id, Actor::Manual(action))?,
+        (Some(action), None) => state.sessions.step(id, owner, Actor::Manual(action))?,
         (None, Some("trained")) => {
             let job = request.job.ok_or_else(|| {
                 ApiError::bad_request("invalid_step", "policy \"trained\" precisa do id do treino em job")
                     .with_field("job")
             })?;
-            let policy = trained_policy(&state, id, job).await?;
-            state.sessions.step(id, Actor::Policy(&policy))?
+            let policy = trained_policy(&state, &student, id, job).await?;
+            state.sessions.step(id, owner, Actor::Policy(&policy))?
         }
-        (None, Some(name)) => state.sessions.step(id, Actor::Baseline(name))?,
+        (None, Some(name)) => state.sessions.step(id, owner, Actor::Baseline(name))?,
         _ => {
             return Err(ApiError::bad_request(
                 "invalid_step",
@@ -138,8 +141,9 @@ async fn step(
 }
 
 /// The newest policy of `job`, which must be on the session's env; read from disk once per file.
-async fn trained_policy(state: &AppState, session: u64, job: i64) -> Result<Arc<ActorCritic>, ApiError> {
-    let env_id = state.sessions.env_id(session)?;
+async fn trained_policy(state: &AppState, student: &Student, session: u64, job: i64) -> Result<Arc<ActorCritic>, ApiError> {
+    let env_id = state.sessions.env_id(session, &student.owner)?;
+    super::owned_job(state, student, job).await?;
     let cached = match state.policies.get(job) {
         Some(c) if c.settled => c,
         earlier => {
@@ -199,11 +203,12 @@ pub struct ResetSession {
 )]
 async fn reset(
     State(state): State<AppState>,
+    student: Student,
     Path(id): Path<u64>,
     body: Option<Json<ResetSession>>,
 ) -> Result<Response, ApiError> {
     let seed = body.and_then(|Json(b)| b.seed);
-    Ok(axum::Json(state.sessions.reset(id, seed)?).into_response())
+    Ok(axum::Json(state.sessions.reset(id, &student.owner, seed)?).into_response())
 }
 
 /// Close an env session
@@ -218,7 +223,7 @@ async fn reset(
         (status = 400, description = "`invalid_path`.", body = ErrorBody),
     )
 )]
-async fn close(State(state): State<AppState>, Path(id): Path<u64>) -> StatusCode {
-    state.sessions.close(id);
+async fn close(State(state): State<AppState>, student: Student, Path(id): Path<u64>) -> StatusCode {
+    state.sessions.close(id, &student.owner);
     StatusCode::NO_CONTENT
 }

@@ -19,6 +19,7 @@ use futures_util::SinkExt;
 use tokio::sync::broadcast::error::{RecvError, TryRecvError};
 
 use crate::jobs::{stored_history, JobEvent, JobId};
+use crate::web::auth::Reader;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Path;
 use crate::web::state::AppState;
@@ -65,11 +66,13 @@ const SETTLE_TIMEOUT: Duration = Duration::from_secs(2);
 )]
 async fn upgrade(
     State(state): State<AppState>,
+    reader: Reader,
     Path(id): Path<JobId>,
     ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
 ) -> Result<Response, ApiError> {
-    // An unknown job is a JSON 404, not a socket that closes at once; a plain GET is told what to do.
-    state.jobs.with_store(move |s| s.get_job(id)).await?;
+    // An unknown job (or another student's) is a JSON 404, not a socket that closes at once; a plain GET
+    // is told what to do.
+    super::readable_job(&state, &reader, id).await?;
     let ws = ws.map_err(|e| {
         ApiError::new(
             e.status(),
