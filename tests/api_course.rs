@@ -300,7 +300,7 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
         p["lessons"].as_array().unwrap().len() >= 10,
         "every part of the module has a lesson: {p}"
     );
-    assert_eq!((p["done"].as_u64(), p["owner"].as_str()), (Some(0), Some("ana")));
+    assert_eq!((p["done"].as_u64(), p["name"].as_str()), (Some(0), Some("ana")));
     let l = line(&p);
     assert_eq!((l["opened"].as_bool(), l["read"].as_bool()), (Some(false), Some(false)));
     let widgets: Vec<&str> = l["activities"]
@@ -316,7 +316,7 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
         async move {
             app.client
                 .post(format!("{}/api/progress/visits", app.url))
-                .header("x-reforco-user", "ana")
+                .bearer_auth(app.token("ana").await)
                 .json(&json!({ "slug": slug, "read": read }))
                 .send()
                 .await

@@ -380,15 +380,14 @@ async fn probe(
     let query = match id {
         "list_widget_evaluations" => "?widget=04-entendendo-e-visualizando-resultados/avaliar-cartpole",
         "list_comparisons" => "?widget=07-mini-projeto-desvio-de-obstaculos/comparar",
-        "list_jobs" => "?mine=true&status=finished,stopped&limit=5",
+        "list_jobs" => "?status=finished,stopped&limit=5",
         _ => "",
     };
     let url_path = format!("{url_path}{query}");
     let what = format!("{} {url_path} ({id})", method.to_uppercase());
     let mut req = app
         .client
-        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url))
-        .header("X-Reforco-User", "openapi");
+        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url));
     match id {
         "create_job" => req = req.json(&common::small(2048)),
         "evaluate_job" => req = req.json(&json!({"n_eval_episodes": 2, "n_trajectories": 1})),

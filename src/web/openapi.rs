@@ -70,6 +70,43 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         routes::sessions::close,
         routes::progress::show,
         routes::progress::visit,
+        routes::students::join,
+        routes::students::resume,
+        routes::students::me,
+        routes::students::sign_out,
+        routes::students::new_resume_code,
+        routes::students::create_token,
+        routes::students::list_tokens,
+        routes::students::revoke_token,
+        routes::checklist::checklist,
+        routes::checklist::quiz,
+        routes::checklist::new_attempt,
+        routes::checklist::answer,
+        routes::checklist::submit_report,
+        routes::checklist::reports,
+        routes::checklist::trajectories_viewed,
+        routes::certificates::issue,
+        routes::certificates::mine,
+        routes::certificates::public,
+        routes::certificates::assertion,
+        routes::certificates::badge_class,
+        routes::certificates::issuer,
+        routes::instructor::sign_in,
+        routes::instructor::sign_out,
+        routes::instructor::classes,
+        routes::instructor::create_class,
+        routes::instructor::rotate_code,
+        routes::instructor::close_class,
+        routes::instructor::open_class,
+        routes::instructor::grades,
+        routes::instructor::grades_csv,
+        routes::instructor::student,
+        routes::instructor::set_override,
+        routes::instructor::grade_report,
+        routes::instructor::audit,
+        routes::instructor::audit_csv,
+        routes::instructor::certificates,
+        routes::instructor::revoke,
         routes::stream::upgrade,
         routes::health::healthz,
         openapi_json,
@@ -92,13 +129,61 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         (name = "experiments", description = "One job per value of one hyperparameter, kept as a record."),
         (name = "sessions", description = "Envs stepped one action at a time: the stepper and the ROS 2 view."),
         (name = "progress", description = "A student's progress through the course, from what they did."),
+        (name = "students", description = "Joining a class, continuing on another device, API tokens. A student is \
+            signed in by the session cookie `reforco_session` (state-changing requests then echo the `reforco_csrf` \
+            cookie in `X-CSRF-Token`) or by `Authorization: Bearer <API token>`."),
+        (name = "grading", description = "The module's checklist, graded on the server from what the student did; \
+            quizzes, the SB3 upload, the mini-project's report."),
+        (name = "certificates", description = "The Level 2 certificate: issuing, public verification, and its Open \
+            Badges 2.0 hosted assertion, BadgeClass and issuer."),
+        (name = "instructor", description = "The instructor's routes: classes, grades, overrides, the audit log. \
+            `Authorization: Bearer <instructor token>` or the instructor's session cookie; 401 \
+            `instructor_required` without."),
         (name = "stream", description = "A job's live events, over a websocket."),
         (name = "health", description = "Liveness."),
         (name = "docs", description = "This document."),
     ),
-    modifiers(&Tidy),
+    modifiers(&Tidy, &Security),
 )]
 pub struct ApiDoc;
+
+/// The ways to sign in that operations name in their `security`.
+struct Security;
+
+impl Modify for Security {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{ApiKey, ApiKeyValue, HttpAuthScheme, HttpBuilder, SecurityScheme};
+        let components = openapi.components.get_or_insert_with(Default::default);
+        let bearer = |what: &str| {
+            SecurityScheme::Http(
+                HttpBuilder::new()
+                    .scheme(HttpAuthScheme::Bearer)
+                    .description(Some(what.to_string()))
+                    .build(),
+            )
+        };
+        let cookie = |name: &str, what: &str| {
+            SecurityScheme::ApiKey(ApiKey::Cookie(ApiKeyValue::with_description(name, what)))
+        };
+        components.add_security_scheme("bearer", bearer("A student's API token (`POST /api/me/tokens`)."));
+        components.add_security_scheme(
+            "session",
+            cookie(
+                crate::web::auth::STUDENT_COOKIE,
+                "A student's session (`POST /api/students`); state-changing requests echo the `reforco_csrf` cookie \
+                 in `X-CSRF-Token`.",
+            ),
+        );
+        components.add_security_scheme("instructor", bearer("The instructor's token."));
+        components.add_security_scheme(
+            "instructor_session",
+            cookie(
+                crate::web::auth::INSTRUCTOR_COOKIE,
+                "The instructor's session (`POST /api/instructor/session`), with the same CSRF rule.",
+            ),
+        );
+    }
+}
 
 /// Straightens what utoipa writes for `Option`s where `null` is not a value: an optional request body is
 /// the body's schema (not `oneOf: [null, ...]`), and an optional parameter (a header) is a string, not

@@ -291,11 +291,15 @@ impl Sessions {
             .ok_or(SessionError::NotFound(id))
     }
 
-    /// Closes `owner`'s session `id`; closing one that is gone (or someone else's) changes nothing.
-    pub fn close(&self, id: u64, owner: &str) {
+    /// Closes `owner`'s session `id`: [`SessionError::NotFound`] when they have no such session
+    /// (it ended, or it is someone else's, which stays open).
+    pub fn close(&self, id: u64, owner: &str) -> Result<(), SessionError> {
         let mut sessions = self.sessions.lock().expect("sessions lock");
         if sessions.get(&id).is_some_and(|s| s.owner == owner) {
             sessions.remove(&id);
+            Ok(())
+        } else {
+            Err(SessionError::NotFound(id))
         }
     }
 
@@ -425,7 +429,7 @@ mod tests {
             matches!(sessions.reset(other, "ana", None), Err(SessionError::NotFound(_))),
             "another owner's session is not found"
         );
-        sessions.close(other, "ana");
+        assert!(matches!(sessions.close(other, "ana"), Err(SessionError::NotFound(_))));
         assert!(sessions.reset(other, "bia", None).is_ok(), "nor closed by them");
     }
 }

@@ -20,7 +20,61 @@ pub struct App {
     pub dir: tempfile::TempDir,
     stop: oneshot::Sender<()>,
     server: tokio::task::JoinHandle<std::io::Result<()>>,
+    /// The instructor's client (bearer token): it reads every student's jobs, so a test can watch
+    /// any job; acting on one (creating, stopping, deleting) goes through a student.
     pub client: reqwest::Client,
+    /// Each student's API token and id, by display name: students join the default class on first use.
+    tokens: std::sync::Mutex<std::collections::HashMap<String, (String, i64)>>,
+}
+
+/// The student the tests act as when they name nobody.
+pub const DEFAULT_USER: &str = "anonimo";
+/// The instructor token every test server is started with.
+pub const INSTRUCTOR_TOKEN: &str = "instrutor-de-teste-0123456789";
+
+/// Joins the default class as `name` and creates an API token: the student's bearer token and id.
+pub async fn join(url: &str, name: &str) -> (String, i64) {
+    let client = reqwest::Client::new();
+    let r = client
+        .post(format!("{url}/api/students"))
+        .json(&json!({"display_name": name, "class_code": "ABERTA"}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 201, "joining as {name}");
+    let cookies: Vec<String> = r
+        .headers()
+        .get_all("set-cookie")
+        .iter()
+        .map(|v| v.to_str().unwrap().split(';').next().unwrap().to_string())
+        .collect();
+    let joined: Value = r.json().await.unwrap();
+    let id = joined["student"]["id"].as_i64().unwrap();
+    let csrf = cookies
+        .iter()
+        .find_map(|c| c.strip_prefix("reforco_csrf="))
+        .unwrap()
+        .to_string();
+    let r = client
+        .post(format!("{url}/api/me/tokens"))
+        .header("cookie", cookies.join("; "))
+        .header("x-csrf-token", csrf)
+        .json(&json!({"label": "testes"}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 201);
+    let body: Value = r.json().await.unwrap();
+    (body["token"].as_str().unwrap().to_string(), id)
+}
+
+fn bearer_client(token: &str) -> reqwest::Client {
+    let mut headers = reqwest::header::HeaderMap::new();
+    headers.insert(
+        reqwest::header::AUTHORIZATION,
+        format!("Bearer {token}").parse().unwrap(),
+    );
+    reqwest::Client::builder().default_headers(headers).build().unwrap()
 }
 
 pub type Ws = tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
@@ -32,6 +86,7 @@ pub async fn spawn(workers: usize, dir: Option<tempfile::TempDir>) -> App {
         addr: "127.0.0.1:0".parse().unwrap(),
         data_dir: dir.path().to_path_buf(),
         workers,
+        instructor_token: Some(INSTRUCTOR_TOKEN.to_string()),
         ..Default::default()
     };
     let app = Application::build(settings).await.unwrap();
@@ -41,11 +96,12 @@ pub async fn spawn(workers: usize, dir: Option<tempfile::TempDir>) -> App {
         let _ = rx.await;
     }));
     App {
+        client: bearer_client(INSTRUCTOR_TOKEN),
+        tokens: std::sync::Mutex::default(),
         url,
         dir,
         stop,
         server,
-        client: reqwest::Client::new(),
     }
 }
 
@@ -55,14 +111,40 @@ pub fn small(total: u64) -> Value {
 }
 
 impl App {
+    /// The API token of student `user` (joining the default class the first time).
+    pub async fn token(&self, user: &str) -> String {
+        self.student(user).await.0
+    }
+
+    /// The id of student `user`, as the `owner` of their jobs shows it.
+    pub async fn student_id(&self, user: &str) -> i64 {
+        self.student(user).await.1
+    }
+
+    async fn student(&self, user: &str) -> (String, i64) {
+        if let Some(t) = self.tokens.lock().unwrap().get(user) {
+            return t.clone();
+        }
+        let joined = join(&self.url, user).await;
+        self.tokens
+            .lock()
+            .unwrap()
+            .entry(user.to_string())
+            .or_insert(joined)
+            .clone()
+    }
+
+    /// A client signed in as student `user`.
+    pub async fn client_as(&self, user: &str) -> reqwest::Client {
+        bearer_client(&self.token(user).await)
+    }
+
+    /// `POST path` with a JSON body as student `user`.
     pub async fn post(&self, path: &str, body: Value, user: &str) -> (u16, Value) {
         let r = self
             .client
             .post(format!("{}{path}", self.url))
-            .header(
-                "x-reforco-user",
-                reqwest::header::HeaderValue::from_bytes(user.as_bytes()).unwrap(),
-            )
+            .bearer_auth(self.token(user).await)
             .json(&body)
             .send()
             .await
@@ -70,16 +152,29 @@ impl App {
         (r.status().as_u16(), r.json().await.unwrap())
     }
 
-    /// `GET path` as `user` (`X-Reforco-User`).
+    /// `GET path` as student `user`.
     pub async fn get_as(&self, path: &str, user: &str) -> (u16, Value) {
         let r = self
             .client
             .get(format!("{}{path}", self.url))
-            .header("x-reforco-user", user)
+            .bearer_auth(self.token(user).await)
             .send()
             .await
             .unwrap();
         (r.status().as_u16(), r.json().await.unwrap())
+    }
+
+    /// `path` with the instructor's token: the status and the body as text.
+    pub async fn instructor(&self, method: reqwest::Method, path: &str, body: Option<Value>) -> (u16, String) {
+        let mut r = self
+            .client
+            .request(method, format!("{}{path}", self.url))
+            .bearer_auth(INSTRUCTOR_TOKEN);
+        if let Some(b) = body {
+            r = r.json(&b);
+        }
+        let r = r.send().await.unwrap();
+        (r.status().as_u16(), r.text().await.unwrap())
     }
 
     pub async fn get(&self, path: &str) -> (u16, Value) {
@@ -87,17 +182,36 @@ impl App {
         (r.status().as_u16(), r.json().await.unwrap())
     }
 
-    /// The jobs `GET /api/jobs?{query}` lists (its first page).
+    /// The jobs `GET /api/jobs?{query}` lists (its first page) to the instructor: everyone's, or with
+    /// `owner=<name>` in the query, that student's.
     pub async fn jobs(&self, query: &str) -> Vec<Value> {
-        let (status, page) = self.get(&format!("/api/jobs?{query}")).await;
+        let mut parts = Vec::new();
+        for part in query.split('&').filter(|p| !p.is_empty()) {
+            match part.strip_prefix("owner=") {
+                Some(name) => parts.push(format!("student={}", self.student_id(name).await)),
+                None => parts.push(part.to_string()),
+            }
+        }
+        let (status, page) = self.get(&format!("/api/jobs?{}", parts.join("&"))).await;
         assert_eq!(status, 200, "{page}");
         page["jobs"].as_array().unwrap().clone()
     }
 
-    /// `DELETE path`; the status.
-    pub async fn delete(&self, path: &str) -> u16 {
-        let r = self.client.delete(format!("{}{path}", self.url)).send().await.unwrap();
+    /// `DELETE path` as student `user`; the status.
+    pub async fn delete_as(&self, path: &str, user: &str) -> u16 {
+        let r = self
+            .client
+            .delete(format!("{}{path}", self.url))
+            .bearer_auth(self.token(user).await)
+            .send()
+            .await
+            .unwrap();
         r.status().as_u16()
+    }
+
+    /// `DELETE path` as [`DEFAULT_USER`]; the status.
+    pub async fn delete(&self, path: &str) -> u16 {
+        self.delete_as(path, DEFAULT_USER).await
     }
 
     /// Creates a job and returns its id.
@@ -111,10 +225,24 @@ impl App {
         wait_status(&self.client, &self.url, id, want).await
     }
 
-    /// Opens the job's websocket.
+    /// Opens the job's websocket as the instructor (who may watch any job).
     pub async fn ws(&self, id: i64) -> Ws {
+        self.ws_with_token(id, INSTRUCTOR_TOKEN).await.unwrap()
+    }
+
+    /// Opens the job's websocket as student `user`.
+    pub async fn try_ws(&self, id: i64, user: &str) -> Result<Ws, tokio_tungstenite::tungstenite::Error> {
+        self.ws_with_token(id, &self.token(user).await).await
+    }
+
+    async fn ws_with_token(&self, id: i64, token: &str) -> Result<Ws, tokio_tungstenite::tungstenite::Error> {
+        use tokio_tungstenite::tungstenite::client::IntoClientRequest;
         let url = format!("{}/api/jobs/{id}/ws", self.url.replacen("http", "ws", 1));
-        tokio_tungstenite::connect_async(url).await.unwrap().0
+        let mut request = url.into_client_request().unwrap();
+        request
+            .headers_mut()
+            .insert("authorization", format!("Bearer {token}").parse().unwrap());
+        tokio_tungstenite::connect_async(request).await.map(|(ws, _)| ws)
     }
 
     pub async fn shutdown(self) -> tempfile::TempDir {

@@ -10,7 +10,7 @@ use axum::routing::get;
 use axum::Router;
 use rust_embed::RustEmbed;
 
-use crate::course::Lesson;
+use crate::course::{checklist, Lesson};
 use crate::store::{self, Job, StoreError};
 use crate::web::auth::{MaybeStudent, Reader};
 use crate::web::routes::certificates::{self, base_url, verification_url};
@@ -58,6 +58,8 @@ struct IndexPage<'a> {
 struct LessonPage<'a> {
     nav: Nav,
     lesson: &'a Lesson,
+    /// The checklist items done in this lesson.
+    items: Vec<&'static checklist::Item>,
     prev: Option<&'a Lesson>,
     next: Option<&'a Lesson>,
 }
@@ -186,6 +188,7 @@ async fn lesson(State(state): State<AppState>, Path(slug): Path<String>) -> Resp
             StatusCode::OK,
             &LessonPage {
                 nav: Nav::Course,
+                items: checklist::ITEMS.iter().filter(|i| i.lesson == lesson.slug).collect(),
                 lesson,
                 prev,
                 next,

@@ -219,11 +219,12 @@ async fn reset(
     operation_id = "close_session",
     params(("id" = u64, Path, description = "The session's id.")),
     responses(
-        (status = 204, description = "Closed (also when it had already ended)."),
+        (status = 204, description = "Closed."),
         (status = 400, description = "`invalid_path`.", body = ErrorBody),
+        (status = 404, description = "`session_not_found`: it ended, or it is not the student's.", body = ErrorBody),
     )
 )]
-async fn close(State(state): State<AppState>, student: Student, Path(id): Path<u64>) -> StatusCode {
-    state.sessions.close(id, &student.owner);
-    StatusCode::NO_CONTENT
+async fn close(State(state): State<AppState>, student: Student, Path(id): Path<u64>) -> Result<StatusCode, ApiError> {
+    state.sessions.close(id, &student.owner)?;
+    Ok(StatusCode::NO_CONTENT)
 }

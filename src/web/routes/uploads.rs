@@ -1,0 +1,140 @@
+//! Models students trained with Stable-Baselines3 on their own machine (module Part 2): the `.zip`
+//! that `model.save()` wrote, read without running any of its pickle code ([`crate::rl::sb3`]),
+//! checked to be a PPO `MlpPolicy` whose spaces match an env we host, kept, and evaluated by the
+//! grader on the student's held-out seeds with our env.
+
+use axum::body::Bytes;
+use axum::extract::{DefaultBodyLimit, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::routing::post;
+use axum::Router;
+use serde::{Deserialize, Serialize};
+
+use crate::rl::sb3::{self, Sb3Error, MAX_UPLOAD_BYTES};
+use crate::store::{self, HeldoutEvaluation};
+use crate::web::auth::Student;
+use crate::web::error::{ApiError, ErrorBody};
+use crate::web::extract::Query;
+use crate::web::state::AppState;
+
+pub fn routes() -> Router<AppState> {
+    Router::new()
+        .route("/uploads", post(upload).get(list))
+        // The zip's own limit is checked by the reader, with its message; this lets it arrive.
+        .layer(DefaultBodyLimit::max(MAX_UPLOAD_BYTES + 1024))
+}
+
+impl From<Sb3Error> for ApiError {
+    fn from(e: Sb3Error) -> Self {
+        let status = match e {
+            Sb3Error::TooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
+            _ => StatusCode::UNPROCESSABLE_ENTITY,
+        };
+        ApiError::new(status, e.code(), e.to_string())
+    }
+}
+
+/// `POST /api/uploads`'s query.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct UploadQuery {
+    /// The env the model was trained on; by default the one env we host whose spaces match.
+    #[param(example = "CartPole-v1")]
+    pub env: Option<String>,
+    /// The file's name, as the student's machine called it.
+    #[param(example = "ppo_cartpole.zip")]
+    pub name: Option<String>,
+}
+
+/// `POST /api/uploads`'s answer.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct Uploaded {
+    pub upload: store::Upload,
+    /// The grader's evaluation on the student's held-out seeds.
+    #[schema(value_type = Object)]
+    pub heldout: HeldoutEvaluation,
+}
+
+/// Upload an SB3 model
+///
+/// The body is the `.zip` that SB3 2.x's `model.save()` wrote (`Content-Type: application/zip`). The server
+/// reads `data` (JSON) and `policy.pth` (the tensors, without running pickle code), checks it is a PPO
+/// `MlpPolicy` whose spaces match an env we host, keeps it, and evaluates it on the student's held-out seeds
+/// with our env (20 episodes of CartPole-v1, 50 of the others).
+#[utoipa::path(
+    post,
+    path = "/api/uploads",
+    tag = "grading",
+    operation_id = "upload_model",
+    security(("session" = []), ("bearer" = [])),
+    params(UploadQuery),
+    request_body(content = Vec<u8>, content_type = "application/zip"),
+    responses(
+        (status = 201, description = "Read, kept and evaluated.", body = Uploaded),
+        (status = 401, description = "`sign_in_required`.", body = ErrorBody),
+        (status = 403, description = "`csrf`.", body = ErrorBody),
+        (status = 404, description = "`unknown_env`.", body = ErrorBody),
+        (status = 413, description = "`upload_too_large`.", body = ErrorBody),
+        (status = 422, description = "`upload_not_sb3` (not an SB3 zip), `upload_not_ppo` (another algorithm), \
+            `upload_unsupported` (a policy we cannot run), `upload_spaces` (spaces of no env we host, or not of \
+            `env`), `upload_corrupt` (a truncated or damaged file).", body = ErrorBody),
+    )
+)]
+async fn upload(
+    State(state): State<AppState>,
+    student: Student,
+    Query(q): Query<UploadQuery>,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Result<Response, ApiError> {
+    let _ = headers.get(header::CONTENT_TYPE);
+    let wanted = q.env.as_deref().map(|e| state.envs.get(e).map(|s| s.id)).transpose()?;
+    let bytes = body.to_vec();
+    let model = tokio::task::spawn_blocking(move || sb3::read_sb3_zip(&bytes).map(|m| (m, bytes)))
+        .await
+        .map_err(ApiError::internal)?;
+    let (model, bytes) = model?;
+    let env_id = sb3::env_for(&model, wanted)?;
+    let name = q
+        .name
+        .map(|n| n.chars().filter(|c| !c.is_control()).take(120).collect::<String>())
+        .filter(|n| !n.trim().is_empty())
+        .unwrap_or_else(|| "modelo.zip".to_string());
+    let (owner, version) = (student.owner.clone(), model.sb3_version.clone());
+    let env = env_id.to_string();
+    let upload = state
+        .jobs
+        .with_store(move |s| s.insert_upload(&owner, &env, &name, version.as_deref(), &bytes))
+        .await?;
+    let heldout = state
+        .grader
+        .evaluate_upload(&student.owner, upload.id, env_id, model.policy)
+        .await?;
+    Ok((StatusCode::CREATED, axum::Json(Uploaded { upload, heldout })).into_response())
+}
+
+/// `GET /api/uploads`'s body.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct UploadList {
+    /// Newest first.
+    pub uploads: Vec<store::Upload>,
+}
+
+/// The student's uploaded models
+#[utoipa::path(
+    get,
+    path = "/api/uploads",
+    tag = "grading",
+    operation_id = "list_uploads",
+    security(("session" = []), ("bearer" = [])),
+    responses(
+        (status = 200, description = "Newest first.", body = UploadList),
+        (status = 401, description = "`sign_in_required`.", body = ErrorBody),
+    )
+)]
+async fn list(State(state): State<AppState>, student: Student) -> Result<axum::Json<UploadList>, ApiError> {
+    let owner = student.owner;
+    let uploads = state.jobs.with_store(move |s| s.list_uploads(&owner)).await?;
+    Ok(axum::Json(UploadList { uploads }))
+}
