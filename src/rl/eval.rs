@@ -2,7 +2,8 @@
 //! it can evaluate: a trained policy, or the random baseline on the same seeds.
 //!
 //! Episode `k` of an evaluation resets with `seed + k`, so two agents evaluated with the same seed
-//! meet exactly the same start states.
+//! meet exactly the same start states; [`evaluate_on_seeds`] takes the list of seeds instead, and
+//! [`evaluate_episodes`] reset options too (e.g. a start state recorded from Gymnasium).
 
 use serde::Serialize;
 use serde_json::Value;
@@ -104,6 +105,21 @@ pub struct EvalResult {
     pub trajectories: Vec<Trajectory>,
 }
 
+/// How one evaluated episode starts: `reset(seed, options)`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EpisodeStart {
+    pub seed: u64,
+    /// Env-specific reset options (e.g. CartPole's `{"init_state": [...]}`); `None` for the
+    /// env's own seeded start.
+    pub options: Option<Value>,
+}
+
+impl From<u64> for EpisodeStart {
+    fn from(seed: u64) -> Self {
+        EpisodeStart { seed, options: None }
+    }
+}
+
 /// Runs `n_eval_episodes` episodes of `agent` on `env_id`, episode `k` reset with `seed + k`,
 /// and records the first `record` of them step by step.
 pub fn evaluate_policy(
@@ -112,6 +128,33 @@ pub fn evaluate_policy(
     options: &MakeOptions,
     n_eval_episodes: usize,
     seed: u64,
+    record: usize,
+) -> Result<EvalResult, EnvError> {
+    let seeds: Vec<u64> = (0..n_eval_episodes as u64).map(|k| seed.wrapping_add(k)).collect();
+    evaluate_on_seeds(agent, env_id, options, &seeds, record)
+}
+
+/// Runs one episode of `agent` on `env_id` per seed, episode `k` reset with `seeds[k]`, and
+/// records the first `record` of them step by step. For held-out seeds chosen by the caller
+/// (a grader's secret list, say) rather than a consecutive range.
+pub fn evaluate_on_seeds(
+    agent: &mut dyn Agent,
+    env_id: &str,
+    options: &MakeOptions,
+    seeds: &[u64],
+    record: usize,
+) -> Result<EvalResult, EnvError> {
+    let starts: Vec<EpisodeStart> = seeds.iter().map(|&s| s.into()).collect();
+    evaluate_episodes(agent, env_id, options, &starts, record)
+}
+
+/// Runs one episode of `agent` on `env_id` per start, episode `k` reset with `starts[k]`'s seed
+/// and options, and records the first `record` of them step by step.
+pub fn evaluate_episodes(
+    agent: &mut dyn Agent,
+    env_id: &str,
+    options: &MakeOptions,
+    starts: &[EpisodeStart],
     record: usize,
 ) -> Result<EvalResult, EnvError> {
     let mut env = make(env_id, options)?;
@@ -123,9 +166,9 @@ pub fn evaluate_policy(
     let (mut rewards, mut lengths) = (Vec::new(), Vec::new());
     let (mut successes, mut collisions, mut paths) = (Vec::new(), Vec::new(), Vec::new());
     let mut trajectories = Vec::new();
-    for k in 0..n_eval_episodes {
-        let ep_seed = seed.wrapping_add(k as u64);
-        env.reset_into(Some(ep_seed), None, &mut obs)?;
+    for (k, start) in starts.iter().enumerate() {
+        let ep_seed = start.seed;
+        env.reset_into(Some(ep_seed), start.options.as_ref(), &mut obs)?;
         let recording = k < record;
         let mut states = if recording {
             vec![env.render_state()]
@@ -228,5 +271,39 @@ mod tests {
             "{t:?}"
         );
         assert_eq!(a.success_rate, None);
+    }
+
+    #[test]
+    fn explicit_seeds_give_each_seed_its_own_episode() {
+        let opts = MakeOptions::default();
+        let seeds = [7u64, 123_456_789, 3];
+        let listed = evaluate_on_seeds(&mut RandomAgent::new(5), "CartPole-v1", &opts, &seeds, 3).unwrap();
+        assert_eq!(listed.episode_rewards.len(), 3);
+        let recorded: Vec<u64> = listed.trajectories.iter().map(|t| t.seed).collect();
+        assert_eq!(recorded, seeds);
+        // The start states are the seeds' own: each trajectory begins where reset(seed) puts it.
+        for (t, &seed) in listed.trajectories.iter().zip(&seeds) {
+            let mut env = make("CartPole-v1", &opts).unwrap();
+            env.reset(Some(seed), None).unwrap();
+            assert_eq!(t.states[0], env.render_state(), "seed {seed}");
+        }
+        // A consecutive list is what evaluate_policy runs.
+        let range = evaluate_policy(&mut RandomAgent::new(5), "CartPole-v1", &opts, 3, 40, 0).unwrap();
+        let same = evaluate_on_seeds(&mut RandomAgent::new(5), "CartPole-v1", &opts, &[40, 41, 42], 0).unwrap();
+        assert_eq!(range.episode_rewards, same.episode_rewards);
+        assert_eq!(range.episode_lengths, same.episode_lengths);
+    }
+
+    #[test]
+    fn episodes_can_start_from_a_given_state() {
+        let opts = MakeOptions::default();
+        // Pole far past 12°: the first step terminates, whatever the action.
+        let fallen = EpisodeStart {
+            seed: 1,
+            options: Some(serde_json::json!({"init_state": [0.0, 0.0, 0.5, 0.0]})),
+        };
+        let r = evaluate_episodes(&mut RandomAgent::new(0), "CartPole-v1", &opts, &[fallen, 1.into()], 0).unwrap();
+        assert_eq!(r.episode_lengths[0], 1);
+        assert!(r.episode_lengths[1] > 1);
     }
 }
