@@ -114,6 +114,58 @@ fn read(path: &Path) -> Result<Loaded, TrainError> {
     Ok(Loaded { tensors, metadata })
 }
 
+/// Why named tensors cannot fill an [`ActorCritic`] (see [`policy_from_state_dict`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum StateDictError {
+    /// A tensor the architecture needs is not there.
+    Missing { name: String },
+    /// A tensor has the wrong shape.
+    Shape {
+        name: String,
+        got: Vec<usize>,
+        expected: Vec<usize>,
+    },
+    /// A tensor's values cannot be read as `f32`.
+    Values { name: String, message: String },
+}
+
+/// Builds the policy for these spaces from tensors named and shaped as SB3's `MlpPolicy` state
+/// dict (`mlp_extractor.policy_net.0.weight` [64, obs_dim], …, `action_net.*`, `value_net.*`,
+/// `log_std` for Box actions), converting them to `f32`. Tensors the architecture does not have
+/// are ignored: the caller decides whether extra names are an error.
+///
+/// Shared by Reforço's own model files and by Stable-Baselines3 `policy.pth` uploads
+/// ([`crate::rl::sb3`]): both use SB3's names, which is what makes our files loadable by SB3.
+pub fn policy_from_state_dict(
+    observation_space: &Space,
+    action_space: &Space,
+    tensors: &HashMap<String, Tensor>,
+) -> Result<ActorCritic, StateDictError> {
+    let mut policy = ActorCritic::zeros(observation_space.flat_dim(), ActionKind::from_space(action_space));
+    for slot in policy.tensors().to_vec() {
+        let t = tensors.get(&slot.name).ok_or_else(|| StateDictError::Missing {
+            name: slot.name.clone(),
+        })?;
+        if t.dims() != slot.shape.as_slice() {
+            return Err(StateDictError::Shape {
+                name: slot.name.clone(),
+                got: t.dims().to_vec(),
+                expected: slot.shape.clone(),
+            });
+        }
+        let values = t
+            .flatten_all()
+            .and_then(|t| t.to_dtype(candle_core::DType::F32))
+            .and_then(|t| t.to_vec1::<f32>())
+            .map_err(|e| StateDictError::Values {
+                name: slot.name.clone(),
+                message: e.to_string(),
+            })?;
+        policy.params[slot.offset..slot.offset + slot.len()].copy_from_slice(&values);
+    }
+    Ok(policy)
+}
+
 fn policy_from(loaded: &Loaded, path: &Path) -> Result<(ActorCritic, ModelMeta), TrainError> {
     let meta: ModelMeta = loaded
         .metadata
@@ -125,30 +177,14 @@ fn policy_from(loaded: &Loaded, path: &Path) -> Result<(ActorCritic, ModelMeta),
                 path.display()
             ))
         })?;
-    let mut policy = ActorCritic::zeros(
-        meta.observation_space.flat_dim(),
-        ActionKind::from_space(&meta.action_space),
-    );
-    for slot in policy.tensors().to_vec() {
-        let t = loaded
-            .tensors
-            .get(&slot.name)
-            .ok_or_else(|| err(format!("falta o tensor {} em {}", slot.name, path.display())))?;
-        if t.dims() != slot.shape.as_slice() {
-            return Err(err(format!(
-                "o tensor {} tem forma {:?}; esperado {:?}",
-                slot.name,
-                t.dims(),
-                slot.shape
-            )));
-        }
-        let values = t
-            .flatten_all()
-            .and_then(|t| t.to_dtype(candle_core::DType::F32))
-            .and_then(|t| t.to_vec1::<f32>())
-            .map_err(err)?;
-        policy.params[slot.offset..slot.offset + slot.len()].copy_from_slice(&values);
-    }
+    let policy =
+        policy_from_state_dict(&meta.observation_space, &meta.action_space, &loaded.tensors).map_err(|e| match e {
+            StateDictError::Missing { name } => err(format!("falta o tensor {name} em {}", path.display())),
+            StateDictError::Shape { name, got, expected } => {
+                err(format!("o tensor {name} tem forma {got:?}; esperado {expected:?}"))
+            }
+            StateDictError::Values { message, .. } => err(message),
+        })?;
     Ok((policy, meta))
 }
 
