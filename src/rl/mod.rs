@@ -8,6 +8,7 @@ pub mod eval;
 pub mod logger;
 pub mod ppo;
 pub mod rng;
+pub mod sb3;
 pub mod space;
 pub mod tensorboard;
 pub mod vec_env;
