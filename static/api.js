@@ -12,38 +12,33 @@ export class ApiError extends Error {
   }
 }
 
-const USER_KEY = 'reforco:user';
+const CSRF_COOKIE = 'reforco_csrf';
 
-/** The student's name chosen in the page header ('' when none): the owner of their jobs and progress. */
-export function currentUser() {
-  try {
-    return window.localStorage.getItem(USER_KEY) || '';
-  } catch {
-    return '';
+/**
+ * The value of the readable `reforco_csrf` cookie, echoed in `X-CSRF-Token` on every
+ * state-changing request: another site can make the browser send the session cookie, but it
+ * cannot read this one.
+ */
+export function csrfToken() {
+  for (const part of document.cookie.split(';')) {
+    const [name, ...rest] = part.trim().split('=');
+    if (name === CSRF_COOKIE) return decodeURIComponent(rest.join('='));
   }
-}
-
-/** Sets (or, with '', forgets) the student's name; pages listen for `reforco:user`. */
-export function setUser(name) {
-  try {
-    if (name) window.localStorage.setItem(USER_KEY, name);
-    else window.localStorage.removeItem(USER_KEY);
-  } catch {
-    // Private windows may refuse storage: the name then lasts as long as the page.
-  }
-  window.dispatchEvent(new CustomEvent('reforco:user', { detail: name }));
+  return '';
 }
 
 /**
  * `api('/api/jobs', { method: 'POST', body: {...} })` → the parsed JSON (null for 204).
- * Sends the student's name as `X-Reforco-User` (percent-encoded: headers are ASCII).
+ * `raw` sends a Blob or File as the body instead, with its `contentType` (an upload).
  * Rejects with an ApiError; an AbortError passes through unchanged.
  */
-export async function api(path, { method = 'GET', body, signal, keepalive } = {}) {
+export async function api(path, { method = 'GET', body, raw, contentType, signal, keepalive } = {}) {
   const init = { method, signal, keepalive, headers: { Accept: 'application/json' } };
-  const user = currentUser();
-  if (user) init.headers['X-Reforco-User'] = encodeURIComponent(user);
-  if (body !== undefined) {
+  if (method !== 'GET' && method !== 'HEAD') init.headers['X-CSRF-Token'] = csrfToken();
+  if (raw !== undefined) {
+    init.headers['Content-Type'] = contentType || raw.type || 'application/octet-stream';
+    init.body = raw;
+  } else if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
   }
@@ -77,6 +72,40 @@ export async function api(path, { method = 'GET', body, signal, keepalive } = {}
   return data;
 }
 
+let signedIn = null;
+
+/**
+ * Who is signed in: `{student, class}` of GET /api/me, or null. Asked once per page: the session
+ * only changes on /entrar and with "Sair", which tell the page through `setMe`.
+ */
+export function me() {
+  signedIn ??= api('/api/me').catch((error) => {
+    if (error.status === 401) return null;
+    signedIn = null;
+    throw error;
+  });
+  return signedIn;
+}
+
+/** After joining, resuming or signing out (`null`): the new identity, told to the page (`reforco:me`). */
+export function setMe(value) {
+  signedIn = Promise.resolve(value);
+  window.dispatchEvent(new CustomEvent('reforco:me', { detail: value }));
+}
+
+/** Ends this browser's session (already ended elsewhere counts as done) and tells the page. */
+export async function signOut() {
+  try {
+    await api('/api/me/signout', { method: 'POST' });
+  } catch (error) {
+    if (error.status !== 401) throw error;
+  }
+  setMe(null);
+}
+
+/** Whether `error` is the server's "sign in first" (a page then links to /entrar). */
+export const needsSignIn = (error) => error?.status === 401 && error.code === 'sign_in_required';
+
 let catalog = null;
 /** `GET /api/envs`'s list (ids, descriptions, presets, hyperparameter table), fetched once per page. */
 export function envCatalog() {
@@ -98,11 +127,11 @@ export function withQuery(path, params) {
 }
 
 /**
- * The student's jobs (the name in the header, or the anonymous ones), newest first, filtered by
+ * The signed-in student's jobs (the server lists only the caller's), newest first, filtered by
  * `env`, `status` (a list) and `widget`; at most `limit`. Rejects with an ApiError.
  */
 export async function myJobs({ env, status, widget, limit } = {}) {
-  const page = await api(withQuery('/api/jobs', { mine: true, env, status: status?.join(','), widget, limit }));
+  const page = await api(withQuery('/api/jobs', { env, status: status?.join(','), widget, limit }));
   return page.jobs;
 }
 

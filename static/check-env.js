@@ -4,7 +4,7 @@
 // placeholders; the checks run on the server (src/rl/env/check.rs).
 
 import { api } from './api.js';
-import { el, fmt, wideScreen } from './ui.js';
+import { el, errorContent, fmt, wideScreen } from './ui.js';
 
 let mounted = 0;
 
@@ -120,6 +120,6 @@ function errorCard(id, error) {
     'article',
     { class: 'ce-card', dataset: { env: id } },
     el('h3', {}, el('code', { text: id })),
-    el('p', { class: 'form-error', role: 'alert', text: `Não foi possível verificar: ${error.message}` }),
+    el('p', { class: 'form-error', role: 'alert' }, ...errorContent(error, 'Não foi possível verificar: ')),
   );
 }

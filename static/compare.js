@@ -6,7 +6,7 @@
 
 import { api, envCatalog, widgetId } from './api.js';
 import { episodePlayer, reloadJobOptions, MAX_TRAJECTORIES, meanStd, trajectoryComparison } from './evaluation-view.js';
-import { el, fmt, policyName } from './ui.js';
+import { el, errorContent, fmt, policyName } from './ui.js';
 
 /** The API's defaults for POST /api/envs/{env}/compare. */
 const DEFAULT_EPISODES = 100;
@@ -43,8 +43,6 @@ export async function mount(root) {
   if (!info) throw new Error(`o ambiente ${envId} não existe neste servidor.`);
   const widget = new CompareWidget(root, info, uid);
   if (widget.wantsTrained) {
-    // The jobs listed are the student's: another name, other jobs.
-    window.addEventListener('reforco:user', () => widget.refresh());
     // A job trained higher up the page becomes choosable as soon as it ends.
     window.addEventListener('reforco:job-ended', () => widget.refresh());
     await widget.refresh();
@@ -124,14 +122,14 @@ class CompareWidget {
       if (none) this.noJob.append(' ', this.refreshButton);
       else this.compareButton.after(this.refreshButton);
     } catch (error) {
-      this.showError(`Não foi possível listar os treinos: ${error.message}`);
+      this.showError(error, 'Não foi possível listar os treinos: ');
     } finally {
       this.refreshButton.disabled = false;
     }
   }
 
-  showError(message) {
-    this.error.textContent = message;
+  showError(error, prefix) {
+    this.error.replaceChildren(...errorContent(error, prefix));
     this.error.hidden = false;
   }
 
@@ -149,7 +147,7 @@ class CompareWidget {
         this.show(c);
       }
     } catch (error) {
-      this.showError(`Não foi possível reencontrar a sua comparação: ${error.message}`);
+      this.showError(error, 'Não foi possível reencontrar a sua comparação: ');
     }
   }
 
@@ -176,7 +174,7 @@ class CompareWidget {
       this.root.dataset.started = 'true';
     } catch (error) {
       this.status.textContent = '';
-      this.showError(error.message);
+      this.showError(error);
     } finally {
       this.compareButton.disabled = false;
       this.compareButton.textContent = 'Comparar';

@@ -1,50 +1,37 @@
-// The course index's progress: for the student named in the header, each lesson read to the end
-// or not and, for each piece of it that records work (a playground, an experiment, an evaluation,
-// a comparison), whether it was done there — as the server computes it.
+// The course index's progress: for the signed-in student, each lesson read to the end or not and,
+// for each piece of it that records work (a playground, an experiment, an evaluation, a
+// comparison), whether it was done there — as the server computes it.
 
-import { api, currentUser } from './api.js';
-import { el } from './ui.js';
+import { api, me } from './api.js';
+import { lessonMarks } from './checklist-view.js';
+import { el, errorContent, signInLink } from './ui.js';
 
 const summary = document.getElementById('course-progress');
 
 async function show() {
   const items = document.querySelectorAll('.lesson-item[data-slug]');
-  for (const item of items) item.querySelector('.lesson-status')?.remove();
-  if (!currentUser()) {
-    summary.replaceChildren(el('p', { text: 'Escolha um nome no topo da página para acompanhar seu progresso.' }));
-    return;
-  }
   let progress;
   try {
+    if (!(await me())) {
+      summary.replaceChildren(el('p', {}, 'Para acompanhar o seu progresso e guardar os seus treinos, ', signInLink('entre na sua turma'), '.'));
+      return;
+    }
     progress = await api('/api/progress');
   } catch (error) {
-    summary.replaceChildren(el('p', { class: 'form-error', role: 'alert', text: error.message }));
+    summary.replaceChildren(el('p', { class: 'form-error', role: 'alert' }, ...errorContent(error)));
     return;
   }
   const bySlug = new Map(progress.lessons.map((l) => [l.slug, l]));
   for (const item of items) {
     const p = bySlug.get(item.dataset.slug);
     if (!p) continue;
-    const marks = [p.read ? '✓ lida até o fim' : p.opened ? 'aberta, ainda não lida até o fim' : 'não aberta'];
-    const done = p.activities.filter((a) => a.done).length;
-    if (p.activities.length) {
-      const missing = new Map();
-      for (const a of p.activities.filter((x) => !x.done)) missing.set(a.asks, (missing.get(a.asks) ?? 0) + 1);
-      const list = [...missing].map(([asks, n]) => (n > 1 ? `${n} × ${asks}` : asks)).join('; ');
-      marks.push(
-        done === p.activities.length
-          ? `✓ ${done} de ${p.activities.length} atividades feitas`
-          : `${done} de ${p.activities.length} atividades feitas (falta: ${list})`,
-      );
-    }
     item.dataset.done = String(p.done);
-    item.querySelector('.lesson-link').after(el('span', { class: `lesson-status${p.done ? ' done' : ''}`, text: marks.join(' · ') }));
+    item.querySelector('.lesson-link').after(el('span', { class: `lesson-status${p.done ? ' done' : ''}`, text: lessonMarks(p) }));
   }
   summary.replaceChildren(
-    el('p', { text: `${progress.owner}: ${progress.done} de ${progress.total} lições concluídas.` }),
+    el('p', {}, `${progress.name}: ${progress.done} de ${progress.total} lições concluídas. `, el('a', { href: '/progresso', text: 'Ver o checklist e o certificado' })),
     el('progress', { max: progress.total, value: progress.done, 'aria-label': 'Lições concluídas' }),
   );
 }
 
 show();
-window.addEventListener('reforco:user', show);

@@ -4,7 +4,7 @@
 // `<div class="widget curves" data-widget="curves">` (src/course/widget.rs).
 
 import { envCatalog } from './api.js';
-import { LineChart } from './chart.js';
+import { LineChart, PALETTE } from './chart.js';
 import { el, fmt } from './ui.js';
 
 const DATA_URL = '/static/data/curves.json';
@@ -35,11 +35,47 @@ const READINGS = {
 
 const ORDER = ['rising', 'plateau', 'falling', 'noisy'];
 
+let recorded = null;
+/** The recorded curves of static/data/curves.json, fetched once per page (the quizzes show them too). */
+export function recordedCurves() {
+  recorded ??= (async () => {
+    const response = await fetch(DATA_URL, { headers: { Accept: 'application/json' } });
+    if (!response.ok) throw new Error(`não foi possível ler ${DATA_URL} (${response.status}).`);
+    const curves = await response.json();
+    if (!Array.isArray(curves) || !curves.length) throw new Error(`${DATA_URL} não tem curvas.`);
+    return curves;
+  })().catch((error) => {
+    recorded = null;
+    throw error;
+  });
+  return recorded;
+}
+
+/**
+ * Recorded curve `c` as a chart appended to `parent`, with the env's "solved" line when it has one
+ * (`info`, its entry of GET /api/envs). `label` names the series.
+ */
+export function curveChart(parent, c, info, { color = PALETTE[0], label = 'ep_rew_mean' } = {}) {
+  const guides = [];
+  if (Number.isFinite(info?.reward_threshold)) guides.push({ y: info.reward_threshold, label: `resolvido: ${fmt.num(info.reward_threshold)}` });
+  const chart = new LineChart(parent, {
+    title: `${c.env}: rollout/ep_rew_mean`,
+    xName: 'passo',
+    height: 190,
+    guides,
+    className: 'curve-chart',
+  });
+  chart.addSeries('curve', { label, color });
+  chart.extend(
+    'curve',
+    c.points.map((p) => p[0]),
+    c.points.map((p) => p[1]),
+  );
+  return chart;
+}
+
 export async function mount(root) {
-  const response = await fetch(DATA_URL, { headers: { Accept: 'application/json' } });
-  if (!response.ok) throw new Error(`não foi possível ler ${DATA_URL} (${response.status}).`);
-  const curves = await response.json();
-  if (!Array.isArray(curves) || !curves.length) throw new Error(`${DATA_URL} não tem curvas.`);
+  const curves = [...(await recordedCurves())];
   const envs = await envCatalog().catch(() => []);
   curves.sort((a, b) => ORDER.indexOf(a.kind) - ORDER.indexOf(b.kind));
 
@@ -58,21 +94,7 @@ function card(c, i, info) {
   const titleId = `curve-${i}-title`;
   const box = el('article', { class: `curve-card curve-${c.kind}`, 'aria-labelledby': titleId, dataset: { kind: c.kind } });
   box.append(el('h3', { id: titleId, class: 'curve-title', text: c.title_pt }));
-  const guides = [];
-  if (Number.isFinite(info?.reward_threshold)) guides.push({ y: info.reward_threshold, label: `resolvido: ${fmt.num(info.reward_threshold)}` });
-  const chart = new LineChart(box, {
-    title: `${c.env}: rollout/ep_rew_mean`,
-    xName: 'passo',
-    height: 190,
-    guides,
-    className: 'curve-chart',
-  });
-  chart.addSeries('curve', { label: c.title_pt, color: reading.color });
-  chart.extend(
-    'curve',
-    c.points.map((p) => p[0]),
-    c.points.map((p) => p[1]),
-  );
+  curveChart(box, c, info, { color: reading.color, label: c.title_pt });
   box.append(
     el('p', { class: 'curve-verdict' }, el('span', { class: 'muted', text: 'Leitura do módulo: ' }), el('strong', { text: reading.verdict })),
     reading.note ? el('p', { class: 'curve-note', text: reading.note }) : null,

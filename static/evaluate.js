@@ -5,7 +5,7 @@
 
 import { api, envCatalog, widgetId } from './api.js';
 import { episodePlayer, evaluationFacts, factList, reloadJobOptions, MAX_TRAJECTORIES, trajectoryComparison } from './evaluation-view.js';
-import { el, fmt } from './ui.js';
+import { el, errorContent, fmt } from './ui.js';
 
 /** SB3's evaluate_policy default, and the API's. */
 const DEFAULT_EPISODES = 10;
@@ -29,8 +29,6 @@ export async function mount(root) {
   const info = envs.find((e) => e.id === envId);
   if (!info) throw new Error(`o ambiente ${envId} não existe neste servidor.`);
   const widget = new EvaluateWidget(root, info, uid);
-  // The jobs listed are the student's: another name, other jobs.
-  window.addEventListener('reforco:user', () => widget.refresh());
   // A job trained higher up the page becomes choosable as soon as it ends.
   window.addEventListener('reforco:job-ended', () => widget.refresh());
   await widget.refresh();
@@ -101,14 +99,14 @@ class EvaluateWidget {
         ? `Você ainda não tem um treino de ${this.info.id} para avaliar. Treine um no playground acima (ou em outra lição) até o fim, ou pare-o quando a curva estiver boa, e aperte “Atualizar a lista”.`
         : '';
     } catch (error) {
-      this.showError(`Não foi possível listar os treinos: ${error.message}`);
+      this.showError(error, 'Não foi possível listar os treinos: ');
     } finally {
       this.refreshButton.disabled = false;
     }
   }
 
-  showError(message) {
-    this.error.textContent = message;
+  showError(error, prefix) {
+    this.error.replaceChildren(...errorContent(error, prefix));
     this.error.hidden = false;
   }
 
@@ -124,7 +122,7 @@ class EvaluateWidget {
         this.show(e.job_id, e);
       }
     } catch (error) {
-      this.showError(`Não foi possível reencontrar a sua avaliação: ${error.message}`);
+      this.showError(error, 'Não foi possível reencontrar a sua avaliação: ');
     }
   }
 
@@ -146,7 +144,7 @@ class EvaluateWidget {
       this.root.dataset.started = 'true';
     } catch (error) {
       this.status.textContent = '';
-      this.showError(error.message);
+      this.showError(error);
     } finally {
       this.evalButton.disabled = false;
       this.evalButton.textContent = 'Avaliar';
@@ -172,6 +170,29 @@ class EvaluateWidget {
     ];
     trajectoryComparison(plots, this.info, columns);
     episodePlayer(plots, this.info, columns);
+    if (r.trajectories?.length && Number.isInteger(e.id)) this.recordViewed(e.id, plots);
+  }
+
+  /**
+   * Tells the server the student saw evaluation `id`'s trajectories (a checklist item counts it),
+   * once they are on screen: a restored evaluation far down the page has not been looked at yet.
+   */
+  recordViewed(id, plots) {
+    this.viewed?.disconnect();
+    const send = () =>
+      api(`/api/evaluations/${id}/trajectories-viewed`, { method: 'POST' }).catch((error) => {
+        console.warn('trajetórias vistas não registradas:', error.message);
+      });
+    if (!('IntersectionObserver' in window)) {
+      send();
+      return;
+    }
+    this.viewed = new IntersectionObserver((entries) => {
+      if (!entries.some((x) => x.isIntersecting)) return;
+      this.viewed.disconnect();
+      send();
+    });
+    this.viewed.observe(plots);
   }
 
   /** The module's verdict as the module gives it, then what it misses for this env's scale. */

@@ -9,7 +9,7 @@
 import { api, envCatalog, widgetId } from './api.js';
 import { LineChart, PALETTE } from './chart.js';
 import { pageMetrics } from './live.js';
-import { el, fmt, isActive, overshootNote, statusBadge, STATUS_LABELS, presetName } from './ui.js';
+import { el, errorContent, fmt, isActive, overshootNote, statusBadge, STATUS_LABELS, presetName } from './ui.js';
 
 /** STATUS_LABELS for more than one job. */
 const STATUS_PLURALS = { finished: 'concluídos', stopped: 'parados', failed: 'falharam', interrupted: 'interrompidos', queued: 'na fila', running: 'treinando' };
@@ -153,14 +153,15 @@ class Experiment {
     this.render();
   }
 
-  showError(message) {
-    this.error.textContent = message;
-    this.error.hidden = !message;
+  /** The failed request's message (after `prefix`); without an error, clears it. */
+  showError(error, prefix) {
+    this.error.replaceChildren(...(error ? errorContent(error, prefix) : []));
+    this.error.hidden = !error;
   }
 
   /** Starts a new experiment on the server: the runs that fit start now, the others wait their turn there. */
   async run() {
-    this.showError('');
+    this.showError(null);
     this.submitting = true;
     this.runButton.disabled = true;
     this.newButton.disabled = true;
@@ -174,7 +175,7 @@ class Experiment {
       this.apply(record);
       this.root.dataset.started = 'true';
     } catch (error) {
-      this.showError(`O servidor não aceitou o experimento: ${error.message}`);
+      this.showError(error, 'O servidor não aceitou o experimento: ');
     } finally {
       this.submitting = false;
       this.newButton.disabled = false;
@@ -219,13 +220,13 @@ class Experiment {
 
   async stopAll() {
     if (!this.record) return;
-    this.showError('');
+    this.showError(null);
     this.stopButton.disabled = true;
     this.status.textContent = 'Parando…';
     try {
       this.apply(await api(`/api/experiments/${this.record.id}/stop`, { method: 'POST' }));
     } catch (error) {
-      this.showError(`Não foi possível parar: ${error.message}`);
+      this.showError(error, 'Não foi possível parar: ');
     }
     this.render();
     this.poll();
@@ -244,7 +245,7 @@ class Experiment {
       for (const r of this.runs) this.prepare(r);
       this.apply(experiments[0]);
     } catch (error) {
-      this.showError(`Não foi possível reencontrar o experimento: ${error.message}`);
+      this.showError(error, 'Não foi possível reencontrar o experimento: ');
     }
     this.render();
     this.poll();
@@ -262,7 +263,7 @@ class Experiment {
       this.apply(record);
       await Promise.all(this.runs.filter((r) => r.job && r.settle > 0).map((r) => this.update(r)));
     } catch (error) {
-      this.showError(error.message);
+      this.showError(error);
     } finally {
       this.polling = false;
     }

@@ -6,7 +6,7 @@ import { api, envCatalog } from './api.js';
 import { episodePlayer, evaluationFacts, factList, MAX_TRAJECTORIES, plotTrajectories, trajectoryComparison } from './evaluation-view.js';
 import { viewOf } from './env-layout.js';
 import { TrainingView } from './training.js';
-import { connectionNote, el, fmt, isActive, perFrame, presetName, sleep, statusSentence } from './ui.js';
+import { connectionNote, el, errorContent, fmt, isActive, perFrame, presetName, sleep, statusSentence } from './ui.js';
 
 const root = document.getElementById('job-app');
 const jobId = Number(root.dataset.jobId);
@@ -128,7 +128,7 @@ class JobPage {
       this.showEvaluation(evaluation);
       this.loadEvaluations(false);
     } catch (error) {
-      this.evalError.textContent = error.message;
+      this.evalError.replaceChildren(...errorContent(error));
       this.evalError.hidden = false;
       const field = error.field && form.elements[error.field];
       if (field) {
@@ -357,7 +357,7 @@ class JobPage {
   }
 
   showActionError(error) {
-    this.actionError.textContent = error.message;
+    this.actionError.replaceChildren(...errorContent(error));
     this.actionError.hidden = false;
   }
 
@@ -437,7 +437,7 @@ async function main() {
     const [job, envs] = await Promise.all([api(`/api/jobs/${jobId}`), envCatalog().catch(() => [])]);
     new JobPage(job, envs.find((e) => e.id === job.env_id));
   } catch (error) {
-    root.replaceChildren(el('p', { class: 'form-error', role: 'alert', text: `Não foi possível abrir o treino: ${error.message}` }));
+    root.replaceChildren(el('p', { class: 'form-error', role: 'alert' }, ...errorContent(error, 'Não foi possível abrir o treino: ')));
   }
 }
 

@@ -6,7 +6,7 @@
 import { api, envCatalog, withQuery } from './api.js';
 import { LineChart } from './chart.js';
 import { pageMetrics } from './live.js';
-import { el, fmt, isActive, presetName, statusBadge } from './ui.js';
+import { el, errorContent, fmt, isActive, presetName, statusBadge } from './ui.js';
 
 const REFRESH_MS = 2000;
 const PAGE = 100;
@@ -185,7 +185,7 @@ async function refresh() {
     if (current.length !== order.length || current.some((tr, i) => tr !== order[i])) tbody.replaceChildren(...order);
     await Promise.all(jobs.filter((j) => compared.has(j.id) && isActive(j.status)).map((j) => readCurve(j.id)));
   } catch (error) {
-    banner.textContent = `Não foi possível atualizar a lista: ${error.message}`;
+    banner.replaceChildren(...errorContent(error, 'Não foi possível atualizar a lista: '));
     banner.hidden = false;
   }
 }

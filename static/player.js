@@ -6,7 +6,7 @@
 
 import { EnvView } from './robot.js';
 import { dec, describeAction, stepSeconds } from './env-layout.js';
-import { el, fmt, playLabel } from './ui.js';
+import { el, errorContent, fmt, playLabel } from './ui.js';
 
 const SPEEDS = [
   { value: 0.25, text: '¼×' },
@@ -103,7 +103,7 @@ export class Player {
   }
 
   showError(error) {
-    this.error.textContent = error.message;
+    this.error.replaceChildren(...errorContent(error));
     this.error.hidden = false;
   }
 

@@ -3,7 +3,7 @@
 // data-controls>` placeholders (see src/course/widget.rs).
 
 import { api, ApiError, envCatalog, myJobs, widgetId } from './api.js';
-import { connectionNote, el, fmt, isActive, perFrame, statusSentence, PRESET_LABELS } from './ui.js';
+import { connectionNote, el, errorContent, fmt, isActive, perFrame, statusSentence, PRESET_LABELS } from './ui.js';
 import { ALL_CONTROLS, TrainingView } from './training.js';
 
 /** PpoConfig's `Schedule` fields: a number, or `{"linear": initial}` decaying to 0. */
@@ -236,14 +236,14 @@ class Playground {
   showError(error) {
     const slot = error instanceof ApiError && error.field ? this.errors.get(error.field) : null;
     if (slot) {
-      slot.error.textContent = error.message;
+      slot.error.replaceChildren(...errorContent(error));
       slot.error.hidden = false;
       slot.control.setAttribute('aria-invalid', 'true');
       slot.control.closest('details')?.setAttribute('open', '');
       slot.control.focus();
       return;
     }
-    this.formError.textContent = error.message;
+    this.formError.replaceChildren(...errorContent(error));
     this.formError.hidden = false;
   }
 

@@ -5,7 +5,7 @@
 // ros2" data-env>` placeholders; the messages are the server's (src/course/ros2.rs).
 
 import { envCatalog, finishedJobs } from './api.js';
-import { el, fmt, playLabel, sleep } from './ui.js';
+import { el, errorContent, fmt, playLabel, sleep } from './ui.js';
 import { EnvView } from './robot.js';
 import { dec, stepSeconds } from './env-layout.js';
 import { EnvSession, endReason, policyBody, policyOptions, prettyJson, showFrame } from './stepper.js';
@@ -225,7 +225,7 @@ class Ros2View {
       this.show(view, reset || view.reopened);
       return true;
     } catch (error) {
-      this.error.textContent = error.message;
+      this.error.replaceChildren(...errorContent(error));
       this.error.hidden = false;
       return false;
     }

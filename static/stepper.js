@@ -8,7 +8,7 @@
 // compact JSON printer.
 
 import { api, ApiError, envCatalog, finishedJobs, widgetId } from './api.js';
-import { el, fmt, playLabel, policyName, sleep } from './ui.js';
+import { el, errorContent, fmt, playLabel, policyName, sleep } from './ui.js';
 import { EnvView } from './robot.js';
 import { appliedRule, appliedText, bound, dec, describeAction, goalFromState, shortAction, viewOf } from './env-layout.js';
 
@@ -771,7 +771,7 @@ class Stepper {
   }
 
   showError(error) {
-    this.error.textContent = error.message;
+    this.error.replaceChildren(...errorContent(error));
     this.error.hidden = false;
     this.error.classList.add('form-error');
   }
@@ -827,7 +827,7 @@ class QuickTrainer {
       this.status.textContent = `Pronto: treino #${job.id} escolhido como política. Aperte “▶ rodar episódio”.`;
       this.onTrained(job);
     } catch (error) {
-      this.status.textContent = error.message;
+      this.status.replaceChildren(...errorContent(error));
     } finally {
       this.button.disabled = false;
     }

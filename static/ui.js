@@ -1,5 +1,7 @@
 // Small shared helpers for the pages: building elements, and numbers, dates and statuses worded
-// in Portuguese.
+// in Portuguese; errors worded for people, with the way in when the server asks to sign in.
+
+import { needsSignIn } from './api.js';
 
 /** `el('button', { class: 'primary', type: 'submit', onclick: f }, 'Treinar')`. */
 export function el(tag, attrs = {}, ...children) {
@@ -15,6 +17,74 @@ export function el(tag, attrs = {}, ...children) {
   }
   node.append(...children.flat().filter((c) => c !== null && c !== undefined && c !== false));
   return node;
+}
+
+/**
+ * Where "Entrar na turma" leads: /entrar, which sends the student back here afterwards. Only the
+ * path and query: /entrar accepts nothing else as where to go back to.
+ */
+export const signInHref = () => `/entrar?volta=${encodeURIComponent(window.location.pathname + window.location.search)}`;
+
+export const signInLink = (text = 'Entrar na turma') => el('a', { class: 'sign-in-link', href: signInHref(), text });
+
+/** The server's messages start in lower case, to follow a prefix; alone, they start a sentence. */
+export const sentence = (text) => text.charAt(0).toUpperCase() + text.slice(1);
+
+/**
+ * What a widget shows for a failed request: `prefix` and the server's message and, when the
+ * server asks to sign in first, the link to do it (the message alone would be a dead end).
+ */
+export function errorContent(error, prefix = '') {
+  const text = prefix ? `${prefix}${error.message}` : sentence(error.message);
+  return needsSignIn(error) ? [text, ' ', signInLink()] : [text];
+}
+
+/**
+ * The inline Markdown of quiz prompts and explanations as nodes: `code`, **strong** and
+ * *emphasis*. Everything else stays text, so nothing in it can become markup.
+ */
+export function inlineMarkdown(text) {
+  const nodes = [];
+  for (const [i, part] of String(text).split(/(`[^`]+`)/).entries()) {
+    if (i % 2) nodes.push(el('code', { text: part.slice(1, -1) }));
+    else if (part) nodes.push(...emphasis(part));
+  }
+  return nodes;
+}
+
+function emphasis(text) {
+  const nodes = [];
+  const pattern = /\*\*([^*]+)\*\*|\*([^*\s][^*]*?)\*/g;
+  let last = 0;
+  for (const m of text.matchAll(pattern)) {
+    if (m.index > last) nodes.push(text.slice(last, m.index));
+    nodes.push(m[1] !== undefined ? el('strong', { text: m[1] }) : el('em', { text: m[2] }));
+    last = m.index + m[0].length;
+  }
+  if (last < text.length) nodes.push(text.slice(last));
+  return nodes;
+}
+
+/**
+ * A button that copies `text()` to the clipboard and says so for a moment; where the clipboard
+ * is refused (plain http on another machine), it selects `fallback`'s text for Ctrl+C instead.
+ */
+export function copyButton(text, { label = 'Copiar', fallback } = {}) {
+  const button = el('button', { type: 'button', class: 'copy-button', text: label });
+  const status = el('span', { class: 'copy-status', role: 'status', 'aria-live': 'polite' });
+  button.addEventListener('click', async () => {
+    try {
+      await navigator.clipboard.writeText(text());
+      status.textContent = 'Copiado.';
+    } catch {
+      if (fallback) window.getSelection()?.selectAllChildren(fallback);
+      status.textContent = 'Não deu para copiar daqui: o texto está selecionado, use Ctrl+C.';
+    }
+    setTimeout(() => {
+      status.textContent = '';
+    }, 4000);
+  });
+  return el('span', { class: 'copy' }, button, status);
 }
 
 const LOCALE = 'pt-BR';

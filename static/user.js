@@ -1,47 +1,45 @@
-// The student's name, chosen in the page header: the owner of their jobs and of their progress
-// (the server computes the progress; the name only says whose it is). Loaded on every page.
+// The header's account slot, on every page: who is signed in and their class (the owner of their
+// jobs, grades and certificate), or the way in; and, in a lesson, the visit the course index
+// counts (only for a signed-in student: the server keeps nothing of anyone else).
 
-import { api, ApiError, currentUser, setUser } from './api.js';
-import { el } from './ui.js';
+import { api, ApiError, me, signOut } from './api.js';
+import { el, signInLink } from './ui.js';
 
-const MAX_CHARS = 64;
+const onJoinPage = window.location.pathname === '/entrar';
 
-function mount(slot) {
-  const label = el('span', { class: 'user-name' });
-  const change = el('button', { type: 'button', class: 'user-change' });
-  const input = el('input', {
-    type: 'text', id: 'user-input', maxlength: MAX_CHARS, autocomplete: 'name',
-    placeholder: 'Seu nome', 'aria-label': 'Seu nome, para guardar seus treinos e seu progresso',
+function show(slot, who) {
+  if (!who) {
+    // /entrar is the form itself: a link to it there would lead nowhere.
+    slot.replaceChildren(onJoinPage ? '' : signInLink());
+    return;
+  }
+  const button = el('button', { type: 'button', class: 'user-signout', text: 'Sair' });
+  button.addEventListener('click', async () => {
+    button.disabled = true;
+    try {
+      await signOut();
+    } catch (error) {
+      button.disabled = false;
+      window.alert(`Não foi possível sair: ${error.message}`);
+      return;
+    }
+    // Every widget of the page was built for this student: start over as nobody.
+    if (!onJoinPage) window.location.reload();
   });
-  const form = el('form', { class: 'user-form', hidden: true }, input, el('button', { type: 'submit', text: 'OK' }));
-  const show = () => {
-    const name = currentUser();
-    label.textContent = name ? `Olá, ${name}` : 'Sem nome: treinos anônimos';
-    change.textContent = name ? 'trocar' : 'escolher nome';
-    form.hidden = true;
-    change.hidden = false;
-  };
-  change.addEventListener('click', () => {
-    form.hidden = false;
-    change.hidden = true;
-    input.value = currentUser();
-    input.focus();
-  });
-  form.addEventListener('submit', (event) => {
-    event.preventDefault();
-    setUser(input.value.trim().slice(0, MAX_CHARS));
-    show();
-  });
-  slot.replaceChildren(label, change, form);
-  show();
+  slot.replaceChildren(
+    el('span', { class: 'user-name' }, `Olá, ${who.student.display_name}`, el('span', { class: 'user-class', text: ` · ${who.class.name}` })),
+    el('a', { href: '/entrar', class: 'user-account', text: 'conta' }),
+    button,
+  );
 }
 
 const lesson = document.querySelector('article.lesson[data-slug]');
 
 /** Tells the server the student opened this lesson, or with `read` reached its end (the index's progress). */
 async function recordVisit(read = false) {
-  if (!lesson || !currentUser()) return;
+  if (!lesson) return;
   try {
+    if (!(await me())) return;
     await api('/api/progress/visits', { method: 'POST', body: { slug: lesson.dataset.slug, read } });
   } catch (error) {
     if (!(error instanceof ApiError)) throw error;
@@ -64,9 +62,11 @@ function watchTheEnd() {
 }
 
 const slot = document.getElementById('user-slot');
-if (slot) mount(slot);
+if (slot) {
+  me()
+    .then((who) => show(slot, who))
+    .catch(() => show(slot, null));
+  window.addEventListener('reforco:me', (e) => show(slot, e.detail));
+}
 recordVisit();
 watchTheEnd();
-window.addEventListener('reforco:user', () => {
-  recordVisit(lesson?.dataset.read === 'true');
-});

@@ -83,7 +83,7 @@ async fn another_students_resources_are_not_found_on_every_route() {
 
     // Bia cannot use Ana's job as a policy, either.
     let (s, _) = app
-        .post("/api/envs/CartPole-v1/compare", json!({"policies": [{"job": job}], "n_eval_episodes": 2}), "bia")
+        .post("/api/envs/CartPole-v1/compare", json!({"policies": [{"job": job}]}), "bia")
         .await;
     assert_eq!(s, 404);
     let (s, _) = app
@@ -144,10 +144,18 @@ async fn every_instructor_route_needs_the_instructors_token() {
         let url = path.replace("{id}", "1");
         for (method, _) in item.as_object().unwrap() {
             for auth in [None, Some("errado-errado-errado-errado"), Some(student.as_str())] {
+                // A body each route would take, so that only the missing or wrong token is to blame.
+                let body = match url.as_str() {
+                    "/api/instructor/session" => json!({"token": auth.unwrap_or("")}),
+                    "/api/instructor/classes" => json!({"name": "x"}),
+                    u if u.ends_with("/overrides") => json!({"item": "conceitos", "status": "concluido", "comment": "x"}),
+                    u if u.ends_with("/grade") => json!({"verdict": "aprovado", "comment": "x"}),
+                    u if u.ends_with("/revoke") => json!({"reason": "x"}),
+                    _ => json!({}),
+                };
                 let mut req = reqwest::Client::new()
                     .request(method.to_uppercase().parse().unwrap(), format!("{}{url}", app.url))
-                    .json(&json!({"token": auth.unwrap_or(""), "name": "x", "comment": "x", "item": "conceitos",
-                        "status": "concluido", "verdict": "aprovado", "reason": "x"}));
+                    .json(&body);
                 if let Some(token) = auth {
                     req = req.bearer_auth(token);
                 }

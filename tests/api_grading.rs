@@ -370,3 +370,126 @@ async fn check_open_badge(app: &App, assertion: &Value) {
         assert!(!issuer[field].is_null(), "issuer.{field}: {issuer}");
     }
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_mini_project_model_must_beat_reactive_on_the_same_held_out_episodes() {
+    let app = spawn(2, None).await;
+    let ana = app.student_id("ana").await;
+    let trained = app.create(tuned("ObstacleAvoid-v0", 100_000, 0), "ana").await;
+    let untrained = app
+        .create(json!({"env": "ObstacleAvoid-v0", "total_timesteps": 1024, "hyperparameters": {"n_steps": 512}}), "bia")
+        .await;
+    for job in [trained, untrained] {
+        app.wait_status(job, &["finished"]).await;
+    }
+    let scored = |user: &'static str| {
+        let app = &app;
+        async move {
+            let start = Instant::now();
+            loop {
+                let i = item(app, user, "mini-projeto").await;
+                if i["scores"]["heldout_success_rate"].is_number() {
+                    return i;
+                }
+                assert!(start.elapsed() < Duration::from_secs(120), "never evaluated: {i}");
+                tokio::time::sleep(Duration::from_millis(200)).await;
+            }
+        }
+    };
+    let bia = scored("bia").await;
+    assert_eq!(bia["status"], "em_andamento", "{bia}");
+    assert!(bia["missing"].as_str().unwrap().contains("reativo"), "{bia}");
+    let i = scored("ana").await;
+    let s = &i["scores"];
+    let (ok, rs, col, rcol) = (
+        s["heldout_success_rate"].as_f64().unwrap(),
+        s["reactive_success_rate"].as_f64().unwrap(),
+        s["heldout_collision_rate"].as_f64().unwrap(),
+        s["reactive_collision_rate"].as_f64().unwrap(),
+    );
+    assert!(ok > rs && col < rcol, "100k tuned steps beat reactive on the same episodes: {s}");
+    assert_eq!(i["status"], "em_andamento", "the report is still missing: {i}");
+    assert!(i["missing"].as_str().unwrap().contains("relatório"), "{i}");
+    let body = "Treinei o ObstacleAvoid-v0 com o preset ajustado e comparei com o reativo. ".repeat(4);
+    let (_, report) = app.post("/api/reports", json!({"body": body}), "ana").await;
+    assert_eq!(item(&app, "ana", "mini-projeto").await["status"], "em_andamento", "waiting for the instructor");
+    let (s, _) = app
+        .instructor(
+            reqwest::Method::POST,
+            &format!("/api/instructor/reports/{}/grade", report["id"]),
+            Some(json!({"verdict": "aprovado", "comment": "boa comparação"})),
+        )
+        .await;
+    assert_eq!(s, 200);
+    let done = item(&app, "ana", "mini-projeto").await;
+    assert_eq!(done["status"], "concluido", "{done}");
+    let (_, detail) = app
+        .instructor(reqwest::Method::GET, &format!("/api/instructor/students/{ana}"), None)
+        .await;
+    let detail: Value = serde_json::from_str(&detail).unwrap();
+    let heldout = &detail["heldout"][0];
+    assert_eq!(heldout["job_id"], trained);
+    assert_eq!(
+        heldout["baseline"]["episode_rewards"].as_array().unwrap().len(),
+        heldout["result"]["episode_rewards"].as_array().unwrap().len(),
+        "reactive played the same held-out episodes"
+    );
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn tuning_needs_an_experiment_whose_other_value_beats_the_presets_on_held_out_episodes() {
+    let app = spawn(2, None).await;
+    let ana = app.student_id("ana").await;
+    assert_eq!(item(&app, "ana", "ajuste-de-hiperparametros").await["status"], "nao_iniciado");
+    let (s, x) = app
+        .post("/api/experiments", json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate"}), "ana")
+        .await;
+    assert_eq!(s, 201, "{x}");
+    // Wait for the three runs and their held-out evaluations.
+    let start = Instant::now();
+    let detail = loop {
+        let (_, d) = app
+            .instructor(reqwest::Method::GET, &format!("/api/instructor/students/{ana}"), None)
+            .await;
+        let d: Value = serde_json::from_str(&d).unwrap();
+        if d["heldout"].as_array().unwrap().len() == 3 {
+            break d;
+        }
+        assert!(start.elapsed() < Duration::from_secs(180), "the experiment's runs: {d}");
+        tokio::time::sleep(Duration::from_millis(300)).await;
+    };
+    // The rule against the numbers the server measured: the preset's learning_rate (3e-4) against the others.
+    let mean_of_lr = |lr: f64| {
+        let job = detail["jobs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|j| (j["hyperparameters"]["learning_rate"].as_f64().unwrap() - lr).abs() < 1e-12)
+            .unwrap()["id"]
+            .clone();
+        detail["heldout"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|h| h["job_id"] == job)
+            .unwrap()["result"]["mean_reward"]
+            .as_f64()
+            .unwrap()
+    };
+    let preset = mean_of_lr(3e-4);
+    let (slow, fast) = (mean_of_lr(1e-5), mean_of_lr(1e-3));
+    // At 50,000 steps the preset's 3e-4 already balances for 500 steps on every held-out episode, and so
+    // does 1e-3: a tie on the ceiling, which the area under the training curve breaks (1e-3 learns sooner).
+    assert!(slow < preset, "1e-5 learns too slowly: {slow} against {preset}");
+    let i = wait_item(&app, "ana", "ajuste-de-hiperparametros", "concluido").await;
+    let s = &i["scores"];
+    assert_eq!(s["preset_heldout_mean_reward"].as_f64(), Some(preset), "{i}");
+    assert_eq!(s["best_value"].as_f64(), Some(1e-3), "{i}");
+    assert_eq!(s["best_heldout_mean_reward"].as_f64(), Some(fast), "{i}");
+    assert!(
+        fast > preset || s["best_curve_mean"].as_f64() > s["preset_curve_mean"].as_f64(),
+        "the winner is better on held-out episodes, or as good and sooner: {i}"
+    );
+    app.shutdown().await;
+}

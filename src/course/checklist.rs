@@ -134,7 +134,8 @@ pub const ITEMS: [Item; 11] = [
         lesson: "06-hiperparametros-e-troubleshooting",
         anchor: "os-principais-hiperparametros-do-ppo",
         rule: "um experimento seu com pelo menos 3 treinos terminados que mudam um só hiperparâmetro, entre eles o \
-               valor do preset, e um valor que vence o do preset em episódios que você nunca viu",
+               valor do preset, e um valor que vence o do preset em episódios que você nunca viu (ou, empatado com \
+               ele, aprende mais cedo: mais área sob a curva)",
     },
     Item {
         id: MINI_PROJECT,

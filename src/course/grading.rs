@@ -64,6 +64,8 @@ pub struct Evidence {
     /// Newest first.
     pub reports: Vec<store::Report>,
     pub overrides: Vec<store::Override>,
+    /// Each experiment run's mean `rollout/ep_rew_mean` over its updates (the area under its curve).
+    pub curve_means: Vec<(store::JobId, f64)>,
 }
 
 /// A piece of evidence an item used, with where to see it.
@@ -378,6 +380,13 @@ fn tuning_rule(ev: &Evidence) -> Outcome {
             .find(|h| h.job_id == Some(job))
             .and_then(store::HeldoutEvaluation::mean_reward)
     };
+    let curve_of = |job: i64| ev.curve_means.iter().find(|(j, _)| *j == job).map(|(_, m)| *m);
+    // Better on held-out episodes; or, both at the same score (CartPole's 500 is a ceiling several values
+    // reach), sooner: a larger area under the training curve, what the experiment's chart compares.
+    let beats = |variant: i64, base: i64| -> Option<bool> {
+        let (v, b) = (mean_of(variant)?, mean_of(base)?);
+        Some(v > b + 1e-9 || ((v - b).abs() <= 1e-9 && curve_of(variant)? > curve_of(base)?))
+    };
     let finished_job = |id: Option<i64>| id.and_then(|id| ev.jobs.iter().find(|j| j.id == id && finished(j)));
     let mut closest: Option<Outcome> = None;
     for x in &ev.experiments {
@@ -409,26 +418,27 @@ fn tuning_rule(ev: &Evidence) -> Outcome {
             ));
         } else if let Some((_, base_job)) = base {
             let base_mean = mean_of(base_job.id);
-            let winner = runs
-                .iter()
-                .filter(|(_, j)| j.id != base_job.id)
-                .filter_map(|(r, j)| Some((r, j, mean_of(j.id)?)))
-                .max_by(|a, b| a.2.total_cmp(&b.2));
+            let others: Vec<_> = runs.iter().filter(|(_, j)| j.id != base_job.id).collect();
+            let evaluated = base_mean.is_some() && others.iter().all(|(_, j)| mean_of(j.id).is_some());
+            let winner = others.iter().find(|(_, j)| beats(j.id, base_job.id) == Some(true));
             match (base_mean, winner) {
-                (Some(b), Some((r, j, m))) if m > b => {
+                (Some(b), Some((r, j))) => {
                     return out
                         .with([job_ref(base_job), job_ref(j)])
                         .score("parameter", x.parameter.clone())
                         .score("preset_value", reference.unwrap_or(Value::Null))
                         .score("preset_heldout_mean_reward", b)
+                        .score("preset_curve_mean", curve_of(base_job.id).unwrap_or(f64::NAN))
                         .score("best_value", r.value.clone())
-                        .score("best_heldout_mean_reward", m)
+                        .score("best_heldout_mean_reward", mean_of(j.id).unwrap_or(f64::NAN))
+                        .score("best_curve_mean", curve_of(j.id).unwrap_or(f64::NAN))
                         .into_done();
                 }
-                (Some(b), Some((_, _, m))) => {
+                (Some(b), None) if evaluated => {
+                    let best = others.iter().filter_map(|(_, j)| mean_of(j.id)).fold(f64::NEG_INFINITY, f64::max);
                     out = out.missing(format!(
                         "no experimento {}, o valor do preset fez {b:.1} em episódios novos e o melhor outro valor \
-                         {m:.1}: nenhum venceu o preset; tente outros valores ou mais passos",
+                         {best:.1}, sem aprender mais cedo: nenhum venceu o preset; tente outros valores",
                         x.id
                     ));
                 }

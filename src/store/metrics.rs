@@ -262,6 +262,16 @@ impl Store {
         Ok(rows)
     }
 
+    /// The mean of `rollout/ep_rew_mean` over the job's progress records: the area under its
+    /// learning curve, per update (how soon it learned, as an experiment's chart shows it).
+    pub fn curve_mean(&self, job_id: JobId) -> Result<Option<f64>> {
+        Ok(self.conn.query_row(
+            "SELECT avg(json_extract(record, '$.\"rollout/ep_rew_mean\"')) FROM progress WHERE job_id = ?1",
+            [job_id],
+            |r| r.get(0),
+        )?)
+    }
+
     /// Up to `limit` episodes of the job with `id > since_id`, in order; `since_id = 0` is the start.
     pub fn episodes_since(&self, job_id: JobId, since_id: i64, limit: usize) -> Result<Vec<Episode>> {
         let limit = i64::try_from(limit).unwrap_or(i64::MAX);

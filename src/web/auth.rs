@@ -220,8 +220,14 @@ fn check_csrf(parts: &Parts, session: &store::AuthSession) -> Result<(), ApiErro
     }
 }
 
-/// The cookies that start a session: the HttpOnly session token and the readable CSRF value.
-pub fn session_cookies(state: &AppState, name: &str, token: &str, csrf: &str) -> [(axum::http::HeaderName, HeaderValue); 2] {
+/// The cookies that start a session: the HttpOnly session token and the readable CSRF value
+/// (appended: two `Set-Cookie` headers).
+pub fn session_cookies(
+    state: &AppState,
+    name: &str,
+    token: &str,
+    csrf: &str,
+) -> axum::response::AppendHeaders<[(axum::http::HeaderName, HeaderValue); 2]> {
     let secure = if state.settings.public_url.as_deref().is_some_and(|u| u.starts_with("https://")) {
         "; Secure"
     } else {
@@ -229,7 +235,7 @@ pub fn session_cookies(state: &AppState, name: &str, token: &str, csrf: &str) ->
     };
     let age = SESSION_DAYS * 24 * 3600;
     let set = axum::http::header::SET_COOKIE;
-    [
+    axum::response::AppendHeaders([
         (
             set.clone(),
             HeaderValue::from_str(&format!("{name}={token}; Path=/; Max-Age={age}; HttpOnly; SameSite=Lax{secure}"))
@@ -240,7 +246,7 @@ pub fn session_cookies(state: &AppState, name: &str, token: &str, csrf: &str) ->
             HeaderValue::from_str(&format!("{CSRF_COOKIE}={csrf}; Path=/; Max-Age={age}; SameSite=Lax{secure}"))
                 .expect("hex is header-safe"),
         ),
-    ]
+    ])
 }
 
 /// The cookie that ends session `name`.

@@ -199,6 +199,13 @@ impl Grader {
         let owner = owner.to_string();
         self.jobs
             .with_store(move |s| {
+                let experiments = s.list_experiments(&owner, None, None, usize::MAX)?;
+                let mut curve_means = Vec::new();
+                for job in experiments.iter().flat_map(|x| x.runs.iter().filter_map(|r| r.job_id)) {
+                    if let Some(m) = s.curve_mean(job)? {
+                        curve_means.push((job, m));
+                    }
+                }
                 Ok(Evidence {
                     jobs: s.list_jobs(&JobFilter::owner(&owner))?,
                     heldout: s.heldout_evaluations(&owner)?,
@@ -206,7 +213,8 @@ impl Grader {
                     evaluations: s.requested_evaluations(&owner)?,
                     trajectory_views: s.trajectory_views(&owner)?,
                     quiz_attempts: s.list_quiz_attempts(&owner, None)?,
-                    experiments: s.list_experiments(&owner, None, None, usize::MAX)?,
+                    experiments,
+                    curve_means,
                     reports: s.list_reports(&owner)?,
                     overrides: s.overrides(&owner)?,
                 })

@@ -91,6 +91,8 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         routes::certificates::assertion,
         routes::certificates::badge_class,
         routes::certificates::issuer,
+        routes::uploads::upload,
+        routes::uploads::list,
         routes::instructor::sign_in,
         routes::instructor::sign_out,
         routes::instructor::classes,

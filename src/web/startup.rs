@@ -133,6 +133,7 @@ pub fn router(state: AppState) -> Router {
         .merge(routes::checklist::routes())
         .merge(routes::certificates::routes())
         .merge(routes::instructor::routes())
+        .merge(routes::uploads::routes())
         .merge(super::openapi::routes())
         .fallback(api_not_found)
         .method_not_allowed_fallback(api_method_not_allowed);

@@ -14,6 +14,7 @@ pub mod progress;
 pub mod sessions;
 pub mod stream;
 pub mod students;
+pub mod uploads;
 
 use serde::Deserialize;
 

@@ -4,8 +4,9 @@
 //! grader on the student's held-out seeds with our env.
 
 use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
 use axum::extract::{DefaultBodyLimit, State};
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::routing::post;
 use axum::Router;
@@ -22,13 +23,14 @@ pub fn routes() -> Router<AppState> {
     Router::new()
         .route("/uploads", post(upload).get(list))
         // The zip's own limit is checked by the reader, with its message; this lets it arrive.
-        .layer(DefaultBodyLimit::max(MAX_UPLOAD_BYTES + 1024))
+        .layer(DefaultBodyLimit::max(MAX_UPLOAD_BYTES as usize + 1024))
 }
 
 impl From<Sb3Error> for ApiError {
     fn from(e: Sb3Error) -> Self {
         let status = match e {
-            Sb3Error::TooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
+            Sb3Error::TooLarge { .. } | Sb3Error::Inflated { .. } => StatusCode::PAYLOAD_TOO_LARGE,
+            Sb3Error::UnknownEnv { .. } => StatusCode::NOT_FOUND,
             _ => StatusCode::UNPROCESSABLE_ENTITY,
         };
         ApiError::new(status, e.code(), e.to_string())
@@ -74,28 +76,42 @@ pub struct Uploaded {
         (status = 201, description = "Read, kept and evaluated.", body = Uploaded),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
         (status = 403, description = "`csrf`.", body = ErrorBody),
-        (status = 404, description = "`unknown_env`.", body = ErrorBody),
-        (status = 413, description = "`upload_too_large`.", body = ErrorBody),
-        (status = 422, description = "`upload_not_sb3` (not an SB3 zip), `upload_not_ppo` (another algorithm), \
-            `upload_unsupported` (a policy we cannot run), `upload_spaces` (spaces of no env we host, or not of \
-            `env`), `upload_corrupt` (a truncated or damaged file).", body = ErrorBody),
+        (status = 404, description = "`upload_unknown_env`: `env` is not an env we host.", body = ErrorBody),
+        (status = 413, description = "`upload_too_large`: over 5 MB, or more than 16 MB unpacked.", body = ErrorBody),
+        (status = 422, description = "`upload_not_zip`, `upload_corrupt` (a truncated or damaged file), \
+            `upload_not_sb3` (not an SB3 zip), `upload_not_ppo` (another algorithm), `upload_unsupported` (a policy \
+            we cannot run), `upload_bad_tensor`, `upload_spaces` (spaces of no env we host, or not of `env`), \
+            `upload_ambiguous_env` (choose `env`).", body = ErrorBody),
     )
 )]
 async fn upload(
     State(state): State<AppState>,
     student: Student,
     Query(q): Query<UploadQuery>,
-    headers: HeaderMap,
-    body: Bytes,
+    body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
-    let _ = headers.get(header::CONTENT_TYPE);
-    let wanted = q.env.as_deref().map(|e| state.envs.get(e).map(|s| s.id)).transpose()?;
-    let bytes = body.to_vec();
+    let bytes = body
+        .map_err(|e| {
+            if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                ApiError::new(
+                    StatusCode::PAYLOAD_TOO_LARGE,
+                    "upload_too_large",
+                    format!(
+                        "o arquivo passa de {} MB, o limite; um modelo PPO com MlpPolicy salvo por model.save() tem \
+                         cerca de 150 KB: envie o .zip do model.save(), não a pasta do projeto nem os logs",
+                        MAX_UPLOAD_BYTES / (1024 * 1024)
+                    ),
+                )
+            } else {
+                ApiError::bad_request("invalid_body", format!("não foi possível ler o arquivo enviado: {}", e.body_text()))
+            }
+        })?
+        .to_vec();
     let model = tokio::task::spawn_blocking(move || sb3::read_sb3_zip(&bytes).map(|m| (m, bytes)))
         .await
         .map_err(ApiError::internal)?;
     let (model, bytes) = model?;
-    let env_id = sb3::env_for(&model, wanted)?;
+    let env_id = sb3::resolve_env(&model, q.env.as_deref())?;
     let name = q
         .name
         .map(|n| n.chars().filter(|c| !c.is_control()).take(120).collect::<String>())
