@@ -40,10 +40,10 @@ function evidenceList(evidence) {
 
 /**
  * One item as a card: number and title, status, the rule, what is missing, the instructor's word
- * when an override decides it, the evidence, and where to do it. `extra` nodes (the instructor's
- * scores and override form) go at the end.
+ * when an override decides it, the evidence, and (unless `action` is false: the instructor's panel)
+ * where to do it. `extra` nodes (the instructor's scores and override form) go at the end.
  */
-export function itemCard(item, index, { extra = [], headingLevel = 'h3' } = {}) {
+export function itemCard(item, index, { extra = [], headingLevel = 'h3', action = true } = {}) {
   const done = item.status === 'concluido';
   return el(
     'li',
@@ -66,7 +66,7 @@ export function itemCard(item, index, { extra = [], headingLevel = 'h3' } = {}) 
         )
       : null,
     evidenceList(item.evidence),
-    item.href
+    action && item.href
       ? el('p', { class: 'item-action' }, el('a', { class: done ? 'item-link' : 'button item-do', href: item.href, text: done ? 'Ver na lição' : 'Fazer agora' }))
       : null,
     extra,

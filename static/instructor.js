@@ -32,7 +32,16 @@ function table(head, rows, className = '') {
   );
 }
 
+/** Audit entries listed before "show all". */
+const AUDIT_SHOWN = 20;
+
 const emptyNote = (text) => el('p', { class: 'muted', text });
+
+/** A class code in groups of 4, easier to read aloud (students may type it with or without the spaces). */
+const spacedCode = (code) => (code.length > 6 ? code.match(/.{1,4}/g).join(' ') : code);
+
+/** Audit entries about something other than an item, by the name the server logs them under. */
+const AUDIT_SUBJECTS = { 'mini-projeto/relatorio': 'Relatório do mini-projeto' };
 
 /** An audit value: a status or verdict in words, else as stored. */
 const valueText = (v) => (v ? (STATUSES.some((s) => s.id === v) ? statusLabel(v) : v) : '—');
@@ -132,7 +141,8 @@ class Panel {
         'section',
         { class: 'instructor-section', 'aria-labelledby': 'registro' },
         el('h2', { id: 'registro', text: 'Registro de alterações' }),
-        el('p', {}, 'Cada ajuste de item e cada parecer de relatório: quem, quando, o aluno, o item, antes → depois e o comentário. ', el('a', { class: 'button', href: '/api/instructor/audit.csv', download: '', text: 'Baixar CSV' })),
+        el('p', { text: 'Cada ajuste de item e cada parecer de relatório: quem, quando, o aluno, o item, antes → depois e o comentário.' }),
+        el('p', { class: 'form-actions' }, el('a', { class: 'button', href: '/api/instructor/audit.csv', download: '', text: 'Baixar CSV' })),
         this.auditBox,
       ),
       el(
@@ -217,7 +227,7 @@ class Panel {
       'article',
       { class: `class-card${c.open ? '' : ' closed'}`, dataset: { classId: c.id } },
       el('h3', { class: 'class-name', text: c.name }),
-      el('p', { class: 'class-code-line' }, el('span', { class: 'muted', text: 'Código ' }), el('code', { class: 'class-code', text: c.code })),
+      el('p', { class: 'class-code-line' }, el('span', { class: 'muted', text: 'Código' }), el('code', { class: 'class-code', text: spacedCode(c.code) })),
       el(
         'p',
         { class: 'class-facts' },
@@ -323,15 +333,18 @@ class Panel {
 
   showStudent(d) {
     const close = el('button', { type: 'button', text: 'Fechar', onclick: () => { this.detail.hidden = true; this.current = null; } });
-    const done = d.items.filter((i) => i.status === 'concluido').length;
     const list = el('ol', { class: 'item-list' });
     d.items.forEach((g, i) => list.append(this.instructorCard(d.student.id, g, i)));
+    this.doneCount = el('span');
+    this.countDone(list);
     this.detail.replaceChildren(
       el('div', { class: 'detail-head' }, el('h2', { id: 'aluno-title', text: d.student.display_name }), close),
       el(
         'p',
         { class: 'detail-facts' },
-        `${d.class.name} · entrou em ${fmt.date(d.student.created_ms)} · ${done} de ${d.items.length} itens concluídos · `,
+        `${d.class.name} · entrou em ${fmt.date(d.student.created_ms)} · `,
+        this.doneCount,
+        ' · ',
         d.certificate ? el('a', { href: `/certificados/${d.certificate.id}`, text: 'certificado emitido' }) : 'sem certificado',
       ),
       el(
@@ -435,8 +448,15 @@ class Panel {
           )
         : emptyNote('Nenhum envio.'),
       el('h3', { id: 'aluno-registro-aluno', text: 'Registro deste aluno' }),
-      d.audit.length ? this.auditTable(d.audit) : emptyNote('Nenhuma alteração manual.'),
+      d.audit.length ? this.auditTable(d.audit, { student: false }) : emptyNote('Nenhuma alteração manual.'),
     );
+  }
+
+  /** "3 de 11 itens concluídos", from the cards on screen (an override changes one in place). */
+  countDone(list) {
+    const cards = list.querySelectorAll('.item-card');
+    const done = [...cards].filter((c) => c.dataset.status === 'concluido').length;
+    this.doneCount.textContent = `${done} de ${cards.length} itens concluídos`;
   }
 
   /** An item card with what the rule compared and the override form. */
@@ -466,6 +486,7 @@ class Panel {
       if (!graded) return;
       const card = this.instructorCard(studentId, graded, index);
       form.closest('.item-card').replaceWith(card);
+      this.countDone(this.detail.querySelector('.item-list'));
       card.querySelector('.override-saved').hidden = false;
       card.querySelector('details').open = true;
       this.loadGrades();
@@ -477,7 +498,7 @@ class Panel {
         : null,
       el('details', { class: 'override' }, el('summary', { text: 'Ajustar este item' }), form, el('p', { class: 'override-saved good', role: 'status', hidden: true, text: 'Ajuste salvo e registrado.' })),
     ];
-    return itemCard(g, index, { extra, headingLevel: 'h4' });
+    return itemCard(g, index, { extra, headingLevel: 'h4', action: false });
   }
 
   reportEntry(r, newest) {
@@ -523,17 +544,20 @@ class Panel {
 
   // -- Audit and certificates --
 
-  auditTable(entries) {
-    const title = (id) => this.items.find((i) => i.id === id)?.title ?? id;
+  /** The audit log's rows; `student` leaves the student's column out (the panel of one student). */
+  auditTable(entries, { student = true } = {}) {
+    const title = (id) => this.items.find((i) => i.id === id)?.title ?? AUDIT_SUBJECTS[id] ?? id;
+    const name = (owner) =>
+      this.names.has(owner) ? el('button', { type: 'button', class: 'link-button nowrap', text: this.names.get(owner), onclick: () => this.openStudent(owner) }) : `aluno ${owner}`;
     return table(
-      ['Quando', 'Quem', 'Aluno', 'Item', 'Antes → depois', 'Comentário'],
+      ['Quando', 'Quem', student ? 'Aluno' : null, 'Item', 'Antes → depois', 'Comentário'].filter(Boolean),
       entries.map((e) =>
         el(
           'tr',
           {},
           el('td', { class: 'nowrap', text: fmt.date(e.at_ms) }),
           el('td', { text: e.actor }),
-          el('td', {}, this.names.has(e.owner) ? el('button', { type: 'button', class: 'link-button', text: this.names.get(e.owner), onclick: () => this.openStudent(e.owner) }) : e.owner),
+          student ? el('td', {}, name(e.owner)) : null,
           el('td', { text: title(e.item) }),
           el('td', { class: 'nowrap', text: `${valueText(e.old_value)} → ${valueText(e.new_value)}` }),
           el('td', { class: 'audit-comment', text: e.comment }),
@@ -543,10 +567,19 @@ class Panel {
     );
   }
 
-  async loadAudit() {
+  async loadAudit({ all = false } = {}) {
     try {
       const { entries } = await api('/api/instructor/audit');
-      this.auditBox.replaceChildren(entries.length ? this.auditTable(entries) : emptyNote('Nenhuma alteração manual ainda.'));
+      if (!entries.length) {
+        this.auditBox.replaceChildren(emptyNote('Nenhuma alteração manual ainda.'));
+        return;
+      }
+      // The newest first; the whole log is a click (or the CSV) away.
+      const shown = all ? entries : entries.slice(0, AUDIT_SHOWN);
+      const more = entries.length > shown.length
+        ? el('p', {}, el('button', { type: 'button', class: 'small', text: `Mostrar todas as ${entries.length} alterações`, onclick: () => this.loadAudit({ all: true }) }))
+        : null;
+      this.auditBox.replaceChildren(this.auditTable(shown), more ?? '');
     } catch (error) {
       this.auditBox.replaceChildren(el('p', { class: 'form-error', role: 'alert' }, ...errorContent(error)));
     }

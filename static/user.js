@@ -6,11 +6,13 @@ import { api, ApiError, me, signOut } from './api.js';
 import { el, signInLink } from './ui.js';
 
 const onJoinPage = window.location.pathname === '/entrar';
+// The instructor's page has its own sign-in: a student's one in the header would only confuse.
+const quiet = onJoinPage || window.location.pathname === '/instrutor';
 
 function show(slot, who) {
   if (!who) {
     // /entrar is the form itself: a link to it there would lead nowhere.
-    slot.replaceChildren(onJoinPage ? '' : signInLink());
+    slot.replaceChildren(quiet ? '' : signInLink());
     return;
   }
   const button = el('button', { type: 'button', class: 'user-signout', text: 'Sair' });

@@ -77,7 +77,7 @@ async fn a_session_is_stepped_by_hand_and_by_a_policy() {
     let (_, next) = app.post(&format!("/api/sessions/{id}/reset"), json!({}), "ana").await;
     assert_eq!(next["seed"], 8, "no seed: the next one");
 
-    assert_eq!(app.delete(&format!("/api/sessions/{id}")).await, 204);
+    assert_eq!(app.delete_as(&format!("/api/sessions/{id}"), "ana").await, 204);
     let (s, e) = app.post(&format!("/api/sessions/{id}/reset"), json!({}), "ana").await;
     assert_eq!((s, e["error"]["code"].as_str()), (404, Some("session_not_found")));
     let (s, e) = app.post("/api/envs/Pendulum-v1/sessions", json!({}), "ana").await;
@@ -351,8 +351,8 @@ async fn progress_counts_lessons_read_to_the_end_and_what_was_done_in_their_widg
         .unwrap();
     assert_eq!(
         anonymous.status().as_u16(),
-        422,
-        "an anonymous visit is nobody's progress"
+        401,
+        "a visit by nobody signed in is nobody's progress (the default client is the instructor's)"
     );
 
     // A finished job on the same env, from elsewhere, is not this lesson's work.

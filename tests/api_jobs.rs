@@ -14,7 +14,7 @@ async fn a_job_is_created_runs_and_keeps_its_metrics() {
     let app = spawn(1, None).await;
     let (status, job) = app.post("/api/jobs", small(2048), "ana").await;
     assert_eq!(status, 201, "{job}");
-    assert_eq!(job["owner"], "ana");
+    assert_eq!(job["owner"], app.student_id("ana").await.to_string(), "the owner is the student's id");
     assert_eq!(job["env_id"], "CartPole-v1");
     assert_eq!(job["hyperparameters"]["n_steps"], 256);
     assert_eq!(job["hyperparameters"]["seed"], 3);
@@ -119,15 +119,9 @@ async fn jobs_queue_past_the_pool_stop_and_respect_owner_limits() {
     let (s, _) = app.post("/api/jobs", small(1000), "bia").await;
     assert_eq!(s, 201, "another owner is not limited by ana's jobs");
     let (s, j) = app.post("/api/jobs", small(1000), "João").await;
-    assert_eq!((s, j["owner"].as_str()), (201, Some("João")), "owner names are UTF-8");
-    let (s, j) = app.post("/api/jobs", small(1000), "Jo%C3%A3o").await;
-    assert_eq!(
-        (s, j["owner"].as_str()),
-        (201, Some("João")),
-        "or percent-encoded, as browsers send them"
-    );
-    let (s, e) = app.post("/api/jobs", small(1000), " ").await;
-    assert_eq!((s, e["error"]["code"].as_str()), (400, Some("invalid_user")), "{e}");
+    assert_eq!(s, 201, "{j}");
+    let (_, me) = app.get_as("/api/me", "João").await;
+    assert_eq!(me["student"]["display_name"], "João", "names are UTF-8");
 
     let t = Instant::now();
     let (s, _) = app.post(&format!("/api/jobs/{ida}/stop"), json!({}), "ana").await;
@@ -272,7 +266,7 @@ async fn create_stream_finish_evaluate_download_and_delete() {
         .await;
     assert_eq!((s, e["error"]["field"].as_str()), (422, Some("n_eval_episodes")), "{e}");
 
-    assert_eq!(app.delete(&format!("/api/jobs/{id}")).await, 204);
+    assert_eq!(app.delete_as(&format!("/api/jobs/{id}"), "ana").await, 204);
     let (s, _) = app.get(&format!("/api/jobs/{id}")).await;
     assert_eq!(s, 404);
     for c in &ckpts {
@@ -299,7 +293,7 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
         "{e}"
     );
     assert_eq!(
-        app.delete(&format!("/api/jobs/{id}")).await,
+        app.delete_as(&format!("/api/jobs/{id}"), "ana").await,
         409,
         "an active job is not deleted"
     );

@@ -385,10 +385,30 @@ async fn probe(
     };
     let url_path = format!("{url_path}{query}");
     let what = format!("{} {url_path} ({id})", method.to_uppercase());
+    // The instructor's routes with the instructor's token, the others as a student.
+    let token = if url_path.starts_with("/api/instructor/") {
+        common::INSTRUCTOR_TOKEN.to_string()
+    } else {
+        app.token("openapi").await
+    };
     let mut req = app
         .client
-        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url));
+        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url))
+        .bearer_auth(token);
     match id {
+        "join_class" => req = req.json(&json!({"display_name": "sonda", "class_code": "ABERTA"})),
+        "resume_student" => req = req.json(&json!({"resume_code": "AAAA-BBBB-CCCC"})),
+        "instructor_sign_in" => req = req.json(&json!({"token": common::INSTRUCTOR_TOKEN})),
+        "create_class" => req = req.json(&json!({"name": "Turma da sonda"})),
+        "override_item" => req = req.json(&json!({"item": "conceitos", "status": "concluido", "comment": "sonda"})),
+        "grade_report" => req = req.json(&json!({"verdict": "aprovado", "comment": "sonda"})),
+        "revoke_certificate" => req = req.json(&json!({"reason": "sonda"})),
+        "answer_quiz_attempt" => req = req.json(&json!({"answers": {}})),
+        "submit_report" => req = req.json(&json!({"body": "relatório da sonda ".repeat(20)})),
+        "upload_model" => {
+            let zip = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/sb3/ppo_cartpole.zip")).unwrap();
+            req = req.header("content-type", "application/zip").body(zip)
+        }
         "create_job" => req = req.json(&common::small(2048)),
         "evaluate_job" => req = req.json(&json!({"n_eval_episodes": 2, "n_trajectories": 1})),
         "create_experiment" => req = req.json(&json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate"})),
@@ -484,7 +504,8 @@ async fn every_documented_route_exists_and_answers_as_documented() {
 
     let mut ops = operations(&doc);
     // Destructive last.
-    ops.sort_by_key(|(_, method, _)| method == "delete");
+    // Destructive last, and last of all the one that revokes the probe's own token.
+    ops.sort_by_key(|(_, method, op)| (method == "delete", op["operationId"] == "revoke_token"));
     let mut answered = Vec::new();
     for (path, method, op) in &ops {
         match probe(&app, &doc, path, method, op, job).await {
@@ -512,6 +533,20 @@ async fn every_documented_route_exists_and_answers_as_documented() {
         "create_experiment",
         "list_experiments",
         "delete_job",
+        "get_me",
+        "create_token",
+        "get_checklist",
+        "submit_report",
+        "upload_model",
+        "trajectories_viewed",
+        "instructor_sign_in",
+        "list_classes",
+        "create_class",
+        "instructor_grades",
+        "instructor_grades_csv",
+        "instructor_audit",
+        "badge_class",
+        "badge_issuer",
         "healthz",
         "openapi_document",
     ] {
@@ -522,7 +557,8 @@ async fn every_documented_route_exists_and_answers_as_documented() {
     }
 
     // The websocket for real: a live job's messages all fit `WsMessage`.
-    let live = app.create(common::small(20_480), "openapi").await;
+    // (The probe revoked its own token last: another student watches.)
+    let live = app.create(common::small(20_480), "openapi-ws").await;
     let mut ws = app.ws(live).await;
     let messages = common::read_all(&mut ws).await;
     let mut kinds = BTreeSet::new();

@@ -94,7 +94,6 @@ async fn jobs_record_their_widget_and_the_list_filters_and_pages() {
     for (query, status, code) in [
         ("status=done", 400, "invalid_query"),
         ("env=MountainCar-v0", 404, "unknown_env"),
-        ("owner=ana&mine=true", 400, "invalid_query"),
         ("limit=abc", 400, "invalid_query"),
     ] {
         let (s, e) = app.get(&format!("/api/jobs?{query}")).await;

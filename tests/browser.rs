@@ -18,6 +18,7 @@ async fn a_student_trains_cartpole_from_a_lesson_and_stops_it() {
     };
     let app = common::spawn(2, None).await;
     let b = &browser;
+    b.sign_in(&app.url, &app.student("ana").await).await;
     b.client.goto(&format!("{}{LESSON}", app.url)).await.unwrap();
     let widget = ".playground[data-env='CartPole-v1']";
     b.wait_for(
@@ -94,6 +95,7 @@ async fn a_student_trains_cartpole_from_a_lesson_and_stops_it() {
     let Some(phone) = Browser::start(390, 844).await else {
         return;
     };
+    phone.sign_in(&app.url, &app.student("ana").await).await;
     for (path, name) in [
         (LESSON.to_string(), "phone-lesson"),
         (format!("/jobs/{id}"), "phone-job"),
@@ -123,6 +125,7 @@ async fn a_finished_robot_job_is_evaluated_on_its_page() {
     let body = serde_json::json!({"env": "ReachGoal-v1", "preset": "tuned", "total_timesteps": 30_000, "seed": 1});
     let id = app.create(body, "ana").await;
     app.wait_status(id, &["finished"]).await;
+    b.sign_in(&app.url, &app.student("ana").await).await;
     b.client.goto(&format!("{}/jobs/{id}", app.url)).await.unwrap();
     b.wait_for(
         "!!document.querySelector(\"[data-action='evaluate']\")",

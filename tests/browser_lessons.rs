@@ -71,9 +71,7 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         app.wait_status(id, &["finished"]).await;
     }
 
-    b.client.goto(&format!("{}/", app.url)).await.unwrap();
-    b.eval(&format!("(localStorage.setItem('reforco:user', '{STUDENT}'), true)"))
-        .await;
+    b.sign_in(&app.url, &app.student(STUDENT).await).await;
 
     for lesson in course.lessons() {
         let url = format!("{}/lessons/{}", app.url, lesson.slug);

@@ -19,9 +19,7 @@ const STUDENT: &str = "aluna-widgets";
 const RELOADS: usize = 10;
 
 async fn as_student(b: &Browser, app: &common::App) {
-    b.client.goto(&format!("{}/", app.url)).await.unwrap();
-    b.eval(&format!("(localStorage.setItem('reforco:user', '{STUDENT}'), true)"))
-        .await;
+    b.sign_in(&app.url, &app.student(STUDENT).await).await;
 }
 
 async fn open(b: &Browser, app: &common::App, slug: &str) {

@@ -84,6 +84,16 @@ impl Browser {
         Some(Browser { client, driver })
     }
 
+    /// Signs the browser in as `student` (their session cookies, set on the app's origin).
+    pub async fn sign_in(&self, url: &str, student: &super::Joined) {
+        self.client.goto(&format!("{url}/healthz")).await.unwrap();
+        for (name, value) in &student.cookies {
+            let mut cookie = fantoccini::cookies::Cookie::new(name.clone(), value.clone());
+            cookie.set_path("/");
+            self.client.add_cookie(cookie).await.unwrap();
+        }
+    }
+
     /// Saves a screenshot of the whole page (the window grown to the page's height, at most
     /// 8000 px) as `target/browser-artifacts/<name>.png`.
     pub async fn screenshot(&self, name: &str) -> PathBuf {

@@ -23,17 +23,25 @@ pub struct App {
     /// The instructor's client (bearer token): it reads every student's jobs, so a test can watch
     /// any job; acting on one (creating, stopping, deleting) goes through a student.
     pub client: reqwest::Client,
-    /// Each student's API token and id, by display name: students join the default class on first use.
-    tokens: std::sync::Mutex<std::collections::HashMap<String, (String, i64)>>,
+    /// Each student, by display name: students join the default class on first use.
+    tokens: std::sync::Mutex<std::collections::HashMap<String, Joined>>,
 }
 
-/// The student the tests act as when they name nobody.
-pub const DEFAULT_USER: &str = "anonimo";
 /// The instructor token every test server is started with.
 pub const INSTRUCTOR_TOKEN: &str = "instrutor-de-teste-0123456789";
 
-/// Joins the default class as `name` and creates an API token: the student's bearer token and id.
-pub async fn join(url: &str, name: &str) -> (String, i64) {
+/// A student as the tests hold them.
+#[derive(Clone, Debug)]
+pub struct Joined {
+    /// Their API token.
+    pub token: String,
+    pub id: i64,
+    /// The session cookies of the join, `(name, value)`, for a browser to sign in with.
+    pub cookies: Vec<(String, String)>,
+}
+
+/// Joins the default class as `name` and creates an API token.
+pub async fn join(url: &str, name: &str) -> Joined {
     let client = reqwest::Client::new();
     let r = client
         .post(format!("{url}/api/students"))
@@ -65,7 +73,15 @@ pub async fn join(url: &str, name: &str) -> (String, i64) {
         .unwrap();
     assert_eq!(r.status().as_u16(), 201);
     let body: Value = r.json().await.unwrap();
-    (body["token"].as_str().unwrap().to_string(), id)
+    Joined {
+        token: body["token"].as_str().unwrap().to_string(),
+        id,
+        cookies: cookies
+            .iter()
+            .filter_map(|c| c.split_once('='))
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+    }
 }
 
 fn bearer_client(token: &str) -> reqwest::Client {
@@ -113,15 +129,16 @@ pub fn small(total: u64) -> Value {
 impl App {
     /// The API token of student `user` (joining the default class the first time).
     pub async fn token(&self, user: &str) -> String {
-        self.student(user).await.0
+        self.student(user).await.token
     }
 
     /// The id of student `user`, as the `owner` of their jobs shows it.
     pub async fn student_id(&self, user: &str) -> i64 {
-        self.student(user).await.1
+        self.student(user).await.id
     }
 
-    async fn student(&self, user: &str) -> (String, i64) {
+    /// Student `user` (joining the default class the first time).
+    pub async fn student(&self, user: &str) -> Joined {
         if let Some(t) = self.tokens.lock().unwrap().get(user) {
             return t.clone();
         }
@@ -209,10 +226,6 @@ impl App {
         r.status().as_u16()
     }
 
-    /// `DELETE path` as [`DEFAULT_USER`]; the status.
-    pub async fn delete(&self, path: &str) -> u16 {
-        self.delete_as(path, DEFAULT_USER).await
-    }
 
     /// Creates a job and returns its id.
     pub async fn create(&self, body: Value, user: &str) -> i64 {
