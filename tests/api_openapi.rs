@@ -502,6 +502,8 @@ async fn every_documented_route_exists_and_answers_as_documented() {
         assert!(got.is_err(), "{method} {path} does not exist, yet: {got:?}");
     }
 
+    // Joined before the probe rotates the open class's code (and revokes the probe's own token).
+    app.token("openapi-ws").await;
     let mut ops = operations(&doc);
     // Destructive last.
     // Destructive last, and last of all the one that revokes the probe's own token.
