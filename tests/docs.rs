@@ -97,7 +97,7 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
         ),
         (
             "README.md",
-            "| `GET` | `/api/jobs` | `{\"jobs\": [...], \"next_before\"}`: the jobs, newest first".into(),
+            "| `GET` | `/api/jobs` | `{\"jobs\": [...], \"next_before\"}`: the caller's jobs (the instructor's: everyone's, or `student=<id>`), newest first".into(),
         ),
         // The lessons.
         (

@@ -16,12 +16,20 @@ struct Server {
     client: reqwest::Client,
 }
 
-fn start(data_dir: &Path) -> Server {
+/// Starts the server on `data_dir`, signed in as the student whose API token is `token` (joining the open
+/// class the first time: the token survives the restart, as the student's work does).
+async fn start(data_dir: &Path, token: &mut Option<String>) -> Server {
     let p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), data_dir, 1);
+    if token.is_none() {
+        *token = Some(common::join(&p.url, "ana").await.token);
+    }
+    let mut headers = reqwest::header::HeaderMap::new();
+    let bearer = format!("Bearer {}", token.as_deref().unwrap());
+    headers.insert(reqwest::header::AUTHORIZATION, bearer.parse().unwrap());
     Server {
         child: p.child,
         url: p.url,
-        client: reqwest::Client::new(),
+        client: reqwest::Client::builder().default_headers(headers).build().unwrap(),
     }
 }
 
@@ -52,7 +60,8 @@ impl Server {
 #[tokio::test(flavor = "multi_thread")]
 async fn after_kill_9_finished_jobs_are_intact_and_the_running_one_resumes() {
     let dir = tempfile::tempdir().unwrap();
-    let server = start(dir.path());
+    let mut token = None;
+    let server = start(dir.path(), &mut token).await;
     let (_, done) = server.post("/api/jobs", common::small(4096)).await;
     let done_id = done["id"].as_i64().unwrap();
     server.wait_status(done_id, &["finished"]).await;
@@ -74,7 +83,7 @@ async fn after_kill_9_finished_jobs_are_intact_and_the_running_one_resumes() {
     }
     server.kill();
 
-    let server = start(dir.path());
+    let server = start(dir.path(), &mut token).await;
     let job = server.get(&format!("/api/jobs/{id}")).await;
     assert_eq!(job["status"], "interrupted", "{job}");
     assert_eq!(
