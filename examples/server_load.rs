@@ -144,14 +144,17 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Runs one job watched by `viewers` reading clients; returns its fps and the messages each got.
-async fn watched_run(client: &reqwest::Client, url: &str, total: u64, viewers: usize) -> (f64, usize) {
+async fn watched_run(client: &reqwest::Client, token: &str, url: &str, total: u64, viewers: usize) -> (f64, usize) {
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
     let id = create(client, url, total).await;
     let ws_url = format!("{}/api/jobs/{id}/ws", url.replacen("http", "ws", 1));
     let readers: Vec<_> = (0..viewers)
         .map(|_| {
-            let ws_url = ws_url.clone();
+            let mut request = ws_url.clone().into_client_request().unwrap();
+            let bearer = format!("Bearer {token}").parse().unwrap();
+            request.headers_mut().insert("authorization", bearer);
             tokio::spawn(async move {
-                let (mut ws, _) = tokio_tungstenite::connect_async(ws_url).await.unwrap();
+                let (mut ws, _) = tokio_tungstenite::connect_async(request).await.unwrap();
                 let mut n = 0;
                 while let Some(Ok(_)) = ws.next().await {
                     n += 1;
@@ -191,8 +194,12 @@ fn main() {
 }
 
 async fn run(args: Args, server: Server) {
-    let client = reqwest::Client::new();
     let url = server.process.url.clone();
+    // One student trains and watches (signed in with an API token, as a script would be).
+    let token = common::join(&url, "carga").await.token;
+    let mut headers = reqwest::header::HeaderMap::new();
+    headers.insert(reqwest::header::AUTHORIZATION, format!("Bearer {token}").parse().unwrap());
+    let client = reqwest::Client::builder().default_headers(headers).build().unwrap();
 
     let idle = latencies(&url, &args.path, args.requests, args.clients).await;
     let id = create(&client, &url, 2_000_000).await;
@@ -216,11 +223,11 @@ async fn run(args: Args, server: Server) {
     for rep in 0..args.reps {
         // Alternate which goes first, so that neither side gains from running second.
         let (a, (w, per_viewer)) = if rep % 2 == 0 {
-            let a = watched_run(&client, &url, args.timesteps, 0).await.0;
-            (a, watched_run(&client, &url, args.timesteps, args.viewers).await)
+            let a = watched_run(&client, &token, &url, args.timesteps, 0).await.0;
+            (a, watched_run(&client, &token, &url, args.timesteps, args.viewers).await)
         } else {
-            let w = watched_run(&client, &url, args.timesteps, args.viewers).await;
-            (watched_run(&client, &url, args.timesteps, 0).await.0, w)
+            let w = watched_run(&client, &token, &url, args.timesteps, args.viewers).await;
+            (watched_run(&client, &token, &url, args.timesteps, 0).await.0, w)
         };
         println!(
             "rep {rep}: unwatched {a:.0} steps/s, {} viewers {w:.0} steps/s ({per_viewer} messages each)",
