@@ -198,7 +198,10 @@ async fn run(args: Args, server: Server) {
     // One student trains and watches (signed in with an API token, as a script would be).
     let token = common::join(&url, "carga").await.token;
     let mut headers = reqwest::header::HeaderMap::new();
-    headers.insert(reqwest::header::AUTHORIZATION, format!("Bearer {token}").parse().unwrap());
+    headers.insert(
+        reqwest::header::AUTHORIZATION,
+        format!("Bearer {token}").parse().unwrap(),
+    );
     let client = reqwest::Client::builder().default_headers(headers).build().unwrap();
 
     let idle = latencies(&url, &args.path, args.requests, args.clients).await;
@@ -224,7 +227,10 @@ async fn run(args: Args, server: Server) {
         // Alternate which goes first, so that neither side gains from running second.
         let (a, (w, per_viewer)) = if rep % 2 == 0 {
             let a = watched_run(&client, &token, &url, args.timesteps, 0).await.0;
-            (a, watched_run(&client, &token, &url, args.timesteps, args.viewers).await)
+            (
+                a,
+                watched_run(&client, &token, &url, args.timesteps, args.viewers).await,
+            )
         } else {
             let w = watched_run(&client, &token, &url, args.timesteps, args.viewers).await;
             (watched_run(&client, &token, &url, args.timesteps, 0).await.0, w)

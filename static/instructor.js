@@ -164,7 +164,7 @@ class Panel {
   // -- Classes --
 
   classesSection() {
-    const name = field({ id: 'class-name', label: 'Nome da nova turma', placeholder: 'Robótica 2027/1', maxlength: 80, required: true });
+    const name = field({ id: 'class-name', label: 'Nome da nova turma', placeholder: 'ex.: Robótica, turma da manhã', maxlength: 80, required: true });
     const errors = new FormErrors({ name });
     const form = el(
       'form',

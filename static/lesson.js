@@ -2,7 +2,8 @@
 // its kind, `static/<kind>.js`, whose `mount(node)` builds it (src/course/widget.rs holds the
 // kinds; this file keeps no list of them).
 
-import { el } from './ui.js';
+import { needsSignIn } from './api.js';
+import { el, errorContent } from './ui.js';
 
 const KIND = /^[a-z0-9-]+$/;
 
@@ -23,6 +24,12 @@ for (const node of document.querySelectorAll('[data-widget]')) {
       node.dataset.mounted = 'true';
     })
     .catch((error) => {
+      // Signed out is not a failure of the page: the widget says how to sign in.
+      if (needsSignIn(error)) {
+        node.dataset.mounted = 'signed-out';
+        node.replaceChildren(el('p', { class: 'form-error', role: 'alert' }, ...errorContent(error)));
+        return;
+      }
       console.error(error);
       fail(`O widget não pôde ser montado: ${error.message}`);
     });

@@ -59,7 +59,7 @@ export async function mount(root) {
       api(withQuery('/api/uploads', { env: env.input.value || undefined, name: chosen.name }), { method: 'POST', raw: chosen, contentType: 'application/zip' }),
     );
     if (!answer) return;
-    showResult(result, answer);
+    showResult(result, answer, envs.find((x) => x.id === answer.upload.env_id));
     root.dataset.started = 'true';
     await reload();
   });
@@ -68,12 +68,26 @@ export async function mount(root) {
   await reload();
 }
 
-function showResult(node, { upload, heldout }) {
+/** Where the mean stands against the env's "solved" line, when it has one (`info`: its GET /api/envs entry). */
+function solvedNote(r, info) {
+  const threshold = info?.reward_threshold;
+  if (!Number.isFinite(threshold) || !Number.isFinite(r.mean_reward)) return null;
+  const solved = r.mean_reward >= threshold;
+  return el(
+    'p',
+    { class: solved ? 'good' : '' },
+    `O ${info.id} conta como resolvido com retorno médio ≥ ${fmt.num(threshold)}: `,
+    solved ? 'este modelo resolve o ambiente ✓.' : `este modelo ainda não resolve (faltam ${fmt.num(threshold - r.mean_reward)}). Treine mais passos e envie de novo.`,
+  );
+}
+
+function showResult(node, { upload, heldout }, info) {
   const r = heldout.result ?? {};
   node.replaceChildren(
     el('h3', { text: `${upload.file_name}: um PPO de ${upload.env_id}${upload.sb3_version ? `, SB3 ${upload.sb3_version}` : ''}` }),
     el('p', { text: `Avaliado pelo servidor em ${fmt.int(heldout.n_episodes)} episódios que você nunca viu (sementes só do servidor), com a política determinística.` }),
     factList(evaluationFacts(r, heldout.baseline ?? null)),
+    solvedNote(r, info),
     el('p', { class: 'upload-next' }, 'O checklist já conta este resultado: ', el('a', { href: '/progresso', text: 'veja o seu progresso' }), '.'),
   );
   node.hidden = false;

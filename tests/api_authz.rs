@@ -33,7 +33,11 @@ async fn another_students_resources_are_not_found_on_every_route() {
     let job = app.create(common::small(512), "ana").await;
     app.wait_status(job, &["finished"]).await;
     let (s, evaluation) = app
-        .post(&format!("/api/jobs/{job}/evaluate"), json!({"n_eval_episodes": 2, "n_trajectories": 1}), "ana")
+        .post(
+            &format!("/api/jobs/{job}/evaluate"),
+            json!({"n_eval_episodes": 2, "n_trajectories": 1}),
+            "ana",
+        )
         .await;
     assert_eq!(s, 201, "{evaluation}");
     let (s, session) = app.post("/api/envs/CartPole-v1/sessions", json!({}), "ana").await;
@@ -74,7 +78,12 @@ async fn another_students_resources_are_not_found_on_every_route() {
             let r = req.send().await.unwrap();
             let status = r.status().as_u16();
             let text = r.text().await.unwrap();
-            assert_eq!(status, 404, "{} {url} ({operation}) as bia: {text}", method.to_uppercase());
+            assert_eq!(
+                status,
+                404,
+                "{} {url} ({operation}) as bia: {text}",
+                method.to_uppercase()
+            );
             assert!(text.contains("not_found"), "{operation}: {text}");
             checked += 1;
         }
@@ -83,7 +92,11 @@ async fn another_students_resources_are_not_found_on_every_route() {
 
     // Bia cannot use Ana's job as a policy, either.
     let (s, _) = app
-        .post("/api/envs/CartPole-v1/compare", json!({"policies": [{"job": job}]}), "bia")
+        .post(
+            "/api/envs/CartPole-v1/compare",
+            json!({"policies": [{"job": job}]}),
+            "bia",
+        )
         .await;
     assert_eq!(s, 404);
     let (s, _) = app
@@ -148,7 +161,9 @@ async fn every_instructor_route_needs_the_instructors_token() {
                 let body = match url.as_str() {
                     "/api/instructor/session" => json!({"token": auth.unwrap_or("")}),
                     "/api/instructor/classes" => json!({"name": "x"}),
-                    u if u.ends_with("/overrides") => json!({"item": "conceitos", "status": "concluido", "comment": "x"}),
+                    u if u.ends_with("/overrides") => {
+                        json!({"item": "conceitos", "status": "concluido", "comment": "x"})
+                    }
                     u if u.ends_with("/grade") => json!({"verdict": "aprovado", "comment": "x"}),
                     u if u.ends_with("/revoke") => json!({"reason": "x"}),
                     _ => json!({}),
@@ -169,7 +184,9 @@ async fn every_instructor_route_needs_the_instructors_token() {
         }
     }
     assert!(checked >= 3 * 15, "every instructor route was tried ({checked})");
-    let (s, _) = app.instructor(reqwest::Method::GET, "/api/instructor/grades", None).await;
+    let (s, _) = app
+        .instructor(reqwest::Method::GET, "/api/instructor/grades", None)
+        .await;
     assert_eq!(s, 200, "and the right token opens them");
     app.shutdown().await;
 }

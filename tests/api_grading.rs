@@ -32,7 +32,10 @@ async fn wait_item(app: &App, user: &str, name: &str, want: &str) -> Value {
         if i["status"] == want {
             return i;
         }
-        assert!(start.elapsed() < Duration::from_secs(180), "{name} of {user} stuck: {i}");
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "{name} of {user} stuck: {i}"
+        );
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
 }
@@ -46,7 +49,9 @@ fn tuned(env: &str, total: u64, seed: u64) -> Value {
 async fn answer(app: &App, user: &str, quiz: &str, right: bool) -> Value {
     let course = Course::load().unwrap();
     let q = course.quiz(quiz).unwrap();
-    let (s, attempt) = app.post(&format!("/api/quizzes/{quiz}/attempts"), json!({}), user).await;
+    let (s, attempt) = app
+        .post(&format!("/api/quizzes/{quiz}/attempts"), json!({}), user)
+        .await;
     assert_eq!(s, 201, "{attempt}");
     let text = attempt.to_string();
     assert!(
@@ -66,7 +71,11 @@ async fn answer(app: &App, user: &str, quiz: &str, right: bool) -> Value {
     }
     let id = attempt["attempt_id"].as_i64().unwrap();
     let (s, graded) = app
-        .post(&format!("/api/quiz-attempts/{id}/answers"), json!({"answers": answers}), user)
+        .post(
+            &format!("/api/quiz-attempts/{id}/answers"),
+            json!({"answers": answers}),
+            user,
+        )
         .await;
     assert_eq!(s, 200, "{graded}");
     graded
@@ -82,7 +91,10 @@ async fn quizzes_are_graded_on_the_server_and_show_why_only_after_answering() {
     ] {
         assert_eq!(item(&app, "ana", item_id).await["status"], "nao_iniciado");
         let wrong = answer(&app, "ana", quiz, false).await;
-        assert_eq!((wrong["passed"].as_bool(), wrong["correct"].as_u64()), (Some(false), Some(0)));
+        assert_eq!(
+            (wrong["passed"].as_bool(), wrong["correct"].as_u64()),
+            (Some(false), Some(0))
+        );
         assert!(wrong["questions"][0]["why"].as_str().unwrap().len() > 20, "{wrong}");
         let i = item(&app, "ana", item_id).await;
         assert_eq!(i["status"], "em_andamento", "{i}");
@@ -96,12 +108,28 @@ async fn quizzes_are_graded_on_the_server_and_show_why_only_after_answering() {
     let (_, attempt) = app.post("/api/quizzes/conceitos/attempts", json!({}), "bia").await;
     let id = attempt["attempt_id"].as_i64().unwrap();
     let (s, e) = app
-        .post(&format!("/api/quiz-attempts/{id}/answers"), json!({"answers": {}, "passed": true}), "bia")
+        .post(
+            &format!("/api/quiz-attempts/{id}/answers"),
+            json!({"answers": {}, "passed": true}),
+            "bia",
+        )
         .await;
     assert_eq!((s, e["error"]["code"].as_str()), (400, Some("invalid_json")), "{e}");
-    let (s, _) = app.post(&format!("/api/quiz-attempts/{id}/answers"), json!({"answers": {}}), "bia").await;
+    let (s, _) = app
+        .post(
+            &format!("/api/quiz-attempts/{id}/answers"),
+            json!({"answers": {}}),
+            "bia",
+        )
+        .await;
     assert_eq!(s, 200);
-    let (s, e) = app.post(&format!("/api/quiz-attempts/{id}/answers"), json!({"answers": {}}), "bia").await;
+    let (s, e) = app
+        .post(
+            &format!("/api/quiz-attempts/{id}/answers"),
+            json!({"answers": {}}),
+            "bia",
+        )
+        .await;
     assert_eq!((s, e["error"]["code"].as_str()), (409, Some("attempt_answered")));
     assert_eq!(item(&app, "bia", "conceitos").await["status"], "em_andamento");
     app.shutdown().await;
@@ -115,8 +143,14 @@ async fn cartpole_evaluate_and_trajectories_rest_on_what_the_server_measured() {
     let poor = app.create(common::small(2048), "bia").await;
     let done = wait_item(&app, "ana", "treinar-cartpole", "concluido").await;
     assert_eq!(done["evidence"][0]["kind"], "heldout", "{done}");
-    assert!(done["scores"]["heldout_mean_reward"].as_f64().unwrap() >= 475.0, "{done}");
-    assert!(!done.to_string().contains("seed"), "held-out seeds never reach the browser: {done}");
+    assert!(
+        done["scores"]["heldout_mean_reward"].as_f64().unwrap() >= 475.0,
+        "{done}"
+    );
+    assert!(
+        !done.to_string().contains("seed"),
+        "held-out seeds never reach the browser: {done}"
+    );
     app.wait_status(poor, &["finished"]).await;
     let bia = {
         let start = Instant::now();
@@ -125,7 +159,10 @@ async fn cartpole_evaluate_and_trajectories_rest_on_what_the_server_measured() {
             if i["scores"]["heldout_mean_reward"].is_number() {
                 break i;
             }
-            assert!(start.elapsed() < Duration::from_secs(60), "bia's job never evaluated: {i}");
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "bia's job never evaluated: {i}"
+            );
             tokio::time::sleep(Duration::from_millis(200)).await;
         }
     };
@@ -134,16 +171,28 @@ async fn cartpole_evaluate_and_trajectories_rest_on_what_the_server_measured() {
 
     // Forged: a score in the request is refused, and another student's job is not Bia's evidence.
     let (s, e) = app
-        .post(&format!("/api/jobs/{poor}/evaluate"), json!({"n_eval_episodes": 20, "mean_reward": 500}), "bia")
+        .post(
+            &format!("/api/jobs/{poor}/evaluate"),
+            json!({"n_eval_episodes": 20, "mean_reward": 500}),
+            "bia",
+        )
         .await;
     assert_eq!((s, e["error"]["code"].as_str()), (400, Some("invalid_json")));
     let (s, _) = app
-        .post(&format!("/api/jobs/{good}/evaluate"), json!({"n_eval_episodes": 20}), "bia")
+        .post(
+            &format!("/api/jobs/{good}/evaluate"),
+            json!({"n_eval_episodes": 20}),
+            "bia",
+        )
         .await;
     assert_eq!(s, 404);
     // An evaluation on seeds Bia chose measures her own model: it does not grade CartPole.
     let (s, _) = app
-        .post(&format!("/api/jobs/{poor}/evaluate"), json!({"n_eval_episodes": 5, "seed": 42, "n_trajectories": 2}), "bia")
+        .post(
+            &format!("/api/jobs/{poor}/evaluate"),
+            json!({"n_eval_episodes": 5, "seed": 42, "n_trajectories": 2}),
+            "bia",
+        )
         .await;
     assert_eq!(s, 201);
     assert_eq!(item(&app, "bia", "treinar-cartpole").await["status"], "em_andamento");
@@ -152,13 +201,23 @@ async fn cartpole_evaluate_and_trajectories_rest_on_what_the_server_measured() {
 
     // Evaluating with 10 episodes beside the random policy is the evaluate item.
     let (s, ev) = app
-        .post(&format!("/api/jobs/{poor}/evaluate"), json!({"n_eval_episodes": 10, "n_trajectories": 5}), "bia")
+        .post(
+            &format!("/api/jobs/{poor}/evaluate"),
+            json!({"n_eval_episodes": 10, "n_trajectories": 5}),
+            "bia",
+        )
         .await;
     assert_eq!(s, 201, "{ev}");
-    assert_eq!(item(&app, "bia", "avaliar-evaluate-policy").await["status"], "concluido");
+    assert_eq!(
+        item(&app, "bia", "avaliar-evaluate-policy").await["status"],
+        "concluido"
+    );
 
     // Trajectories: opening an evaluation's 5 recorded episodes on the page.
-    assert_eq!(item(&app, "bia", "visualizar-trajetorias").await["status"], "nao_iniciado");
+    assert_eq!(
+        item(&app, "bia", "visualizar-trajetorias").await["status"],
+        "nao_iniciado"
+    );
     let (_, evals) = app.get_as(&format!("/api/jobs/{poor}/evaluations"), "bia").await;
     let small = evals["evaluations"]
         .as_array()
@@ -168,13 +227,30 @@ async fn cartpole_evaluate_and_trajectories_rest_on_what_the_server_measured() {
         .unwrap()["id"]
         .as_i64()
         .unwrap();
-    let (s, v) = app.post(&format!("/api/evaluations/{small}/trajectories-viewed"), json!({}), "bia").await;
-    assert_eq!((s, v["trajectories"].as_u64()), (200, Some(2)), "the server counts them: {v}");
-    assert_eq!(item(&app, "bia", "visualizar-trajetorias").await["status"], "em_andamento");
+    let (s, v) = app
+        .post(
+            &format!("/api/evaluations/{small}/trajectories-viewed"),
+            json!({}),
+            "bia",
+        )
+        .await;
+    assert_eq!(
+        (s, v["trajectories"].as_u64()),
+        (200, Some(2)),
+        "the server counts them: {v}"
+    );
+    assert_eq!(
+        item(&app, "bia", "visualizar-trajetorias").await["status"],
+        "em_andamento"
+    );
     let id = ev["id"].as_i64().unwrap();
-    let (s, _) = app.post(&format!("/api/evaluations/{id}/trajectories-viewed"), json!({}), "ana").await;
+    let (s, _) = app
+        .post(&format!("/api/evaluations/{id}/trajectories-viewed"), json!({}), "ana")
+        .await;
     assert_eq!(s, 404, "ana cannot view bia's evaluation");
-    let (s, v) = app.post(&format!("/api/evaluations/{id}/trajectories-viewed"), json!({}), "bia").await;
+    let (s, v) = app
+        .post(&format!("/api/evaluations/{id}/trajectories-viewed"), json!({}), "bia")
+        .await;
     assert_eq!((s, v["trajectories"].as_u64()), (200, Some(5)));
     assert_eq!(item(&app, "bia", "visualizar-trajetorias").await["status"], "concluido");
     app.shutdown().await;
@@ -200,11 +276,19 @@ async fn reach_goal_needs_a_v1_that_reaches_the_goal_and_a_v0_seen_to_fail() {
     assert_eq!(i["status"], "em_andamento", "without a v0 run: {i}");
     assert!(i["missing"].as_str().unwrap().contains("ReachGoal-v0"), "{i}");
     let v0 = app
-        .create(json!({"env": "ReachGoal-v0", "total_timesteps": 2048, "hyperparameters": {"n_steps": 512}}), "ana")
+        .create(
+            json!({"env": "ReachGoal-v0", "total_timesteps": 2048, "hyperparameters": {"n_steps": 512}}),
+            "ana",
+        )
         .await;
     app.wait_status(v0, &["finished"]).await;
     let done = wait_item(&app, "ana", "robo-alcanca-objetivo", "concluido").await;
-    let kinds: Vec<&str> = done["evidence"].as_array().unwrap().iter().map(|e| e["kind"].as_str().unwrap()).collect();
+    let kinds: Vec<&str> = done["evidence"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["kind"].as_str().unwrap())
+        .collect();
     assert_eq!(kinds, ["job", "heldout"], "{done}");
     app.shutdown().await;
 }
@@ -241,7 +325,11 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
     assert_eq!(s, 201, "{report}");
     let rid = report["id"].as_i64().unwrap();
     let (s, _) = app
-        .instructor(Method::POST, &format!("/api/instructor/reports/{rid}/grade"), Some(json!({"verdict": "revisar", "comment": "faltam as trajetórias"})))
+        .instructor(
+            Method::POST,
+            &format!("/api/instructor/reports/{rid}/grade"),
+            Some(json!({"verdict": "revisar", "comment": "faltam as trajetórias"})),
+        )
         .await;
     assert_eq!(s, 200);
     let mini = item(&app, "ana", "mini-projeto").await;
@@ -250,7 +338,11 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
     // Overrides: every item, so the certificate can be issued (the fixture of a finished course).
     let (_, c) = app.get_as("/api/checklist", "ana").await;
     let (s, e) = app.post("/api/certificate", json!({}), "ana").await;
-    assert_eq!((s, e["error"]["code"].as_str()), (409, Some("checklist_incomplete")), "{e}");
+    assert_eq!(
+        (s, e["error"]["code"].as_str()),
+        (409, Some("checklist_incomplete")),
+        "{e}"
+    );
     for i in c["items"].as_array().unwrap() {
         let (s, g) = app
             .instructor(
@@ -262,7 +354,11 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
         assert_eq!(s, 200, "{g}");
     }
     let (s, e) = app
-        .instructor(Method::POST, &format!("/api/instructor/students/{ana}/overrides"), Some(json!({"item": "nada", "status": "concluido", "comment": "x"})))
+        .instructor(
+            Method::POST,
+            &format!("/api/instructor/students/{ana}/overrides"),
+            Some(json!({"item": "nada", "status": "concluido", "comment": "x"})),
+        )
         .await;
     assert_eq!(s, 404, "{e}");
     let (_, audit) = app.instructor(Method::GET, "/api/instructor/audit", None).await;
@@ -271,7 +367,11 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
     assert_eq!(entries.len(), 12, "a report grade and 11 overrides: {audit}");
     let mini_entry = entries.iter().find(|e| e["item"] == "mini-projeto").unwrap();
     assert_eq!(
-        (mini_entry["old_value"].as_str(), mini_entry["new_value"].as_str(), mini_entry["actor"].as_str()),
+        (
+            mini_entry["old_value"].as_str(),
+            mini_entry["new_value"].as_str(),
+            mini_entry["actor"].as_str()
+        ),
         (Some("revisar"), Some("concluido"), Some("instrutor"))
     );
     assert_eq!(mini_entry["comment"], "visto em aula");
@@ -279,7 +379,12 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
     // The grades, as JSON and as a CSV that Python's csv module reads.
     let (_, grades) = app.instructor(Method::GET, "/api/instructor/grades", None).await;
     let grades: Value = serde_json::from_str(&grades).unwrap();
-    let row = grades["students"].as_array().unwrap().iter().find(|s| s["student"]["id"] == ana).unwrap();
+    let row = grades["students"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["student"]["id"] == ana)
+        .unwrap();
     assert_eq!(row["done"], 11);
     let csv = app
         .client
@@ -291,12 +396,21 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
     let rows = python_csv(&csv.bytes().await.unwrap());
     assert_eq!(rows[0][..3], ["aluno_id", "nome", "turma"]);
     assert_eq!(rows[0].len(), 5 + 11, "{:?}", rows[0]);
-    assert!(rows[0].contains(&"Treinar “Robô Alcança Objetivo”".to_string()), "UTF-8 survives: {:?}", rows[0]);
+    assert!(
+        rows[0].contains(&"Treinar “Robô Alcança Objetivo”".to_string()),
+        "UTF-8 survives: {:?}",
+        rows[0]
+    );
     assert_eq!(rows.len(), 1 + 2, "a header and one row per student");
     let ana_row = rows.iter().find(|r| r[1] == "ana").unwrap();
     assert_eq!(ana_row[3], "11 de 11");
     assert!(ana_row[5..].iter().all(|s| s == "concluído"), "{ana_row:?}");
-    let audit_csv = app.client.get(format!("{}/api/instructor/audit.csv", app.url)).send().await.unwrap();
+    let audit_csv = app
+        .client
+        .get(format!("{}/api/instructor/audit.csv", app.url))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(python_csv(&audit_csv.bytes().await.unwrap()).len(), 1 + 12);
 
     // The certificate: issued once, public, an Open Badges 2.0 assertion, revocable.
@@ -308,7 +422,10 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
     let page = reqwest::get(format!("{}/certificados/{id}", app.url)).await.unwrap();
     assert_eq!(page.status(), 200);
     let html = page.text().await.unwrap();
-    assert!(html.contains("ana") && html.contains("Turma aberta") && html.contains(id), "{html}");
+    assert!(
+        html.contains("ana") && html.contains("Turma aberta") && html.contains(id),
+        "{html}"
+    );
     let assertion: Value = reqwest::get(format!("{}/api/badges/assertions/{id}", app.url))
         .await
         .unwrap()
@@ -317,7 +434,11 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
         .unwrap();
     check_open_badge(&app, &assertion).await;
     let (s, _) = app
-        .instructor(Method::POST, &format!("/api/instructor/certificates/{id}/revoke"), Some(json!({"reason": "emitido por engano"})))
+        .instructor(
+            Method::POST,
+            &format!("/api/instructor/certificates/{id}/revoke"),
+            Some(json!({"reason": "emitido por engano"})),
+        )
         .await;
     assert_eq!(s, 200);
     let revoked: Value = reqwest::get(format!("{}/api/badges/assertions/{id}", app.url))
@@ -326,8 +447,16 @@ async fn the_instructor_grades_overrides_with_an_audit_trail_and_the_certificate
         .json()
         .await
         .unwrap();
-    assert_eq!((revoked["revoked"].as_bool(), revoked["revocationReason"].as_str()), (Some(true), Some("emitido por engano")));
-    let html = reqwest::get(format!("{}/certificados/{id}", app.url)).await.unwrap().text().await.unwrap();
+    assert_eq!(
+        (revoked["revoked"].as_bool(), revoked["revocationReason"].as_str()),
+        (Some(true), Some("emitido por engano"))
+    );
+    let html = reqwest::get(format!("{}/certificados/{id}", app.url))
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
     assert!(html.contains("revogado"), "{html}");
     app.shutdown().await;
 }
@@ -345,7 +474,10 @@ async fn check_open_badge(app: &App, assertion: &Value) {
     assert!(assertion["recipient"]["type"].is_string() && assertion["recipient"]["identity"].is_string());
     assert!(assertion["recipient"]["hashed"].is_boolean());
     let issued = assertion["issuedOn"].as_str().unwrap();
-    assert!(issued.len() == 20 && issued.ends_with('Z') && issued.as_bytes()[10] == b'T', "ISO 8601: {issued}");
+    assert!(
+        issued.len() == 20 && issued.ends_with('Z') && issued.as_bytes()[10] == b'T',
+        "ISO 8601: {issued}"
+    );
     let fetch = |url: &str| {
         let url = url.to_string();
         async move {
@@ -358,7 +490,10 @@ async fn check_open_badge(app: &App, assertion: &Value) {
     let hosted = fetch(assertion["id"].as_str().unwrap()).await;
     assert_eq!(&hosted, assertion, "the id URL serves this very assertion");
     let badge = fetch(assertion["badge"].as_str().unwrap()).await;
-    assert_eq!((badge["@context"].as_str(), badge["type"].as_str()), (Some(context), Some("BadgeClass")));
+    assert_eq!(
+        (badge["@context"].as_str(), badge["type"].as_str()),
+        (Some(context), Some("BadgeClass"))
+    );
     for field in ["id", "name", "description", "image", "criteria", "issuer"] {
         assert!(!badge[field].is_null(), "badge.{field}: {badge}");
     }
@@ -377,7 +512,10 @@ async fn the_mini_project_model_must_beat_reactive_on_the_same_held_out_episodes
     let ana = app.student_id("ana").await;
     let trained = app.create(tuned("ObstacleAvoid-v0", 100_000, 0), "ana").await;
     let untrained = app
-        .create(json!({"env": "ObstacleAvoid-v0", "total_timesteps": 1024, "hyperparameters": {"n_steps": 512}}), "bia")
+        .create(
+            json!({"env": "ObstacleAvoid-v0", "total_timesteps": 1024, "hyperparameters": {"n_steps": 512}}),
+            "bia",
+        )
         .await;
     for job in [trained, untrained] {
         app.wait_status(job, &["finished"]).await;
@@ -407,12 +545,19 @@ async fn the_mini_project_model_must_beat_reactive_on_the_same_held_out_episodes
         s["heldout_collision_rate"].as_f64().unwrap(),
         s["reactive_collision_rate"].as_f64().unwrap(),
     );
-    assert!(ok > rs && col < rcol, "100k tuned steps beat reactive on the same episodes: {s}");
+    assert!(
+        ok > rs && col < rcol,
+        "100k tuned steps beat reactive on the same episodes: {s}"
+    );
     assert_eq!(i["status"], "em_andamento", "the report is still missing: {i}");
     assert!(i["missing"].as_str().unwrap().contains("relatório"), "{i}");
     let body = "Treinei o ObstacleAvoid-v0 com o preset ajustado e comparei com o reativo. ".repeat(4);
     let (_, report) = app.post("/api/reports", json!({"body": body}), "ana").await;
-    assert_eq!(item(&app, "ana", "mini-projeto").await["status"], "em_andamento", "waiting for the instructor");
+    assert_eq!(
+        item(&app, "ana", "mini-projeto").await["status"],
+        "em_andamento",
+        "waiting for the instructor"
+    );
     let (s, _) = app
         .instructor(
             reqwest::Method::POST,
@@ -441,9 +586,16 @@ async fn the_mini_project_model_must_beat_reactive_on_the_same_held_out_episodes
 async fn tuning_needs_an_experiment_whose_other_value_beats_the_presets_on_held_out_episodes() {
     let app = spawn(2, None).await;
     let ana = app.student_id("ana").await;
-    assert_eq!(item(&app, "ana", "ajuste-de-hiperparametros").await["status"], "nao_iniciado");
+    assert_eq!(
+        item(&app, "ana", "ajuste-de-hiperparametros").await["status"],
+        "nao_iniciado"
+    );
     let (s, x) = app
-        .post("/api/experiments", json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate"}), "ana")
+        .post(
+            "/api/experiments",
+            json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate"}),
+            "ana",
+        )
         .await;
     assert_eq!(s, 201, "{x}");
     // Wait for the three runs and their held-out evaluations.

@@ -14,7 +14,11 @@ async fn a_job_is_created_runs_and_keeps_its_metrics() {
     let app = spawn(1, None).await;
     let (status, job) = app.post("/api/jobs", small(2048), "ana").await;
     assert_eq!(status, 201, "{job}");
-    assert_eq!(job["owner"], app.student_id("ana").await.to_string(), "the owner is the student's id");
+    assert_eq!(
+        job["owner"],
+        app.student_id("ana").await.to_string(),
+        "the owner is the student's id"
+    );
     assert_eq!(job["env_id"], "CartPole-v1");
     assert_eq!(job["hyperparameters"]["n_steps"], 256);
     assert_eq!(job["hyperparameters"]["seed"], 3);

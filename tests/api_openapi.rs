@@ -406,7 +406,11 @@ async fn probe(
         "answer_quiz_attempt" => req = req.json(&json!({"answers": {}})),
         "submit_report" => req = req.json(&json!({"body": "relatório da sonda ".repeat(20)})),
         "upload_model" => {
-            let zip = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/sb3/ppo_cartpole.zip")).unwrap();
+            let zip = std::fs::read(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/fixtures/sb3/ppo_cartpole.zip"
+            ))
+            .unwrap();
             req = req.header("content-type", "application/zip").body(zip)
         }
         "create_job" => req = req.json(&common::small(2048)),

@@ -59,7 +59,11 @@ async fn a_student_joins_with_a_code_and_the_cookie_session_needs_its_csrf_value
     let ana = join(&app.url, "  Ana Souza ", "aberta").await.unwrap();
     assert_eq!(ana.body["student"]["display_name"], "Ana Souza", "{}", ana.body);
     assert_eq!(ana.body["class"]["code"], "ABERTA", "codes are compared in any case");
-    let session = ana.set_cookie.iter().find(|c| c.starts_with("reforco_session=")).unwrap();
+    let session = ana
+        .set_cookie
+        .iter()
+        .find(|c| c.starts_with("reforco_session="))
+        .unwrap();
     for attr in ["HttpOnly", "SameSite=Lax", "Path=/"] {
         assert!(session.contains(attr), "{session}");
     }
@@ -118,7 +122,13 @@ async fn a_student_joins_with_a_code_and_the_cookie_session_needs_its_csrf_value
         .await
         .unwrap();
     assert_eq!(r.status(), 200);
-    let cookie = r.headers()["set-cookie"].to_str().unwrap().split(';').next().unwrap().to_string();
+    let cookie = r.headers()["set-cookie"]
+        .to_str()
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .to_string();
     let me: Value = client()
         .get(format!("{}/api/me", app.url))
         .header("cookie", cookie)
@@ -146,11 +156,23 @@ async fn a_student_joins_with_a_code_and_the_cookie_session_needs_its_csrf_value
             |r| r.get(0),
         )
         .unwrap();
-    assert!(!dump.contains(&code) && !dump.contains(&code.replace('-', "")), "{dump}");
+    assert!(
+        !dump.contains(&code) && !dump.contains(&code.replace('-', "")),
+        "{dump}"
+    );
     let sessions: String = db
-        .query_row("SELECT group_concat(token_hash, ' ') FROM auth_sessions", [], |r| r.get(0))
+        .query_row("SELECT group_concat(token_hash, ' ') FROM auth_sessions", [], |r| {
+            r.get(0)
+        })
         .unwrap();
-    let token = ana.cookies.split("reforco_session=").nth(1).unwrap().split(';').next().unwrap();
+    let token = ana
+        .cookies
+        .split("reforco_session=")
+        .nth(1)
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap();
     assert!(!sessions.contains(token), "the session token is kept as a hash only");
     app.shutdown().await;
 }
@@ -225,25 +247,43 @@ async fn api_tokens_act_as_the_student_until_revoked() {
 async fn classes_take_students_by_their_current_code_while_open() {
     let app = spawn(1, None).await;
     let (s, class) = app
-        .instructor(reqwest::Method::POST, "/api/instructor/classes", Some(json!({"name": "Turma A"})))
+        .instructor(
+            reqwest::Method::POST,
+            "/api/instructor/classes",
+            Some(json!({"name": "Turma A"})),
+        )
         .await;
     assert_eq!(s, 201, "{class}");
     let class: Value = serde_json::from_str(&class).unwrap();
-    let (id, code) = (class["id"].as_i64().unwrap(), class["code"].as_str().unwrap().to_string());
+    let (id, code) = (
+        class["id"].as_i64().unwrap(),
+        class["code"].as_str().unwrap().to_string(),
+    );
     let bia = join(&app.url, "Bia", &code).await.unwrap();
     assert_eq!(bia.body["class"]["name"], "Turma A");
 
     let (_, rotated) = app
-        .instructor(reqwest::Method::POST, &format!("/api/instructor/classes/{id}/rotate"), None)
+        .instructor(
+            reqwest::Method::POST,
+            &format!("/api/instructor/classes/{id}/rotate"),
+            None,
+        )
         .await;
-    let new_code = serde_json::from_str::<Value>(&rotated).unwrap()["code"].as_str().unwrap().to_string();
+    let new_code = serde_json::from_str::<Value>(&rotated).unwrap()["code"]
+        .as_str()
+        .unwrap()
+        .to_string();
     assert_ne!(new_code, code);
     let (s, e) = join(&app.url, "Caio", &code).await.err().unwrap();
     assert_eq!((s, e["error"]["code"].as_str()), (404, Some("class_not_found")), "{e}");
     join(&app.url, "Caio", &new_code).await.unwrap();
 
-    app.instructor(reqwest::Method::POST, &format!("/api/instructor/classes/{id}/close"), None)
-        .await;
+    app.instructor(
+        reqwest::Method::POST,
+        &format!("/api/instructor/classes/{id}/close"),
+        None,
+    )
+    .await;
     let (s, e) = join(&app.url, "Duda", &new_code).await.err().unwrap();
     assert_eq!((s, e["error"]["code"].as_str()), (403, Some("class_closed")), "{e}");
     let me = client()
@@ -307,7 +347,14 @@ async fn the_old_header_is_ignored_unless_the_development_flag_is_on() {
         .unwrap();
     assert_eq!(me["student"]["display_name"], "João");
     let joined = join(&url, "Ana", "ABERTA").await.unwrap();
-    let session = joined.set_cookie.iter().find(|c| c.starts_with("reforco_session=")).unwrap();
-    assert!(session.contains("; Secure"), "an https --public-url makes cookies Secure: {session}");
+    let session = joined
+        .set_cookie
+        .iter()
+        .find(|c| c.starts_with("reforco_session="))
+        .unwrap();
+    assert!(
+        session.contains("; Secure"),
+        "an https --public-url makes cookies Secure: {session}"
+    );
     handle.abort();
 }

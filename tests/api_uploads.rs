@@ -30,9 +30,15 @@ async fn a_real_sb3_model_is_read_evaluated_on_held_out_seeds_and_counts_for_the
     let app = spawn(1, None).await;
     let (s, body) = upload(&app, "ana", "?name=ppo_cartpole.zip", fixture("ppo_cartpole.zip")).await;
     assert_eq!(s, 201, "{body}");
-    assert_eq!(body["upload"]["env_id"], "CartPole-v1", "the spaces pick the env: {body}");
+    assert_eq!(
+        body["upload"]["env_id"], "CartPole-v1",
+        "the spaces pick the env: {body}"
+    );
     assert_eq!(body["upload"]["file_name"], "ppo_cartpole.zip");
-    assert!(body["upload"]["sb3_version"].as_str().unwrap().starts_with('2'), "{body}");
+    assert!(
+        body["upload"]["sb3_version"].as_str().unwrap().starts_with('2'),
+        "{body}"
+    );
     let heldout = &body["heldout"];
     assert_eq!(heldout["n_episodes"], 20);
     let mean = heldout["result"]["mean_reward"].as_f64().unwrap();
@@ -40,17 +46,31 @@ async fn a_real_sb3_model_is_read_evaluated_on_held_out_seeds_and_counts_for_the
     assert!((100.0..475.0).contains(&mean), "{heldout}");
 
     let (_, c) = app.get_as("/api/checklist", "ana").await;
-    let item = |id: &str| c["items"].as_array().unwrap().iter().find(|i| i["item"] == id).unwrap().clone();
+    let item = |id: &str| {
+        c["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|i| i["item"] == id)
+            .unwrap()
+            .clone()
+    };
     assert_eq!(item("instalar-sb3")["status"], "concluido", "{c}");
     assert_eq!(item("treinar-cartpole")["status"], "em_andamento", "{c}");
     let (_, list) = app.get_as("/api/uploads", "ana").await;
     assert_eq!(list["uploads"].as_array().unwrap().len(), 1);
     let (_, other) = app.get_as("/api/uploads", "bia").await;
-    assert!(other["uploads"].as_array().unwrap().is_empty(), "uploads are the student's own");
+    assert!(
+        other["uploads"].as_array().unwrap().is_empty(),
+        "uploads are the student's own"
+    );
 
     // The same model uploaded by another student meets other held-out seeds.
     let (_, bia) = upload(&app, "bia", "", fixture("ppo_cartpole.zip")).await;
-    assert_ne!(bia["heldout"]["result"]["episode_rewards"], heldout["result"]["episode_rewards"]);
+    assert_ne!(
+        bia["heldout"]["result"]["episode_rewards"],
+        heldout["result"]["episode_rewards"]
+    );
     app.shutdown().await;
 }
 
@@ -61,11 +81,41 @@ async fn anything_but_an_sb3_ppo_model_of_a_hosted_env_is_refused_with_a_clear_m
     let mut oversized = good.clone();
     oversized.resize(6 * 1024 * 1024, 0);
     let cases = [
-        ("a2c_cartpole.zip", fixture("a2c_cartpole.zip"), "", 422, "upload_not_ppo"),
-        ("dqn_cartpole.zip", fixture("dqn_cartpole.zip"), "", 422, "upload_not_ppo"),
-        ("ppo_pendulum.zip", fixture("ppo_pendulum.zip"), "", 422, "upload_spaces"),
-        ("cartpole as ReachGoal", good.clone(), "?env=ReachGoal-v1", 422, "upload_spaces"),
-        ("an unknown env", good.clone(), "?env=MountainCar-v0", 404, "upload_unknown_env"),
+        (
+            "a2c_cartpole.zip",
+            fixture("a2c_cartpole.zip"),
+            "",
+            422,
+            "upload_not_ppo",
+        ),
+        (
+            "dqn_cartpole.zip",
+            fixture("dqn_cartpole.zip"),
+            "",
+            422,
+            "upload_not_ppo",
+        ),
+        (
+            "ppo_pendulum.zip",
+            fixture("ppo_pendulum.zip"),
+            "",
+            422,
+            "upload_spaces",
+        ),
+        (
+            "cartpole as ReachGoal",
+            good.clone(),
+            "?env=ReachGoal-v1",
+            422,
+            "upload_spaces",
+        ),
+        (
+            "an unknown env",
+            good.clone(),
+            "?env=MountainCar-v0",
+            404,
+            "upload_unknown_env",
+        ),
         ("truncated", good[..good.len() / 2].to_vec(), "", 422, "upload_corrupt"),
         ("not a zip", b"isto nao e um zip".repeat(100), "", 422, "upload_not_zip"),
         ("too large", oversized, "", 413, "upload_too_large"),
@@ -74,10 +124,16 @@ async fn anything_but_an_sb3_ppo_model_of_a_hosted_env_is_refused_with_a_clear_m
         let (s, e) = upload(&app, "ana", query, bytes).await;
         assert_eq!((s, e["error"]["code"].as_str()), (status, Some(code)), "{what}: {e}");
         let message = e["error"]["message"].as_str().unwrap();
-        assert!(message.chars().count() > 40, "{what}: the message says what to do: {message}");
+        assert!(
+            message.chars().count() > 40,
+            "{what}: the message says what to do: {message}"
+        );
     }
     let (_, list) = app.get_as("/api/uploads", "ana").await;
-    assert!(list["uploads"].as_array().unwrap().is_empty(), "nothing refused was kept");
+    assert!(
+        list["uploads"].as_array().unwrap().is_empty(),
+        "nothing refused was kept"
+    );
     let (_, c) = app.get_as("/api/checklist", "ana").await;
     assert_eq!(c["items"][1]["status"], "nao_iniciado", "{c}");
     app.shutdown().await;

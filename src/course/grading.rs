@@ -22,7 +22,12 @@ pub enum Status {
 }
 
 impl Status {
-    pub const ALL: [Status; 4] = [Status::NaoIniciado, Status::EmAndamento, Status::Concluido, Status::Revisar];
+    pub const ALL: [Status; 4] = [
+        Status::NaoIniciado,
+        Status::EmAndamento,
+        Status::Concluido,
+        Status::Revisar,
+    ];
 
     /// As stored and sent (`nao_iniciado`…).
     pub fn as_str(self) -> &'static str {
@@ -156,7 +161,10 @@ fn heldout_ref(h: &store::HeldoutEvaluation) -> EvidenceRef {
     EvidenceRef {
         kind: "heldout",
         id: h.id,
-        label: format!("avaliação do servidor {what} em {} episódios novos: {score}", h.n_episodes),
+        label: format!(
+            "avaliação do servidor {what} em {} episódios novos: {score}",
+            h.n_episodes
+        ),
         href: h.job_id.map(|j| format!("/jobs/{j}")),
     }
 }
@@ -233,22 +241,28 @@ fn sb3_rule(ev: &Evidence) -> Outcome {
 }
 
 /// The held-out evaluations of `env_id` models, best first by `key`.
-fn best_heldout<'a>(ev: &'a Evidence, env_id: &str, key: impl Fn(&store::HeldoutEvaluation) -> f64) -> Vec<&'a store::HeldoutEvaluation> {
+fn best_heldout<'a>(
+    ev: &'a Evidence,
+    env_id: &str,
+    key: impl Fn(&store::HeldoutEvaluation) -> f64,
+) -> Vec<&'a store::HeldoutEvaluation> {
     let mut found: Vec<&store::HeldoutEvaluation> = ev.heldout.iter().filter(|h| h.env_id == env_id).collect();
     found.sort_by(|a, b| key(b).total_cmp(&key(a)));
     found
 }
 
 fn awaiting(ev: &Evidence, env_id: &str) -> bool {
-    ev.jobs.iter().any(|j| {
-        j.env_id == env_id && finished(j) && !ev.heldout.iter().any(|h| h.job_id == Some(j.id))
-    })
+    ev.jobs
+        .iter()
+        .any(|j| j.env_id == env_id && finished(j) && !ev.heldout.iter().any(|h| h.job_id == Some(j.id)))
 }
 
 fn cartpole_rule(ev: &Evidence) -> Outcome {
     let mean = |h: &store::HeldoutEvaluation| h.mean_reward().unwrap_or(f64::NEG_INFINITY);
     let best = best_heldout(ev, "CartPole-v1", mean);
-    let passing = best.iter().find(|h| mean(h) >= c::CARTPOLE_SOLVED && h.n_episodes >= c::CARTPOLE_EPISODES);
+    let passing = best
+        .iter()
+        .find(|h| mean(h) >= c::CARTPOLE_SOLVED && h.n_episodes >= c::CARTPOLE_EPISODES);
     if let Some(h) = passing {
         return Outcome::new(Status::Concluido)
             .with([heldout_ref(h)])
@@ -331,8 +345,9 @@ fn evaluate_rule(ev: &Evidence) -> Outcome {
                 href: Some(format!("/jobs/{}", e.job_id)),
             }])
             .score("n_eval_episodes", e.n_eval_episodes),
-        None if ev.evaluations.is_empty() => Outcome::new(Status::NaoIniciado)
-            .missing("avalie um modelo seu no widget de avaliação da lição 4"),
+        None if ev.evaluations.is_empty() => {
+            Outcome::new(Status::NaoIniciado).missing("avalie um modelo seu no widget de avaliação da lição 4")
+        }
         None => Outcome::new(Status::EmAndamento).missing(format!(
             "avalie com pelo menos {} episódios (a sua avaliação teve menos)",
             c::EVAL_MIN_EPISODES
@@ -363,7 +378,10 @@ fn trajectories_rule(ev: &Evidence) -> Outcome {
 /// The preset's value of `parameter` (SB3's name), as JSON.
 fn preset_value(x: &store::Experiment) -> Option<Value> {
     let p: Preset = x.preset.parse().ok()?;
-    serde_json::to_value(preset(p, &x.env_id)).ok()?.get(&x.parameter).cloned()
+    serde_json::to_value(preset(p, &x.env_id))
+        .ok()?
+        .get(&x.parameter)
+        .cloned()
 }
 
 fn same_number(a: &Value, b: &Value) -> bool {
@@ -402,7 +420,12 @@ fn tuning_rule(ev: &Evidence) -> Outcome {
         let exp_ref = EvidenceRef {
             kind: "experiment",
             id: x.id,
-            label: format!("experimento {} ({}, {} treinos terminados)", x.id, x.parameter, runs.len()),
+            label: format!(
+                "experimento {} ({}, {} treinos terminados)",
+                x.id,
+                x.parameter,
+                runs.len()
+            ),
             href: x.widget.as_ref().map(|w| {
                 let (lesson, key) = w.split_once('/').unwrap_or((w, ""));
                 format!("/lessons/{lesson}#widget-{key}")
@@ -435,7 +458,10 @@ fn tuning_rule(ev: &Evidence) -> Outcome {
                         .into_done();
                 }
                 (Some(b), None) if evaluated => {
-                    let best = others.iter().filter_map(|(_, j)| mean_of(j.id)).fold(f64::NEG_INFINITY, f64::max);
+                    let best = others
+                        .iter()
+                        .filter_map(|(_, j)| mean_of(j.id))
+                        .fold(f64::NEG_INFINITY, f64::max);
                     out = out.missing(format!(
                         "no experimento {}, o valor do preset fez {b:.1} em episódios novos e o melhor outro valor \
                          {best:.1}, sem aprender mais cedo: nenhum venceu o preset; tente outros valores",
@@ -457,9 +483,8 @@ fn tuning_rule(ev: &Evidence) -> Outcome {
             closest = Some(out);
         }
     }
-    closest.unwrap_or_else(|| {
-        Outcome::new(Status::NaoIniciado).missing("rode um dos experimentos da lição 6 até o fim")
-    })
+    closest
+        .unwrap_or_else(|| Outcome::new(Status::NaoIniciado).missing("rode um dos experimentos da lição 6 até o fim"))
 }
 
 impl Outcome {
@@ -471,16 +496,14 @@ impl Outcome {
 }
 
 fn mini_project_rule(ev: &Evidence) -> Outcome {
-    let beats = |h: &store::HeldoutEvaluation| {
-        match (
-            h.success_rate(),
-            h.baseline_number("success_rate"),
-            h.collision_rate(),
-            h.baseline_number("collision_rate"),
-        ) {
-            (Some(s), Some(bs), Some(col), Some(bcol)) => s > bs && col < bcol,
-            _ => false,
-        }
+    let beats = |h: &store::HeldoutEvaluation| match (
+        h.success_rate(),
+        h.baseline_number("success_rate"),
+        h.collision_rate(),
+        h.baseline_number("collision_rate"),
+    ) {
+        (Some(s), Some(bs), Some(col), Some(bcol)) => s > bs && col < bcol,
+        _ => false,
     };
     let success = |h: &store::HeldoutEvaluation| h.success_rate().unwrap_or(0.0);
     let best = best_heldout(ev, "ObstacleAvoid-v0", success);
@@ -493,8 +516,14 @@ fn mini_project_rule(ev: &Evidence) -> Outcome {
             .with([heldout_ref(h)])
             .score("heldout_success_rate", success(h))
             .score("heldout_collision_rate", h.collision_rate().unwrap_or(f64::NAN))
-            .score("reactive_success_rate", h.baseline_number("success_rate").unwrap_or(f64::NAN))
-            .score("reactive_collision_rate", h.baseline_number("collision_rate").unwrap_or(f64::NAN));
+            .score(
+                "reactive_success_rate",
+                h.baseline_number("success_rate").unwrap_or(f64::NAN),
+            )
+            .score(
+                "reactive_collision_rate",
+                h.baseline_number("collision_rate").unwrap_or(f64::NAN),
+            );
     }
     if let Some(r) = report {
         out = out.with([EvidenceRef {
@@ -623,7 +652,13 @@ mod tests {
         }
     }
 
-    fn heldout(id: i64, job: Option<i64>, env: &str, result: Value, baseline: Option<Value>) -> store::HeldoutEvaluation {
+    fn heldout(
+        id: i64,
+        job: Option<i64>,
+        env: &str,
+        result: Value,
+        baseline: Option<Value>,
+    ) -> store::HeldoutEvaluation {
         store::HeldoutEvaluation {
             id,
             owner: "1".into(),
@@ -659,7 +694,13 @@ mod tests {
         let (s, missing) = status(&ev, c::CARTPOLE);
         assert_eq!(s, Status::EmAndamento);
         assert!(missing.unwrap().contains("avaliando"));
-        ev.heldout.push(heldout(1, Some(1), "CartPole-v1", serde_json::json!({"mean_reward": 474.9}), None));
+        ev.heldout.push(heldout(
+            1,
+            Some(1),
+            "CartPole-v1",
+            serde_json::json!({"mean_reward": 474.9}),
+            None,
+        ));
         let (s, missing) = status(&ev, c::CARTPOLE);
         assert_eq!(s, Status::EmAndamento);
         assert!(missing.unwrap().contains("474.9"));

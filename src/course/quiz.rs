@@ -109,7 +109,10 @@ impl Quiz {
         })?;
         let stem = file.rsplit('/').next().unwrap_or(file).trim_end_matches(".toml");
         if quiz.id != stem {
-            return Err(error(1, format!("id = \"{}\", mas o arquivo se chama {stem}.toml", quiz.id)));
+            return Err(error(
+                1,
+                format!("id = \"{}\", mas o arquivo se chama {stem}.toml", quiz.id),
+            ));
         }
         if quiz.pass_percent == 0 || quiz.pass_percent > 100 {
             return Err(error(1, "pass_percent precisa ser de 1 a 100".into()));
@@ -117,22 +120,33 @@ impl Quiz {
         if quiz.ask == 0 || quiz.ask > quiz.questions.len() {
             return Err(error(
                 1,
-                format!("ask = {} precisa ser de 1 ao tamanho do banco ({})", quiz.ask, quiz.questions.len()),
+                format!(
+                    "ask = {} precisa ser de 1 ao tamanho do banco ({})",
+                    quiz.ask,
+                    quiz.questions.len()
+                ),
             ));
         }
         let line_of = |id: &str| {
-            text.find(&format!("id = \"{id}\"")).map_or(1, |at| text[..at].matches('\n').count() + 1)
+            text.find(&format!("id = \"{id}\""))
+                .map_or(1, |at| text[..at].matches('\n').count() + 1)
         };
         let mut seen = std::collections::HashSet::new();
         for q in &quiz.questions {
             if !seen.insert(q.id.as_str()) {
-                return Err(error(line_of(&q.id), format!("a pergunta \"{}\" aparece duas vezes", q.id)));
+                return Err(error(
+                    line_of(&q.id),
+                    format!("a pergunta \"{}\" aparece duas vezes", q.id),
+                ));
             }
             let right = q.options.iter().filter(|o| o.correct).count();
             if right != 1 || q.options.len() < 2 {
                 return Err(error(
                     line_of(&q.id),
-                    format!("a pergunta \"{}\" precisa de pelo menos 2 opções e exatamente 1 correta", q.id),
+                    format!(
+                        "a pergunta \"{}\" precisa de pelo menos 2 opções e exatamente 1 correta",
+                        q.id
+                    ),
                 ));
             }
             if let Some(curve) = &q.curve {
@@ -162,7 +176,10 @@ impl Quiz {
                 .map(|q| {
                     let mut order: Vec<usize> = (0..q.options.len()).collect();
                     order.shuffle(rng);
-                    DrawnQuestion { id: q.id.clone(), order }
+                    DrawnQuestion {
+                        id: q.id.clone(),
+                        order,
+                    }
                 })
                 .collect(),
         }
@@ -179,7 +196,11 @@ impl Quiz {
                     id: q.id.clone(),
                     prompt: q.prompt.clone(),
                     curve: q.curve.clone(),
-                    options: d.order.iter().filter_map(|&i| q.options.get(i).map(|o| o.text.clone())).collect(),
+                    options: d
+                        .order
+                        .iter()
+                        .filter_map(|&i| q.options.get(i).map(|o| o.text.clone()))
+                        .collect(),
                 })
             })
             .collect()
@@ -192,7 +213,10 @@ impl Quiz {
             .iter()
             .filter_map(|d| {
                 let q = self.question(&d.id)?;
-                let answer = d.order.iter().position(|&i| q.options.get(i).is_some_and(|o| o.correct))?;
+                let answer = d
+                    .order
+                    .iter()
+                    .position(|&i| q.options.get(i).is_some_and(|o| o.correct))?;
                 let chosen = answers.get(&d.id).copied().filter(|&c| c < d.order.len());
                 Some(GradedQuestion {
                     id: d.id.clone(),
@@ -223,9 +247,8 @@ mod tests {
     use super::*;
 
     fn quiz() -> Quiz {
-        let mut text = String::from(
-            "id = \"q\"\ntitle = \"T\"\nlesson = \"l\"\nintro = \"i\"\npass_percent = 80\nask = 5\n",
-        );
+        let mut text =
+            String::from("id = \"q\"\ntitle = \"T\"\nlesson = \"l\"\nintro = \"i\"\npass_percent = 80\nask = 5\n");
         for i in 0..8 {
             text.push_str(&format!(
                 "[[questions]]\nid = \"p{i}\"\nprompt = \"?\"\nwhy = \"porque\"\noptions = [\n  {{ text = \"a{i}\", correct = true }},\n  {{ text = \"b{i}\" }},\n  {{ text = \"c{i}\" }},\n]\n"

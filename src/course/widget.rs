@@ -122,7 +122,9 @@ impl Widget {
                 .attr_opt("n-eval-episodes", w.n_eval_episodes)
                 .attr_opt("seed", w.seed)
                 .render(),
-            Widget::Quiz(w) => Placeholder::new(id, "quiz", "o quiz", None).attr("quiz", &w.quiz).render(),
+            Widget::Quiz(w) => Placeholder::new(id, "quiz", "o quiz", None)
+                .attr("quiz", &w.quiz)
+                .render(),
             Widget::Upload(_) => Placeholder::new(id, "upload", "o envio do modelo do SB3", None).render(),
             Widget::Report(_) => Placeholder::new(id, "report", "o relatório do mini-projeto", None).render(),
             Widget::Checklist(_) => Placeholder::new(id, "checklist", "o seu checklist", None).render(),

@@ -132,8 +132,7 @@ pub struct Certificate {
     pub revoked_reason: Option<String>,
 }
 
-const ATTEMPT_COLUMNS: &str =
-    "id, owner, quiz, drawn, answers, correct, total, passed, created_ms, submitted_ms";
+const ATTEMPT_COLUMNS: &str = "id, owner, quiz, drawn, answers, correct, total, passed, created_ms, submitted_ms";
 
 fn attempt_from_row(r: &Row<'_>) -> rusqlite::Result<QuizAttempt> {
     let answers: Option<String> = r.get(4)?;
@@ -243,7 +242,13 @@ impl Store {
         let changed = self.conn.execute(
             "UPDATE quiz_attempts SET answers = ?2, correct = ?3, passed = ?4, submitted_ms = ?5
              WHERE id = ?1 AND submitted_ms IS NULL",
-            params![id, to_json(answers, "quiz_attempts.answers")?, correct, passed, now_ms()],
+            params![
+                id,
+                to_json(answers, "quiz_attempts.answers")?,
+                correct,
+                passed,
+                now_ms()
+            ],
         )?;
         if changed == 0 {
             self.get_quiz_attempt(id)?;
@@ -291,7 +296,9 @@ impl Store {
         let mut stmt = self.conn.prepare(&format!(
             "SELECT {UPLOAD_COLUMNS} FROM uploads WHERE owner = ?1 ORDER BY id DESC"
         ))?;
-        let rows = stmt.query_map([owner], upload_from_row)?.collect::<rusqlite::Result<_>>()?;
+        let rows = stmt
+            .query_map([owner], upload_from_row)?
+            .collect::<rusqlite::Result<_>>()?;
         Ok(rows)
     }
 
@@ -378,7 +385,9 @@ impl Store {
         let mut stmt = self.conn.prepare(&format!(
             "SELECT {REPORT_COLUMNS} FROM reports WHERE owner = ?1 ORDER BY id DESC"
         ))?;
-        let rows = stmt.query_map([owner], report_from_row)?.collect::<rusqlite::Result<_>>()?;
+        let rows = stmt
+            .query_map([owner], report_from_row)?
+            .collect::<rusqlite::Result<_>>()?;
         Ok(rows)
     }
 
@@ -500,7 +509,13 @@ impl Store {
     }
 
     /// Records an issued certificate.
-    pub fn insert_certificate(&self, id: &str, owner: &str, display_name: &str, class_name: &str) -> Result<Certificate> {
+    pub fn insert_certificate(
+        &self,
+        id: &str,
+        owner: &str,
+        display_name: &str,
+        class_name: &str,
+    ) -> Result<Certificate> {
         self.conn.execute(
             "INSERT INTO certificates (id, owner, display_name, class_name, issued_ms) VALUES (?1, ?2, ?3, ?4, ?5)",
             params![id, owner, display_name, class_name, now_ms()],
@@ -539,7 +554,9 @@ impl Store {
         let mut stmt = self.conn.prepare(&format!(
             "SELECT {CERTIFICATE_COLUMNS} FROM certificates ORDER BY issued_ms DESC"
         ))?;
-        let rows = stmt.query_map([], certificate_from_row)?.collect::<rusqlite::Result<_>>()?;
+        let rows = stmt
+            .query_map([], certificate_from_row)?
+            .collect::<rusqlite::Result<_>>()?;
         Ok(rows)
     }
 

@@ -46,10 +46,10 @@ mod error;
 mod evaluations;
 mod experiments;
 mod files;
+mod grading;
 mod jobs;
 mod metrics;
 mod migrations;
-mod grading;
 mod progress;
 mod students;
 
@@ -63,10 +63,10 @@ pub use error::{Result, StoreError};
 pub use evaluations::{Evaluation, NewEvaluation};
 pub use experiments::{Experiment, ExperimentRun, NewExperiment, RunState};
 pub use files::{FileKind, FileRow, OrphanFile, Orphans};
+pub use grading::{AuditEntry, Certificate, HeldoutEvaluation, NewHeldout, Override, QuizAttempt, Report, Upload};
 pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus};
 pub use metrics::{Episode, EpisodeRow, NewProgress, ProgressRow, Truncated};
 pub use migrations::SCHEMA_VERSION;
-pub use grading::{AuditEntry, Certificate, HeldoutEvaluation, NewHeldout, Override, QuizAttempt, Report, Upload};
 pub use progress::{Visit, WidgetEvidence};
 pub use students::{owner_key, ApiToken, AuthSession, Class, Student};
 

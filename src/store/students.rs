@@ -229,10 +229,10 @@ impl Store {
 
     /// Replaces student `id`'s resume code (the old one stops working).
     pub fn set_resume_hash(&self, id: i64, resume_hash: &str) -> Result<()> {
-        if self
-            .conn
-            .execute("UPDATE students SET resume_hash = ?2 WHERE id = ?1", params![id, resume_hash])?
-            == 0
+        if self.conn.execute(
+            "UPDATE students SET resume_hash = ?2 WHERE id = ?1",
+            params![id, resume_hash],
+        )? == 0
         {
             return Err(StoreError::StudentNotFound(id));
         }

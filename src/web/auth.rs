@@ -207,7 +207,11 @@ fn check_csrf(parts: &Parts, session: &store::AuthSession) -> Result<(), ApiErro
     if !changes_state(&parts.method) {
         return Ok(());
     }
-    let sent = parts.headers.get(CSRF_HEADER).and_then(|v| v.to_str().ok()).unwrap_or("");
+    let sent = parts
+        .headers
+        .get(CSRF_HEADER)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
     if constant_time_eq(sent.as_bytes(), session.csrf.as_bytes()) {
         Ok(())
     } else {
@@ -228,7 +232,12 @@ pub fn session_cookies(
     token: &str,
     csrf: &str,
 ) -> axum::response::AppendHeaders<[(axum::http::HeaderName, HeaderValue); 2]> {
-    let secure = if state.settings.public_url.as_deref().is_some_and(|u| u.starts_with("https://")) {
+    let secure = if state
+        .settings
+        .public_url
+        .as_deref()
+        .is_some_and(|u| u.starts_with("https://"))
+    {
         "; Secure"
     } else {
         ""
@@ -238,13 +247,17 @@ pub fn session_cookies(
     axum::response::AppendHeaders([
         (
             set.clone(),
-            HeaderValue::from_str(&format!("{name}={token}; Path=/; Max-Age={age}; HttpOnly; SameSite=Lax{secure}"))
-                .expect("token characters are header-safe"),
+            HeaderValue::from_str(&format!(
+                "{name}={token}; Path=/; Max-Age={age}; HttpOnly; SameSite=Lax{secure}"
+            ))
+            .expect("token characters are header-safe"),
         ),
         (
             set,
-            HeaderValue::from_str(&format!("{CSRF_COOKIE}={csrf}; Path=/; Max-Age={age}; SameSite=Lax{secure}"))
-                .expect("hex is header-safe"),
+            HeaderValue::from_str(&format!(
+                "{CSRF_COOKIE}={csrf}; Path=/; Max-Age={age}; SameSite=Lax{secure}"
+            ))
+            .expect("hex is header-safe"),
         ),
     ])
 }
@@ -321,7 +334,10 @@ impl FromRequestParts<AppState> for MaybeStudent {
 }
 
 async fn find_student(parts: &Parts, state: &AppState) -> Result<Option<Student>, ApiError> {
-    let as_student = |s: store::Student| Student { owner: s.owner(), student: s };
+    let as_student = |s: store::Student| Student {
+        owner: s.owner(),
+        student: s,
+    };
     if let Some(token) = bearer(&parts.headers) {
         if state.auth.is_instructor_token(token) {
             return Ok(None);
@@ -463,7 +479,10 @@ mod tests {
         let code = random_code(3);
         assert_eq!(code.len(), 14);
         assert!(code.bytes().all(|b| b == b'-' || CODE_ALPHABET.contains(&b)), "{code}");
-        assert_eq!(normalize_code(&code.to_lowercase().replace('-', " ")), code.replace('-', ""));
+        assert_eq!(
+            normalize_code(&code.to_lowercase().replace('-', " ")),
+            code.replace('-', "")
+        );
         assert_ne!(random_code(3), code, "two codes in a row differ");
     }
 

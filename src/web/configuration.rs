@@ -250,7 +250,9 @@ fn parse_token(source_name: &str, value: &str) -> Result<String, ConfigurationEr
         return Err(invalid(
             source_name,
             "(oculto)",
-            &format!("use pelo menos {MIN_INSTRUCTOR_TOKEN_CHARS} caracteres sem espaços (um segredo, não uma senha curta)"),
+            &format!(
+                "use pelo menos {MIN_INSTRUCTOR_TOKEN_CHARS} caracteres sem espaços (um segredo, não uma senha curta)"
+            ),
         ));
     }
     Ok(v.to_string())

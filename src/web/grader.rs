@@ -185,8 +185,7 @@ impl Grader {
         self.jobs
             .with_store(move |s| {
                 s.insert_heldout(&new)?;
-                Ok(s
-                    .heldout_evaluations(&owner)?
+                Ok(s.heldout_evaluations(&owner)?
                     .into_iter()
                     .find(|h| h.upload_id == Some(upload_id))
                     .expect("the evaluation just stored"))
@@ -240,7 +239,10 @@ impl Grader {
 /// 404 `unknown_item`, listing the items.
 pub fn unknown_item(item: &str) -> ApiError {
     let ids: Vec<&str> = checklist::ITEMS.iter().map(|i| i.id).collect();
-    ApiError::not_found(format!("o checklist não tem o item \"{item}\"; os itens são: {}", ids.join(", ")))
-        .with_code("unknown_item")
-        .with_field("item")
+    ApiError::not_found(format!(
+        "o checklist não tem o item \"{item}\"; os itens são: {}",
+        ids.join(", ")
+    ))
+    .with_code("unknown_item")
+    .with_field("item")
 }

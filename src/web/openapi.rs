@@ -164,9 +164,8 @@ impl Modify for Security {
                     .build(),
             )
         };
-        let cookie = |name: &str, what: &str| {
-            SecurityScheme::ApiKey(ApiKey::Cookie(ApiKeyValue::with_description(name, what)))
-        };
+        let cookie =
+            |name: &str, what: &str| SecurityScheme::ApiKey(ApiKey::Cookie(ApiKeyValue::with_description(name, what)));
         components.add_security_scheme("bearer", bearer("A student's API token (`POST /api/me/tokens`)."));
         components.add_security_scheme(
             "session",

@@ -422,7 +422,10 @@ mod tests {
         for _ in 0..MAX_PER_OWNER {
             sessions.create("ana", "CartPole-v1", 0, false).unwrap();
         }
-        assert!(matches!(sessions.reset(first, "ana", None), Err(SessionError::NotFound(_))));
+        assert!(matches!(
+            sessions.reset(first, "ana", None),
+            Err(SessionError::NotFound(_))
+        ));
         let other = sessions.create("bia", "CartPole-v1", 0, false).unwrap().id;
         assert!(sessions.reset(other, "bia", None).is_ok());
         assert!(

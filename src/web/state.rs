@@ -4,9 +4,9 @@
 use std::sync::Arc;
 
 use super::auth::Secrets;
-use super::grader::Grader;
 use super::configuration::Settings;
 use super::experiments::Experiments;
+use super::grader::Grader;
 use super::jobs_service::JobsService;
 use super::routes::envs::EnvCatalog;
 use super::sessions::{PolicyCache, Sessions};

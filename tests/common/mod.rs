@@ -226,7 +226,6 @@ impl App {
         r.status().as_u16()
     }
 
-
     /// Creates a job and returns its id.
     pub async fn create(&self, body: Value, user: &str) -> i64 {
         let (status, job) = self.post("/api/jobs", body, user).await;

@@ -84,7 +84,10 @@ async fn issue(State(state): State<AppState>, student: Student) -> Result<Respon
         return Err(ApiError::new(
             StatusCode::CONFLICT,
             "checklist_incomplete",
-            format!("o certificado pede os 11 itens concluídos; faltam: {}", missing.join("; ")),
+            format!(
+                "o certificado pede os 11 itens concluídos; faltam: {}",
+                missing.join("; ")
+            ),
         ));
     }
     let (owner, name, class_id) = (student.owner, student.student.display_name, student.student.class_id);
@@ -115,8 +118,10 @@ async fn mine(State(state): State<AppState>, student: Student) -> Result<Respons
     let owner = student.owner;
     match state.jobs.with_store(move |s| s.valid_certificate(&owner)).await? {
         Some(c) => Ok(axum::Json(c).into_response()),
-        None => Err(ApiError::not_found("o certificado ainda não foi emitido: conclua os 11 itens do checklist")
-            .with_code("certificate_not_found")),
+        None => Err(
+            ApiError::not_found("o certificado ainda não foi emitido: conclua os 11 itens do checklist")
+                .with_code("certificate_not_found"),
+        ),
     }
 }
 
@@ -145,7 +150,11 @@ async fn public(State(state): State<AppState>, Path(id): Path<String>) -> Result
 }
 
 fn ob_json(value: Value) -> Response {
-    ([(header::CONTENT_TYPE, "application/ld+json; charset=utf-8")], value.to_string()).into_response()
+    (
+        [(header::CONTENT_TYPE, "application/ld+json; charset=utf-8")],
+        value.to_string(),
+    )
+        .into_response()
 }
 
 /// The Open Badges 2.0 hosted assertion of `c`.
@@ -232,7 +241,11 @@ pub fn issuer_json(base: &str) -> Value {
         (status = 404, description = "`certificate_not_found`.", body = ErrorBody),
     )
 )]
-async fn assertion(State(state): State<AppState>, headers: HeaderMap, Path(id): Path<String>) -> Result<Response, ApiError> {
+async fn assertion(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
     let c = find(&state, &id).await?;
     Ok(ob_json(assertion_json(&base_url(&state, &headers), &c)))
 }
@@ -267,7 +280,12 @@ pub fn iso8601(ms: i64) -> String {
     let days = secs.div_euclid(86_400);
     let rem = secs.rem_euclid(86_400);
     let (y, m, d) = civil_from_days(days);
-    format!("{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z", rem / 3600, rem % 3600 / 60, rem % 60)
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
 }
 
 /// Unix milliseconds as a Brazilian date (`17/12/2026`).

@@ -79,7 +79,8 @@ async fn checklist(State(state): State<AppState>, student: Student) -> Result<ax
 fn quiz_of<'a>(state: &'a AppState, id: &str) -> Result<&'a crate::course::quiz::Quiz, ApiError> {
     state.course.quiz(id).ok_or_else(|| {
         let ids: Vec<&str> = state.course.quizzes().iter().map(|q| q.id.as_str()).collect();
-        ApiError::not_found(format!("não há quiz \"{id}\"; os quizzes são: {}", ids.join(", "))).with_code("quiz_not_found")
+        ApiError::not_found(format!("não há quiz \"{id}\"; os quizzes são: {}", ids.join(", ")))
+            .with_code("quiz_not_found")
     })
 }
 
@@ -138,7 +139,10 @@ async fn quiz(State(state): State<AppState>, student: Student, Path(id): Path<St
     let quiz = quiz_of(&state, &id)?.clone();
     let owner = student.owner;
     let qid = quiz.id.clone();
-    let attempts = state.jobs.with_store(move |s| s.list_quiz_attempts(&owner, Some(&qid))).await?;
+    let attempts = state
+        .jobs
+        .with_store(move |s| s.list_quiz_attempts(&owner, Some(&qid)))
+        .await?;
     Ok(axum::Json(QuizInfo {
         attempts: attempts.iter().map(AttemptSummary::from).collect(),
         id: quiz.id,

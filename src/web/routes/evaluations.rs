@@ -10,7 +10,6 @@ use axum::Router;
 use serde::{Deserialize, Serialize};
 
 use super::{next_before, owned_job, readable_job, RecordsQuery};
-use crate::web::auth::{Reader, Student};
 use crate::jobs::evaluation::{compare_policies, ComparedPolicy};
 use crate::jobs::{evaluate_with_baseline, EvalRequest};
 use crate::rl::baselines::{baseline, baselines_for};
@@ -19,6 +18,7 @@ use crate::rl::env::MakeOptions;
 use crate::rl::env::DT;
 use crate::rl::eval::{evaluate_policy, Agent, PolicyAgent};
 use crate::store::{self, Evaluation, NewComparison, NewEvaluation};
+use crate::web::auth::{Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::state::AppState;

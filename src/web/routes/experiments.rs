@@ -12,11 +12,11 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::jobs::{live_view, JobView};
-use crate::web::auth::{Reader, Student};
 use super::{next_before, RecordsQuery};
 use crate::course::{widget::EnvId, Widget};
 use crate::rl::ppo::Preset;
 use crate::store::{self, NewExperiment, RunState};
+use crate::web::auth::{Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::jobs_service::DEFAULT_TIMESTEPS;

@@ -13,7 +13,9 @@ use serde::{Deserialize, Serialize};
 use crate::course::checklist::{self, ITEMS};
 use crate::course::grading::{self, ItemGrade, Status};
 use crate::store;
-use crate::web::auth::{clear_cookie, cookie, random_code, session_cookies, sha256_hex, start_session, Instructor, INSTRUCTOR_COOKIE};
+use crate::web::auth::{
+    clear_cookie, cookie, random_code, session_cookies, sha256_hex, start_session, Instructor, INSTRUCTOR_COOKIE,
+};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::grader::unknown_item;
@@ -64,7 +66,11 @@ pub struct SignIn {
         (status = 401, description = "`instructor_required`: wrong token.", body = ErrorBody),
     )
 )]
-async fn sign_in(State(state): State<AppState>, headers: HeaderMap, Json(body): Json<SignIn>) -> Result<Response, ApiError> {
+async fn sign_in(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Json(body): Json<SignIn>,
+) -> Result<Response, ApiError> {
     if !state.auth.is_instructor_token(body.token.trim()) {
         return Err(ApiError::new(
             StatusCode::UNAUTHORIZED,
@@ -75,7 +81,11 @@ async fn sign_in(State(state): State<AppState>, headers: HeaderMap, Json(body): 
         .with_field("token"));
     }
     let (token, csrf) = start_session(&state, &headers, None).await?;
-    Ok((StatusCode::NO_CONTENT, session_cookies(&state, INSTRUCTOR_COOKIE, &token, &csrf)).into_response())
+    Ok((
+        StatusCode::NO_CONTENT,
+        session_cookies(&state, INSTRUCTOR_COOKIE, &token, &csrf),
+    )
+        .into_response())
 }
 
 /// Sign out the instructor
@@ -157,7 +167,11 @@ async fn fresh_code(state: &AppState) -> Result<String, ApiError> {
         (status = 422, description = "`invalid_name`.", body = ErrorBody),
     )
 )]
-async fn create_class(State(state): State<AppState>, _: Instructor, Json(body): Json<NewClass>) -> Result<Response, ApiError> {
+async fn create_class(
+    State(state): State<AppState>,
+    _: Instructor,
+    Json(body): Json<NewClass>,
+) -> Result<Response, ApiError> {
     let name = crate::web::auth::display_name(&body.name, "name")?;
     let code = fresh_code(&state).await?;
     let class = state.jobs.with_store(move |s| s.create_class(&name, &code)).await?;
@@ -281,7 +295,13 @@ async fn all_grades(state: &AppState, class: Option<i64>) -> Result<Grades, ApiE
         });
     }
     Ok(Grades {
-        items: ITEMS.iter().map(|i| ItemColumn { id: i.id, title: i.title }).collect(),
+        items: ITEMS
+            .iter()
+            .map(|i| ItemColumn {
+                id: i.id,
+                title: i.title,
+            })
+            .collect(),
         students: rows,
     })
 }
@@ -301,14 +321,20 @@ async fn all_grades(state: &AppState, class: Option<i64>) -> Result<Grades, ApiE
         (status = 401, description = "`instructor_required`.", body = ErrorBody),
     )
 )]
-async fn grades(State(state): State<AppState>, _: Instructor, Query(q): Query<ClassQuery>) -> Result<axum::Json<Grades>, ApiError> {
+async fn grades(
+    State(state): State<AppState>,
+    _: Instructor,
+    Query(q): Query<ClassQuery>,
+) -> Result<axum::Json<Grades>, ApiError> {
     Ok(axum::Json(all_grades(&state, q.class).await?))
 }
 
 /// A CSV for spreadsheets: UTF-8 with a byte-order mark (so Excel reads the accents) and `;` between fields
 /// (what Excel and LibreOffice expect in Brazil, where `,` is the decimal mark).
 fn csv_response(file_name: &str, rows: Vec<Vec<String>>) -> Result<Response, ApiError> {
-    let mut writer = csv::WriterBuilder::new().delimiter(b';').from_writer(vec![0xEF, 0xBB, 0xBF]);
+    let mut writer = csv::WriterBuilder::new()
+        .delimiter(b';')
+        .from_writer(vec![0xEF, 0xBB, 0xBF]);
     for row in rows {
         writer.write_record(&row).map_err(ApiError::internal)?;
     }
@@ -316,7 +342,10 @@ fn csv_response(file_name: &str, rows: Vec<Vec<String>>) -> Result<Response, Api
     Ok((
         [
             (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
-            (header::CONTENT_DISPOSITION, format!("attachment; filename=\"{file_name}\"")),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{file_name}\""),
+            ),
         ],
         body,
     )
@@ -339,7 +368,11 @@ fn csv_response(file_name: &str, rows: Vec<Vec<String>>) -> Result<Response, Api
         (status = 401, description = "`instructor_required`.", body = ErrorBody),
     )
 )]
-async fn grades_csv(State(state): State<AppState>, _: Instructor, Query(q): Query<ClassQuery>) -> Result<Response, ApiError> {
+async fn grades_csv(
+    State(state): State<AppState>,
+    _: Instructor,
+    Query(q): Query<ClassQuery>,
+) -> Result<Response, ApiError> {
     let grades = all_grades(&state, q.class).await?;
     let mut header: Vec<String> = ["aluno_id", "nome", "turma", "itens_concluidos", "certificado"]
         .map(String::from)
@@ -404,7 +437,13 @@ async fn student(State(state): State<AppState>, _: Instructor, Path(id): Path<i6
     let class_id = student.class_id;
     let (class, audit, certificate) = state
         .jobs
-        .with_store(move |s| Ok((s.get_class(class_id)?, s.audit_log(Some(&owner))?, s.valid_certificate(&owner)?)))
+        .with_store(move |s| {
+            Ok((
+                s.get_class(class_id)?,
+                s.audit_log(Some(&owner))?,
+                s.valid_certificate(&owner)?,
+            ))
+        })
         .await?;
     Ok(axum::Json(StudentDetail {
         student,
@@ -427,7 +466,9 @@ fn comment(raw: &str) -> Result<String, ApiError> {
     if c.is_empty() || c.chars().count() > MAX_COMMENT_CHARS {
         return Err(ApiError::unprocessable(
             "invalid_comment",
-            format!("escreva um comentário de 1 a {MAX_COMMENT_CHARS} caracteres: ele vai para o aluno e para o registro"),
+            format!(
+                "escreva um comentário de 1 a {MAX_COMMENT_CHARS} caracteres: ele vai para o aluno e para o registro"
+            ),
         )
         .with_field("comment"));
     }
@@ -492,7 +533,16 @@ async fn set_override(
     let (item_id, old) = (item.id, before.status.as_str());
     state
         .jobs
-        .with_store(move |s| s.set_override(&who, item_id, status.map(Status::as_str), old, &comment, Instructor::ACTOR))
+        .with_store(move |s| {
+            s.set_override(
+                &who,
+                item_id,
+                status.map(Status::as_str),
+                old,
+                &comment,
+                Instructor::ACTOR,
+            )
+        })
         .await?;
     Ok(axum::Json(state.grader.grade_of(&owner, item.id).await?).into_response())
 }
@@ -530,7 +580,9 @@ async fn grade_report(
     Json(body): Json<ReportGrade>,
 ) -> Result<Response, ApiError> {
     if !matches!(body.verdict.as_str(), "aprovado" | "revisar") {
-        return Err(ApiError::unprocessable("invalid_verdict", "o parecer é aprovado ou revisar").with_field("verdict"));
+        return Err(
+            ApiError::unprocessable("invalid_verdict", "o parecer é aprovado ou revisar").with_field("verdict"),
+        );
     }
     let comment = comment(&body.comment)?;
     let verdict = body.verdict;
@@ -580,16 +632,28 @@ async fn audit(State(state): State<AppState>, _: Instructor) -> Result<axum::Jso
     )
 )]
 async fn audit_csv(State(state): State<AppState>, _: Instructor) -> Result<Response, ApiError> {
-    let (entries, students) = state.jobs.with_store(|s| Ok((s.audit_log(None)?, s.list_students(None)?))).await?;
+    let (entries, students) = state
+        .jobs
+        .with_store(|s| Ok((s.audit_log(None)?, s.list_students(None)?)))
+        .await?;
     let name = |owner: &str| {
         students
             .iter()
             .find(|s| s.owner() == owner)
             .map_or_else(String::new, |s| s.display_name.clone())
     };
-    let mut rows = vec![["quando", "quem", "aluno_id", "aluno", "item", "antes", "depois", "comentario"]
-        .map(String::from)
-        .to_vec()];
+    let mut rows = vec![[
+        "quando",
+        "quem",
+        "aluno_id",
+        "aluno",
+        "item",
+        "antes",
+        "depois",
+        "comentario",
+    ]
+    .map(String::from)
+    .to_vec()];
     for e in entries {
         rows.push(vec![
             super::certificates::iso8601(e.at_ms),

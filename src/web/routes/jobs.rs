@@ -8,10 +8,10 @@ use axum::Router;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use super::{owned_job, readable_job};
 use crate::jobs::{stored_history, Job as LiveJob, JobSpec, Start};
 use crate::rl::env;
 use crate::store::{self, JobFilter, JobStatus};
-use super::{owned_job, readable_job};
 use crate::web::auth::{Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
@@ -27,7 +27,6 @@ pub fn routes() -> Router<AppState> {
         .route("/jobs/{id}/resume", post(resume))
         .route("/jobs/{id}/metrics", get(metrics))
 }
-
 
 /// `POST /api/jobs`. Everything but `env` is optional; unknown fields are refused.
 #[derive(Debug, Deserialize, utoipa::ToSchema)]

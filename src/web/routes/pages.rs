@@ -13,8 +13,8 @@ use rust_embed::RustEmbed;
 use crate::course::{checklist, Lesson};
 use crate::store::{self, Job, StoreError};
 use crate::web::auth::{MaybeStudent, Reader};
-use crate::web::routes::certificates::{self, base_url, verification_url};
 use crate::web::extract::Path;
+use crate::web::routes::certificates::{self, base_url, verification_url};
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {

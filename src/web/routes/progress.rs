@@ -12,9 +12,9 @@ use axum::routing::{get, post};
 use axum::Router;
 use serde::{Deserialize, Serialize};
 
-use crate::web::auth::Student;
 use crate::course::{Lesson, LessonWidget, Widget};
 use crate::store::WidgetEvidence;
+use crate::web::auth::Student;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Json;
 use crate::web::state::AppState;

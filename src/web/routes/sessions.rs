@@ -141,7 +141,12 @@ async fn step(
 }
 
 /// The newest policy of `job`, which must be on the session's env; read from disk once per file.
-async fn trained_policy(state: &AppState, student: &Student, session: u64, job: i64) -> Result<Arc<ActorCritic>, ApiError> {
+async fn trained_policy(
+    state: &AppState,
+    student: &Student,
+    session: u64,
+    job: i64,
+) -> Result<Arc<ActorCritic>, ApiError> {
     let env_id = state.sessions.env_id(session, &student.owner)?;
     super::owned_job(state, student, job).await?;
     let cached = match state.policies.get(job) {

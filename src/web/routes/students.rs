@@ -125,7 +125,10 @@ async fn join(
                 return Ok(Err(ApiError::new(
                     StatusCode::FORBIDDEN,
                     "class_closed",
-                    format!("a turma \"{}\" não aceita mais alunos novos; fale com o seu instrutor", class.name),
+                    format!(
+                        "a turma \"{}\" não aceita mais alunos novos; fale com o seu instrutor",
+                        class.name
+                    ),
                 )
                 .with_field("class_code")));
             }

@@ -103,7 +103,10 @@ async fn upload(
                     ),
                 )
             } else {
-                ApiError::bad_request("invalid_body", format!("não foi possível ler o arquivo enviado: {}", e.body_text()))
+                ApiError::bad_request(
+                    "invalid_body",
+                    format!("não foi possível ler o arquivo enviado: {}", e.body_text()),
+                )
             }
         })?
         .to_vec();
