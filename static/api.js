@@ -1,6 +1,7 @@
 // The JSON API as promises. A failed request rejects with an ApiError whose message is the
 // server's own (in Portuguese, saying what was wrong and what is allowed), so the page can show it
-// as is, next to the field the server names.
+// as is, next to the field the server names. Identity is the server's session cookie: the page
+// only echoes the CSRF cookie on changes and asks who is signed in (`me`).
 
 export class ApiError extends Error {
   constructor(message, { status = 0, code = 'error', field = null } = {}) {
@@ -79,6 +80,9 @@ let signedIn = null;
  * only changes on /entrar and with "Sair", which tell the page through `setMe`.
  */
 export function me() {
+  // Signing in sets the CSRF cookie with the session one: without it this browser has no session
+  // to ask about (and a first visit spares the server, and the console, a 401 on every page).
+  if (!signedIn && !csrfToken()) signedIn = Promise.resolve(null);
   signedIn ??= api('/api/me').catch((error) => {
     if (error.status === 401) return null;
     signedIn = null;

@@ -181,7 +181,7 @@ class QuizWidget {
         o.input.disabled = true;
         if (k === g.answer) {
           o.label.classList.add('answer');
-          o.label.append(el('span', { class: 'quiz-tag good', text: 'resposta certa' }));
+          o.label.append(el('span', { class: 'quiz-tag good', text: k === g.chosen ? 'sua resposta: certa' : 'resposta certa' }));
         } else if (k === g.chosen) {
           o.label.classList.add('chosen-wrong');
           o.label.append(el('span', { class: 'quiz-tag bad', text: 'sua resposta' }));

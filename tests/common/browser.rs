@@ -84,14 +84,17 @@ impl Browser {
         Some(Browser { client, driver })
     }
 
-    /// Signs the browser in as `student` (their session cookies, set on the app's origin).
+    /// Signs the browser in as `student`, as a student on another device does: with their resume code.
     pub async fn sign_in(&self, url: &str, student: &super::Joined) {
-        self.client.goto(&format!("{url}/healthz")).await.unwrap();
-        for (name, value) in &student.cookies {
-            let mut cookie = fantoccini::cookies::Cookie::new(name.clone(), value.clone());
-            cookie.set_path("/");
-            self.client.add_cookie(cookie).await.unwrap();
-        }
+        self.client.goto(&format!("{url}/entrar")).await.unwrap();
+        let status = self
+            .eval(&format!(
+                "fetch('/api/students/resume', {{method: 'POST', headers: {{'Content-Type': 'application/json'}}, \
+                 body: JSON.stringify({{resume_code: '{}'}})}}).then((r) => r.status)",
+                student.resume_code
+            ))
+            .await;
+        assert_eq!(status, 200, "signing the browser in");
     }
 
     /// Saves a screenshot of the whole page (the window grown to the page's height, at most

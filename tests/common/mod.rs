@@ -36,8 +36,10 @@ pub struct Joined {
     /// Their API token.
     pub token: String,
     pub id: i64,
-    /// The session cookies of the join, `(name, value)`, for a browser to sign in with.
+    /// The session cookies of the join, `(name, value)`.
     pub cookies: Vec<(String, String)>,
+    /// What signs the student in on another device (a browser, in the tests).
+    pub resume_code: String,
 }
 
 /// Joins the default class as `name` and creates an API token.
@@ -75,6 +77,7 @@ pub async fn join(url: &str, name: &str) -> Joined {
     let body: Value = r.json().await.unwrap();
     Joined {
         token: body["token"].as_str().unwrap().to_string(),
+        resume_code: joined["resume_code"].as_str().unwrap().to_string(),
         id,
         cookies: cookies
             .iter()
