@@ -24,7 +24,7 @@ class QuizWidget {
     this.history = el('div', { class: 'quiz-history' });
     this.body = el('div', { class: 'quiz-body' });
     this.error = el('p', { class: 'form-error', role: 'alert', hidden: true });
-    this.startButton = el('button', { type: 'button', class: 'primary', text: 'Começar o quiz', onclick: () => this.start() });
+    this.startButton = el('button', { type: 'button', class: 'primary', dataset: { start: '' }, text: 'Começar o quiz', onclick: () => this.start() });
     this.actions = el('p', { class: 'quiz-actions' }, this.startButton);
   }
 

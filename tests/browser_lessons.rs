@@ -120,6 +120,11 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         // Start each piece, in page order, and see it answer.
         for (i, w) in widgets.iter().enumerate() {
             let root = format!("document.querySelectorAll('[data-widget]')[{i}]");
+            // What a student hands in (a file, a report) starts nothing by itself: tests/api_uploads.rs and
+            // tests/browser_grading.rs send them.
+            if w["start"] == false && (w["kind"] == "upload" || w["kind"] == "report") {
+                continue;
+            }
             if w["start"] == true {
                 b.eval(&format!(
                     "({root}.querySelector('[data-start]').scrollIntoView({{block: 'center'}}), true)"
