@@ -239,6 +239,7 @@ async fn ver_o_agente_plays_a_finished_cartpole_job_for_500_steps() {
         episode["end_reason"]
     );
 
+    as_student(&b, &app).await;
     b.client.goto(&format!("{}/jobs/{id}", app.url)).await.unwrap();
     b.wait_for(
         "document.querySelector('.player')?.dataset.length === '500'",
@@ -421,6 +422,7 @@ async fn the_jobs_page_names_each_run_and_fits_a_phone() {
     for run in x["runs"].as_array().unwrap() {
         app.wait_status(run["job"]["id"].as_i64().unwrap(), &["finished"]).await;
     }
+    as_student(&b, &app).await;
     b.client.goto(&format!("{}/jobs", app.url)).await.unwrap();
     b.wait_for(
         "document.querySelectorAll('.jobs-table tbody tr').length === 3",
