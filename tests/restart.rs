@@ -23,13 +23,10 @@ async fn start(data_dir: &Path, token: &mut Option<String>) -> Server {
     if token.is_none() {
         *token = Some(common::join(&p.url, "ana").await.token);
     }
-    let mut headers = reqwest::header::HeaderMap::new();
-    let bearer = format!("Bearer {}", token.as_deref().unwrap());
-    headers.insert(reqwest::header::AUTHORIZATION, bearer.parse().unwrap());
     Server {
+        client: common::bearer_client(token.as_deref().unwrap()),
         child: p.child,
         url: p.url,
-        client: reqwest::Client::builder().default_headers(headers).build().unwrap(),
     }
 }
 

@@ -66,6 +66,15 @@ impl Evaluation {
     }
 }
 
+/// [`EVAL_COLUMNS`] of the table aliased `alias` in a join.
+fn eval_columns_of(alias: &str) -> String {
+    EVAL_COLUMNS
+        .split(", ")
+        .map(|c| format!("{alias}.{c}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 const EVAL_COLUMNS: &str =
     "id, job_id, created_ms, num_timesteps, n_eval_episodes, deterministic, seed, result, baseline, widget";
 
@@ -152,11 +161,7 @@ impl Store {
         before: Option<i64>,
         limit: usize,
     ) -> Result<Vec<Evaluation>> {
-        let columns = EVAL_COLUMNS
-            .split(", ")
-            .map(|c| format!("e.{c}"))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let columns = eval_columns_of("e");
         let mut stmt = self.conn.prepare_cached(&format!(
             "SELECT {columns} FROM evaluations e JOIN jobs j ON j.id = e.job_id
              WHERE e.widget = ?1 AND j.owner = ?2 AND (?3 IS NULL OR e.id < ?3) ORDER BY e.id DESC LIMIT ?4"
@@ -170,11 +175,7 @@ impl Store {
     /// The evaluations `owner` asked for on their own jobs (not the final one each job takes by
     /// itself), oldest first.
     pub fn requested_evaluations(&self, owner: &str) -> Result<Vec<Evaluation>> {
-        let columns = EVAL_COLUMNS
-            .split(", ")
-            .map(|c| format!("e.{c}"))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let columns = eval_columns_of("e");
         let mut stmt = self.conn.prepare_cached(&format!(
             "SELECT {columns} FROM evaluations e JOIN jobs j ON j.id = e.job_id
              WHERE j.owner = ?1 AND e.id IS NOT j.final_evaluation_id ORDER BY e.id"

@@ -40,6 +40,21 @@ pub struct Heldout {
     pub baseline: Option<Value>,
 }
 
+impl Heldout {
+    /// The row that records this evaluation of `owner`'s model of `env_id` (a job's or an upload's).
+    fn record(self, owner: &str, env_id: &str, job_id: Option<store::JobId>, upload_id: Option<i64>) -> NewHeldout {
+        NewHeldout {
+            owner: owner.to_string(),
+            job_id,
+            upload_id,
+            env_id: env_id.to_string(),
+            n_episodes: self.n_episodes,
+            result: self.result,
+            baseline: self.baseline,
+        }
+    }
+}
+
 /// Episodes of a held-out evaluation on `env_id`.
 pub fn heldout_episodes(env_id: &str) -> u32 {
     if env_id == "CartPole-v1" {
@@ -146,15 +161,7 @@ impl Grader {
         })
         .await
         .map_err(ApiError::internal)??;
-        let new = NewHeldout {
-            owner: job.owner.clone(),
-            job_id: Some(job.id),
-            upload_id: None,
-            env_id: job.env_id.clone(),
-            n_episodes: found.n_episodes,
-            result: found.result,
-            baseline: found.baseline,
-        };
+        let new = found.record(&job.owner, &job.env_id, Some(job.id), None);
         self.jobs.with_store(move |s| s.insert_heldout(&new)).await
     }
 
@@ -172,15 +179,7 @@ impl Grader {
         let found = tokio::task::spawn_blocking(move || evaluate_heldout(&policy, &env, seed))
             .await
             .map_err(ApiError::internal)??;
-        let new = NewHeldout {
-            owner: owner.to_string(),
-            job_id: None,
-            upload_id: Some(upload_id),
-            env_id: env_id.to_string(),
-            n_episodes: found.n_episodes,
-            result: found.result,
-            baseline: found.baseline,
-        };
+        let new = found.record(owner, env_id, None, Some(upload_id));
         let owner = owner.to_string();
         self.jobs
             .with_store(move |s| {

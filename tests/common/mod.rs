@@ -87,7 +87,8 @@ pub async fn join(url: &str, name: &str) -> Joined {
     }
 }
 
-fn bearer_client(token: &str) -> reqwest::Client {
+/// A client that sends `Authorization: Bearer <token>` with every request.
+pub fn bearer_client(token: &str) -> reqwest::Client {
     let mut headers = reqwest::header::HeaderMap::new();
     headers.insert(
         reqwest::header::AUTHORIZATION,
