@@ -9,6 +9,7 @@ pub mod logger;
 pub mod ppo;
 pub mod rng;
 pub mod sb3;
+pub mod script;
 pub mod space;
 pub mod tensorboard;
 pub mod vec_env;

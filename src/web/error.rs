@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use crate::rl::env::EnvError;
 use crate::rl::ppo::config::ConfigError;
+use crate::rl::script::ScriptError;
 
 /// An error answered to an API client.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -23,6 +24,8 @@ pub struct ApiError {
     pub message: String,
     /// The request field to blame, when there is one (e.g. `n_steps`), so a form can mark it.
     pub field: Option<String>,
+    /// A student's script failed: where, so that the editor can mark the line.
+    pub script: Option<Box<ScriptError>>,
 }
 
 /// Every API error's body: `{"error": {"code": "...", "message": "...", "field": "..."}}`.
@@ -37,7 +40,7 @@ pub(crate) struct ErrorFields<'a> {
     /// `invalid_path`, `invalid_query`, `unknown_env`, `invalid_hyperparameter`, `invalid_total_timesteps`,
     /// `invalid_evaluation`, `invalid_env_option`, `invalid_action`, `limit_timesteps`, `limit_owner_jobs`,
     /// `queue_full`, `shutting_down`, `job_not_found`, `job_active`, `job_not_active`, `job_not_resumable`,
-    /// `invalid_transition`, `model_not_found`, `websocket_required`, `internal`.
+    /// `invalid_transition`, `model_not_found`, `websocket_required`, `script_error`, `internal`.
     #[schema(example = "job_not_found")]
     code: &'a str,
     /// What was wrong and what is allowed, in Portuguese, for the student.
@@ -46,6 +49,10 @@ pub(crate) struct ErrorFields<'a> {
     /// The request field to blame, when there is one (e.g. `n_steps`), so a form can mark it.
     #[serde(skip_serializing_if = "Option::is_none")]
     field: Option<&'a str>,
+    /// `script_error` only: `{"code", "message", "location": {"line", "column"}, "snippet", "detail"}`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Object>)]
+    script: Option<&'a ScriptError>,
 }
 
 impl ApiError {
@@ -55,6 +62,7 @@ impl ApiError {
             code,
             message: message.into(),
             field: None,
+            script: None,
         }
     }
 
@@ -111,6 +119,7 @@ impl IntoResponse for ApiError {
                 code: self.code,
                 message: &self.message,
                 field: self.field.as_deref(),
+                script: self.script.as_deref(),
             },
         };
         (self.status, axum::Json(body)).into_response()
@@ -137,7 +146,17 @@ impl From<EnvError> for ApiError {
             EnvError::InvalidAction { .. } => Self::unprocessable("invalid_action", e.to_string()),
             // A server-side misuse of the env, not the client's doing.
             EnvError::NotReset(_) => Self::internal(e),
+            EnvError::Script(script) => Self::from(script),
         }
+    }
+}
+
+/// A student's script failed: 422 `script_error`, with where (`error.script`).
+impl From<ScriptError> for ApiError {
+    fn from(script: ScriptError) -> Self {
+        let mut e = Self::unprocessable("script_error", script.text());
+        e.script = Some(Box::new(script));
+        e
     }
 }
 

@@ -10,8 +10,8 @@
 mod cartpole;
 pub mod check;
 pub mod layout;
-mod obstacle_avoid;
-mod reach_goal;
+pub(crate) mod obstacle_avoid;
+pub(crate) mod reach_goal;
 mod registry;
 mod time_limit;
 
@@ -77,6 +77,9 @@ pub enum EnvError {
     InvalidOption { env: String, message: String },
     #[error("step() chamado antes de reset() em {0}: chame reset() primeiro")]
     NotReset(String),
+    /// A student's script failed (see [`crate::rl::script`]).
+    #[error("{0}")]
+    Script(crate::rl::script::ScriptError),
 }
 
 /// A reinforcement-learning environment with Gymnasium's contract.
@@ -109,6 +112,11 @@ pub trait Env: Send {
     /// Why the last step ended the episode, in Portuguese (`None` while it goes on).
     fn end_reason(&self) -> Option<String> {
         None
+    }
+
+    /// What a script env printed (its last lines); nothing for the native envs.
+    fn prints(&self) -> Vec<String> {
+        Vec::new()
     }
 
     /// Gymnasium's `reset`.
@@ -156,6 +164,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn end_reason(&self) -> Option<String> {
         (**self).end_reason()
+    }
+    fn prints(&self) -> Vec<String> {
+        (**self).prints()
     }
 }
 

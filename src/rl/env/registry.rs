@@ -5,6 +5,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::{CartPole, Env, EnvError, ObstacleAvoid, ReachGoalV0, ReachGoalV1, TimeLimit};
+use crate::rl::script::{self, ScriptSource};
 
 /// Builds an env from its keyword arguments.
 type BuildFn = fn(&Map<String, Value>) -> Result<Box<dyn Env>, EnvError>;
@@ -22,12 +23,25 @@ pub struct EnvSpec {
     build: BuildFn,
 }
 
-/// Options for [`make`]: Gymnasium's `max_episode_steps` override and env keyword arguments.
+/// Options for [`make`]: Gymnasium's `max_episode_steps` override, env keyword arguments, and a
+/// student's script, which is the env when present (its id is the script's).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct MakeOptions {
     pub max_episode_steps: Option<u32>,
     pub kwargs: Map<String, Value>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub script: Option<ScriptSource>,
+}
+
+impl MakeOptions {
+    /// The options that build `script`.
+    pub fn script(script: ScriptSource) -> MakeOptions {
+        MakeOptions {
+            script: Some(script),
+            ..MakeOptions::default()
+        }
+    }
 }
 
 fn boxed<E: Env + 'static>(env: Result<E, EnvError>) -> Result<Box<dyn Env>, EnvError> {
@@ -94,6 +108,15 @@ pub fn spec(id: &str) -> Result<&'static EnvSpec, EnvError> {
 
 /// Builds the env `id` inside a [`TimeLimit`] of its registered length (or the override).
 pub fn make(id: &str, options: &MakeOptions) -> Result<Box<dyn Env>, EnvError> {
+    if let Some(source) = &options.script {
+        if source.env_id != id {
+            return Err(EnvError::InvalidOption {
+                env: id.to_string(),
+                message: format!("o código enviado é do ambiente {}", source.env_id),
+            });
+        }
+        return script::make_env(source);
+    }
     let spec = spec(id)?;
     let inner = (spec.build)(&options.kwargs)?;
     let steps = options.max_episode_steps.unwrap_or(spec.max_episode_steps);

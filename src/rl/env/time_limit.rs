@@ -79,4 +79,7 @@ impl<E: Env> Env for TimeLimit<E> {
             })
         })
     }
+    fn prints(&self) -> Vec<String> {
+        self.inner.prints()
+    }
 }

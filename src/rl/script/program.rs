@@ -1,0 +1,449 @@
+//! [`Program`]: a script parsed, checked for the functions its kind needs, evaluated once at the
+//! top level and frozen; and the one way to call its functions, inside the sandbox's limits.
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+use starlark::environment::{Globals, Module};
+use starlark::eval::Evaluator;
+use starlark::syntax::ast::{AstStmt, StmtP};
+use starlark::syntax::{AstModule, Dialect};
+use starlark::values::structs::AllocStruct;
+use starlark::values::{OwnedFrozenValue, Value};
+use starlark::ErrorKind;
+
+use super::error::{Location, ScriptError};
+use super::lang::{self, Host, Printer};
+use super::owned::{self, Attrs, Owned};
+use super::{Limits, ScriptKind, ScriptSource, DEFAULT_MAX_EPISODE_STEPS, MAX_SOURCE_BYTES};
+use crate::rl::space::Space;
+
+/// The file name errors and tracebacks show.
+const FILE_NAME: &str = "ambiente.py";
+
+/// Where a top-level `def` is, its `return` statements and its outermost `for` loop.
+#[derive(Clone, Debug)]
+struct Def {
+    at: Location,
+    returns: Vec<Location>,
+    first_loop: Option<Location>,
+}
+
+/// A compiled script. `Send + Sync`: the vectorised envs of a job share one.
+pub struct Program {
+    source: ScriptSource,
+    functions: HashMap<String, OwnedFrozenValue>,
+    defs: HashMap<String, Def>,
+    /// Top-level `observation_space`, `action_space` (whole envs may set them in `__init__`).
+    observation_space: Option<Space>,
+    action_space: Option<Space>,
+    max_episode_steps: u32,
+}
+
+impl std::fmt::Debug for Program {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Program").field("env_id", &self.source.env_id).finish()
+    }
+}
+
+/// An argument of a call.
+pub enum Arg<'a> {
+    Value(&'a Owned),
+    /// The env's `self`, read back after the call.
+    This,
+    /// A read-only record (`state.x`).
+    Record(&'a [(&'static str, Owned)]),
+}
+
+fn globals() -> &'static Globals {
+    static GLOBALS: OnceLock<Globals> = OnceLock::new();
+    GLOBALS.get_or_init(lang::globals)
+}
+
+/// What each kind must define, and may.
+fn required(kind: ScriptKind) -> &'static [&'static str] {
+    match kind {
+        ScriptKind::Env => &["reset", "step"],
+        ScriptKind::ReachGoal | ScriptKind::ObstacleAvoid => &["observation", "reward"],
+    }
+}
+
+fn hint_for(line: &str) -> Option<&'static str> {
+    let t = line.trim_start();
+    if t.starts_with("import ") || t.starts_with("from ") {
+        Some("aqui não há import: np, spaces e self.np_random já estão disponíveis")
+    } else if t.starts_with("class ") {
+        Some(
+            "a linguagem não tem classes: escreva cada método como uma função de primeiro nível que \
+             recebe self (def reset(self, seed=None, options=None): ...)",
+        )
+    } else if line.contains("**") {
+        Some("não há o operador **: use x * x ou np.power(x, 2)")
+    } else if t.starts_with("while ") {
+        Some("não há while: use for i in range(n) com um limite")
+    } else if t.starts_with("try:") || t.starts_with("raise ") {
+        Some("não há try/raise: para recusar algo, chame fail(\"mensagem\")")
+    } else {
+        None
+    }
+}
+
+impl Program {
+    /// Parses, checks and evaluates `source`; the error points at the line to fix.
+    pub fn compile(source: &ScriptSource) -> Result<Program, ScriptError> {
+        let text = &source.source;
+        if text.len() > MAX_SOURCE_BYTES {
+            return Err(ScriptError::new(
+                "syntax",
+                format!("o código tem {} bytes; o limite é {MAX_SOURCE_BYTES}", text.len()),
+            ));
+        }
+        let mut ast = AstModule::parse(FILE_NAME, text.clone(), &Dialect::Extended)
+            .map_err(|e| Self::error_of(text, e, "syntax", None))?;
+        let defs = collect_defs(&ast);
+        let operators = lang::OPERATORS
+            .iter()
+            .map(|(op, f)| (op.to_string(), f.to_string()))
+            .collect();
+        ast.replace_binary_operators(&operators);
+
+        let limits = Limits::default();
+        let host = Host::new(crate::rl::rng::seeded(0));
+        let module = Module::with_temp_heap(|module| {
+            let printer = Printer(&host);
+            let mut eval = Evaluator::new(&module);
+            set_limits(
+                &mut eval,
+                &limits,
+                Instant::now() + Duration::from_secs_f64(limits.call_seconds),
+            );
+            eval.set_print_handler(&printer);
+            eval.eval_module(ast, globals())
+                .map_err(|e| Self::error_of(text, e, "exception", None))?;
+            drop(eval);
+            module
+                .freeze()
+                .map_err(|e| ScriptError::new("state", format!("o módulo não pôde ser congelado: {e:?}")))
+        })?;
+
+        let mut functions = HashMap::new();
+        for name in ["__init__", "reset", "step", "observation", "reward", "terminated"] {
+            // `get_any_visibility`: names with a leading underscore are private to the module.
+            if let Ok((f, _)) = module.get_any_visibility(name) {
+                functions.insert(name.to_string(), f);
+            }
+        }
+        for name in required(source.kind) {
+            if !functions.contains_key(*name) {
+                return Err(ScriptError::new("missing", missing_message(source.kind, name)));
+            }
+        }
+        let space = |name: &str| -> Result<Option<Space>, ScriptError> {
+            match module.get_option(name) {
+                Ok(Some(v)) => lang::space_of(v.value()).map(Some).ok_or_else(|| {
+                    ScriptError::new(
+                        "missing",
+                        format!("{name} precisa ser spaces.Box(...) ou spaces.Discrete(n)"),
+                    )
+                }),
+                _ => Ok(None),
+            }
+        };
+        let observation_space = space("observation_space")?;
+        let action_space = space("action_space")?;
+        if source.kind != ScriptKind::Env {
+            if observation_space.is_none() {
+                return Err(ScriptError::new(
+                    "missing",
+                    "defina observation_space = spaces.Box(...) com o tamanho do que observation(state) devolve",
+                ));
+            }
+            if action_space.is_some() {
+                return Err(ScriptError::new(
+                    "state",
+                    "a ação é a do robô (Box(-1, 1, (2,))): apague action_space deste código",
+                ));
+            }
+        }
+        let max_episode_steps = match module.get_option("max_episode_steps") {
+            Ok(Some(v)) => match v.value().unpack_i32() {
+                Some(n) if n >= 1 => n as u32,
+                _ => {
+                    return Err(ScriptError::new(
+                        "state",
+                        "max_episode_steps precisa ser um inteiro maior que zero",
+                    ))
+                }
+            },
+            _ => match source.kind.base_env() {
+                Some(id) => crate::rl::env::spec(id)
+                    .map(|s| s.max_episode_steps)
+                    .unwrap_or(DEFAULT_MAX_EPISODE_STEPS),
+                None => DEFAULT_MAX_EPISODE_STEPS,
+            },
+        };
+        Ok(Program {
+            source: source.clone(),
+            functions,
+            defs,
+            observation_space,
+            action_space,
+            max_episode_steps,
+        })
+    }
+
+    pub fn source(&self) -> &ScriptSource {
+        &self.source
+    }
+    pub fn kind(&self) -> ScriptKind {
+        self.source.kind
+    }
+    pub fn env_id(&self) -> &str {
+        &self.source.env_id
+    }
+    pub fn max_episode_steps(&self) -> u32 {
+        self.max_episode_steps
+    }
+    pub fn top_level_spaces(&self) -> (Option<&Space>, Option<&Space>) {
+        (self.observation_space.as_ref(), self.action_space.as_ref())
+    }
+    pub fn defines(&self, function: &str) -> bool {
+        self.functions.contains_key(function)
+    }
+
+    /// Where to point an error about what `function` returned: its only `return`, else its
+    /// `def` line.
+    pub fn return_location(&self, function: &str) -> Option<Location> {
+        self.defs.get(function).map(|d| match d.returns.as_slice() {
+            [only] => *only,
+            _ => d.at,
+        })
+    }
+
+    /// An error about `function`'s result, pointed at its `return`.
+    pub fn result_error(&self, function: &str, message: impl Into<String>) -> ScriptError {
+        ScriptError::new("result", format!("{function}(): {}", message.into()))
+            .at(&self.source.source, self.return_location(function))
+    }
+
+    /// Calls `function` with `args` (and keyword `named`) on a fresh heap, within `limits`;
+    /// `spent` is the wall clock this env instance has used so far. With [`Arg::This`], `this`
+    /// is `self` and is updated from the call.
+    #[allow(clippy::too_many_arguments)]
+    pub fn call(
+        &self,
+        function: &str,
+        args: &[Arg],
+        named: &[(&str, Arg)],
+        this: Option<&mut Attrs>,
+        host: &Host,
+        limits: &Limits,
+        spent: &mut Duration,
+    ) -> Result<Owned, ScriptError> {
+        let f = self
+            .functions
+            .get(function)
+            .ok_or_else(|| ScriptError::new("missing", missing_message(self.kind(), function)))?;
+        let left = Duration::from_secs_f64(limits.total_seconds).saturating_sub(*spent);
+        if left.is_zero() {
+            return Err(ScriptError::new(
+                "time",
+                format!(
+                    "o código deste ambiente já rodou por {} s no total, o limite por treino",
+                    limits.total_seconds
+                ),
+            ));
+        }
+        let started = Instant::now();
+        let deadline = started + left.min(Duration::from_secs_f64(limits.call_seconds));
+        let source = &self.source.source;
+        let result = Module::with_temp_heap(|module| {
+            let heap = module.heap();
+            let printer = Printer(host);
+            let mut eval = Evaluator::new(&module);
+            set_limits(&mut eval, limits, deadline);
+            eval.set_print_handler(&printer);
+            eval.extra = Some(host);
+            let this_value = this.as_ref().map(|attrs| owned::alloc_self(heap, attrs));
+            let to_value = |a: &Arg| -> Value {
+                match a {
+                    Arg::Value(o) => o.to_value(heap),
+                    Arg::This => this_value.unwrap_or_else(Value::new_none),
+                    Arg::Record(fields) => heap.alloc(AllocStruct(fields.iter().map(|(k, v)| (*k, v.to_value(heap))))),
+                }
+            };
+            let positional: Vec<Value> = args.iter().map(&to_value).collect();
+            let keywords: Vec<(&str, Value)> = named.iter().map(|(k, a)| (*k, to_value(a))).collect();
+            let fv = heap.access_owned_frozen_value(f);
+            let out = eval.eval_function(fv, &positional, &keywords).map_err(|e| {
+                // Budget errors carry no position: blame the function's loop, else its `def`.
+                let fallback = self.defs.get(function).map(|d| d.first_loop.unwrap_or(d.at));
+                Self::error_of(source, e, "exception", Some((function, deadline, limits))).located_or(source, fallback)
+            })?;
+            let result = Owned::from_value(out).map_err(|what| {
+                self.result_error(function, format!("devolveu {what}, que o ambiente não sabe usar"))
+            })?;
+            if let (Some(attrs), Some(v)) = (this, this_value) {
+                *attrs = owned::read_self(v).map_err(|(name, what)| {
+                    ScriptError::new(
+                        "state",
+                        format!(
+                            "self.{name} guarda {what}; self só guarda números, textos, listas, tuplas, \
+                             dicionários, arrays e espaços"
+                        ),
+                    )
+                    .at(source, self.defs.get(function).map(|d| d.at))
+                })?;
+            }
+            Ok(result)
+        });
+        *spent += started.elapsed();
+        result
+    }
+
+    fn error_of(
+        source: &str,
+        e: starlark::Error,
+        default_code: &str,
+        call: Option<(&str, Instant, &Limits)>,
+    ) -> ScriptError {
+        let detail = e.without_diagnostic().to_string();
+        let location = e
+            .span()
+            .map(|s| s.resolve_span().begin)
+            .or_else(|| {
+                e.call_stack()
+                    .frames
+                    .iter()
+                    .rev()
+                    .find_map(|f| f.location.as_ref().map(|l| l.resolve_span().begin))
+            })
+            .map(|p| Location {
+                line: p.line as u32 + 1,
+                column: p.column as u32 + 1,
+            });
+        let function = call.map(|c| c.0).unwrap_or("o código de primeiro nível");
+        let (code, message) = match e.kind() {
+            ErrorKind::Parser(_) => {
+                let line = location
+                    .and_then(|l| source.lines().nth(l.line as usize - 1))
+                    .unwrap_or("");
+                let mut m = "erro de sintaxe".to_string();
+                if let Some(h) = hint_for(line) {
+                    m = format!("{m}: {h}");
+                }
+                ("syntax", m)
+            }
+            ErrorKind::StackOverflow(_) => {
+                let depth = call.map(|c| c.2.call_depth).unwrap_or(Limits::default().call_depth);
+                (
+                    "recursion",
+                    format!("chamadas aninhadas demais (mais de {depth}) em {function}: uma recursão sem fim?"),
+                )
+            }
+            ErrorKind::Fail(err) => ("exception", format!("{function} chamou fail: {err}")),
+            _ if detail.contains("ticks has been exceeded") => {
+                let ticks = call.map(|c| c.2.ticks).unwrap_or(Limits::default().ticks);
+                (
+                    "ticks",
+                    format!(
+                        "{function} passou de {ticks} passos (chamadas de função e voltas de laço) numa \
+                         só chamada: um laço grande demais ou sem fim?"
+                    ),
+                )
+            }
+            _ if detail.contains("Heap memory limit") => {
+                let mib = call.map(|c| c.2.heap_bytes).unwrap_or(Limits::default().heap_bytes) >> 20;
+                (
+                    "memory",
+                    format!("{function} usou mais de {mib} MiB de memória numa só chamada: uma lista ou texto enorme?"),
+                )
+            }
+            _ if detail.contains("Evaluation cancelled") => {
+                let secs = call.map(|c| c.2.call_seconds).unwrap_or(Limits::default().call_seconds);
+                let late = call.is_some_and(|c| Instant::now() >= c.1);
+                (
+                    "time",
+                    if late {
+                        format!("{function} demorou mais de {secs} s numa só chamada")
+                    } else {
+                        format!("{function} foi interrompida")
+                    },
+                )
+            }
+            _ if detail.contains("isso criaria") => ("sequence", format!("em {function}: {}", first_line(&detail))),
+            _ => (default_code, format!("erro em {function}: {}", first_line(&detail))),
+        };
+        ScriptError::new(code, message).at(source, location).with_detail(detail)
+    }
+}
+
+fn first_line(s: &str) -> &str {
+    s.lines().next().unwrap_or(s)
+}
+
+fn missing_message(kind: ScriptKind, name: &str) -> String {
+    let signature = match name {
+        "reset" => "def reset(self, seed=None, options=None): ... return obs, {}",
+        "step" => "def step(self, action): ... return obs, reward, terminated, truncated, {}",
+        "observation" => "def observation(state): ... return np.array([...])",
+        "reward" => "def reward(state, action, next_state): ... return r",
+        _ => name,
+    };
+    let what = match kind {
+        ScriptKind::Env => "um ambiente completo",
+        ScriptKind::ReachGoal | ScriptKind::ObstacleAvoid => "a observação e a recompensa do robô",
+    };
+    format!("falta a função {name}; para {what}, defina: {signature}")
+}
+
+fn set_limits(eval: &mut Evaluator, limits: &Limits, deadline: Instant) {
+    // Each setter fails only when called twice on one evaluator or with 0.
+    let _ = eval.set_max_tick_count(limits.ticks);
+    let _ = eval.set_max_heap_size(limits.heap_bytes);
+    let _ = eval.set_max_callstack_size(limits.call_depth);
+    eval.set_check_cancelled(Box::new(move || Instant::now() >= deadline));
+}
+
+/// The top-level `def`s and where their `return`s are.
+fn collect_defs(ast: &AstModule) -> HashMap<String, Def> {
+    let loc = |span| {
+        let p = ast.file_span(span).resolve_span().begin;
+        Location {
+            line: p.line as u32 + 1,
+            column: p.column as u32 + 1,
+        }
+    };
+    fn walk(stmt: &AstStmt, returns: &mut Vec<starlark::codemap::Span>, loops: &mut Vec<starlark::codemap::Span>) {
+        match &stmt.node {
+            StmtP::Return(_) => returns.push(stmt.span),
+            StmtP::Def(_) => {}
+            StmtP::For(_) => {
+                loops.push(stmt.span);
+                stmt.visit_stmt(|s| walk(s, returns, loops));
+            }
+            _ => stmt.visit_stmt(|s| walk(s, returns, loops)),
+        }
+    }
+    let mut defs = HashMap::new();
+    let mut visit = |stmt: &AstStmt| {
+        if let StmtP::Def(d) = &stmt.node {
+            let (mut returns, mut loops) = (Vec::new(), Vec::new());
+            walk(&d.body, &mut returns, &mut loops);
+            defs.insert(
+                d.name.ident.clone(),
+                Def {
+                    at: loc(stmt.span),
+                    returns: returns.into_iter().map(loc).collect(),
+                    first_loop: loops.first().copied().map(loc),
+                },
+            );
+        }
+    };
+    match &ast.statement().node {
+        StmtP::Statements(stmts) => stmts.iter().for_each(&mut visit),
+        _ => visit(ast.statement()),
+    }
+    defs
+}
