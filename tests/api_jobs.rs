@@ -257,7 +257,7 @@ async fn create_stream_finish_evaluate_download_and_delete() {
         seed: 77,
         n_trajectories: 2,
     };
-    let local = reforco::jobs::evaluate_with_baseline(&policy, "CartPole-v1", &req).unwrap();
+    let local = reforco::jobs::evaluate_with_baseline(&policy, "CartPole-v1", &Default::default(), &req).unwrap();
     assert_eq!(local.result, eval["result"], "the downloaded model evaluates the same");
     assert_eq!(local.baseline, eval["baseline"]);
 

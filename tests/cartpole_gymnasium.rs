@@ -18,8 +18,8 @@ fn make_cartpole(kwargs: &Map<String, Value>) -> Box<dyn Env> {
     make(
         "CartPole-v1",
         &MakeOptions {
-            max_episode_steps: None,
             kwargs: kwargs.clone(),
+            ..MakeOptions::default()
         },
     )
     .expect("CartPole-v1 builds")

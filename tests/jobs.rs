@@ -16,6 +16,7 @@ fn spec(owner: &str, total: u64) -> JobSpec {
     config.n_epochs = 2;
     JobSpec {
         owner: owner.into(),
+        make_options: Default::default(),
         env_id: "CartPole-v1".into(),
         config,
         total_timesteps: total,

@@ -23,6 +23,7 @@ pub mod grading;
 mod markdown;
 pub mod quiz;
 pub mod ros2;
+pub mod scripts;
 pub mod widget;
 
 use rust_embed::RustEmbed;

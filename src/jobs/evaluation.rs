@@ -91,6 +91,7 @@ pub struct EvalReport {
 pub fn evaluate_with_baseline(
     policy: &ActorCritic,
     env_id: &str,
+    options: &MakeOptions,
     request: &EvalRequest,
 ) -> Result<EvalReport, EnvError> {
     let (n, seed, record) = (
@@ -98,10 +99,9 @@ pub fn evaluate_with_baseline(
         request.seed,
         request.n_trajectories as usize,
     );
-    let options = MakeOptions::default();
     let mut agent = PolicyAgent::new(policy, request.deterministic, seed);
-    let result = evaluate_policy(&mut agent, env_id, &options, n, seed, record)?;
-    let baseline = evaluate_policy(&mut RandomAgent::new(seed), env_id, &options, n, seed, record)?;
+    let result = evaluate_policy(&mut agent, env_id, options, n, seed, record)?;
+    let baseline = evaluate_policy(&mut RandomAgent::new(seed), env_id, options, n, seed, record)?;
     Ok(EvalReport {
         request: request.clone(),
         result: serde_json::to_value(result).expect("an EvalResult is plain data"),
@@ -198,7 +198,7 @@ mod tests {
             seed: 42,
             ..Default::default()
         };
-        let report = evaluate_with_baseline(&ppo.policy, "CartPole-v1", &req).unwrap();
+        let report = evaluate_with_baseline(&ppo.policy, "CartPole-v1", &MakeOptions::default(), &req).unwrap();
         let first = |v: &Value| {
             v["trajectories"]
                 .as_array()

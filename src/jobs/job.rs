@@ -10,6 +10,7 @@ use tokio::sync::broadcast;
 
 use super::events::{History, JobEvent, JobStatus, LiveEvent};
 use crate::rl::logger::CancelToken;
+use crate::rl::env::MakeOptions;
 use crate::rl::ppo::PpoConfig;
 
 pub use crate::store::JobId;
@@ -22,6 +23,9 @@ const CHANNEL_CAPACITY: usize = 1024;
 pub struct JobSpec {
     pub owner: String,
     pub env_id: String,
+    /// What builds `env_id` (a student's script rides here, so the job and its checkpoints replay
+    /// exactly the version it was started with).
+    pub make_options: MakeOptions,
     /// The fully resolved hyperparameters (preset + overrides), `n_envs` and `seed` included.
     pub config: PpoConfig,
     pub total_timesteps: u64,

@@ -56,7 +56,7 @@ impl LocalRunner {
         let spec = &job.spec;
         let mut ppo = match &spec.start {
             Start::Resume { checkpoint: Some(path) } => Ppo::from_checkpoint(path).map_err(|e| e.to_string())?.0,
-            _ => Ppo::new(&spec.env_id, MakeOptions::default(), spec.config.clone()).map_err(|e| e.to_string())?,
+            _ => Ppo::new(&spec.env_id, spec.make_options.clone(), spec.config.clone()).map_err(|e| e.to_string())?,
         };
         if matches!(spec.start, Start::Resume { .. }) {
             job.emit(JobEvent::Resumed {
@@ -72,7 +72,7 @@ impl LocalRunner {
         let mut observer = JobObserver {
             job,
             runner: self,
-            frames: FrameStreamer::new(&spec.env_id, spec.config.seed)?,
+            frames: FrameStreamer::new(&spec.env_id, &spec.make_options, spec.config.seed)?,
         };
         let outcome = ppo
             .learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule))
@@ -97,7 +97,7 @@ impl LocalRunner {
             num_timesteps: ppo.num_timesteps,
         });
         if outcome == LearnOutcome::Finished {
-            let report = evaluate_with_baseline(&ppo.policy, &spec.env_id, &EvalRequest::default())
+            let report = evaluate_with_baseline(&ppo.policy, &spec.env_id, &spec.make_options, &EvalRequest::default())
                 .map_err(|e| e.to_string())?;
             job.emit(JobEvent::Evaluation {
                 num_timesteps: ppo.num_timesteps,
@@ -164,8 +164,8 @@ struct FrameStreamer {
 }
 
 impl FrameStreamer {
-    fn new(env_id: &str, seed: u64) -> Result<FrameStreamer, String> {
-        let env = make(env_id, &MakeOptions::default()).map_err(|e| e.to_string())?;
+    fn new(env_id: &str, options: &MakeOptions, seed: u64) -> Result<FrameStreamer, String> {
+        let env = make(env_id, options).map_err(|e| e.to_string())?;
         let obs = vec![0.0; env.observation_space().flat_dim()];
         let act_dim = env.action_space().flat_dim();
         Ok(FrameStreamer {

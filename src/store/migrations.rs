@@ -310,8 +310,32 @@ CREATE TABLE certificates (
 CREATE INDEX certificates_owner ON certificates (owner);
 "#;
 
+/// V5: students' scripted envs. A version's source never changes, so a job on
+/// `meu/<name>-v<version>` (its env id) always replays the code it ran.
+const V5: &str = r#"
+CREATE TABLE scripts (
+    id          INTEGER PRIMARY KEY AUTOINCREMENT,
+    owner       TEXT NOT NULL,
+    name        TEXT NOT NULL,  -- an identifier: letters, digits, _; starts with a letter
+    created_ms  INTEGER NOT NULL,
+    UNIQUE (owner, name)
+);
+
+CREATE TABLE script_versions (
+    id          INTEGER PRIMARY KEY AUTOINCREMENT,
+    script_id   INTEGER NOT NULL REFERENCES scripts (id) ON DELETE CASCADE,
+    version     INTEGER NOT NULL CHECK (version >= 1),
+    kind        TEXT NOT NULL CHECK (kind IN ('env', 'reach_goal', 'obstacle_avoid')),
+    source      TEXT NOT NULL,
+    created_ms  INTEGER NOT NULL,
+    check_ok    INTEGER CHECK (check_ok IN (0, 1)),  -- NULL until checked: whether check_env found no error
+    check_report TEXT CHECK (check_report IS NULL OR json_valid(check_report)),
+    UNIQUE (script_id, version)
+);
+"#;
+
 /// The migrations, in order.
-const MIGRATIONS: &[&str] = &[V1, V2, V3, V4];
+const MIGRATIONS: &[&str] = &[V1, V2, V3, V4, V5];
 
 /// The schema version this build writes and reads.
 pub const SCHEMA_VERSION: u32 = MIGRATIONS.len() as u32;
@@ -363,8 +387,8 @@ mod tests {
             )
             .unwrap();
         assert_eq!(
-            tables, 22,
-            "V1's five tables, V2's lesson_visits, V3's comparisons and experiments, V4's thirteen"
+            tables, 24,
+            "V1's five tables, V2's lesson_visits, V3's comparisons and experiments, V4's thirteen, V5's two"
         );
     }
 

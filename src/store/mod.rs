@@ -51,6 +51,7 @@ mod jobs;
 mod metrics;
 mod migrations;
 mod progress;
+mod scripts;
 mod students;
 
 use std::path::{Path, PathBuf};
@@ -68,6 +69,7 @@ pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus};
 pub use metrics::{Episode, EpisodeRow, NewProgress, ProgressRow, Truncated};
 pub use migrations::SCHEMA_VERSION;
 pub use progress::{Visit, WidgetEvidence};
+pub use scripts::{ScriptSummary, ScriptVersion};
 pub use students::{owner_key, ApiToken, AuthSession, Class, Student};
 
 /// The data dir used when none is given.

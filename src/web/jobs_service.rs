@@ -13,7 +13,6 @@ use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
 pub use crate::jobs::DEFAULT_TIMESTEPS;
 use crate::jobs::{spawn_store_writer, Job as LiveJob, JobSpec, Limits, LocalRunner, PersistSink, Pool, PoolError};
-use crate::rl::env;
 use crate::rl::ppo::{preset, Preset};
 use crate::store::{Job, JobStatus, NewJob, Store, StoreError};
 use crate::web::error::ApiError;
@@ -91,7 +90,7 @@ impl JobsService {
     /// Validates `request` (env, preset, every hyperparameter, the step limits), stores the job and
     /// queues it. A job the pool refuses (a limit, a full queue) leaves no row behind.
     pub async fn create(&self, request: JobRequest) -> Result<Job, ApiError> {
-        env::spec(&request.env)?;
+        let make_options = crate::web::scripts::make_options(self, &request.owner, &request.env).await?;
         let preset_name = request.preset.clone().unwrap_or_else(|| "course".into());
         let p: Preset = preset_name
             .parse()
@@ -121,6 +120,7 @@ impl JobsService {
         let spec = JobSpec {
             owner: request.owner,
             env_id: request.env,
+            make_options,
             config,
             total_timesteps,
             start: Default::default(),

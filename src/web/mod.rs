@@ -18,6 +18,7 @@ pub mod grader;
 pub mod jobs_service;
 pub mod openapi;
 pub mod routes;
+pub mod scripts;
 pub mod sessions;
 pub mod startup;
 pub mod state;

@@ -91,6 +91,12 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         routes::certificates::assertion,
         routes::certificates::badge_class,
         routes::certificates::issuer,
+        routes::scripts::templates,
+        routes::scripts::list,
+        routes::scripts::save,
+        routes::scripts::versions,
+        routes::scripts::version,
+        routes::scripts::check,
         routes::uploads::upload,
         routes::uploads::list,
         routes::instructor::sign_in,
@@ -134,6 +140,8 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         (name = "students", description = "Joining a class, continuing on another device, API tokens. A student is \
             signed in by the session cookie `reforco_session` (state-changing requests then echo the `reforco_csrf` \
             cookie in `X-CSRF-Token`) or by `Authorization: Bearer <API token>`."),
+        (name = "scripts", description = "Envs the students write in Python syntax (Starlark), kept with versions; \
+            a version's env id, `meu/<name>-v<version>`, trains, steps and is evaluated like any env id, for its owner."),
         (name = "grading", description = "The module's checklist, graded on the server from what the student did; \
             quizzes, the SB3 upload, the mini-project's report."),
         (name = "certificates", description = "The Level 2 certificate: issuing, public verification, and its Open \

@@ -221,8 +221,15 @@ pub struct Sessions {
 
 impl Sessions {
     /// Opens a session on `env_id` for `owner`, reset with `seed`.
-    pub fn create(&self, owner: &str, env_id: &str, seed: u64, with_ros2: bool) -> Result<SessionView, SessionError> {
-        let env = make(env_id, &MakeOptions::default())?;
+    pub fn create(
+        &self,
+        owner: &str,
+        env_id: &str,
+        options: &MakeOptions,
+        seed: u64,
+        with_ros2: bool,
+    ) -> Result<SessionView, SessionError> {
+        let env = make(env_id, options)?;
         let (obs_dim, act_dim) = (env.observation_space().flat_dim(), env.action_space().flat_dim());
         let mut session = Session {
             owner: owner.to_string(),
@@ -369,7 +376,7 @@ mod tests {
     #[test]
     fn manual_steps_add_up_to_the_return_and_an_ended_episode_needs_a_reset() {
         let sessions = Sessions::default();
-        let v = sessions.create("ana", "CartPole-v1", 5, false).unwrap();
+        let v = sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 5, false).unwrap();
         assert_eq!((v.step, v.reward, v.observation.len()), (0, None, 4));
         let mut total = 0.0;
         let mut last = v;
@@ -389,7 +396,7 @@ mod tests {
         let again = sessions.reset(last.id, "ana", Some(5)).unwrap();
         assert_eq!(
             again.observation,
-            sessions.create("ana", "CartPole-v1", 5, false).unwrap().observation
+            sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 5, false).unwrap().observation
         );
         assert!(matches!(
             sessions.step(again.id, "ana", Actor::Manual(&Value::from(2))),
@@ -400,7 +407,7 @@ mod tests {
     #[test]
     fn a_baseline_drives_and_the_ros2_view_follows() {
         let sessions = Sessions::default();
-        let v = sessions.create("ana", "ObstacleAvoid-v0", 1, true).unwrap();
+        let v = sessions.create("ana", "ObstacleAvoid-v0", &MakeOptions::default(), 1, true).unwrap();
         assert!(v.ros2.as_ref().unwrap().cmd_vel.is_none());
         let v = sessions.step(v.id, "ana", Actor::Baseline("potential")).unwrap();
         let ros = v.ros2.unwrap();
@@ -418,15 +425,15 @@ mod tests {
     #[test]
     fn an_owner_keeps_a_bounded_number_of_sessions() {
         let sessions = Sessions::default();
-        let first = sessions.create("ana", "CartPole-v1", 0, false).unwrap().id;
+        let first = sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 0, false).unwrap().id;
         for _ in 0..MAX_PER_OWNER {
-            sessions.create("ana", "CartPole-v1", 0, false).unwrap();
+            sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 0, false).unwrap();
         }
         assert!(matches!(
             sessions.reset(first, "ana", None),
             Err(SessionError::NotFound(_))
         ));
-        let other = sessions.create("bia", "CartPole-v1", 0, false).unwrap().id;
+        let other = sessions.create("bia", "CartPole-v1", &MakeOptions::default(), 0, false).unwrap().id;
         assert!(sessions.reset(other, "bia", None).is_ok());
         assert!(
             matches!(sessions.reset(other, "ana", None), Err(SessionError::NotFound(_))),

@@ -122,6 +122,7 @@ impl Application {
 pub fn router(state: AppState) -> Router {
     let api = Router::new()
         .merge(routes::envs::routes())
+        .merge(routes::scripts::routes())
         .merge(routes::jobs::routes())
         .merge(routes::artifacts::routes())
         .merge(routes::evaluations::routes())

@@ -25,6 +25,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use serde::Serialize;
 
 use super::{Env, EnvError, Info, Transition};
+use crate::rl::script::{Location, ScriptError};
 use crate::rl::rng::seeded;
 use crate::rl::space::{Action, OwnedAction, Space};
 
@@ -47,6 +48,9 @@ pub struct Finding {
     pub check: &'static str,
     /// For a student, in Portuguese: what is wrong, why it matters, how to fix it.
     pub message: String,
+    /// Where in a script env's code the problem was raised, when it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub location: Option<Location>,
 }
 
 /// The outcome of [`check_env`].
@@ -222,14 +226,24 @@ impl Checker {
     fn error(&mut self, check: &'static str, message: String) {
         self.ran(check);
         if !self.has_finding(check) {
-            self.report.errors.push(Finding { check, message });
+            let location = ScriptError::location_in(&message);
+            self.report.errors.push(Finding {
+                check,
+                message,
+                location,
+            });
         }
     }
 
     fn warn(&mut self, check: &'static str, message: String) {
         self.ran(check);
         if !self.has_finding(check) {
-            self.report.warnings.push(Finding { check, message });
+            let location = ScriptError::location_in(&message);
+            self.report.warnings.push(Finding {
+                check,
+                message,
+                location,
+            });
         }
     }
 

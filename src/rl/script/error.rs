@@ -68,6 +68,18 @@ impl ScriptError {
         self
     }
 
+    /// The location a message quoting [`ScriptError::text`] names, if any (the env checker
+    /// embeds env errors in its findings).
+    pub fn location_in(message: &str) -> Option<Location> {
+        let rest = &message[message.find("linha ")? + "linha ".len()..];
+        let (line, rest) = rest.split_once(", coluna ")?;
+        let column: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
+        Some(Location {
+            line: line.parse().ok()?,
+            column: column.parse().ok()?,
+        })
+    }
+
     /// The whole message: location, what happened, the quoted line.
     pub fn text(&self) -> String {
         let mut out = match self.location {

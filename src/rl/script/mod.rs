@@ -54,6 +54,7 @@
 
 mod error;
 mod hooks;
+pub mod export;
 pub mod lang;
 mod owned;
 mod program;

@@ -119,10 +119,11 @@ async fn evaluate(
     // Evaluations run beside training, a few at a time, never on tokio's workers.
     let _slot = state.jobs.evaluation_slot().await;
     let env_id = job.env_id.clone();
+    let options = crate::web::scripts::make_options(&state.jobs, &job.owner, &env_id).await?;
     let req = request.clone();
     let report = tokio::task::spawn_blocking(move || {
         let (policy, _) = load_model(&path).map_err(|e| ApiError::internal(e.to_string()))?;
-        evaluate_with_baseline(&policy, &env_id, &req).map_err(ApiError::from)
+        evaluate_with_baseline(&policy, &env_id, &options, &req).map_err(ApiError::from)
     })
     .await
     .map_err(ApiError::internal)??;

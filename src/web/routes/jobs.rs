@@ -361,9 +361,11 @@ async fn resume(
             ),
         ));
     }
+    let make_options = crate::web::scripts::make_options(&state.jobs, &job.owner, &job.env_id).await?;
     let spec = JobSpec {
         owner: job.owner,
         env_id: job.env_id,
+        make_options,
         config: job.hyperparameters,
         total_timesteps: job.total_timesteps,
         start: Start::Resume {

@@ -11,6 +11,7 @@ pub mod instructor;
 pub mod jobs;
 pub mod pages;
 pub mod progress;
+pub mod scripts;
 pub mod sessions;
 pub mod stream;
 pub mod students;

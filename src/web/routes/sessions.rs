@@ -76,9 +76,12 @@ async fn create(
     body: Option<Json<CreateSession>>,
 ) -> Result<Response, ApiError> {
     let owner = student.owner;
-    let env_id = state.envs.get(&env_id)?.id;
+    // A built-in env by its catalog id; a student's script by its `meu/` id, for its owner only.
+    let options = crate::web::scripts::make_options(&state.jobs, &owner, &env_id).await?;
     let request = body.map(|Json(b)| b).unwrap_or_default();
-    let view = state.sessions.create(&owner, env_id, request.seed, request.ros2)?;
+    let view = state
+        .sessions
+        .create(&owner, &env_id, &options, request.seed, request.ros2)?;
     Ok((StatusCode::CREATED, axum::Json(view)).into_response())
 }
 
