@@ -21,14 +21,29 @@ async fn a_saved_script_checks_trains_and_steps_for_its_owner_only() {
     assert_eq!(templates.as_array().unwrap().len(), 3, "{templates}");
 
     let (s, v1) = app
-        .post("/api/scripts", json!({"name": "Robo", "kind": "env", "source": ROBO}), "ana")
+        .post(
+            "/api/scripts",
+            json!({"name": "Robo", "kind": "env", "source": ROBO}),
+            "ana",
+        )
         .await;
     assert_eq!(s, 201, "{v1}");
-    assert_eq!((v1["version"].as_u64(), v1["env_id"].as_str()), (Some(1), Some("meu/Robo-v1")));
+    assert_eq!(
+        (v1["version"].as_u64(), v1["env_id"].as_str()),
+        (Some(1), Some("meu/Robo-v1"))
+    );
     let (s, same) = app
-        .post("/api/scripts", json!({"name": "Robo", "kind": "env", "source": ROBO}), "ana")
+        .post(
+            "/api/scripts",
+            json!({"name": "Robo", "kind": "env", "source": ROBO}),
+            "ana",
+        )
         .await;
-    assert_eq!((s, same["version"].as_u64()), (200, Some(1)), "the same code is not a new version");
+    assert_eq!(
+        (s, same["version"].as_u64()),
+        (200, Some(1)),
+        "the same code is not a new version"
+    );
 
     let (s, check) = app.post("/api/scripts/Robo/versions/1/check", json!({}), "ana").await;
     assert_eq!(s, 200, "{check}");
@@ -38,7 +53,11 @@ async fn a_saved_script_checks_trains_and_steps_for_its_owner_only() {
     let (s, _) = app.get_as("/api/scripts/Robo", "bia").await;
     assert_eq!(s, 404);
     let (s, e) = app
-        .post("/api/jobs", json!({"env": "meu/Robo-v1", "total_timesteps": 512}), "bia")
+        .post(
+            "/api/jobs",
+            json!({"env": "meu/Robo-v1", "total_timesteps": 512}),
+            "bia",
+        )
         .await;
     assert_eq!((s, e["error"]["code"].as_str()), (404, Some("unknown_env")), "{e}");
 
@@ -52,12 +71,20 @@ async fn a_saved_script_checks_trains_and_steps_for_its_owner_only() {
     assert_eq!(done["status"], "finished", "{done}");
 
     let (s, session) = app
-        .post(&format!("/api/envs/{}/sessions", enc("meu/Robo-v1")), json!({"seed": 3}), "ana")
+        .post(
+            &format!("/api/envs/{}/sessions", enc("meu/Robo-v1")),
+            json!({"seed": 3}),
+            "ana",
+        )
         .await;
     assert_eq!(s, 201, "{session}");
     assert_eq!(session["observation"].as_array().unwrap().len(), 5, "{session}");
     let (s, _) = app
-        .post(&format!("/api/envs/{}/sessions", enc("meu/Robo-v1")), json!({"seed": 3}), "bia")
+        .post(
+            &format!("/api/envs/{}/sessions", enc("meu/Robo-v1")),
+            json!({"seed": 3}),
+            "bia",
+        )
         .await;
     assert_eq!(s, 404);
 }
@@ -72,10 +99,16 @@ async fn a_broken_script_is_checked_with_its_line_and_fails_its_job_alone() {
     );
     let line = broken.lines().position(|l| l.contains("r / 0")).unwrap() as u64 + 1;
     let (s, _) = app
-        .post("/api/scripts", json!({"name": "Quebrado", "kind": "reach_goal", "source": broken}), "ana")
+        .post(
+            "/api/scripts",
+            json!({"name": "Quebrado", "kind": "reach_goal", "source": broken}),
+            "ana",
+        )
         .await;
     assert_eq!(s, 201);
-    let (_, check) = app.post("/api/scripts/Quebrado/versions/1/check", json!({}), "ana").await;
+    let (_, check) = app
+        .post("/api/scripts/Quebrado/versions/1/check", json!({}), "ana")
+        .await;
     assert_eq!(check["ok"], false, "{check}");
     let located: Vec<&Value> = check["errors"]
         .as_array()
@@ -98,10 +131,16 @@ async fn a_broken_script_is_checked_with_its_line_and_fails_its_job_alone() {
 
     // Code that does not compile is kept, and the check says where.
     let (s, _) = app
-        .post("/api/scripts", json!({"name": "Quebrado", "kind": "reach_goal", "source": "import numpy as np\n"}), "ana")
+        .post(
+            "/api/scripts",
+            json!({"name": "Quebrado", "kind": "reach_goal", "source": "import numpy as np\n"}),
+            "ana",
+        )
         .await;
     assert_eq!(s, 201);
-    let (_, check) = app.post("/api/scripts/Quebrado/versions/2/check", json!({}), "ana").await;
+    let (_, check) = app
+        .post("/api/scripts/Quebrado/versions/2/check", json!({}), "ana")
+        .await;
     assert_eq!(check["script_error"]["location"]["line"], 1, "{check}");
     assert_eq!(check["script_error"]["code"], "syntax", "{check}");
 }

@@ -9,8 +9,8 @@ use serde::Serialize;
 use tokio::sync::broadcast;
 
 use super::events::{History, JobEvent, JobStatus, LiveEvent};
-use crate::rl::logger::CancelToken;
 use crate::rl::env::MakeOptions;
+use crate::rl::logger::CancelToken;
 use crate::rl::ppo::PpoConfig;
 
 pub use crate::store::JobId;

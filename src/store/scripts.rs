@@ -86,7 +86,9 @@ impl Store {
             }
         };
         let v = tx.query_row(
-            &format!("SELECT {VERSION_COLUMNS} FROM script_versions v JOIN scripts s ON s.id = v.script_id WHERE v.id = ?1"),
+            &format!(
+                "SELECT {VERSION_COLUMNS} FROM script_versions v JOIN scripts s ON s.id = v.script_id WHERE v.id = ?1"
+            ),
             params![id],
             version_row,
         )?;
@@ -170,7 +172,10 @@ mod tests {
         assert!(store.script_version("2", "Robo", 2).unwrap().is_none());
         store.set_script_check(v2.id, true, "{}").unwrap();
         let list = store.list_scripts("1").unwrap();
-        assert_eq!((list.len(), list[0].versions, list[0].latest.check_ok), (1, 2, Some(true)));
+        assert_eq!(
+            (list.len(), list[0].versions, list[0].latest.check_ok),
+            (1, 2, Some(true))
+        );
         assert_eq!(store.script_versions("1", "Robo").unwrap().len(), 2);
     }
 }

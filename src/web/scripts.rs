@@ -119,7 +119,11 @@ pub fn check(source: &ScriptSource) -> ScriptCheck {
             ScriptCheck {
                 env_id: source.env_id.clone(),
                 ok: false,
-                text: format!("Verificação do ambiente {} (check_env)\n❌ {}", source.env_id, script_error.text()),
+                text: format!(
+                    "Verificação do ambiente {} (check_env)\n❌ {}",
+                    source.env_id,
+                    script_error.text()
+                ),
                 errors: Vec::new(),
                 warnings: Vec::new(),
                 passed: Vec::new(),

@@ -376,7 +376,9 @@ mod tests {
     #[test]
     fn manual_steps_add_up_to_the_return_and_an_ended_episode_needs_a_reset() {
         let sessions = Sessions::default();
-        let v = sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 5, false).unwrap();
+        let v = sessions
+            .create("ana", "CartPole-v1", &MakeOptions::default(), 5, false)
+            .unwrap();
         assert_eq!((v.step, v.reward, v.observation.len()), (0, None, 4));
         let mut total = 0.0;
         let mut last = v;
@@ -396,7 +398,10 @@ mod tests {
         let again = sessions.reset(last.id, "ana", Some(5)).unwrap();
         assert_eq!(
             again.observation,
-            sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 5, false).unwrap().observation
+            sessions
+                .create("ana", "CartPole-v1", &MakeOptions::default(), 5, false)
+                .unwrap()
+                .observation
         );
         assert!(matches!(
             sessions.step(again.id, "ana", Actor::Manual(&Value::from(2))),
@@ -407,7 +412,9 @@ mod tests {
     #[test]
     fn a_baseline_drives_and_the_ros2_view_follows() {
         let sessions = Sessions::default();
-        let v = sessions.create("ana", "ObstacleAvoid-v0", &MakeOptions::default(), 1, true).unwrap();
+        let v = sessions
+            .create("ana", "ObstacleAvoid-v0", &MakeOptions::default(), 1, true)
+            .unwrap();
         assert!(v.ros2.as_ref().unwrap().cmd_vel.is_none());
         let v = sessions.step(v.id, "ana", Actor::Baseline("potential")).unwrap();
         let ros = v.ros2.unwrap();
@@ -425,15 +432,23 @@ mod tests {
     #[test]
     fn an_owner_keeps_a_bounded_number_of_sessions() {
         let sessions = Sessions::default();
-        let first = sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 0, false).unwrap().id;
+        let first = sessions
+            .create("ana", "CartPole-v1", &MakeOptions::default(), 0, false)
+            .unwrap()
+            .id;
         for _ in 0..MAX_PER_OWNER {
-            sessions.create("ana", "CartPole-v1", &MakeOptions::default(), 0, false).unwrap();
+            sessions
+                .create("ana", "CartPole-v1", &MakeOptions::default(), 0, false)
+                .unwrap();
         }
         assert!(matches!(
             sessions.reset(first, "ana", None),
             Err(SessionError::NotFound(_))
         ));
-        let other = sessions.create("bia", "CartPole-v1", &MakeOptions::default(), 0, false).unwrap().id;
+        let other = sessions
+            .create("bia", "CartPole-v1", &MakeOptions::default(), 0, false)
+            .unwrap()
+            .id;
         assert!(sessions.reset(other, "bia", None).is_ok());
         assert!(
             matches!(sessions.reset(other, "ana", None), Err(SessionError::NotFound(_))),

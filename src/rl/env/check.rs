@@ -25,8 +25,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use serde::Serialize;
 
 use super::{Env, EnvError, Info, Transition};
-use crate::rl::script::{Location, ScriptError};
 use crate::rl::rng::seeded;
+use crate::rl::script::{Location, ScriptError};
 use crate::rl::space::{Action, OwnedAction, Space};
 
 /// Seed for the env resets and for sampling actions.

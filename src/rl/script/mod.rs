@@ -28,6 +28,7 @@
 //! `action_space` / `observation_space`. A top-level `max_episode_steps` (default
 //! [`DEFAULT_MAX_EPISODE_STEPS`]) is the `TimeLimit` the host wraps the env in, as `gym.make`'s
 //! registration would.
+//! [`export::to_gymnasium`] ("Baixar como Python") turns such a script back into a Gymnasium class.
 //!
 //! **Observation, reward and termination over a built-in robot** (`reach_goal`,
 //! `obstacle_avoid`): the robot's dynamics, start, goal (and obstacles and LIDAR) are the native
@@ -53,8 +54,8 @@
 //! before it is caught. `+`, `*` and `range` are guarded for that reason.
 
 mod error;
-mod hooks;
 pub mod export;
+mod hooks;
 pub mod lang;
 mod owned;
 mod program;

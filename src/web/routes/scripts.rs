@@ -98,7 +98,11 @@ async fn list(State(state): State<AppState>, student: Student) -> Result<axum::J
     responses((status = 201, body = ScriptVersionView), (status = 200, body = ScriptVersionView),
         (status = 401, body = ErrorBody), (status = 403, body = ErrorBody),
         (status = 422, description = "`invalid_script_name`, `script_too_large`.", body = ErrorBody)))]
-async fn save(State(state): State<AppState>, student: Student, Json(req): Json<SaveScript>) -> Result<Response, ApiError> {
+async fn save(
+    State(state): State<AppState>,
+    student: Student,
+    Json(req): Json<SaveScript>,
+) -> Result<Response, ApiError> {
     scripts::check_name(&req.name)?;
     if req.source.len() > MAX_SOURCE_BYTES {
         return Err(ApiError::unprocessable(
@@ -110,14 +114,22 @@ async fn save(State(state): State<AppState>, student: Student, Json(req): Json<S
     let owner = student.owner.clone();
     let before = {
         let (owner, name) = (owner.clone(), req.name.clone());
-        state.jobs.with_store(move |s| s.script_versions(&owner, &name)).await?.len()
+        state
+            .jobs
+            .with_store(move |s| s.script_versions(&owner, &name))
+            .await?
+            .len()
     };
     let kind = req.kind.as_str();
     let saved = state
         .jobs
         .with_store(move |s| s.save_script(&owner, &req.name, kind, &req.source))
         .await?;
-    let status = if saved.version as usize > before { StatusCode::CREATED } else { StatusCode::OK };
+    let status = if saved.version as usize > before {
+        StatusCode::CREATED
+    } else {
+        StatusCode::OK
+    };
     Ok((status, axum::Json(ScriptVersionView::of(saved)?)).into_response())
 }
 
@@ -127,7 +139,13 @@ async fn find(state: &AppState, owner: &str, name: &str, version: u32) -> Result
         .jobs
         .with_store(move |s| s.script_version(&o, &n, version))
         .await?
-        .ok_or_else(|| ApiError::new(StatusCode::NOT_FOUND, "script_not_found", format!("você não tem a versão {version} de {name}")))
+        .ok_or_else(|| {
+            ApiError::new(
+                StatusCode::NOT_FOUND,
+                "script_not_found",
+                format!("você não tem a versão {version} de {name}"),
+            )
+        })
 }
 
 /// Every version of a script
@@ -144,9 +162,15 @@ async fn versions(
     let (owner, n) = (student.owner.clone(), name.clone());
     let rows = state.jobs.with_store(move |s| s.script_versions(&owner, &n)).await?;
     if rows.is_empty() {
-        return Err(ApiError::new(StatusCode::NOT_FOUND, "script_not_found", format!("você não tem um código chamado {name}")));
+        return Err(ApiError::new(
+            StatusCode::NOT_FOUND,
+            "script_not_found",
+            format!("você não tem um código chamado {name}"),
+        ));
     }
-    Ok(axum::Json(rows.into_iter().map(ScriptVersionView::of).collect::<Result<_, _>>()?))
+    Ok(axum::Json(
+        rows.into_iter().map(ScriptVersionView::of).collect::<Result<_, _>>()?,
+    ))
 }
 
 /// One version of a script
@@ -188,6 +212,9 @@ async fn check(
         .map_err(ApiError::internal)?;
     let json = serde_json::to_string(&report).map_err(ApiError::internal)?;
     let (id, ok) = (v.id, report.ok);
-    state.jobs.with_store(move |s| s.set_script_check(id, ok, &json)).await?;
+    state
+        .jobs
+        .with_store(move |s| s.set_script_check(id, ok, &json))
+        .await?;
     Ok(axum::Json(report))
 }
