@@ -52,9 +52,10 @@ fn version_row(r: &Row) -> rusqlite::Result<ScriptVersion> {
 }
 
 impl Store {
-    /// Saves `source` as the next version of `owner`'s script `name` (created if new). When
-    /// the newest version already has this kind and source, returns it instead of a copy.
-    pub fn save_script(&self, owner: &str, name: &str, kind: &str, source: &str) -> Result<ScriptVersion> {
+    /// Saves `source` as the next version of `owner`'s script `name` (created if new), and says
+    /// whether a version was added: when the newest version already has this kind and source,
+    /// returns it instead of a copy.
+    pub fn save_script(&self, owner: &str, name: &str, kind: &str, source: &str) -> Result<(ScriptVersion, bool)> {
         let tx = self.write_tx()?;
         let now = now_ms();
         tx.execute(
@@ -73,16 +74,17 @@ impl Store {
                 |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)),
             )
             .optional()?;
-        let id = match latest {
-            Some((id, _, k, s)) if k == kind && s == source => id,
+        let (id, added) = match latest {
+            Some((id, _, k, s)) if k == kind && s == source => (id, false),
             other => {
                 let version = other.map_or(1, |(_, v, _, _)| v + 1);
-                tx.query_row(
+                let id = tx.query_row(
                     "INSERT INTO script_versions (script_id, version, kind, source, created_ms) \
                      VALUES (?1, ?2, ?3, ?4, ?5) RETURNING id",
                     params![script_id, version, kind, source, now],
                     |r| r.get(0),
-                )?
+                )?;
+                (id, true)
             }
         };
         let v = tx.query_row(
@@ -93,7 +95,7 @@ impl Store {
             version_row,
         )?;
         tx.commit()?;
-        Ok(v)
+        Ok((v, added))
     }
 
     /// Version `version` of `owner`'s script `name`.
@@ -162,11 +164,12 @@ mod tests {
     fn versions_grow_only_when_the_source_changes_and_stay_per_owner() {
         let dir = tempfile::tempdir().unwrap();
         let store = Store::open(dir.path()).unwrap();
-        let v1 = store.save_script("1", "Robo", "env", "a = 1").unwrap();
-        let same = store.save_script("1", "Robo", "env", "a = 1").unwrap();
-        let v2 = store.save_script("1", "Robo", "env", "a = 2").unwrap();
+        let (v1, added1) = store.save_script("1", "Robo", "env", "a = 1").unwrap();
+        let (same, added_again) = store.save_script("1", "Robo", "env", "a = 1").unwrap();
+        let (v2, _) = store.save_script("1", "Robo", "env", "a = 2").unwrap();
         assert_eq!((v1.version, same.id, v2.version), (1, v1.id, 2));
-        let other = store.save_script("2", "Robo", "env", "b = 1").unwrap();
+        assert_eq!((added1, added_again), (true, false));
+        let (other, _) = store.save_script("2", "Robo", "env", "b = 1").unwrap();
         assert_eq!(other.version, 1);
         assert_eq!(store.script_version("1", "Robo", 1).unwrap().unwrap().source, "a = 1");
         assert!(store.script_version("2", "Robo", 2).unwrap().is_none());

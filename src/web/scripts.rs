@@ -5,8 +5,8 @@ use serde::Serialize;
 
 use super::error::ApiError;
 use super::jobs_service::JobsService;
+use super::routes::envs::CheckView;
 use crate::rl::env::check::check_env;
-use crate::rl::env::check::Finding;
 use crate::rl::env::{self, MakeOptions};
 use crate::rl::script::{self, ScriptError, ScriptKind, ScriptSource};
 use crate::store::ScriptVersion;
@@ -71,24 +71,18 @@ pub async fn make_options(jobs: &JobsService, owner: &str, env_id: &str) -> Resu
         .await?;
     match found {
         Some(v) => Ok(MakeOptions::script(source_of(&v)?)),
-        None => Err(env::spec(env_id).map(|_| ()).unwrap_err().into()),
+        // `meu/` ids are never registered: the registry's own "unknown env" error, with the list.
+        None => Err(env::spec(env_id).expect_err("script ids are not registered").into()),
     }
 }
 
 /// `check_env` on a script version: the report, or the error that kept the env from being built.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct ScriptCheck {
-    pub env_id: String,
     /// Whether the env was built and no check found an error.
     pub ok: bool,
-    /// `{"check", "message", "location"?}`: problems that break training or hide bugs.
-    #[schema(value_type = Vec<Object>)]
-    pub errors: Vec<Finding>,
-    #[schema(value_type = Vec<Object>)]
-    pub warnings: Vec<Finding>,
-    pub passed: Vec<String>,
-    /// The report as `reforco check-env` prints it.
-    pub text: String,
+    #[serde(flatten)]
+    pub report: CheckView,
     /// The script did not compile or its `__init__` failed: where.
     pub script_error: Option<ScriptError>,
     /// What the script printed during the check (its last lines).
@@ -101,12 +95,8 @@ pub fn check(source: &ScriptSource) -> ScriptCheck {
         Ok(mut e) => {
             let report = check_env(e.as_mut());
             ScriptCheck {
-                env_id: source.env_id.clone(),
                 ok: report.is_ok(),
-                text: report.to_text(),
-                errors: report.errors,
-                warnings: report.warnings,
-                passed: report.passed,
+                report: report.into(),
                 script_error: None,
                 prints: e.prints(),
             }
@@ -117,16 +107,18 @@ pub fn check(source: &ScriptSource) -> ScriptCheck {
                 other => ScriptError::new("state", other.to_string()),
             };
             ScriptCheck {
-                env_id: source.env_id.clone(),
                 ok: false,
-                text: format!(
-                    "Verificação do ambiente {} (check_env)\n❌ {}",
-                    source.env_id,
-                    script_error.text()
-                ),
-                errors: Vec::new(),
-                warnings: Vec::new(),
-                passed: Vec::new(),
+                report: CheckView {
+                    env_id: source.env_id.clone(),
+                    errors: Vec::new(),
+                    warnings: Vec::new(),
+                    passed: Vec::new(),
+                    text: format!(
+                        "Verificação do ambiente {} (check_env)\n❌ {}",
+                        source.env_id,
+                        script_error.text()
+                    ),
+                },
                 script_error: Some(script_error),
                 prints: Vec::new(),
             }

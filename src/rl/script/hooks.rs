@@ -21,20 +21,16 @@
 //! clipped to [-1, 1] by the robot).
 
 use std::sync::Arc;
-use std::time::Duration;
 
 use serde_json::Value as Json;
 
-use super::lang::Host;
 use super::owned::Owned;
-use super::program::{Arg, Program};
-use super::whole::numbers;
+use super::program::{Arg, Program, Sandbox};
 use super::Limits;
 use crate::rl::env::layout::{self, EnvLayout};
 use crate::rl::env::obstacle_avoid::nearness;
 use crate::rl::env::reach_goal::{ARENA, GOAL_RADIUS};
 use crate::rl::env::{Env, EnvError, Info, ObstacleAvoid, ReachGoalV0, Transition};
-use crate::rl::rng::from_entropy;
 use crate::rl::space::{Action, Space};
 
 /// Which built-in robot a hook script drives.
@@ -64,7 +60,7 @@ impl Robot {
     }
 
     /// The record a script sees, after `steps` steps (and the step's collision flag).
-    fn state(&self, steps: u32, collision: bool) -> Vec<(&'static str, Owned)> {
+    fn state(&self, steps: u32, collision: bool) -> Record {
         let (pose, goal) = match self {
             Robot::Reach(e) => e.state(),
             Robot::Obstacle(e) => e.state(),
@@ -101,17 +97,19 @@ impl Robot {
 pub struct HookEnv {
     program: Arc<Program>,
     robot: Robot,
-    host: Host,
-    limits: Limits,
-    spent: Duration,
+    sandbox: Sandbox,
     observation_space: Space,
     /// The native env's own observation, written and discarded.
     scratch: Vec<f32>,
-    state: Option<Vec<(&'static str, Owned)>>,
+    /// The record of the robot now (`None` before the first reset).
+    state: Option<Record>,
     steps: u32,
     /// Whether the script's `terminated` ended the episode where the native rule would not.
     ended_by_script: bool,
 }
+
+/// What `state` holds for a script.
+type Record = Vec<(&'static str, Owned)>;
 
 impl HookEnv {
     pub fn new(program: Arc<Program>, base: RobotBase, limits: Limits) -> HookEnv {
@@ -128,9 +126,7 @@ impl HookEnv {
         HookEnv {
             program,
             robot,
-            host: Host::new(from_entropy()),
-            limits,
-            spent: Duration::ZERO,
+            sandbox: Sandbox::new(limits),
             observation_space,
             scratch,
             state: None,
@@ -141,39 +137,15 @@ impl HookEnv {
 
     fn call(&mut self, function: &str, args: &[Arg]) -> Result<Owned, EnvError> {
         self.program
-            .call(function, args, &[], None, &self.host, &self.limits, &mut self.spent)
+            .call(function, args, &[], None, &mut self.sandbox)
             .map_err(EnvError::Script)
     }
 
-    fn observe(&mut self, obs: &mut [f32]) -> Result<(), EnvError> {
-        let state = self.state.clone().expect("observed after a reset");
+    /// Writes the script's observation of `state` and keeps `state` as the robot's now.
+    fn observe(&mut self, state: Record, obs: &mut [f32]) -> Result<(), EnvError> {
         let out = self.call("observation", &[Arg::Record(&state)])?;
-        let values = numbers(&out).ok_or_else(|| {
-            EnvError::Script(
-                self.program
-                    .result_error("observation", "precisa devolver um np.array (ou lista) de números"),
-            )
-        })?;
-        if values.len() != obs.len() {
-            return Err(EnvError::Script(self.program.result_error(
-                "observation",
-                format!(
-                    "devolveu {} números, mas observation_space tem {}",
-                    values.len(),
-                    obs.len()
-                ),
-            )));
-        }
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(EnvError::Script(self.program.result_error(
-                "observation",
-                format!("a observação tem {} na posição {i}", values[i]),
-            )));
-        }
-        for (o, v) in obs.iter_mut().zip(values) {
-            *o = v as f32;
-        }
-        Ok(())
+        self.state = Some(state);
+        self.program.observation("observation", &out, obs)
     }
 }
 
@@ -192,20 +164,18 @@ impl Env for HookEnv {
         let info = self.robot.env().reset_into(seed, options, &mut self.scratch)?;
         self.steps = 0;
         self.ended_by_script = false;
-        self.state = Some(self.robot.state(0, false));
-        self.observe(obs)?;
+        self.observe(self.robot.state(0, false), obs)?;
         Ok(info)
     }
 
     fn step_into(&mut self, action: Action<'_>, obs: &mut [f32]) -> Result<Transition, EnvError> {
         let before = self
             .state
-            .clone()
+            .take()
             .ok_or_else(|| EnvError::NotReset(self.id().to_string()))?;
         let native = self.robot.env().step_into(action, &mut self.scratch)?;
         self.steps += 1;
         let after = self.robot.state(self.steps, native.info.collision.unwrap_or(false));
-        self.state = Some(after.clone());
         let action_arg = match action {
             Action::Box(a) => Owned::Array(a.iter().map(|x| *x as f64).collect()),
             Action::Discrete(a) => Owned::Int(a as i32),
@@ -214,14 +184,7 @@ impl Env for HookEnv {
             "reward",
             &[Arg::Record(&before), Arg::Value(&action_arg), Arg::Record(&after)],
         )?;
-        let reward = super::whole::number(&reward)
-            .ok_or_else(|| EnvError::Script(self.program.result_error("reward", "precisa devolver um número")))?;
-        if !reward.is_finite() {
-            return Err(EnvError::Script(self.program.result_error(
-                "reward",
-                format!("devolveu {reward}; a recompensa precisa ser um número finito"),
-            )));
-        }
+        let reward = self.program.reward("reward", &reward)?;
         let terminated = if self.program.defines("terminated") {
             match self.call("terminated", &[Arg::Record(&after)])? {
                 Owned::Bool(b) => b,
@@ -236,7 +199,7 @@ impl Env for HookEnv {
             native.terminated
         };
         self.ended_by_script = terminated && !native.terminated;
-        self.observe(obs)?;
+        self.observe(after, obs)?;
         Ok(Transition {
             reward,
             terminated,
@@ -264,6 +227,6 @@ impl Env for HookEnv {
     }
 
     fn prints(&self) -> Vec<String> {
-        self.host.prints.borrow().iter().cloned().collect()
+        self.sandbox.prints()
     }
 }

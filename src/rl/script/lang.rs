@@ -211,69 +211,67 @@ fn array_equals(data: &[f64], other: Value) -> bool {
     array_data(other).is_some_and(|o| o == data)
 }
 
+/// What both kinds of array answer the same way, over `self.data()`. The operators here serve
+/// augmented assignment (`a += b`); `a + b` goes through [`OPERATORS`].
 macro_rules! array_value_methods {
-    ($data:expr) => {
+    () => {
         fn length(&self) -> SResult<i32> {
-            Ok($data(self).len() as i32)
+            Ok(self.data().len() as i32)
         }
         fn at(&self, index: Value<'v>, heap: Heap<'v>) -> SResult<Value<'v>> {
-            array_at(&$data(self), index, heap)
+            array_at(&self.data(), index, heap)
         }
         fn iterate_collect(&self, heap: Heap<'v>) -> SResult<Vec<Value<'v>>> {
-            Ok($data(self).iter().map(|x| heap.alloc(*x)).collect())
+            Ok(self.data().iter().map(|x| heap.alloc(*x)).collect())
         }
         fn get_attr(&self, attribute: &str, heap: Heap<'v>) -> Option<Value<'v>> {
-            array_attr(&$data(self), attribute, heap)
+            array_attr(&self.data(), attribute, heap)
         }
         fn equals(&self, other: Value<'v>) -> SResult<bool> {
-            Ok(array_equals(&$data(self), other))
+            Ok(array_equals(&self.data(), other))
         }
         fn to_bool(&self) -> bool {
-            !$data(self).is_empty()
+            !self.data().is_empty()
         }
         fn minus(&self, heap: Heap<'v>) -> SResult<Value<'v>> {
-            Ok(alloc_array(heap, $data(self).iter().map(|x| -x).collect()))
+            Ok(alloc_array(heap, self.data().iter().map(|x| -x).collect()))
         }
         fn add(&self, rhs: Value<'v>, heap: Heap<'v>) -> Option<SResult<Value<'v>>> {
-            Some(elementwise(
-                self_value_of(&$data(self), heap),
-                rhs,
-                heap,
-                |a, b| a + b,
-            ))
+            Some(array_op(&self.data(), rhs, heap, |a, b| a + b))
         }
         fn sub(&self, rhs: Value<'v>, heap: Heap<'v>) -> SResult<Value<'v>> {
-            elementwise(self_value_of(&$data(self), heap), rhs, heap, |a, b| a - b)
+            array_op(&self.data(), rhs, heap, |a, b| a - b)
         }
         fn mul(&self, rhs: Value<'v>, heap: Heap<'v>) -> Option<SResult<Value<'v>>> {
-            Some(elementwise(
-                self_value_of(&$data(self), heap),
-                rhs,
-                heap,
-                |a, b| a * b,
-            ))
+            Some(array_op(&self.data(), rhs, heap, |a, b| a * b))
         }
         fn div(&self, rhs: Value<'v>, heap: Heap<'v>) -> SResult<Value<'v>> {
-            elementwise(self_value_of(&$data(self), heap), rhs, heap, |a, b| a / b)
+            array_op(&self.data(), rhs, heap, |a, b| a / b)
         }
     };
 }
 
-fn self_value_of<'v>(data: &[f64], heap: Heap<'v>) -> Value<'v> {
-    alloc_array(heap, data.to_vec())
+/// `op` element-wise between an array's elements and `rhs` (an array or a number).
+fn array_op<'v>(data: &[f64], rhs: Value<'v>, heap: Heap<'v>, op: fn(f64, f64) -> f64) -> SResult<Value<'v>> {
+    let out = zip_operands(Operand::Array(data.to_vec()), operand(rhs)?, op)?;
+    Ok(alloc_array(heap, out))
 }
 
-fn nd_data(a: &NdArray) -> Vec<f64> {
-    a.0.borrow().clone()
+impl NdArray {
+    fn data(&self) -> std::cell::Ref<'_, Vec<f64>> {
+        self.0.borrow()
+    }
 }
 
-fn frozen_data(a: &FrozenNdArray) -> Vec<f64> {
-    a.0.clone()
+impl FrozenNdArray {
+    fn data(&self) -> &Vec<f64> {
+        &self.0
+    }
 }
 
 #[starlark_value(type = "ndarray")]
 impl<'v> StarlarkValue<'v> for NdArray {
-    array_value_methods!(nd_data);
+    array_value_methods!();
 
     fn set_at(&self, index: Value<'v>, new_value: Value<'v>) -> SResult<()> {
         let x = number(new_value)
@@ -288,7 +286,7 @@ impl<'v> StarlarkValue<'v> for NdArray {
 #[starlark_value(type = "ndarray")]
 impl<'v> StarlarkValue<'v> for FrozenNdArray {
     type Canonical = NdArray;
-    array_value_methods!(frozen_data);
+    array_value_methods!();
 
     fn set_at(&self, _index: Value<'v>, _new_value: Value<'v>) -> SResult<()> {
         Err(value_error(
@@ -323,7 +321,11 @@ enum Operand {
 }
 
 fn zip_with(a: Value, b: Value, op: impl Fn(f64, f64) -> f64) -> SResult<Vec<f64>> {
-    Ok(match (operand(a)?, operand(b)?) {
+    zip_operands(operand(a)?, operand(b)?, op)
+}
+
+fn zip_operands(a: Operand, b: Operand, op: impl Fn(f64, f64) -> f64) -> SResult<Vec<f64>> {
+    Ok(match (a, b) {
         (Operand::Array(x), Operand::Array(y)) => {
             if x.len() != y.len() {
                 return Err(value_error(format!(

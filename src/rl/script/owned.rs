@@ -95,6 +95,24 @@ impl Owned {
         Err(format!("um valor do tipo {}", v.get_type()))
     }
 
+    /// An int or a float.
+    pub fn as_number(&self) -> Option<f64> {
+        match self {
+            Owned::Int(i) => Some(*i as f64),
+            Owned::Float(x) => Some(*x),
+            _ => None,
+        }
+    }
+
+    /// An array, or a list or tuple of numbers.
+    pub fn as_numbers(&self) -> Option<Vec<f64>> {
+        match self {
+            Owned::Array(a) => Some(a.clone()),
+            Owned::List(xs) | Owned::Tuple(xs) => xs.iter().map(Owned::as_number).collect(),
+            _ => None,
+        }
+    }
+
     pub fn to_value<'v>(&self, heap: Heap<'v>) -> Value<'v> {
         match self {
             Owned::None => Value::new_none(),

@@ -17,6 +17,7 @@ use super::error::{Location, ScriptError};
 use super::lang::{self, Host, Printer};
 use super::owned::{self, Attrs, Owned};
 use super::{Limits, ScriptKind, ScriptSource, DEFAULT_MAX_EPISODE_STEPS, MAX_SOURCE_BYTES};
+use crate::rl::env::EnvError;
 use crate::rl::space::Space;
 
 /// The file name errors and tracebacks show.
@@ -44,6 +45,29 @@ pub struct Program {
 impl std::fmt::Debug for Program {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Program").field("env_id", &self.source.env_id).finish()
+    }
+}
+
+/// What an env instance spends its script calls against: the host state the calls reach, the
+/// limits, and the wall clock used so far.
+pub struct Sandbox {
+    pub host: Host,
+    pub limits: Limits,
+    pub spent: Duration,
+}
+
+impl Sandbox {
+    pub fn new(limits: Limits) -> Sandbox {
+        Sandbox {
+            host: Host::new(crate::rl::rng::from_entropy()),
+            limits,
+            spent: Duration::ZERO,
+        }
+    }
+
+    /// What the script printed (its last lines).
+    pub fn prints(&self) -> Vec<String> {
+        self.host.prints.borrow().iter().cloned().collect()
     }
 }
 
@@ -227,25 +251,59 @@ impl Program {
             .at(&self.source.source, self.return_location(function))
     }
 
-    /// Calls `function` with `args` (and keyword `named`) on a fresh heap, within `limits`;
-    /// `spent` is the wall clock this env instance has used so far. With [`Arg::This`], `this`
-    /// is `self` and is updated from the call.
-    #[allow(clippy::too_many_arguments)]
+    /// Writes the observation `function` returned into `out`: numbers, as many as the space has,
+    /// all finite.
+    pub fn observation(&self, function: &str, value: &Owned, out: &mut [f32]) -> Result<(), EnvError> {
+        let fail = |m: String| EnvError::Script(self.result_error(function, m));
+        let values = value
+            .as_numbers()
+            .ok_or_else(|| fail("a observação precisa ser um np.array (ou lista) de números".into()))?;
+        if values.len() != out.len() {
+            return Err(fail(format!(
+                "a observação tem {} números, mas observation_space tem {}",
+                values.len(),
+                out.len()
+            )));
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(fail(format!("a observação tem {} na posição {i}", values[i])));
+        }
+        for (o, v) in out.iter_mut().zip(values) {
+            *o = v as f32;
+        }
+        Ok(())
+    }
+
+    /// The reward `function` returned: a finite number.
+    pub fn reward(&self, function: &str, value: &Owned) -> Result<f64, EnvError> {
+        let fail = |m: String| EnvError::Script(self.result_error(function, m));
+        let r = value
+            .as_number()
+            .ok_or_else(|| fail("a recompensa precisa ser um número".into()))?;
+        if r.is_finite() {
+            Ok(r)
+        } else {
+            Err(fail(format!("a recompensa é {r}; precisa ser um número finito")))
+        }
+    }
+
+    /// Calls `function` with `args` (and keyword `named`) on a fresh heap, within the sandbox's
+    /// limits, charging its wall clock. With [`Arg::This`], `this` is `self` and is updated from
+    /// the call.
     pub fn call(
         &self,
         function: &str,
         args: &[Arg],
         named: &[(&str, Arg)],
         this: Option<&mut Attrs>,
-        host: &Host,
-        limits: &Limits,
-        spent: &mut Duration,
+        sandbox: &mut Sandbox,
     ) -> Result<Owned, ScriptError> {
+        let (host, limits, spent) = (&sandbox.host, &sandbox.limits, sandbox.spent);
         let f = self
             .functions
             .get(function)
             .ok_or_else(|| ScriptError::new("missing", missing_message(self.kind(), function)))?;
-        let left = Duration::from_secs_f64(limits.total_seconds).saturating_sub(*spent);
+        let left = Duration::from_secs_f64(limits.total_seconds).saturating_sub(spent);
         if left.is_zero() {
             return Err(ScriptError::new(
                 "time",
@@ -298,7 +356,7 @@ impl Program {
             }
             Ok(result)
         });
-        *spent += started.elapsed();
+        sandbox.spent += started.elapsed();
         result
     }
 

@@ -1,25 +1,21 @@
 //! [`ScriptEnv`]: a whole env written by a student (`__init__`, `reset`, `step` over `self`).
 
 use std::sync::Arc;
-use std::time::Duration;
 
 use serde_json::Value as Json;
 
 use super::error::ScriptError;
-use super::lang::Host;
 use super::owned::{Attrs, Owned};
-use super::program::{Arg, Program};
+use super::program::{Arg, Program, Sandbox};
 use super::Limits;
 use crate::rl::env::{invalid_action, Env, EnvError, Info, Transition};
-use crate::rl::rng::{from_entropy, seeded};
+use crate::rl::rng::seeded;
 use crate::rl::space::{Action, Space};
 
 /// A whole-env script as an [`Env`].
 pub struct ScriptEnv {
     program: Arc<Program>,
-    host: Host,
-    limits: Limits,
-    spent: Duration,
+    sandbox: Sandbox,
     this: Attrs,
     observation_space: Space,
     action_space: Space,
@@ -30,9 +26,7 @@ impl ScriptEnv {
     /// Runs `__init__` (if defined) and reads the spaces from `self` or the top level.
     pub fn new(program: Arc<Program>, limits: Limits) -> Result<ScriptEnv, ScriptError> {
         let mut env = ScriptEnv {
-            host: Host::new(from_entropy()),
-            limits,
-            spent: Duration::ZERO,
+            sandbox: Sandbox::new(limits),
             this: vec![("np_random".to_string(), Owned::Random)],
             observation_space: Space::Discrete { n: 1 },
             action_space: Space::Discrete { n: 1 },
@@ -70,62 +64,8 @@ impl ScriptEnv {
     }
 
     fn call(&mut self, function: &str, args: &[Arg], named: &[(&str, Arg)]) -> Result<Owned, ScriptError> {
-        self.program.call(
-            function,
-            args,
-            named,
-            Some(&mut self.this),
-            &self.host,
-            &self.limits,
-            &mut self.spent,
-        )
-    }
-
-    /// Writes the observation a script returned, checking its length and that it is finite.
-    fn write_obs(&self, function: &str, obs: &Owned, out: &mut [f32]) -> Result<(), EnvError> {
-        let values = numbers(obs).ok_or_else(|| {
-            EnvError::Script(
-                self.program
-                    .result_error(function, "a observação precisa ser um np.array (ou lista) de números"),
-            )
-        })?;
-        if values.len() != out.len() {
-            return Err(EnvError::Script(self.program.result_error(
-                function,
-                format!(
-                    "a observação tem {} números, mas observation_space tem {}",
-                    values.len(),
-                    out.len()
-                ),
-            )));
-        }
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(EnvError::Script(self.program.result_error(
-                function,
-                format!("a observação tem {} na posição {i}", values[i]),
-            )));
-        }
-        for (o, v) in out.iter_mut().zip(values) {
-            *o = v as f32;
-        }
-        Ok(())
-    }
-}
-
-/// An observation as numbers: an array, or a list or tuple of numbers.
-pub(super) fn numbers(v: &Owned) -> Option<Vec<f64>> {
-    match v {
-        Owned::Array(a) => Some(a.clone()),
-        Owned::List(xs) | Owned::Tuple(xs) => xs.iter().map(number).collect(),
-        _ => None,
-    }
-}
-
-pub(super) fn number(v: &Owned) -> Option<f64> {
-    match v {
-        Owned::Int(i) => Some(*i as f64),
-        Owned::Float(x) => Some(*x),
-        _ => None,
+        self.program
+            .call(function, args, named, Some(&mut self.this), &mut self.sandbox)
     }
 }
 
@@ -172,7 +112,7 @@ impl Env for ScriptEnv {
 
     fn reset_into(&mut self, seed: Option<u64>, options: Option<&Json>, obs: &mut [f32]) -> Result<Info, EnvError> {
         if let Some(seed) = seed {
-            *self.host.rng.borrow_mut() = seeded(seed);
+            *self.sandbox.host.rng.borrow_mut() = seeded(seed);
         }
         let seed_arg = seed.and_then(|s| i32::try_from(s).ok()).map_or(Owned::None, Owned::Int);
         let options_arg = options.map_or(Owned::None, owned_json);
@@ -192,7 +132,7 @@ impl Env for ScriptEnv {
                 )))
             }
         };
-        self.write_obs("reset", o, obs)?;
+        self.program.observation("reset", o, obs)?;
         self.reset_done = true;
         Ok(info)
     }
@@ -222,15 +162,8 @@ impl Env for ScriptEnv {
                 )))
             }
         };
-        self.write_obs("step", &xs[0], obs)?;
-        let reward = number(&xs[1])
-            .ok_or_else(|| EnvError::Script(self.program.result_error("step", "a recompensa precisa ser um número")))?;
-        if !reward.is_finite() {
-            return Err(EnvError::Script(self.program.result_error(
-                "step",
-                format!("a recompensa é {reward}; precisa ser um número finito"),
-            )));
-        }
+        self.program.observation("step", &xs[0], obs)?;
+        let reward = self.program.reward("step", &xs[1])?;
         let flag = |i: usize, name: &str| match &xs[i] {
             Owned::Bool(b) => Ok(*b),
             _ => Err(EnvError::Script(
@@ -249,6 +182,6 @@ impl Env for ScriptEnv {
     }
 
     fn prints(&self) -> Vec<String> {
-        self.host.prints.borrow().iter().cloned().collect()
+        self.sandbox.prints()
     }
 }

@@ -9,7 +9,7 @@ use axum::Router;
 use serde::Serialize;
 
 use crate::rl::baselines::baselines_for;
-use crate::rl::env::check::{check_env, Finding};
+use crate::rl::env::check::{check_env, CheckReport, Finding};
 use crate::rl::env::{self, EnvError, EnvLayout, MakeOptions};
 use crate::rl::ppo::config::{quick_timesteps, ParamHelp, PARAMS};
 use crate::rl::ppo::{preset, PpoConfig, Preset};
@@ -91,16 +91,29 @@ pub struct EnvCatalog {
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct CheckView {
     pub env_id: String,
-    /// `{"check", "message"}`: problems that break training or hide bugs.
+    /// `{"check", "message", "location"?}`: problems that break training or hide bugs
+    /// (`location`, the line and column in a script env's code, when the problem was raised there).
     #[schema(value_type = Vec<Object>)]
     pub errors: Vec<Finding>,
-    /// `{"check", "message"}`: things that work but are likely to hurt learning.
+    /// `{"check", "message", "location"?}`: things that work but are likely to hurt learning.
     #[schema(value_type = Vec<Object>)]
     pub warnings: Vec<Finding>,
     /// Codes of the checks that found nothing, in the order they ran.
     pub passed: Vec<String>,
     /// One line per check, in Portuguese, then the verdict (what `reforco check-env` prints).
     pub text: String,
+}
+
+impl From<CheckReport> for CheckView {
+    fn from(report: CheckReport) -> Self {
+        CheckView {
+            text: report.to_text(),
+            env_id: report.env_id,
+            errors: report.errors,
+            warnings: report.warnings,
+            passed: report.passed,
+        }
+    }
 }
 
 impl EnvCatalog {
@@ -127,15 +140,7 @@ impl EnvCatalog {
                     baselines: baselines_for(spec.id),
                     hyperparameters: PARAMS,
                 };
-                let report = check_env(e.as_mut());
-                let check = CheckView {
-                    text: report.to_text(),
-                    env_id: report.env_id,
-                    errors: report.errors,
-                    warnings: report.warnings,
-                    passed: report.passed,
-                };
-                Ok((info, check))
+                Ok((info, CheckView::from(check_env(e.as_mut()))))
             })
             .collect::<Result<Vec<_>, EnvError>>()?
             .into_iter()

@@ -112,24 +112,12 @@ async fn save(
         .with_field("source"));
     }
     let owner = student.owner.clone();
-    let before = {
-        let (owner, name) = (owner.clone(), req.name.clone());
-        state
-            .jobs
-            .with_store(move |s| s.script_versions(&owner, &name))
-            .await?
-            .len()
-    };
     let kind = req.kind.as_str();
-    let saved = state
+    let (saved, added) = state
         .jobs
         .with_store(move |s| s.save_script(&owner, &req.name, kind, &req.source))
         .await?;
-    let status = if saved.version as usize > before {
-        StatusCode::CREATED
-    } else {
-        StatusCode::OK
-    };
+    let status = if added { StatusCode::CREATED } else { StatusCode::OK };
     Ok((status, axum::Json(ScriptVersionView::of(saved)?)).into_response())
 }
 
