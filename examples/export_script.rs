@@ -10,8 +10,8 @@
 //! the server does, so an invalid one is refused, and its `max_episode_steps` is the one
 //! registered.
 
-use reforco::rl::script::export::{class_name_for, to_gymnasium};
-use reforco::rl::script::{Program, ScriptKind, ScriptSource};
+use reforco::rl::script::export::{class_name_for, export};
+use reforco::rl::script::{ScriptKind, ScriptSource};
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -34,17 +34,11 @@ fn main() {
         kind: ScriptKind::Env,
         source,
     };
-    let program = Program::compile(&script).unwrap_or_else(|e| {
-        eprintln!("{path}: {e}");
-        std::process::exit(1);
-    });
-    print!(
-        "{}",
-        to_gymnasium(
-            &class_name_for(&env_id),
-            &env_id,
-            &script.source,
-            program.max_episode_steps()
-        )
-    );
+    match export(&script) {
+        Ok((file, _)) => print!("{file}"),
+        Err(e) => {
+            eprintln!("{path}: {e}");
+            std::process::exit(1);
+        }
+    }
 }

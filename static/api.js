@@ -4,12 +4,14 @@
 // only echoes the CSRF cookie on changes and asks who is signed in (`me`).
 
 export class ApiError extends Error {
-  constructor(message, { status = 0, code = 'error', field = null } = {}) {
+  constructor(message, { status = 0, code = 'error', field = null, script = null } = {}) {
     super(message);
     this.name = 'ApiError';
     this.status = status;
     this.code = code;
     this.field = field;
+    /** A student's script failed: `{code, message, location: {line, column}, snippet}`. */
+    this.script = script;
   }
 }
 
@@ -30,10 +32,11 @@ export function csrfToken() {
 
 /**
  * `api('/api/jobs', { method: 'POST', body: {...} })` → the parsed JSON (null for 204).
- * `raw` sends a Blob or File as the body instead, with its `contentType` (an upload).
+ * `raw` sends a Blob or File as the body instead, with its `contentType` (an upload);
+ * `download` resolves to the Response itself (a file to save) instead of its JSON.
  * Rejects with an ApiError; an AbortError passes through unchanged.
  */
-export async function api(path, { method = 'GET', body, raw, contentType, signal, keepalive } = {}) {
+export async function api(path, { method = 'GET', body, raw, contentType, signal, keepalive, download = false } = {}) {
   const init = { method, signal, keepalive, headers: { Accept: 'application/json' } };
   if (method !== 'GET' && method !== 'HEAD') init.headers['X-CSRF-Token'] = csrfToken();
   if (raw !== undefined) {
@@ -52,6 +55,7 @@ export async function api(path, { method = 'GET', body, raw, contentType, signal
       code: 'network',
     });
   }
+  if (response.ok && download) return response;
   if (response.ok && (response.status === 204 || method === 'HEAD')) return null;
   const text = await response.text();
   let data = null;
@@ -68,6 +72,7 @@ export async function api(path, { method = 'GET', body, raw, contentType, signal
       status: response.status,
       code: error?.code || 'http_error',
       field: error?.field || null,
+      script: error?.script || null,
     });
   }
   return data;
@@ -120,6 +125,12 @@ export function envCatalog() {
       throw error;
     });
   return catalog;
+}
+
+/** The env `id`: from the catalogue, or from the server (a script version saved since it was read). */
+export async function envInfo(id) {
+  const found = (await envCatalog()).find((e) => e.id === id);
+  return found ?? api(`/api/envs/${encodeURIComponent(id)}`);
 }
 
 /** `path` with the query `params` (undefined and null values left out). */

@@ -7,7 +7,7 @@
 // Also the home of what the ROS 2 widget shares: the session client, the policy options and the
 // compact JSON printer.
 
-import { api, ApiError, envCatalog, finishedJobs, widgetId } from './api.js';
+import { api, ApiError, envInfo, finishedJobs, widgetId } from './api.js';
 import { el, errorContent, fmt, playLabel, policyName, sleep } from './ui.js';
 import { EnvView } from './robot.js';
 import { appliedRule, appliedText, bound, dec, describeAction, goalFromState, shortAction, viewOf } from './env-layout.js';
@@ -210,10 +210,7 @@ const ROBOT_MOVES = [
 let mounted = 0;
 
 export async function mount(root) {
-  const envId = root.dataset.env;
-  const envs = await envCatalog();
-  const env = envs.find((e) => e.id === envId);
-  if (!env) throw new Error(`o ambiente “${envId}” não existe neste servidor`);
+  const env = await envInfo(root.dataset.env);
   const seed = Number.parseInt(root.dataset.seed ?? '', 10);
   const stepper = new Stepper(root, env, {
     seed: Number.isFinite(seed) && seed >= 0 ? seed : Math.floor(Math.random() * 1000),
@@ -258,7 +255,8 @@ class Stepper {
   build() {
     const env = this.env;
     const id = (name) => `${this.uid}-${name}`;
-    const figure = el('div', { class: 'st-figure' });
+    // An env with nothing to draw (a student's whole-env script) shows its numbers only.
+    const figure = el('div', { class: 'st-figure', hidden: viewOf(env) === 'none' });
     this.envView = new EnvView(figure, { env });
 
     // Manual actions.
@@ -716,7 +714,7 @@ class Stepper {
     this.obsBox.replaceChildren(
       el('p', { class: 'st-obs-head' }, 'Observação ', el('code', { text: 'obs' }), ` (${obs.length} números):`),
       ...groups,
-      where,
+      ...(where ? [where] : []),
       el('p', { class: 'st-info' }, el('code', { text: 'info' }), `: ${infoText}`),
     );
   }

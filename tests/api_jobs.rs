@@ -304,9 +304,19 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
     tokio::time::sleep(Duration::from_millis(300)).await;
     app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     let stopped = app.wait_status(id, &["stopped"]).await;
-    tokio::time::sleep(Duration::from_millis(400)).await;
-    let (_, ckpts) = app.get(&format!("/api/jobs/{id}/checkpoints")).await;
-    let last = ckpts["checkpoints"].as_array().unwrap().last().unwrap().clone();
+    // The store writer records the stop's checkpoint a moment after the status.
+    let last = {
+        let start = Instant::now();
+        loop {
+            let (_, ckpts) = app.get(&format!("/api/jobs/{id}/checkpoints")).await;
+            let last = ckpts["checkpoints"].as_array().unwrap().last().cloned();
+            match last {
+                Some(c) if c["num_timesteps"].as_u64() >= stopped["num_timesteps"].as_u64() => break c,
+                _ => assert!(start.elapsed() < Duration::from_secs(10), "no stop checkpoint: {ckpts}"),
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    };
     // The job's `num_timesteps` is its last progress record; the checkpoint taken on stopping also
     // counts the steps of the rollout it was collecting, as SB3's `num_timesteps` does.
     let (at_stop, ckpt) = (
@@ -324,9 +334,19 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
     tokio::time::sleep(Duration::from_millis(600)).await;
     app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     app.wait_status(id, &["stopped", "finished"]).await;
-    tokio::time::sleep(Duration::from_millis(400)).await;
-    let (_, m) = app.get(&format!("/api/jobs/{id}/metrics?limit=10000")).await;
-    let steps = common::progress_steps(m["progress"].as_array().unwrap());
+    // The store writer batches: the curve is complete once two reads a moment apart agree.
+    let steps = {
+        let mut seen = None;
+        loop {
+            let (_, m) = app.get(&format!("/api/jobs/{id}/metrics?limit=10000")).await;
+            let steps = common::progress_steps(m["progress"].as_array().unwrap());
+            if seen == Some(steps.len()) {
+                break steps;
+            }
+            seen = Some(steps.len());
+            tokio::time::sleep(Duration::from_millis(250)).await;
+        }
+    };
     let (before, after): (Vec<u64>, Vec<u64>) = steps.iter().partition(|&&s| s <= ckpt);
     assert_eq!(
         before,

@@ -373,6 +373,8 @@ async fn probe(
     } else {
         path.replace("{id}", &job.to_string())
     };
+    // The script `save_script` made, before the routes that read it (paths sort after it).
+    let url_path = url_path.replace("{name}", "Sonda").replace("{version}", "1");
     if url_path.contains('{') {
         return Err(format!("{path}: a parameter left to substitute"));
     }
@@ -414,6 +416,10 @@ async fn probe(
             req = req.header("content-type", "application/zip").body(zip)
         }
         "create_job" => req = req.json(&common::small(2048)),
+        "save_script" => {
+            let source = include_str!("../lessons/scripts/robo_alcanca_objetivo.py");
+            req = req.json(&json!({"name": "Sonda", "kind": "env", "source": source}))
+        }
         "evaluate_job" => req = req.json(&json!({"n_eval_episodes": 2, "n_trajectories": 1})),
         "create_experiment" => req = req.json(&json!({"widget": "06-hiperparametros-e-troubleshooting/learning-rate"})),
         _ => {}
@@ -555,6 +561,13 @@ async fn every_documented_route_exists_and_answers_as_documented() {
         "badge_issuer",
         "healthz",
         "openapi_document",
+        "script_templates",
+        "save_script",
+        "list_scripts",
+        "script_versions",
+        "script_version",
+        "check_script",
+        "export_script",
     ] {
         assert!(
             answered.iter().any(|a| a.contains(&format!("({must}) → 2"))),

@@ -169,6 +169,7 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
                 "experiment" => format!("!!{root}.dataset.experimentId"),
                 "evaluate" => format!("!!{root}.querySelector('.eval-result:not([hidden])')"),
                 "compare" => format!("!!{root}.querySelector('.cmp-result:not([hidden])')"),
+                "script-editor" => format!("!!{root}.querySelector('.se-run[data-job]')"),
                 _ => continue,
             };
             b.wait_for(

@@ -87,9 +87,9 @@ pub const ITEMS: [Item; 11] = [
         id: CUSTOM_ENV,
         title: "Criar ambiente Gym personalizado",
         lesson: "03-ambiente-gym-personalizado",
-        anchor: "a-interface-de-um-ambiente",
-        rule: "escrever o seu próprio ambiente na página: o editor de ambientes ainda vai chegar ao Reforço; até \
-               lá, só o instrutor pode marcar este item",
+        anchor: "escreva-o-seu-ambiente",
+        rule: "um ambiente inteiro seu, escrito no editor da lição 3, que passa no check_env, e um treino do PPO nele \
+               terminado cujo modelo vence o robô aleatório em 50 episódios que você nunca viu",
     },
     Item {
         id: REACH_GOAL,

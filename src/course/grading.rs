@@ -8,7 +8,9 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::checklist::{self as c, Item, ITEMS};
+use super::scripts::env_id;
 use crate::rl::ppo::{preset, Preset};
+use crate::rl::script::ScriptKind;
 use crate::store::{self, JobStatus};
 
 /// An item's status.
@@ -71,12 +73,15 @@ pub struct Evidence {
     pub overrides: Vec<store::Override>,
     /// Each experiment run's mean `rollout/ep_rew_mean` over its updates (the area under its curve).
     pub curve_means: Vec<(store::JobId, f64)>,
+    /// Every version of the student's scripts, with what `check_env` said of it.
+    pub scripts: Vec<store::ScriptVersion>,
 }
 
 /// A piece of evidence an item used, with where to see it.
 #[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct EvidenceRef {
-    /// `job`, `evaluation`, `upload`, `quiz_attempt`, `experiment`, `report` or `heldout`.
+    /// `job`, `evaluation`, `upload`, `quiz_attempt`, `experiment`, `report`, `heldout` or `script`
+    /// (a version of a student's script).
     pub kind: &'static str,
     pub id: i64,
     pub label: String,
@@ -288,6 +293,73 @@ fn cartpole_rule(ev: &Evidence) -> Outcome {
             c::CARTPOLE_SOLVED
         )),
         None => out.missing("termine um treino do CartPole-v1"),
+    }
+}
+
+/// A whole env of the student's, checked, trained and better than random on held-out episodes.
+fn custom_env_rule(ev: &Evidence) -> Outcome {
+    let whole: Vec<&store::ScriptVersion> = ev
+        .scripts
+        .iter()
+        .filter(|v| v.kind == ScriptKind::Env.as_str())
+        .collect();
+    let checked: Vec<&&store::ScriptVersion> = whole.iter().filter(|v| v.check_ok == Some(true)).collect();
+    let version_ref = |v: &store::ScriptVersion| EvidenceRef {
+        kind: "script",
+        id: v.id,
+        label: format!("{} versão {}: passou no check_env", v.name, v.version),
+        href: Some(c::item(c::CUSTOM_ENV).expect("an item").href()),
+    };
+    let mean = |h: &store::HeldoutEvaluation| h.mean_reward().unwrap_or(f64::NEG_INFINITY);
+    let random = |h: &store::HeldoutEvaluation| h.baseline_number("mean_reward").unwrap_or(f64::INFINITY);
+    // Every held-out evaluation of a model of a checked version, best margin over random first.
+    let mut evaluated: Vec<(&store::ScriptVersion, &store::HeldoutEvaluation)> = checked
+        .iter()
+        .flat_map(|v| {
+            let id = env_id(&v.name, v.version);
+            ev.heldout.iter().filter(move |h| h.env_id == id).map(move |h| (**v, h))
+        })
+        .collect();
+    evaluated.sort_by(|(_, a), (_, b)| (mean(b) - random(b)).total_cmp(&(mean(a) - random(a))));
+    let scored = |out: Outcome, v: &store::ScriptVersion, h: &store::HeldoutEvaluation| {
+        out.with([version_ref(v), heldout_ref(h)])
+            .score("heldout_mean_reward", mean(h))
+            .score("random_mean_reward", random(h))
+    };
+    match evaluated.first() {
+        Some(&(v, h)) if mean(h) > random(h) => return scored(Outcome::new(Status::Concluido), v, h),
+        Some(&(v, h)) => {
+            return scored(Outcome::new(Status::EmAndamento), v, h).missing(format!(
+                "o seu melhor modelo de {} fez média {:.2} em {} episódios novos, e o robô aleatório {:.2} nos \
+                 mesmos: treine mais passos, ou mude a recompensa para que o PPO aprenda",
+                env_id(&v.name, v.version),
+                mean(h),
+                h.n_episodes,
+                random(h)
+            ))
+        }
+        None => {}
+    }
+    let Some(last) = checked.last() else {
+        return match whole.last() {
+            None => Outcome::new(Status::NaoIniciado)
+                .missing("escreva um ambiente inteiro no editor da lição 3 (comece pelo modelo da Parte 3.1)"),
+            Some(v) => Outcome::new(Status::EmAndamento).missing(format!(
+                "nenhuma versão do seu ambiente passou no check_env ainda: clique em Verificar na versão {} de {} e \
+                 corrija o que ele apontar",
+                v.version, v.name
+            )),
+        };
+    };
+    let ids: Vec<String> = checked.iter().map(|v| env_id(&v.name, v.version)).collect();
+    let out = Outcome::new(Status::EmAndamento).with([version_ref(last)]);
+    if ids.iter().any(|id| awaiting(ev, id)) {
+        out.missing("o servidor está avaliando o seu treino em episódios novos, ao lado do robô aleatório")
+    } else {
+        out.missing(format!(
+            "treine o PPO até o fim numa versão verificada do seu ambiente (por exemplo {})",
+            env_id(&last.name, last.version)
+        ))
     }
 }
 
@@ -579,10 +651,7 @@ fn rule(item: &Item, ev: &Evidence) -> Outcome {
         c::CONCEPTS | c::CURVES | c::ROS2 => quiz_rule(item.id, ev),
         c::SB3 => sb3_rule(ev),
         c::CARTPOLE => cartpole_rule(ev),
-        c::CUSTOM_ENV => Outcome::new(Status::NaoIniciado).missing(
-            "o editor de ambientes ainda vai chegar ao Reforço; até lá, este item só pode ser marcado pelo instrutor \
-             (e o certificado espera por ele)",
-        ),
+        c::CUSTOM_ENV => custom_env_rule(ev),
         c::REACH_GOAL => reach_goal_rule(ev),
         c::EVALUATE => evaluate_rule(ev),
         c::TRAJECTORIES => trajectories_rule(ev),
@@ -739,6 +808,59 @@ mod tests {
         // More successes but as many collisions as reactive: not better.
         ev.heldout[0].result = serde_json::json!({"success_rate": 0.9, "collision_rate": 0.3});
         assert_eq!(status(&ev, c::MINI_PROJECT).0, Status::EmAndamento);
+    }
+
+    #[test]
+    fn a_custom_env_needs_a_checked_whole_env_whose_model_beats_random() {
+        let version = |id: i64, kind: &str, check_ok: Option<bool>| store::ScriptVersion {
+            id,
+            script_id: 1,
+            owner: "1".into(),
+            name: "Robo".into(),
+            version: id as u32,
+            kind: kind.into(),
+            source: String::new(),
+            created_ms: 0,
+            check_ok,
+            check_report: None,
+        };
+        let mut ev = Evidence {
+            scripts: vec![version(1, "reach_goal", Some(true))],
+            ..Default::default()
+        };
+        // A reward over the robot is not a whole env.
+        assert_eq!(status(&ev, c::CUSTOM_ENV).0, Status::NaoIniciado);
+        ev.scripts.push(version(2, "env", Some(false)));
+        let (s, missing) = status(&ev, c::CUSTOM_ENV);
+        assert_eq!(s, Status::EmAndamento);
+        assert!(missing.unwrap().contains("check_env"));
+        // A model of the unchecked version does not count.
+        ev.jobs.push(job(7, "meu/Robo-v2", JobStatus::Finished));
+        let scores = |mean: f64, random: f64| {
+            (
+                serde_json::json!({"mean_reward": mean}),
+                Some(serde_json::json!({"mean_reward": random})),
+            )
+        };
+        let (r, b) = scores(50.0, -10.0);
+        ev.heldout.push(heldout(1, Some(7), "meu/Robo-v2", r, b));
+        assert_eq!(status(&ev, c::CUSTOM_ENV).0, Status::EmAndamento);
+        ev.scripts.push(version(3, "env", Some(true)));
+        ev.jobs.push(job(8, "meu/Robo-v3", JobStatus::Finished));
+        let (s, missing) = status(&ev, c::CUSTOM_ENV);
+        assert_eq!(s, Status::EmAndamento);
+        assert!(missing.unwrap().contains("avaliando"));
+        let (r, b) = scores(-12.0, -10.0);
+        ev.heldout.push(heldout(2, Some(8), "meu/Robo-v3", r, b));
+        let (s, missing) = status(&ev, c::CUSTOM_ENV);
+        assert_eq!(s, Status::EmAndamento);
+        assert!(missing.unwrap().contains("-12.00"));
+        let (r, b) = scores(-9.5, -10.0);
+        ev.heldout[1].result = r;
+        ev.heldout[1].baseline = b;
+        let g = grade(&ev).into_iter().find(|g| g.item == c::CUSTOM_ENV).unwrap();
+        assert_eq!(g.status, Status::Concluido);
+        assert_eq!(g.scores["heldout_mean_reward"], -9.5);
     }
 
     #[test]

@@ -1,10 +1,26 @@
-//! The starting points of the script editor (lesson 03 and lesson 06's reward section): the
-//! module's 3.1 template, its 3.2 `RoboAlcancaObjetivo` (seeded through `self.np_random`), and
-//! ReachGoal-v0's observation and reward over the robot. The files live in `lessons/scripts/`.
+//! Students' scripts in the course: the env ids their versions train as (`meu/<name>-v<version>`,
+//! which the grader and the server's routes share), and the starting points of the script editor
+//! (lesson 03 and lesson 06's reward section): the module's 3.1 template, its 3.2
+//! `RoboAlcancaObjetivo` (seeded through `self.np_random`), and ReachGoal-v0's observation and
+//! reward over the robot. The files live in `lessons/scripts/`.
 
 use serde::Serialize;
 
 use crate::rl::script::ScriptKind;
+
+/// The namespace of students' env ids: each student sees only their own.
+pub const NAMESPACE: &str = "meu/";
+/// The env id of version `version` of script `name`.
+pub fn env_id(name: &str, version: u32) -> String {
+    format!("{NAMESPACE}{name}-v{version}")
+}
+
+/// `meu/<name>-v<version>` split, if `id` is a script's env id.
+pub fn parse_env_id(id: &str) -> Option<(&str, u32)> {
+    let rest = id.strip_prefix(NAMESPACE)?;
+    let (name, version) = rest.rsplit_once("-v")?;
+    Some((name, version.parse().ok().filter(|v| *v >= 1)?))
+}
 
 /// One starting point.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]

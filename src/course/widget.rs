@@ -57,6 +57,8 @@ pub enum Widget {
     Report(Report),
     /// The student's live checklist (the conclusion).
     Checklist(Checklist),
+    /// The student writes an env, or an observation and a reward, checks and trains it (Parts 3 and 6).
+    ScriptEditor(ScriptEditor),
 }
 
 impl Widget {
@@ -75,6 +77,7 @@ impl Widget {
         "upload",
         "report",
         "checklist",
+        "script-editor",
     ];
 
     /// The kind's name, as in the lesson's fence and `data-widget`.
@@ -92,6 +95,7 @@ impl Widget {
             Widget::Upload(_) => "upload",
             Widget::Report(_) => "report",
             Widget::Checklist(_) => "checklist",
+            Widget::ScriptEditor(_) => "script-editor",
         }
     }
 
@@ -128,6 +132,17 @@ impl Widget {
             Widget::Upload(_) => Placeholder::new(id, "upload", "o envio do modelo do SB3", None).render(),
             Widget::Report(_) => Placeholder::new(id, "report", "o relatório do mini-projeto", None).render(),
             Widget::Checklist(_) => Placeholder::new(id, "checklist", "o seu checklist", None).render(),
+            Widget::ScriptEditor(w) => Placeholder::new(
+                id,
+                "script-editor",
+                "o editor de código, que treina com o preset de",
+                w.preset_env,
+            )
+            .attr("templates", w.templates.join(" "))
+            .attr("compare", join(&w.compare))
+            .attr("preset", preset_name(w.preset))
+            .attr("total-timesteps", total_or_default(w.total_timesteps))
+            .render(),
         }
     }
 
@@ -142,6 +157,7 @@ impl Widget {
             Widget::Ros2(w) => vec![w.env.0],
             Widget::Experiment(w) => vec![w.env.0],
             Widget::Compare(w) => vec![w.env.0],
+            Widget::ScriptEditor(w) => vec![w.preset_env.0],
             Widget::Quiz(_) | Widget::Upload(_) | Widget::Report(_) | Widget::Checklist(_) => Vec::new(),
         }
     }
@@ -531,6 +547,73 @@ impl TryFrom<CompareToml> for Compare {
             policies: t.policies,
             n_eval_episodes: t.n_eval_episodes,
             seed: t.seed,
+        })
+    }
+}
+
+/// `script-editor`: the student's own env, or observation and reward over a course robot, in
+/// Python syntax: the editor with its starting points, Verificar (check_env), Passo a passo,
+/// Treinar, Comparar (the same training beside `compare`'s envs, same seed and hyperparameters)
+/// and Baixar como Python.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "ScriptEditorToml")]
+pub struct ScriptEditor {
+    /// Ids of [`crate::course::scripts::TEMPLATES`], the first the one a new script starts from.
+    pub templates: Vec<&'static str>,
+    /// The envs whose curves Comparar puts beside the student's (possibly none).
+    pub compare: Vec<EnvId>,
+    /// Every job of the widget trains with this preset of `preset_env` (`data-env`), sent as
+    /// hyperparameters.
+    pub preset: Preset,
+    pub preset_env: EnvId,
+    pub total_timesteps: Option<std::num::NonZeroU64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScriptEditorToml {
+    templates: Vec<String>,
+    #[serde(default)]
+    compare: Vec<String>,
+    #[serde(default = "course_preset", deserialize_with = "parse")]
+    preset: Preset,
+    #[serde(deserialize_with = "parse")]
+    preset_env: EnvId,
+    total_timesteps: Option<std::num::NonZeroU64>,
+}
+
+impl TryFrom<ScriptEditorToml> for ScriptEditor {
+    type Error = String;
+    fn try_from(t: ScriptEditorToml) -> Result<Self, String> {
+        use crate::course::scripts::TEMPLATES;
+        if t.templates.is_empty() {
+            return Err("templates precisa de ao menos um ponto de partida".into());
+        }
+        let templates = t
+            .templates
+            .iter()
+            .map(|id| {
+                TEMPLATES
+                    .iter()
+                    .find(|tpl| tpl.id == id)
+                    .map(|tpl| tpl.id)
+                    .ok_or_else(|| {
+                        let ids: Vec<&str> = TEMPLATES.iter().map(|tpl| tpl.id).collect();
+                        format!("o modelo \"{id}\" não existe; os modelos são: {}", ids.join(", "))
+                    })
+            })
+            .collect::<Result<_, _>>()?;
+        let compare = t
+            .compare
+            .iter()
+            .map(|e| e.parse().map_err(|e: env::EnvError| e.to_string()))
+            .collect::<Result<_, _>>()?;
+        Ok(ScriptEditor {
+            templates,
+            compare,
+            preset: t.preset,
+            preset_env: t.preset_env,
+            total_timesteps: t.total_timesteps,
         })
     }
 }

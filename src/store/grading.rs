@@ -343,9 +343,10 @@ impl Store {
         Ok(rows)
     }
 
-    /// The finished jobs with a model on one of `env_ids`, or in an experiment, that the grader
-    /// has not evaluated yet, oldest first.
-    pub fn jobs_awaiting_heldout(&self, env_ids: &[&str]) -> Result<Vec<super::Job>> {
+    /// The finished jobs with a model on one of `env_ids` or on an env id that starts with
+    /// `id_prefix` (students' scripts), or in an experiment, that the grader has not evaluated
+    /// yet, oldest first.
+    pub fn jobs_awaiting_heldout(&self, env_ids: &[&str], id_prefix: &str) -> Result<Vec<super::Job>> {
         let envs = serde_json::to_string(env_ids).expect("strings serialize");
         let mut stmt = self.conn.prepare(
             "SELECT j.id FROM jobs j
@@ -353,10 +354,13 @@ impl Store {
                AND EXISTS (SELECT 1 FROM files f WHERE f.job_id = j.id AND f.kind = 'model')
                AND NOT EXISTS (SELECT 1 FROM heldout_evaluations h WHERE h.job_id = j.id)
                AND (j.env_id IN (SELECT value FROM json_each(?1))
+                    OR substr(j.env_id, 1, length(?2)) = ?2
                     OR EXISTS (SELECT 1 FROM experiment_runs r WHERE r.job_id = j.id))
              ORDER BY j.id",
         )?;
-        let ids: Vec<JobId> = stmt.query_map([envs], |r| r.get(0))?.collect::<rusqlite::Result<_>>()?;
+        let ids: Vec<JobId> = stmt
+            .query_map(params![envs, id_prefix], |r| r.get(0))?
+            .collect::<rusqlite::Result<_>>()?;
         ids.into_iter().map(|id| self.get_job(id)).collect()
     }
 

@@ -113,11 +113,12 @@ impl Store {
             .optional()?)
     }
 
-    /// Every version of `owner`'s script `name`, oldest first.
-    pub fn script_versions(&self, owner: &str, name: &str) -> Result<Vec<ScriptVersion>> {
+    /// Every version of `owner`'s script `name` (of all their scripts when `None`), by name and
+    /// version.
+    pub fn script_versions(&self, owner: &str, name: Option<&str>) -> Result<Vec<ScriptVersion>> {
         let mut stmt = self.conn.prepare(&format!(
             "SELECT {VERSION_COLUMNS} FROM script_versions v JOIN scripts s ON s.id = v.script_id \
-             WHERE s.owner = ?1 AND s.name = ?2 ORDER BY v.version"
+             WHERE s.owner = ?1 AND (?2 IS NULL OR s.name = ?2) ORDER BY s.name, v.version"
         ))?;
         let rows = stmt.query_map(params![owner, name], version_row)?;
         Ok(rows.collect::<rusqlite::Result<_>>()?)
@@ -179,6 +180,14 @@ mod tests {
             (list.len(), list[0].versions, list[0].latest.check_ok),
             (1, 2, Some(true))
         );
-        assert_eq!(store.script_versions("1", "Robo").unwrap().len(), 2);
+        store.save_script("1", "Outro", "env", "c = 1").unwrap();
+        assert_eq!(store.script_versions("1", Some("Robo")).unwrap().len(), 2);
+        let all: Vec<_> = store
+            .script_versions("1", None)
+            .unwrap()
+            .iter()
+            .map(|v| (v.name.clone(), v.version))
+            .collect();
+        assert_eq!(all, [("Outro".into(), 1), ("Robo".into(), 1), ("Robo".into(), 2)]);
     }
 }

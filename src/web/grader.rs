@@ -16,6 +16,7 @@ use tokio::sync::Mutex;
 
 use crate::course::checklist::{self, CARTPOLE_EPISODES, GRADED_ENVS, HELDOUT_EPISODES, MINI_PROJECT_BASELINE};
 use crate::course::grading::{self, Evidence, ItemGrade};
+use crate::course::scripts::{parse_env_id, NAMESPACE};
 use crate::rl::baselines::baseline;
 use crate::rl::checkpoint::load_model;
 use crate::rl::env::{EnvError, MakeOptions};
@@ -25,6 +26,7 @@ use crate::store::{self, JobFilter, NewHeldout};
 use crate::web::auth::Secrets;
 use crate::web::error::ApiError;
 use crate::web::jobs_service::JobsService;
+use crate::web::scripts;
 
 pub struct Grader {
     jobs: Arc<JobsService>,
@@ -64,17 +66,33 @@ pub fn heldout_episodes(env_id: &str) -> u32 {
     }
 }
 
-/// Evaluates `policy` deterministically on `n` episodes from `seed` (episode `k` resets with
-/// `seed + k`), and on ObstacleAvoid-v0 the mini-project's baseline on the same episodes.
-/// Blocking.
-pub fn evaluate_heldout(policy: &ActorCritic, env_id: &str, seed: u64) -> Result<Heldout, EnvError> {
+/// The baseline a rule compares a model of `env_id` with: the mini-project's on ObstacleAvoid-v0,
+/// the random policy on a student's own env.
+fn rule_baseline(env_id: &str) -> Option<&'static str> {
+    if env_id == "ObstacleAvoid-v0" {
+        Some(MINI_PROJECT_BASELINE)
+    } else if parse_env_id(env_id).is_some() {
+        Some("random")
+    } else {
+        None
+    }
+}
+
+/// Evaluates `policy` deterministically on `n` episodes of `env_id` built with `options` from
+/// `seed` (episode `k` resets with `seed + k`), and the rule's baseline, if any, on the same
+/// episodes. Blocking.
+pub fn evaluate_heldout(
+    policy: &ActorCritic,
+    env_id: &str,
+    options: &MakeOptions,
+    seed: u64,
+) -> Result<Heldout, EnvError> {
     let n = heldout_episodes(env_id);
-    let options = MakeOptions::default();
     let mut agent = PolicyAgent::new(policy, true, seed);
-    let result = evaluate_policy(&mut agent, env_id, &options, n as usize, seed, 0)?;
-    let baseline = match (env_id, baseline(MINI_PROJECT_BASELINE, env_id, seed)) {
-        ("ObstacleAvoid-v0", Some(mut b)) => Some(evaluate_policy(b.as_mut(), env_id, &options, n as usize, seed, 0)?),
-        _ => None,
+    let result = evaluate_policy(&mut agent, env_id, options, n as usize, seed, 0)?;
+    let baseline = match rule_baseline(env_id).and_then(|name| baseline(name, env_id, seed)) {
+        Some(mut b) => Some(evaluate_policy(b.as_mut(), env_id, options, n as usize, seed, 0)?),
+        None => None,
     };
     let json = |r| serde_json::to_value(r).expect("an EvalResult is plain data");
     Ok(Heldout {
@@ -136,7 +154,11 @@ impl Grader {
     /// Evaluates every finished job the rules grade that has no held-out evaluation yet.
     pub async fn catch_up(&self) {
         let _one = self.pass.lock().await;
-        let jobs = match self.jobs.with_store(|s| s.jobs_awaiting_heldout(GRADED_ENVS)).await {
+        let jobs = match self
+            .jobs
+            .with_store(|s| s.jobs_awaiting_heldout(GRADED_ENVS, NAMESPACE))
+            .await
+        {
             Ok(jobs) => jobs,
             Err(error) => {
                 tracing::error!(%error, "grader: cannot list the jobs to evaluate");
@@ -153,11 +175,12 @@ impl Grader {
     async fn evaluate_job(&self, job: &store::Job) -> Result<(), ApiError> {
         let (_, _, path) = self.jobs.newest_policy(job.id).await?;
         let seed = self.heldout_seed(&job.owner, &job.env_id);
+        let options = scripts::make_options(&self.jobs, &job.owner, &job.env_id).await?;
         let env_id = job.env_id.clone();
         let _slot = self.jobs.evaluation_slot().await;
         let found = tokio::task::spawn_blocking(move || {
             let (policy, _) = load_model(&path).map_err(|e| ApiError::internal(e.to_string()))?;
-            evaluate_heldout(&policy, &env_id, seed).map_err(ApiError::from)
+            evaluate_heldout(&policy, &env_id, &options, seed).map_err(ApiError::from)
         })
         .await
         .map_err(ApiError::internal)??;
@@ -176,7 +199,7 @@ impl Grader {
         let seed = self.heldout_seed(owner, env_id);
         let env = env_id.to_string();
         let _slot = self.jobs.evaluation_slot().await;
-        let found = tokio::task::spawn_blocking(move || evaluate_heldout(&policy, &env, seed))
+        let found = tokio::task::spawn_blocking(move || evaluate_heldout(&policy, &env, &MakeOptions::default(), seed))
             .await
             .map_err(ApiError::internal)??;
         let new = found.record(owner, env_id, None, Some(upload_id));
@@ -215,6 +238,7 @@ impl Grader {
                     curve_means,
                     reports: s.list_reports(&owner)?,
                     overrides: s.overrides(&owner)?,
+                    scripts: s.script_versions(&owner, None)?,
                 })
             })
             .await

@@ -97,6 +97,7 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         routes::scripts::versions,
         routes::scripts::version,
         routes::scripts::check,
+        routes::scripts::python,
         routes::uploads::upload,
         routes::uploads::list,
         routes::instructor::sign_in,

@@ -1,32 +1,22 @@
 //! Students' scripted envs on the server: their ids (`meu/<name>-v<version>`), saving versions,
 //! resolving an env id to what builds it, and running the env checker on a version.
 
+use std::collections::HashSet;
+use std::sync::Arc;
+
 use serde::Serialize;
 
 use super::error::ApiError;
 use super::jobs_service::JobsService;
-use super::routes::envs::CheckView;
+use super::routes::envs::{CheckView, EnvInfo, ScriptRef};
+use crate::course::scripts::{env_id, parse_env_id};
 use crate::rl::env::check::check_env;
 use crate::rl::env::{self, MakeOptions};
-use crate::rl::script::{self, ScriptError, ScriptKind, ScriptSource};
-use crate::store::ScriptVersion;
+use crate::rl::script::{self, Program, ScriptError, ScriptKind, ScriptSource};
+use crate::store::{JobFilter, ScriptVersion};
 
-/// The namespace of students' env ids: each student sees only their own.
-pub const NAMESPACE: &str = "meu/";
 /// Longest script name.
 pub const MAX_NAME: usize = 40;
-
-/// The env id of version `version` of script `name`.
-pub fn env_id(name: &str, version: u32) -> String {
-    format!("{NAMESPACE}{name}-v{version}")
-}
-
-/// `meu/<name>-v<version>` split, if `id` is a script's env id.
-pub fn parse_env_id(id: &str) -> Option<(&str, u32)> {
-    let rest = id.strip_prefix(NAMESPACE)?;
-    let (name, version) = rest.rsplit_once("-v")?;
-    Some((name, version.parse().ok().filter(|v| *v >= 1)?))
-}
 
 /// A script name is an identifier: a letter, then letters, digits or `_`.
 pub fn check_name(name: &str) -> Result<(), ApiError> {
@@ -74,6 +64,74 @@ pub async fn make_options(jobs: &JobsService, owner: &str, env_id: &str) -> Resu
         // `meu/` ids are never registered: the registry's own "unknown env" error, with the list.
         None => Err(env::spec(env_id).expect_err("script ids are not registered").into()),
     }
+}
+
+/// The env a script builds, as `GET /api/envs` shows it. Blocking: compiles the script and runs
+/// its `__init__`.
+fn info_of(source: ScriptSource) -> Result<EnvInfo, env::EnvError> {
+    let (name, version) = parse_env_id(&source.env_id).ok_or_else(|| env::spec(&source.env_id).unwrap_err())?;
+    let script = ScriptRef {
+        name: name.to_string(),
+        version,
+        kind: source.kind,
+    };
+    let program = Arc::new(Program::compile(&source).map_err(env::EnvError::Script)?);
+    let steps = program.max_episode_steps();
+    let env = script::build(program)?;
+    let what = match source.kind.base_env() {
+        None => "um ambiente inteiro".to_string(),
+        Some(base) => format!("a sua observação e recompensa sobre o robô do {base}"),
+    };
+    let description = format!("O seu {name}, versão {version}: {what}, escrito no editor.");
+    Ok(EnvInfo::of(
+        source.env_id.into(),
+        description.into(),
+        env.as_ref(),
+        steps,
+        None,
+        Some(script),
+    ))
+}
+
+/// `owner`'s script envs for their env list: the newest version of each script, and every version
+/// they trained on, that builds (the others' checks say why not); by name and version.
+pub async fn env_infos(jobs: &JobsService, owner: &str) -> Result<Vec<EnvInfo>, ApiError> {
+    let o = owner.to_string();
+    let (versions, trained) = jobs
+        .with_store(move |s| {
+            let trained: HashSet<String> = s
+                .list_jobs(&JobFilter::owner(&o))?
+                .into_iter()
+                .map(|j| j.env_id)
+                .collect();
+            Ok((s.script_versions(&o, None)?, trained))
+        })
+        .await?;
+    let listed: Vec<ScriptSource> = versions
+        .iter()
+        .enumerate()
+        .filter(|(i, v)| {
+            let newest = versions.get(i + 1).is_none_or(|next| next.name != v.name);
+            newest || trained.contains(&env_id(&v.name, v.version))
+        })
+        .filter_map(|(_, v)| source_of(v).ok())
+        .collect();
+    tokio::task::spawn_blocking(move || listed.into_iter().filter_map(|s| info_of(s).ok()).collect())
+        .await
+        .map_err(ApiError::internal)
+}
+
+/// `owner`'s script env `id`, as `GET /api/envs/{id}` shows it: `unknown_env` (404) when it is
+/// not theirs, `script_error` (422) when it does not build.
+pub async fn env_info(jobs: &JobsService, owner: &str, id: &str) -> Result<EnvInfo, ApiError> {
+    let source = make_options(jobs, owner, id)
+        .await?
+        .script
+        .ok_or_else(|| ApiError::internal("a script env id resolved to no script"))?;
+    tokio::task::spawn_blocking(move || info_of(source))
+        .await
+        .map_err(ApiError::internal)?
+        .map_err(ApiError::from)
 }
 
 /// `check_env` on a script version: the report, or the error that kept the env from being built.

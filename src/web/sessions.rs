@@ -27,13 +27,15 @@ pub const MAX_SESSIONS: usize = 1024;
 pub const IDLE: Duration = Duration::from_secs(30 * 60);
 
 /// What picks the next action.
-pub enum Actor<'a> {
+/// Owned, so that a step can run on a blocking thread (a student's script may take its whole
+/// call budget).
+pub enum Actor {
     /// The student's own action, as JSON: an integer for `Discrete`, an array for `Box`.
-    Manual(&'a Value),
+    Manual(Value),
     /// `random` or a baseline controller that fits the env.
-    Baseline(&'a str),
+    Baseline(String),
     /// A trained policy (deterministic, as `evaluate_policy` plays it).
-    Policy(&'a ActorCritic),
+    Policy(Arc<ActorCritic>),
 }
 
 /// Why a session request cannot be served; the web layer maps each to its status and code.
@@ -113,7 +115,7 @@ impl Session {
         Ok(())
     }
 
-    fn step(&mut self, actor: Actor<'_>) -> Result<(), SessionError> {
+    fn step(&mut self, actor: &Actor) -> Result<(), SessionError> {
         if matches!(self.last, Some((_, _, true, _) | (_, _, _, true))) {
             return Err(SessionError::EpisodeOver);
         }
@@ -123,7 +125,7 @@ impl Session {
             Actor::Baseline(name) => {
                 let env_id = self.env.id().to_string();
                 let seed = self.seed;
-                let agent = match self.agents.entry(name.to_string()) {
+                let agent = match self.agents.entry(name.clone()) {
                     Entry::Occupied(e) => e.into_mut(),
                     Entry::Vacant(e) => e.insert(
                         baseline(name, &env_id, seed)
@@ -284,7 +286,7 @@ impl Sessions {
     }
 
     /// One step of `owner`'s session `id`, the action chosen by `actor`.
-    pub fn step(&self, id: u64, owner: &str, actor: Actor<'_>) -> Result<SessionView, SessionError> {
+    pub fn step(&self, id: u64, owner: &str, actor: &Actor) -> Result<SessionView, SessionError> {
         self.with(id, owner, |s| s.step(actor))
     }
 
@@ -383,16 +385,16 @@ mod tests {
         let mut total = 0.0;
         let mut last = v;
         while !last.terminated {
-            last = sessions.step(last.id, "ana", Actor::Manual(&Value::from(1))).unwrap();
+            last = sessions.step(last.id, "ana", &Actor::Manual(Value::from(1))).unwrap();
             total += last.reward.unwrap();
         }
         assert_eq!(last.ep_return, total);
         assert!(matches!(
-            sessions.step(last.id, "ana", Actor::Manual(&Value::from(1))),
+            sessions.step(last.id, "ana", &Actor::Manual(Value::from(1))),
             Err(SessionError::EpisodeOver)
         ));
         assert!(matches!(
-            sessions.step(last.id, "ana", Actor::Manual(&Value::from(2))),
+            sessions.step(last.id, "ana", &Actor::Manual(Value::from(2))),
             Err(SessionError::EpisodeOver)
         ));
         let again = sessions.reset(last.id, "ana", Some(5)).unwrap();
@@ -404,7 +406,7 @@ mod tests {
                 .observation
         );
         assert!(matches!(
-            sessions.step(again.id, "ana", Actor::Manual(&Value::from(2))),
+            sessions.step(again.id, "ana", &Actor::Manual(Value::from(2))),
             Err(SessionError::InvalidAction(_))
         ));
     }
@@ -416,7 +418,9 @@ mod tests {
             .create("ana", "ObstacleAvoid-v0", &MakeOptions::default(), 1, true)
             .unwrap();
         assert!(v.ros2.as_ref().unwrap().cmd_vel.is_none());
-        let v = sessions.step(v.id, "ana", Actor::Baseline("potential")).unwrap();
+        let v = sessions
+            .step(v.id, "ana", &Actor::Baseline("potential".into()))
+            .unwrap();
         let ros = v.ros2.unwrap();
         let a = v.action.unwrap();
         assert_eq!(
@@ -424,7 +428,7 @@ mod tests {
             a[0].as_f64().unwrap().clamp(-1.0, 1.0) * 0.5
         );
         assert!(matches!(
-            sessions.step(v.id, "ana", Actor::Baseline("reactive-ish")),
+            sessions.step(v.id, "ana", &Actor::Baseline("reactive-ish".into())),
             Err(SessionError::UnknownPolicy(..))
         ));
     }

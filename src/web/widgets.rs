@@ -8,7 +8,7 @@ use crate::web::error::ApiError;
 /// What a request records under a widget.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WidgetUse {
-    /// A training job: a playground's, or a stepper's quick training.
+    /// A training job: a playground's, a stepper's quick training, or the script editor's.
     Job,
     /// An experiment's record and jobs.
     Experiment,
@@ -22,8 +22,10 @@ impl WidgetUse {
     fn fits(self, widget: &Widget) -> bool {
         matches!(
             (self, widget),
-            (WidgetUse::Job, Widget::Playground(_) | Widget::Stepper(_))
-                | (WidgetUse::Experiment, Widget::Experiment(_))
+            (
+                WidgetUse::Job,
+                Widget::Playground(_) | Widget::Stepper(_) | Widget::ScriptEditor(_)
+            ) | (WidgetUse::Experiment, Widget::Experiment(_))
                 | (WidgetUse::Evaluation, Widget::Evaluate(_))
                 | (WidgetUse::Comparison, Widget::Compare(_))
         )
@@ -31,7 +33,7 @@ impl WidgetUse {
 
     fn kinds(self) -> &'static str {
         match self {
-            WidgetUse::Job => "playground ou stepper",
+            WidgetUse::Job => "playground, stepper ou script-editor",
             WidgetUse::Experiment => "experiment",
             WidgetUse::Evaluation => "evaluate",
             WidgetUse::Comparison => "compare",

@@ -123,6 +123,20 @@ impl Browser {
         path
     }
 
+    /// Saves a screenshot of the element `css` alone as `target/browser-artifacts/<name>.png`.
+    pub async fn screenshot_of(&self, css: &str, name: &str) -> PathBuf {
+        let element = self.client.find(Locator::Css(css)).await.unwrap();
+        self.eval(&format!(
+            "(document.querySelector({}).scrollIntoView({{block: 'start'}}), true)",
+            serde_json::to_string(css).unwrap()
+        ))
+        .await;
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        let path = artifacts_dir().join(format!("{name}.png"));
+        std::fs::write(&path, element.screenshot().await.unwrap()).unwrap();
+        path
+    }
+
     /// Saves the whole page one window at a time, top to bottom, as `<name>-01.png`, `<name>-02.png`…
     /// (a long lesson does not fit one image a person can read).
     pub async fn screenshot_scrolled(&self, name: &str) -> Vec<PathBuf> {

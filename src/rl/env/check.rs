@@ -769,6 +769,17 @@ fn check_rollout(c: &mut Checker, env: &mut dyn Env, space: &Space, actions: &[O
         let action = action.as_action();
         let t = match step_into(env, action, &mut buf) {
             Outcome::Done(t) => t,
+            Outcome::Failed(EnvError::Script(e)) => {
+                c.error(
+                    CODE,
+                    format!(
+                        "{when}, o seu código falhou no step({}): {}. {skipped}",
+                        action_text(action),
+                        e.without_snippet().trim_end_matches('.')
+                    ),
+                );
+                return false;
+            }
             Outcome::Failed(e) => {
                 c.error(
                     CODE,
@@ -1135,8 +1146,9 @@ fn try_invalid(
 }
 
 const REFUSE_HOW: &str = "Como corrigir: no começo do step, recuse o que não pertence ao espaço \
-    — if !self.action_space.contains(action) { return Err(EnvError::InvalidAction { .. }); } — \
-    ou use um match cujo último braço, _ => ..., devolve esse erro.";
+    — em Rust, if !self.action_space.contains(action) { return Err(EnvError::InvalidAction { .. }); } \
+    ou um match cujo último braço, _ => ..., devolve esse erro; num script do editor, \
+    if action not in range(n): fail(\"ação inválida\").";
 
 fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, valid: &OwnedAction) {
     match space {
@@ -1209,10 +1221,11 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
                          chamar step, mas quem usar o ambiente diretamente (um script seu, outro \
                          algoritmo, um controlador manual) passa valores fora dos limites sem \
                          aviso, e a física pode fazer coisas impossíveis (o ambiente não se \
-                         comportou como se tivesse recortado a ação). Recomendado: devolver \
-                         Err(EnvError::InvalidAction {{ .. }}) para ações fora do espaço, ou, se \
-                         você prefere tolerá-las, recortar de propósito com clamp dentro do step \
-                         e documentar isso.",
+                         comportou como se tivesse recortado a ação). Recomendado: recusar ações \
+                         fora do espaço (em Rust, Err(EnvError::InvalidAction {{ .. }}); num \
+                         script do editor, fail(\"ação fora do espaço\")) ou, se você prefere \
+                         tolerá-las, recortar de propósito dentro do step (clamp; num script, \
+                         action = np.clip(action, -1, 1)) e documentar isso.",
                         num(v),
                         num(low[i]),
                         num(high[i])
@@ -1255,8 +1268,8 @@ fn check_invalid_actions(c: &mut Checker, env: &mut dyn Env, space: &Space, vali
                 "A ação tinha a[0] = NaN. Por que importa: NaN não está em intervalo nenhum, e o \
                  recorte (clip) que o SB3 faz não o conserta; se a rede do agente divergir, o NaN \
                  entra no estado do ambiente e tudo vira NaN sem aviso. Recomendado: recusar \
-                 ações não finitas com Err(EnvError::InvalidAction { .. }) (contains() já recusa \
-                 NaN).",
+                 ações não finitas (em Rust, Err(EnvError::InvalidAction { .. }), e contains() já \
+                 recusa NaN; num script do editor, if a != a: fail(\"ação NaN\")).",
             );
         }
     }

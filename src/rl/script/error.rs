@@ -81,11 +81,16 @@ impl ScriptError {
     }
 
     /// The whole message: location, what happened, the quoted line.
-    pub fn text(&self) -> String {
-        let mut out = match self.location {
+    /// Where and what, on one line: `linha 3, coluna 5: …`.
+    pub fn without_snippet(&self) -> String {
+        match self.location {
             Some(l) => format!("linha {}, coluna {}: {}", l.line, l.column, self.message),
             None => self.message.clone(),
-        };
+        }
+    }
+
+    pub fn text(&self) -> String {
+        let mut out = self.without_snippet();
         if let Some(s) = &self.snippet {
             out.push('\n');
             out.push_str(s);

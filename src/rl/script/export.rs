@@ -32,6 +32,8 @@
 
 use std::collections::BTreeSet;
 
+use super::{Program, ScriptError, ScriptKind, ScriptSource};
+
 /// Steps of the PPO training the exported file's `__main__` block runs (one rollout of SB3's
 /// default `n_steps`).
 pub const PPO_STEPS: u32 = 2048;
@@ -52,6 +54,22 @@ pub fn to_gymnasium(class_name: &str, env_id: &str, source: &str, max_episode_st
     script.emit(&mut out, class_name);
     epilogue(&mut out, class_name, &gym_id, max_episode_steps);
     out
+}
+
+/// The exported file of `script`, which must be a whole env that compiles (its
+/// `max_episode_steps` is the one registered), and the file's name (`<class name>.py`).
+pub fn export(script: &ScriptSource) -> Result<(String, String), ScriptError> {
+    if script.kind != ScriptKind::Env {
+        return Err(ScriptError::new(
+            "not_exportable",
+            "só um ambiente inteiro (com reset e step) vira um arquivo do Gymnasium; uma observação e uma recompensa \
+             sobre o robô do curso dependem do ReachGoal ou do ObstacleAvoid do Reforço",
+        ));
+    }
+    let program = Program::compile(script)?;
+    let class = class_name_for(&script.env_id);
+    let file = to_gymnasium(&class, &script.env_id, &script.source, program.max_episode_steps());
+    Ok((file, format!("{class}.py")))
 }
 
 /// The id a script's env is registered with in the exported file: `env_id` without its

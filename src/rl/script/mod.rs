@@ -159,7 +159,11 @@ impl Default for Limits {
 
 /// Compiles `source` and builds one env from it, inside its `TimeLimit`.
 pub fn make_env(source: &ScriptSource) -> Result<Box<dyn Env>, EnvError> {
-    let program = Arc::new(Program::compile(source).map_err(EnvError::Script)?);
+    build(Arc::new(Program::compile(source).map_err(EnvError::Script)?))
+}
+
+/// One env of a compiled script, inside its `TimeLimit` of `program.max_episode_steps()`.
+pub fn build(program: Arc<Program>) -> Result<Box<dyn Env>, EnvError> {
     let steps = program.max_episode_steps();
     let env: Box<dyn Env> = match program.kind() {
         ScriptKind::Env => Box::new(ScriptEnv::new(program.clone(), Limits::default()).map_err(EnvError::Script)?),

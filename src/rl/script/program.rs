@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use starlark::environment::{Globals, Module};
 use starlark::eval::Evaluator;
-use starlark::syntax::ast::{AstStmt, StmtP};
+use starlark::syntax::ast::{AstExpr, AstStmt, ExprP, StmtP};
 use starlark::syntax::{AstModule, Dialect};
 use starlark::values::structs::AllocStruct;
 use starlark::values::{OwnedFrozenValue, Value};
@@ -247,8 +247,13 @@ impl Program {
 
     /// An error about `function`'s result, pointed at its `return`.
     pub fn result_error(&self, function: &str, message: impl Into<String>) -> ScriptError {
-        ScriptError::new("result", format!("{function}(): {}", message.into()))
-            .at(&self.source.source, self.return_location(function))
+        let mut message = format!("{function}(): {}", message.into());
+        // With several returns the def is blamed, and the student told which lines to look at.
+        if let Some(d) = self.defs.get(function).filter(|d| d.returns.len() > 1) {
+            let lines: Vec<String> = d.returns.iter().map(|l| l.line.to_string()).collect();
+            message.push_str(&format!(" (veja os return das linhas {})", lines.join(", ")));
+        }
+        ScriptError::new("result", message).at(&self.source.source, self.return_location(function))
     }
 
     /// Writes the observation `function` returned into `out`: numbers, as many as the space has,
@@ -431,7 +436,10 @@ impl Program {
                 )
             }
             _ if detail.contains("isso criaria") => ("sequence", format!("em {function}: {}", first_line(&detail))),
-            _ => (default_code, format!("erro em {function}: {}", first_line(&detail))),
+            _ => (
+                default_code,
+                format!("erro em {function}: {}", in_portuguese(first_line(&detail))),
+            ),
         };
         ScriptError::new(code, message).at(source, location).with_detail(detail)
     }
@@ -439,6 +447,31 @@ impl Program {
 
 fn first_line(s: &str) -> &str {
     s.lines().next().unwrap_or(s)
+}
+
+/// Starlark's commonest messages, in the student's words; any other stays as Starlark wrote it.
+fn in_portuguese(message: &str) -> String {
+    // Starlark quotes names between backticks: `a`, `b`, ...
+    let quoted: Vec<&str> = message.split('`').skip(1).step_by(2).collect();
+    let guess = |i: usize| {
+        quoted
+            .get(i)
+            .map(|g| format!(" Você quis dizer `{g}`?"))
+            .unwrap_or_default()
+    };
+    if message.starts_with("Object of type") && message.contains("has no attribute") && quoted.len() >= 2 {
+        let what = if quoted[0] == "struct" { "o estado" } else { quoted[0] };
+        format!("{what} não tem o atributo `{}`.{}", quoted[1], guess(2))
+    } else if message.starts_with("Variable") && message.contains("not found") && !quoted.is_empty() {
+        format!("o nome `{}` não foi definido.{}", quoted[0], guess(1))
+    } else if message.starts_with("Operation") && message.contains("not supported for types") && quoted.len() >= 3 {
+        format!(
+            "a operação `{}` não vale entre {} e {}.",
+            quoted[0], quoted[1], quoted[2]
+        )
+    } else {
+        message.to_string()
+    }
 }
 
 fn missing_message(kind: ScriptKind, name: &str) -> String {
@@ -464,7 +497,7 @@ fn set_limits(eval: &mut Evaluator, limits: &Limits, deadline: Instant) {
     eval.set_check_cancelled(Box::new(move || Instant::now() >= deadline));
 }
 
-/// The top-level `def`s and where their `return`s are.
+/// The top-level `def`s, where their `return`s are and where they first loop.
 fn collect_defs(ast: &AstModule) -> HashMap<String, Def> {
     let loc = |span| {
         let p = ast.file_span(span).resolve_span().begin;
@@ -473,7 +506,24 @@ fn collect_defs(ast: &AstModule) -> HashMap<String, Def> {
             column: p.column as u32 + 1,
         }
     };
+    fn has_comprehension(e: &AstExpr) -> bool {
+        let mut found = matches!(e.node, ExprP::ListComprehension(..) | ExprP::DictComprehension(..));
+        e.visit_expr(|inner| found |= has_comprehension(inner));
+        found
+    }
     fn walk(stmt: &AstStmt, returns: &mut Vec<starlark::codemap::Span>, loops: &mut Vec<starlark::codemap::Span>) {
+        // A comprehension loops too: a simple statement that holds one is where ticks run out.
+        let compound = matches!(
+            stmt.node,
+            StmtP::If(..) | StmtP::IfElse(..) | StmtP::For(_) | StmtP::Def(_) | StmtP::Statements(_)
+        );
+        if !compound {
+            let mut found = false;
+            stmt.visit_expr(|e| found |= has_comprehension(e));
+            if found {
+                loops.push(stmt.span);
+            }
+        }
         match &stmt.node {
             StmtP::Return(_) => returns.push(stmt.span),
             StmtP::Def(_) => {}

@@ -1,6 +1,9 @@
 //! `GET /api/envs` and `GET /api/envs/{id}`: what the playground's env picker and hyperparameter
 //! form need — each env's description, spaces and presets, and every hyperparameter's range and
-//! help text. It never changes while the server runs, so it is computed once at start-up.
+//! help text. The built-in envs never change while the server runs, so they are computed once at
+//! start-up; a student's script envs are built when asked for.
+
+use std::borrow::Cow;
 
 use axum::extract::State;
 use axum::response::{IntoResponse, Response};
@@ -8,14 +11,18 @@ use axum::routing::get;
 use axum::Router;
 use serde::Serialize;
 
+use crate::course::scripts::parse_env_id;
 use crate::rl::baselines::baselines_for;
 use crate::rl::env::check::{check_env, CheckReport, Finding};
-use crate::rl::env::{self, EnvError, EnvLayout, MakeOptions};
+use crate::rl::env::{self, Env, EnvError, EnvLayout, MakeOptions};
 use crate::rl::ppo::config::{quick_timesteps, ParamHelp, PARAMS};
 use crate::rl::ppo::{preset, PpoConfig, Preset};
+use crate::rl::script::ScriptKind;
 use crate::rl::space::Space;
+use crate::web::auth::MaybeStudent;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path};
+use crate::web::scripts;
 use crate::web::state::AppState;
 
 /// The routes of this module, to be nested under `/api`.
@@ -29,10 +36,14 @@ pub fn routes() -> Router<AppState> {
 /// One env as the API shows it.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct EnvInfo {
-    #[schema(example = "CartPole-v1")]
-    pub id: &'static str,
+    #[schema(value_type = String, example = "CartPole-v1")]
+    pub id: Cow<'static, str>,
     /// One paragraph, in Portuguese.
-    pub description: &'static str,
+    #[schema(value_type = String)]
+    pub description: Cow<'static, str>,
+    /// The script a student's env runs (`meu/<name>-v<version>`); absent for the built-in envs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub script: Option<ScriptRef>,
     /// Gymnasium's `TimeLimit`: an episode is truncated after this many steps.
     pub max_episode_steps: u32,
     /// The mean return at which the env counts as solved (Gymnasium's), where there is one.
@@ -60,6 +71,44 @@ pub struct EnvInfo {
     pub hyperparameters: &'static [ParamHelp],
 }
 
+/// Which version of which of the student's scripts an env runs.
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
+pub struct ScriptRef {
+    pub name: String,
+    pub version: u32,
+    pub kind: ScriptKind,
+}
+
+impl EnvInfo {
+    /// What the API says of `env` (built), registered as `id` with `TimeLimit` `max_episode_steps`.
+    pub fn of(
+        id: Cow<'static, str>,
+        description: Cow<'static, str>,
+        env: &dyn Env,
+        max_episode_steps: u32,
+        reward_threshold: Option<f64>,
+        script: Option<ScriptRef>,
+    ) -> EnvInfo {
+        EnvInfo {
+            presets: Presets {
+                course: preset(Preset::Course, &id),
+                tuned: preset(Preset::Tuned, &id),
+            },
+            quick_timesteps: quick_timesteps(&id),
+            baselines: baselines_for(&id),
+            id,
+            description,
+            script,
+            max_episode_steps,
+            reward_threshold,
+            observation_space: env.observation_space().clone(),
+            action_space: env.action_space().clone(),
+            layout: env.layout(),
+            hyperparameters: PARAMS,
+        }
+    }
+}
+
 /// The hyperparameters of each preset for one env, named as in SB3: `learning_rate` and `clip_range` are a
 /// number or `{"linear": v}`; `clip_range_vf` and `target_kl` may be `null`.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
@@ -75,8 +124,8 @@ pub struct Presets {
 
 /// `GET /api/envs`'s body.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
-pub struct EnvList<'a> {
-    pub envs: &'a [EnvInfo],
+pub struct EnvList {
+    pub envs: Vec<EnvInfo>,
 }
 
 /// Every registered env with its spaces and presets, in the registry's order.
@@ -124,22 +173,14 @@ impl EnvCatalog {
             .iter()
             .map(|spec| {
                 let mut e = env::make(spec.id, &MakeOptions::default())?;
-                let info = EnvInfo {
-                    id: spec.id,
-                    description: spec.description,
-                    max_episode_steps: spec.max_episode_steps,
-                    reward_threshold: spec.reward_threshold,
-                    observation_space: e.observation_space().clone(),
-                    action_space: e.action_space().clone(),
-                    presets: Presets {
-                        course: preset(Preset::Course, spec.id),
-                        tuned: preset(Preset::Tuned, spec.id),
-                    },
-                    quick_timesteps: quick_timesteps(spec.id),
-                    layout: e.layout(),
-                    baselines: baselines_for(spec.id),
-                    hyperparameters: PARAMS,
-                };
+                let info = EnvInfo::of(
+                    spec.id.into(),
+                    spec.description.into(),
+                    e.as_ref(),
+                    spec.max_episode_steps,
+                    spec.reward_threshold,
+                    None,
+                );
                 Ok((info, CheckView::from(check_env(e.as_mut()))))
             })
             .collect::<Result<Vec<_>, EnvError>>()?
@@ -166,7 +207,7 @@ impl EnvCatalog {
             None => Err(env::spec(id).err().unwrap_or_else(|| {
                 EnvError::UnknownEnv(
                     id.to_string(),
-                    self.envs.iter().map(|e| e.id).collect::<Vec<_>>().join(", "),
+                    self.envs.iter().map(|e| e.id.as_ref()).collect::<Vec<_>>().join(", "),
                 )
             })),
         }
@@ -175,7 +216,9 @@ impl EnvCatalog {
 
 /// List the envs
 ///
-/// Every registered env with its spaces, presets and hyperparameter ranges, in the registry's order.
+/// Every registered env with its spaces, presets and hyperparameter ranges, in the registry's order;
+/// for a signed-in student, then their own script envs (`script` says which version): the newest
+/// version of each script that builds, and every version they trained on.
 #[utoipa::path(
     get,
     path = "/api/envs",
@@ -183,8 +226,12 @@ impl EnvCatalog {
     operation_id = "list_envs",
     responses((status = 200, description = "The env catalogue.", body = EnvList)),
 )]
-async fn list(State(state): State<AppState>) -> Response {
-    Json(EnvList { envs: state.envs.all() }).into_response()
+async fn list(State(state): State<AppState>, student: MaybeStudent) -> Result<Response, ApiError> {
+    let mut envs = state.envs.all().to_vec();
+    if let MaybeStudent(Some(student)) = student {
+        envs.extend(scripts::env_infos(&state.jobs, &student.owner).await?);
+    }
+    Ok(Json(EnvList { envs }).into_response())
 }
 
 /// Read one env
@@ -200,8 +247,17 @@ async fn list(State(state): State<AppState>) -> Response {
             body = ErrorBody),
     )
 )]
-async fn show(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
-    Ok(Json(state.envs.get(&id)?).into_response())
+async fn show(
+    State(state): State<AppState>,
+    student: MaybeStudent,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    match (parse_env_id(&id), student) {
+        (Some(_), MaybeStudent(Some(student))) => {
+            Ok(Json(scripts::env_info(&state.jobs, &student.owner, &id).await?).into_response())
+        }
+        _ => Ok(Json(state.envs.get(&id)?).into_response()),
+    }
 }
 
 /// Check an env

@@ -386,7 +386,7 @@ async fn compare(
     student: Student,
     Json(mut request): Json<CompareRequest>,
 ) -> Result<Response, ApiError> {
-    let env_id = state.envs.get(&env_id)?.id;
+    let env_id = state.envs.get(&env_id)?.id.to_string();
     request.widget = request
         .widget
         .take()
@@ -409,12 +409,12 @@ async fn compare(
     let mut files = Vec::new();
     for p in &request.policies {
         match p {
-            PolicyRef::Named(name) if baseline(name, env_id, 0).is_none() => {
+            PolicyRef::Named(name) if baseline(name, &env_id, 0).is_none() => {
                 return Err(ApiError::unprocessable(
                     "unknown_policy",
                     format!(
                         "a política \"{name}\" não existe para {env_id}; use {{\"job\": id}} ou uma de: {}",
-                        baselines_for(env_id).join(", ")
+                        baselines_for(&env_id).join(", ")
                     ),
                 )
                 .with_field("policies"))
@@ -435,7 +435,9 @@ async fn compare(
         }
     }
     let _slot = state.jobs.evaluation_slot().await;
+    let env = env_id.clone();
     let lines = tokio::task::spawn_blocking(move || {
+        let env_id = env;
         let policies = files
             .into_iter()
             .map(|(name, path)| {
@@ -448,17 +450,17 @@ async fn compare(
             .map(|(name, policy)| {
                 let agent: Box<dyn Agent + '_> = match policy {
                     Some(p) => Box::new(PolicyAgent::new(p, true, eval.seed)),
-                    None => baseline(name, env_id, eval.seed).expect("checked above"),
+                    None => baseline(name, &env_id, eval.seed).expect("checked above"),
                 };
                 (name.clone(), agent)
             })
             .collect();
-        compare_policies(env_id, agents, &eval, DT).map_err(ApiError::from)
+        compare_policies(&env_id, agents, &eval, DT).map_err(ApiError::from)
     })
     .await
     .map_err(ApiError::internal)??;
     let comparison = Comparison {
-        env: env_id.to_string(),
+        env: env_id.clone(),
         n_eval_episodes: request.n_eval_episodes,
         seed: request.seed,
         policies: lines,
@@ -466,7 +468,7 @@ async fn compare(
     let new = NewComparison {
         owner: student.owner,
         widget: request.widget.clone(),
-        env_id: env_id.to_string(),
+        env_id,
         request: serde_json::to_value(&request).expect("a request is plain data"),
         result: serde_json::to_value(&comparison).expect("a comparison is plain data"),
     };

@@ -30,7 +30,7 @@ pub fn routes() -> Router<AppState> {
 pub struct Activity {
     /// The widget's id (`<lesson slug>/<key>`); the page's `[data-widget-id]`.
     pub widget: String,
-    /// `playground`, `experiment`, `evaluate` or `compare`.
+    /// `playground`, `script-editor`, `experiment`, `evaluate` or `compare`.
     pub kind: &'static str,
     /// What counts: in Portuguese, for the index.
     pub asks: &'static str,
@@ -42,7 +42,7 @@ impl Activity {
     /// The activity of `widget`, if its kind records work.
     fn of(widget: &LessonWidget, evidence: &WidgetEvidence) -> Option<Activity> {
         let (asks, found) = match &widget.widget {
-            Widget::Playground(_) => ("um treino concluído", &evidence.finished_jobs),
+            Widget::Playground(_) | Widget::ScriptEditor(_) => ("um treino concluído", &evidence.finished_jobs),
             Widget::Experiment(_) => (
                 "um experimento com todos os treinos concluídos",
                 &evidence.finished_experiments,

@@ -1,15 +1,16 @@
-//! Students' scripted envs: the editor's starting points, saving versions, reading them back and
-//! `check_env` on a version. A version's env id (`meu/<name>-v<version>`) trains, steps and is
+//! Students' scripted envs: the editor's starting points, saving versions, reading them back,
+//! `check_env` on a version and its export as a Gymnasium file. A version's env id (`meu/<name>-v<version>`) trains, steps and is
 //! evaluated like any env id, for its owner only.
 
 use axum::extract::State;
-use axum::http::StatusCode;
+use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
 use serde::{Deserialize, Serialize};
 
-use crate::course::scripts::{Template, TEMPLATES};
+use crate::course::scripts::{env_id, Template, TEMPLATES};
+use crate::rl::script::export::export;
 use crate::rl::script::{ScriptKind, MAX_SOURCE_BYTES};
 use crate::store::ScriptVersion;
 use crate::web::auth::Student;
@@ -25,6 +26,7 @@ pub fn routes() -> Router<AppState> {
         .route("/scripts/{name}", get(versions))
         .route("/scripts/{name}/versions/{version}", get(version))
         .route("/scripts/{name}/versions/{version}/check", post(check))
+        .route("/scripts/{name}/versions/{version}/python", get(python))
 }
 
 /// One version of a script, as the API shows it.
@@ -45,7 +47,7 @@ impl ScriptVersionView {
     fn of(v: ScriptVersion) -> Result<Self, ApiError> {
         let kind = scripts::source_of(&v)?.kind;
         Ok(Self {
-            env_id: scripts::env_id(&v.name, v.version),
+            env_id: env_id(&v.name, v.version),
             name: v.name,
             version: v.version,
             kind,
@@ -148,7 +150,10 @@ async fn versions(
     Path(name): Path<String>,
 ) -> Result<axum::Json<Vec<ScriptVersionView>>, ApiError> {
     let (owner, n) = (student.owner.clone(), name.clone());
-    let rows = state.jobs.with_store(move |s| s.script_versions(&owner, &n)).await?;
+    let rows = state
+        .jobs
+        .with_store(move |s| s.script_versions(&owner, Some(&n)))
+        .await?;
     if rows.is_empty() {
         return Err(ApiError::new(
             StatusCode::NOT_FOUND,
@@ -205,4 +210,41 @@ async fn check(
         .with_store(move |s| s.set_script_check(id, ok, &json))
         .await?;
     Ok(axum::Json(report))
+}
+
+/// Download a version as a Gymnasium env file
+///
+/// "Baixar como Python": a whole-env version as a Python file with a `gym.Env` class seeded through
+/// `self.np_random`, registered under the version's id without `meu/`, whose `__main__` runs
+/// Gymnasium's and SB3's `check_env` and a short PPO training. Only whole envs export: a reward over
+/// the course's robot needs the robot.
+#[utoipa::path(get, path = "/api/scripts/{name}/versions/{version}/python", tag = "scripts", operation_id = "export_script",
+    security(("session" = []), ("bearer" = [])),
+    params(("name" = String, Path), ("version" = u32, Path)),
+    responses((status = 200, description = "The file, as an attachment.", content_type = "text/x-python", body = String),
+        (status = 401, body = ErrorBody), (status = 404, description = "`script_not_found`.", body = ErrorBody),
+        (status = 422, description = "`script_error`: not a whole env (`not_exportable`) or it does not compile.",
+            body = ErrorBody)))]
+async fn python(
+    State(state): State<AppState>,
+    student: Student,
+    Path((name, version)): Path<(String, u32)>,
+) -> Result<Response, ApiError> {
+    let v = find(&state, &student.owner, &name, version).await?;
+    let source = scripts::source_of(&v)?;
+    // Compiling runs the script's top level, within its budget: off tokio's workers.
+    let (file, file_name) = tokio::task::spawn_blocking(move || export(&source))
+        .await
+        .map_err(ApiError::internal)??;
+    Ok((
+        [
+            (header::CONTENT_TYPE, "text/x-python; charset=utf-8".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{file_name}\""),
+            ),
+        ],
+        file,
+    )
+        .into_response())
 }

@@ -79,9 +79,8 @@ async fn create(
     // A built-in env by its catalog id; a student's script by its `meu/` id, for its owner only.
     let options = crate::web::scripts::make_options(&state.jobs, &owner, &env_id).await?;
     let request = body.map(|Json(b)| b).unwrap_or_default();
-    let view = state
-        .sessions
-        .create(&owner, &env_id, &options, request.seed, request.ros2)?;
+    let sessions = state.sessions.clone();
+    let view = blocking(move || sessions.create(&owner, &env_id, &options, request.seed, request.ros2)).await?;
     Ok((StatusCode::CREATED, axum::Json(view)).into_response())
 }
 
@@ -121,18 +120,16 @@ async fn step(
     Path(id): Path<u64>,
     Json(request): Json<StepSession>,
 ) -> Result<Response, ApiError> {
-    let owner = student.owner.as_str();
-    let view = match (&request.action, request.policy.as_deref()) {
-        (Some(action), None) => state.sessions.step(id, owner, Actor::Manual(action))?,
+    let actor = match (request.action, request.policy.as_deref()) {
+        (Some(action), None) => Actor::Manual(action),
         (None, Some("trained")) => {
             let job = request.job.ok_or_else(|| {
                 ApiError::bad_request("invalid_step", "policy \"trained\" precisa do id do treino em job")
                     .with_field("job")
             })?;
-            let policy = trained_policy(&state, &student, id, job).await?;
-            state.sessions.step(id, owner, Actor::Policy(&policy))?
+            Actor::Policy(trained_policy(&state, &student, id, job).await?)
         }
-        (None, Some(name)) => state.sessions.step(id, owner, Actor::Baseline(name))?,
+        (None, Some(name)) => Actor::Baseline(name.to_string()),
         _ => {
             return Err(ApiError::bad_request(
                 "invalid_step",
@@ -140,7 +137,17 @@ async fn step(
             ))
         }
     };
+    let (sessions, owner) = (state.sessions.clone(), student.owner);
+    let view = blocking(move || sessions.step(id, &owner, &actor)).await?;
     Ok(axum::Json(view).into_response())
+}
+
+/// Runs a session's work on a blocking thread: a step of a student's script may take its whole
+/// call budget, which must not hold one of tokio's workers.
+async fn blocking<T: Send + 'static>(
+    work: impl FnOnce() -> Result<T, SessionError> + Send + 'static,
+) -> Result<T, ApiError> {
+    Ok(tokio::task::spawn_blocking(work).await.map_err(ApiError::internal)??)
 }
 
 /// The newest policy of `job`, which must be on the session's env; read from disk once per file.
@@ -216,7 +223,8 @@ async fn reset(
     body: Option<Json<ResetSession>>,
 ) -> Result<Response, ApiError> {
     let seed = body.and_then(|Json(b)| b.seed);
-    Ok(axum::Json(state.sessions.reset(id, &student.owner, seed)?).into_response())
+    let (sessions, owner) = (state.sessions.clone(), student.owner);
+    Ok(axum::Json(blocking(move || sessions.reset(id, &owner, seed)).await?).into_response())
 }
 
 /// Close an env session
