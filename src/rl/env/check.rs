@@ -598,8 +598,15 @@ const STEP_OBS: ObsCodes = ObsCodes {
     in_space: "step_obs_in_space",
 };
 
-/// Records the problems of one observation; `when` says where it came from ("No passo 12, ...").
-fn report_obs(c: &mut Checker, codes: &ObsCodes, space: &Space, obs: &[f32], when: &str) {
+/// Records the problems of one observation; `when` says where it came from ("No passo 12, ..."),
+/// and `source`, for a script env, the line of the code that made it.
+fn report_obs(c: &mut Checker, codes: &ObsCodes, space: &Space, obs: &[f32], when: &str, source: Option<Location>) {
+    let at = source.map_or(String::new(), |l| {
+        format!(
+            " No seu código, a observação sai da linha {}, coluna {}.",
+            l.line, l.column
+        )
+    });
     for code in [codes.length, codes.finite, codes.in_space] {
         c.ran(code);
     }
@@ -633,7 +640,7 @@ fn report_obs(c: &mut Checker, codes: &ObsCodes, space: &Space, obs: &[f32], whe
                  zero, raiz ou logaritmo de número negativo, um estado que explodiu (velocidade \
                  crescendo sem limite). Como corrigir: ache a conta que produz esse valor e \
                  proteja-a (por exemplo, max(d, 1e-6) no denominador) ou termine o episódio quando \
-                 o estado sair da região válida.",
+                 o estado sair da região válida.{at}",
                 num(v)
             ),
         );
@@ -646,8 +653,8 @@ fn report_obs(c: &mut Checker, codes: &ObsCodes, space: &Space, obs: &[f32], whe
                  importa: o observation_space é uma promessa ao agente; normalizações, wrappers e \
                  quem lê a documentação do ambiente contam com ela, e o SB3 e o Gymnasium tratam \
                  isso como erro. Como corrigir: se o valor é legítimo, alargue os limites (um eixo \
-                 sem limite pode usar f32::INFINITY); se não é, limite-o com clamp ou termine o \
-                 episódio antes de ele sair."
+                 sem limite pode usar f32::INFINITY; num script, np.inf); se não é, limite-o com \
+                 clamp (num script, np.clip) ou termine o episódio antes de ele sair.{at}"
             ),
         );
     }
@@ -715,7 +722,14 @@ fn check_reset(c: &mut Checker, env: &mut dyn Env, space: &Space) -> bool {
             return false;
         }
     }
-    report_obs(c, &RESET_OBS, space, &buf, &format!("Com seed = Some({SEED})"));
+    report_obs(
+        c,
+        &RESET_OBS,
+        space,
+        &buf,
+        &format!("Com seed = Some({SEED})"),
+        env.observation_source("reset"),
+    );
 
     // The owned form is a default method an env may override; its length must agree too.
     if let Outcome::Done((obs, _)) = guarded(|| env.reset(Some(SEED), None)) {
@@ -805,7 +819,7 @@ fn check_rollout(c: &mut Checker, env: &mut dyn Env, space: &Space, actions: &[O
                 return false;
             }
         };
-        report_obs(c, &STEP_OBS, space, &buf, &when);
+        report_obs(c, &STEP_OBS, space, &buf, &when, env.observation_source("step"));
         if !t.reward.is_finite() {
             c.error(
                 REWARD,
@@ -849,7 +863,14 @@ fn check_rollout(c: &mut Checker, env: &mut dyn Env, space: &Space, actions: &[O
                     return true;
                 }
             }
-            report_obs(c, &RESET_OBS, space, &buf, &format!("{when}, no reset seguinte"));
+            report_obs(
+                c,
+                &RESET_OBS,
+                space,
+                &buf,
+                &format!("{when}, no reset seguinte"),
+                env.observation_source("reset"),
+            );
         }
     }
 

@@ -119,6 +119,12 @@ pub trait Env: Send {
         Vec::new()
     }
 
+    /// Where, in a script env's code, the observation that `call` (`reset` or `step`) returns
+    /// is made: the env checker points its findings about observations there.
+    fn observation_source(&self, _call: &str) -> Option<crate::rl::script::Location> {
+        None
+    }
+
     /// Gymnasium's `reset`.
     fn reset(&mut self, seed: Option<u64>, options: Option<&Value>) -> Result<(Vec<f32>, Info), EnvError> {
         let mut obs = vec![0.0; self.observation_space().flat_dim()];
@@ -167,6 +173,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn prints(&self) -> Vec<String> {
         (**self).prints()
+    }
+    fn observation_source(&self, call: &str) -> Option<crate::rl::script::Location> {
+        (**self).observation_source(call)
     }
 }
 

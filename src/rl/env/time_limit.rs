@@ -82,4 +82,7 @@ impl<E: Env> Env for TimeLimit<E> {
     fn prints(&self) -> Vec<String> {
         self.inner.prints()
     }
+    fn observation_source(&self, call: &str) -> Option<crate::rl::script::Location> {
+        self.inner.observation_source(call)
+    }
 }

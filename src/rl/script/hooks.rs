@@ -26,7 +26,7 @@ use serde_json::Value as Json;
 
 use super::owned::Owned;
 use super::program::{Arg, Program, Sandbox};
-use super::Limits;
+use super::{Limits, Location};
 use crate::rl::env::layout::{self, EnvLayout};
 use crate::rl::env::obstacle_avoid::nearness;
 use crate::rl::env::reach_goal::{ARENA, GOAL_RADIUS};
@@ -228,5 +228,9 @@ impl Env for HookEnv {
 
     fn prints(&self) -> Vec<String> {
         self.sandbox.prints()
+    }
+
+    fn observation_source(&self, _call: &str) -> Option<Location> {
+        self.program.return_location("observation")
     }
 }

@@ -129,6 +129,22 @@ fn a_growing_list_hits_the_heap_limit() {
 }
 
 #[test]
+fn an_observation_outside_its_space_fails_the_check_at_its_return() {
+    let anchor = "    return np.array([min(state.distance / 10.0, 1.0), np.cos(e), np.sin(e)])";
+    assert!(V1.contains(anchor));
+    // The distance unscaled: up to about 14 m in a space whose first bound is 1.
+    let text = V1.replace(anchor, "    return np.array([state.distance, np.cos(e), np.sin(e)])");
+    let line = text.lines().position(|l| l.contains("[state.distance,")).unwrap() as u32 + 1;
+    let report = check_env(env(ScriptKind::ReachGoal, &text).as_mut());
+    let finding = report
+        .errors
+        .iter()
+        .find(|f| f.check.ends_with("_obs_in_space"))
+        .unwrap_or_else(|| panic!("{}", report.to_text()));
+    assert_eq!(finding.location.map(|l| l.line), Some(line), "{}", finding.message);
+}
+
+#[test]
 fn bad_results_point_at_the_return() {
     let text = "observation_space = spaces.Box(low=-1.0, high=1.0, shape=(2,))\n\
                 action_space = spaces.Discrete(2)\n\

@@ -7,7 +7,7 @@ use serde_json::Value as Json;
 use super::error::ScriptError;
 use super::owned::{Attrs, Owned};
 use super::program::{Arg, Program, Sandbox};
-use super::Limits;
+use super::{Limits, Location};
 use crate::rl::env::{invalid_action, Env, EnvError, Info, Transition};
 use crate::rl::rng::seeded;
 use crate::rl::space::{Action, Space};
@@ -183,5 +183,9 @@ impl Env for ScriptEnv {
 
     fn prints(&self) -> Vec<String> {
         self.sandbox.prints()
+    }
+
+    fn observation_source(&self, call: &str) -> Option<Location> {
+        self.program.return_location(call)
     }
 }
