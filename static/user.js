@@ -72,3 +72,7 @@ if (slot) {
 }
 recordVisit();
 watchTheEnd();
+
+// A button that prints the page (the certificate's): the Content-Security-Policy refuses inline
+// handlers.
+for (const button of document.querySelectorAll('[data-print]')) button.addEventListener('click', () => window.print());

@@ -363,3 +363,23 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
     }
     app.shutdown().await;
 }
+
+/// A rollout that would not fit in memory is refused before anything is allocated, with the
+/// product that makes it too large; one just inside the budget is accepted.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_job_whose_rollout_would_not_fit_in_memory_is_refused_naming_the_product() {
+    let app = spawn(1, None).await;
+    let huge = json!({"env": "ObstacleAvoid-v0", "n_envs": 256,
+                      "hyperparameters": {"n_steps": 39_062, "batch_size": 64}, "total_timesteps": 100_000});
+    let (s, e) = app.post("/api/jobs", huge, "ana").await;
+    assert_eq!((s, e["error"]["code"].as_str()), (422, Some("job_too_large")), "{e}");
+    let message = e["error"]["message"].as_str().unwrap();
+    assert!(message.contains("39062 × 256") && message.contains("MiB"), "{message}");
+    assert_eq!(e["error"]["field"], "n_steps");
+    assert!(app.jobs("owner=ana").await.is_empty(), "nothing was created");
+    let fits = json!({"env": "ObstacleAvoid-v0", "n_envs": 8,
+                      "hyperparameters": {"n_steps": 4096}, "total_timesteps": 1024});
+    let (s, e) = app.post("/api/jobs", fits, "ana").await;
+    assert_eq!(s, 201, "{e}");
+    app.shutdown().await;
+}

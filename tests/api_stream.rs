@@ -133,3 +133,36 @@ async fn a_viewer_that_never_reads_does_not_hold_the_job_back() {
     );
     app.shutdown().await;
 }
+
+/// A page of another origin that opens a job's websocket (the browser would send the student's
+/// cookie along) is refused before the upgrade; the server's own pages, and clients that are not
+/// browsers (no `Origin`), are not.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_foreign_origin_cannot_open_a_jobs_websocket() {
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    use tokio_tungstenite::tungstenite::Error;
+    let app = spawn(1, None).await;
+    let id = app.create(small(2048), "ana").await;
+    let token = app.token("ana").await;
+    let open = |origin: Option<String>| {
+        let url = format!("{}/api/jobs/{id}/ws", app.url.replacen("http", "ws", 1));
+        let mut request = url.into_client_request().unwrap();
+        let headers = request.headers_mut();
+        headers.insert("authorization", format!("Bearer {token}").parse().unwrap());
+        if let Some(o) = origin {
+            headers.insert("origin", o.parse().unwrap());
+        }
+        tokio_tungstenite::connect_async(request)
+    };
+    match open(Some("http://evil.example".into())).await {
+        Err(Error::Http(response)) => {
+            assert_eq!(response.status(), 403);
+            let body: Value = serde_json::from_slice(response.body().as_deref().unwrap_or_default()).unwrap();
+            assert_eq!(body["error"]["code"], "origin_refused", "{body}");
+        }
+        other => panic!("a foreign origin was not refused: {:?}", other.map(|_| ())),
+    }
+    assert!(open(Some(app.url.clone())).await.is_ok(), "the server's own origin");
+    assert!(open(None).await.is_ok(), "a client that is not a browser");
+    app.shutdown().await;
+}

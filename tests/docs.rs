@@ -84,6 +84,13 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
         (
             "README.md",
             format!(
+                "`job_too_large` | the rollout of `n_steps × n_envs` transitions would take over {} MiB",
+                reforco::web::jobs_service::MAX_ROLLOUT_BYTES >> 20
+            ),
+        ),
+        (
+            "README.md",
+            format!(
                 "`limit_timesteps` | `total_timesteps` over the server's limit, {}",
                 limits.max_timesteps
             ),
@@ -173,6 +180,10 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
     for quote in [
         format!("limit, {} by default", limits.max_timesteps),
         format!("`queue_full` ({} jobs waiting)", limits.max_queued),
+        format!(
+            "transitions would take over {} MiB",
+            reforco::web::jobs_service::MAX_ROLLOUT_BYTES >> 20
+        ),
     ] {
         if !openapi.contains(&quote) {
             missing.push(format!("the OpenAPI document: \"{quote}\""));

@@ -221,3 +221,40 @@ fn askama_escape(s: &str) -> String {
         .replace('"', "&#34;")
         .replace('\'', "&#39;")
 }
+
+/// Every response tells the browser what the page may load and who may frame it; the pages hold no
+/// inline script or handler for the policy to refuse (the browser tests record any violation).
+#[tokio::test(flavor = "multi_thread")]
+async fn every_response_carries_the_security_headers_and_pages_no_inline_script() {
+    let app = common::spawn(1, None).await;
+    for path in [
+        "/",
+        "/lessons/03-ambiente-gym-personalizado",
+        "/jobs",
+        "/api/envs",
+        "/static/app.css",
+        "/healthz",
+        "/nao-existe",
+        "/api/nada",
+    ] {
+        let r = app.client.get(format!("{}{path}", app.url)).send().await.unwrap();
+        let header = |name: &str| r.headers().get(name).map(|v| v.to_str().unwrap().to_string());
+        assert_eq!(
+            header("content-security-policy").as_deref(),
+            Some(reforco::web::security::CONTENT_SECURITY_POLICY),
+            "{path}"
+        );
+        assert_eq!(header("x-content-type-options").as_deref(), Some("nosniff"), "{path}");
+        assert_eq!(header("x-frame-options").as_deref(), Some("DENY"), "{path}");
+        assert_eq!(header("referrer-policy").as_deref(), Some("same-origin"), "{path}");
+        if path.starts_with("/api") || path.starts_with("/static") || path == "/healthz" {
+            continue;
+        }
+        let body = r.text().await.unwrap();
+        assert!(
+            !body.contains("<script>") && !body.contains(" onclick="),
+            "{path} has inline script"
+        );
+    }
+    app.shutdown().await;
+}

@@ -137,6 +137,14 @@ pub(super) fn render(body: &str, slug: &str) -> Result<Rendered, BodyError> {
     }
     let mut html = String::with_capacity(body.len() * 3 / 2);
     pulldown_cmark::html::push_html(&mut html, out.into_iter());
+    // pulldown-cmark aligns table cells with a style attribute, which the Content-Security-Policy
+    // refuses: a class of the stylesheet says the same.
+    for side in ["left", "center", "right"] {
+        html = html.replace(
+            &format!(" style=\"text-align: {side}\""),
+            &format!(" class=\"align-{side}\""),
+        );
+    }
     Ok(Rendered { html, widgets })
 }
 

@@ -13,9 +13,14 @@ use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
 pub use crate::jobs::DEFAULT_TIMESTEPS;
 use crate::jobs::{spawn_store_writer, Job as LiveJob, JobSpec, Limits, LocalRunner, PersistSink, Pool, PoolError};
-use crate::rl::ppo::{preset, Preset};
+use crate::rl::env::MakeOptions;
+use crate::rl::ppo::buffer::RolloutBuffer;
+use crate::rl::ppo::{preset, PpoConfig, Preset};
 use crate::store::{Job, JobStatus, NewJob, Store, StoreError};
 use crate::web::error::ApiError;
+
+/// The most memory one job's rollout buffer may take (the envs and histories are small beside it).
+pub const MAX_ROLLOUT_BYTES: u64 = 512 << 20;
 
 /// A training job to create, as its owner asked for it (every field but `env` optional).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -89,6 +94,35 @@ impl JobsService {
 
     /// Validates `request` (env, preset, every hyperparameter, the step limits), stores the job and
     /// queues it. A job the pool refuses (a limit, a full queue) leaves no row behind.
+    /// 422 `job_too_large` when the rollout buffer of `config` on `env_id` would take more than
+    /// [`MAX_ROLLOUT_BYTES`], naming the product that makes it so.
+    async fn check_memory(&self, env_id: &str, options: &MakeOptions, config: &PpoConfig) -> Result<(), ApiError> {
+        let (id, opts) = (env_id.to_string(), options.clone());
+        let (obs, act) = tokio::task::spawn_blocking(move || {
+            crate::rl::env::make(&id, &opts).map(|e| (e.observation_space().flat_dim(), e.action_space().flat_dim()))
+        })
+        .await
+        .map_err(ApiError::internal)??;
+        let bytes = RolloutBuffer::bytes(config.n_steps, config.n_envs, obs, act);
+        if bytes <= MAX_ROLLOUT_BYTES {
+            return Ok(());
+        }
+        let mib = |b: u64| b >> 20;
+        Err(ApiError::unprocessable(
+            "job_too_large",
+            format!(
+                "n_steps × n_envs = {} × {} = {} transições, cada uma com {obs} números de observação, {act} de ação \
+                 e 6 do PPO, ocupariam {} MiB de memória; o limite por treino é {} MiB: diminua n_steps ou n_envs",
+                config.n_steps,
+                config.n_envs,
+                config.n_steps * config.n_envs,
+                mib(bytes),
+                mib(MAX_ROLLOUT_BYTES)
+            ),
+        )
+        .with_field("n_steps"))
+    }
+
     pub async fn create(&self, request: JobRequest) -> Result<Job, ApiError> {
         let make_options = crate::web::scripts::make_options(self, &request.owner, &request.env).await?;
         let preset_name = request.preset.clone().unwrap_or_else(|| "course".into());
@@ -106,6 +140,7 @@ impl JobsService {
             config.n_envs = n;
         }
         config.validate()?;
+        self.check_memory(&request.env, &make_options, &config).await?;
         let total_timesteps = request.total_timesteps.unwrap_or(DEFAULT_TIMESTEPS);
         self.check_total_timesteps(total_timesteps)?;
         let new = NewJob {

@@ -19,6 +19,7 @@ pub mod jobs_service;
 pub mod openapi;
 pub mod routes;
 pub mod scripts;
+pub mod security;
 pub mod sessions;
 pub mod startup;
 pub mod state;

@@ -138,11 +138,14 @@ pub fn router(state: AppState) -> Router {
         .merge(super::openapi::routes())
         .fallback(api_not_found)
         .method_not_allowed_fallback(api_method_not_allowed);
-    Router::new()
+    let router = Router::new()
         .route("/healthz", get(routes::health::healthz))
         .nest("/api", api)
         .merge(routes::pages::routes())
-        .fallback(routes::pages::not_found)
+        .fallback(routes::pages::not_found);
+    super::security::header_layers()
+        .into_iter()
+        .fold(router, Router::layer)
         .layer(TraceLayer::new_for_http())
         .with_state(state)
 }

@@ -38,6 +38,14 @@ struct MinibatchData {
 }
 
 impl RolloutBuffer {
+    /// Bytes the buffer of `n_steps × n_envs` transitions takes: per transition, the observation
+    /// and the action, six more floats (reward, episode start, value, log-prob, advantage,
+    /// return) and a shuffled index.
+    pub fn bytes(n_steps: usize, n_envs: usize, obs_dim: usize, act_dim: usize) -> u64 {
+        let per = (obs_dim + act_dim + 6) * std::mem::size_of::<f32>() + std::mem::size_of::<usize>();
+        (n_steps as u64) * (n_envs as u64) * per as u64
+    }
+
     pub fn new(n_steps: usize, n_envs: usize, obs_dim: usize, act_dim: usize) -> Self {
         let n = n_steps * n_envs;
         Self {

@@ -95,8 +95,9 @@ pub struct JobView {
         (status = 413, description = "`payload_too_large`: the body is over 2 MB.", body = ErrorBody),
         (status = 422, description = "`invalid_hyperparameter` (`field`: the hyperparameter, or `preset`; the \
             message gives its range), `invalid_total_timesteps` (0), `limit_timesteps` (over the server's \
-            limit, 2000000 by default), `invalid_widget` (`field`: `widget`: not a playground or stepper of the \
-            course).", body = ErrorBody),
+            limit, 2000000 by default), `job_too_large` (`field`: `n_steps`: the rollout of `n_steps × n_envs` \
+            transitions would take over 512 MiB; the message names the product), `invalid_widget` (`field`: \
+            `widget`: not a playground, stepper or script editor of the course).", body = ErrorBody),
         (status = 429, description = "`limit_owner_jobs`: the owner already has as many jobs queued or running \
             as the server allows (`--max-jobs-per-owner`).",
             body = ErrorBody),

@@ -11,6 +11,7 @@ use std::time::Duration;
 use axum::extract::ws::rejection::WebSocketUpgradeRejection;
 use axum::extract::ws::{close_code, CloseFrame, Message, Utf8Bytes, WebSocket, WebSocketUpgrade};
 use axum::extract::State;
+use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
 use axum::routing::get;
 use axum::Router;
@@ -22,6 +23,7 @@ use crate::jobs::{stored_history, JobEvent, JobId};
 use crate::web::auth::Reader;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Path;
+use crate::web::security::origin_allowed;
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
@@ -59,6 +61,7 @@ const SETTLE_TIMEOUT: Duration = Duration::from_secs(2);
             body = crate::web::openapi::WsMessage, content_type = "application/json"),
         (status = 400, description = "`invalid_path`, or `websocket_required`: a request without the websocket \
             upgrade headers (a plain GET).", body = ErrorBody),
+        (status = 403, description = "`origin_refused`: a browser page of another origin.", body = ErrorBody),
         (status = 404, description = "`job_not_found`, answered before the upgrade.", body = ErrorBody),
         (status = 426, description = "`websocket_required`: the connection cannot be upgraded.", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),
@@ -68,8 +71,17 @@ async fn upgrade(
     State(state): State<AppState>,
     reader: Reader,
     Path(id): Path<JobId>,
+    headers: HeaderMap,
     ws: Result<WebSocketUpgrade, WebSocketUpgradeRejection>,
 ) -> Result<Response, ApiError> {
+    // The browser sends a socket's cookies whatever page opened it: only ours may.
+    if !origin_allowed(&headers, state.settings.public_url.as_deref()) {
+        return Err(ApiError::new(
+            StatusCode::FORBIDDEN,
+            "origin_refused",
+            "este websocket só abre a partir das páginas deste servidor do Reforço",
+        ));
+    }
     // An unknown job (or another student's) is a JSON 404, not a socket that closes at once; a plain GET
     // is told what to do.
     super::readable_job(&state, &reader, id).await?;
