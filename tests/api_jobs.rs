@@ -159,30 +159,51 @@ async fn shutdown_leaves_running_jobs_interrupted_and_a_restart_keeps_them() {
     again.shutdown().await;
 }
 
-#[tokio::test(flavor = "multi_thread")]
-async fn after_a_crash_jobs_left_running_or_queued_come_back_interrupted() {
-    // A data dir as a killed server leaves it: one job running, one queued, no clean shutdown.
+/// A data dir as a killed server leaves it: one job running, one queued, no clean shutdown.
+fn crashed_data_dir() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    {
-        let store = reforco::store::Store::open(dir.path()).unwrap();
-        let new = reforco::store::NewJob {
-            owner: "ana".into(),
-            env_id: "CartPole-v1".into(),
-            preset: None,
-            hyperparameters: Default::default(),
-            total_timesteps: 1000,
-            widget: None,
-        };
-        let running = store.create_job(&new).unwrap();
-        store
-            .set_status(running.id, reforco::store::JobStatus::Running, None)
-            .unwrap();
-        store.create_job(&new).unwrap();
-    }
-    let app = spawn(1, Some(dir)).await;
+    let store = reforco::store::Store::open(dir.path()).unwrap();
+    let new = reforco::store::NewJob {
+        owner: "ana".into(),
+        env_id: "CartPole-v1".into(),
+        preset: None,
+        hyperparameters: Default::default(),
+        total_timesteps: 100_000,
+        widget: None,
+    };
+    let running = store.create_job(&new).unwrap();
+    store
+        .set_status(running.id, reforco::store::JobStatus::Running, None)
+        .unwrap();
+    store.create_job(&new).unwrap();
+    dir
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn after_a_crash_jobs_left_running_or_queued_resume_in_their_old_order() {
+    let app = spawn(1, Some(crashed_data_dir())).await;
     let jobs = app.jobs("").await;
-    let statuses: Vec<&str> = jobs.iter().map(|j| j["status"].as_str().unwrap()).collect();
-    assert_eq!(statuses, vec!["interrupted", "interrupted"]);
+    let now: Vec<(i64, &str)> = jobs
+        .iter()
+        .map(|j| (j["id"].as_i64().unwrap(), j["status"].as_str().unwrap()))
+        .collect();
+    // Newest first: the one that was queued waits again behind the one that was running.
+    assert_eq!(now, [(2, "queued"), (1, "running")], "{jobs:?}");
+    assert_eq!(jobs[0]["queue_position"], 0);
+    app.shutdown().await;
+
+    let app = common::spawn_with(1, Some(crashed_data_dir()), |s| s.resume_on_start = false).await;
+    let statuses: Vec<String> = app
+        .jobs("")
+        .await
+        .iter()
+        .map(|j| j["status"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(
+        statuses,
+        ["interrupted", "interrupted"],
+        "--no-resume-on-start leaves them for the student"
+    );
     app.shutdown().await;
 }
 

@@ -1,7 +1,8 @@
 //! Crash recovery of the whole server: `reforco serve` is killed with SIGKILL mid-training and
-//! started again on the same data directory. The running job comes back `interrupted` and resumes
-//! from its last checkpoint with a continuous curve; a finished job and its metrics are unchanged;
-//! no file is left without its row, nor a row without its file.
+//! started again on the same data directory. The running job resumes by itself from its last
+//! checkpoint with a continuous curve, and the one that was queued behind it keeps its place and
+//! runs after it; a finished job and its metrics are unchanged; no file is left without its row,
+//! nor a row without its file.
 
 mod common;
 
@@ -78,11 +79,23 @@ async fn after_kill_9_finished_jobs_are_intact_and_the_running_one_resumes() {
         assert!(std::time::Instant::now() < deadline, "no checkpoints: {c}");
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
+    let (_, waiting) = server.post("/api/jobs", common::small(4096)).await;
+    let waiting = waiting["id"].as_i64().unwrap();
+    assert_eq!(server.get(&format!("/api/jobs/{waiting}")).await["status"], "queued");
     server.kill();
 
     let server = start(dir.path(), &mut token).await;
     let job = server.get(&format!("/api/jobs/{id}")).await;
-    assert_eq!(job["status"], "interrupted", "{job}");
+    assert!(
+        ["queued", "running"].contains(&job["status"].as_str().unwrap()),
+        "resumed by itself: {job}"
+    );
+    let behind = server.get(&format!("/api/jobs/{waiting}")).await;
+    assert_eq!(
+        (behind["status"].as_str(), behind["queue_position"].as_u64()),
+        (Some("queued"), Some(0)),
+        "the queued job keeps its place, behind the one that was running: {behind}"
+    );
     assert_eq!(
         server.get(&format!("/api/jobs/{done_id}")).await,
         done_before,
@@ -98,8 +111,6 @@ async fn after_kill_9_finished_jobs_are_intact_and_the_running_one_resumes() {
         .as_u64()
         .unwrap();
 
-    let (s, resumed) = server.post(&format!("/api/jobs/{id}/resume"), json!({})).await;
-    assert_eq!(s, 200, "{resumed}");
     server.wait_status(id, &["running"]).await;
     let deadline = std::time::Instant::now() + Duration::from_secs(60);
     let steps = loop {
@@ -122,6 +133,10 @@ async fn after_kill_9_finished_jobs_are_intact_and_the_running_one_resumes() {
     let (s, _) = server.post(&format!("/api/jobs/{id}/stop"), json!({})).await;
     assert_eq!(s, 200);
     server.wait_status(id, &["stopped"]).await;
+    assert_eq!(
+        server.wait_status(waiting, &["finished", "failed"]).await["status"],
+        "finished"
+    );
     tokio::time::sleep(Duration::from_millis(400)).await;
     server.kill();
 

@@ -14,6 +14,7 @@
 //! | `public_url` | `--public-url` | `REFORCO_PUBLIC_URL` | none: links use the request's `Host` |
 //! | `instructor_token` | `--instructor-token` | `REFORCO_INSTRUCTOR_TOKEN` | none: one is made at the first start and printed once |
 //! | `dev_user_header` | `--dev-user-header` | `REFORCO_DEV_USER_HEADER` | off: `X-Reforco-User` is ignored |
+//! | `resume_on_start` | `--no-resume-on-start` | `REFORCO_NO_RESUME_ON_START` | on: jobs a crash interrupted resume by themselves |
 //!
 //! An environment variable that is set but empty counts as unset.
 
@@ -36,6 +37,7 @@ pub const ENV_MAX_QUEUED: &str = "REFORCO_MAX_QUEUED";
 pub const ENV_PUBLIC_URL: &str = "REFORCO_PUBLIC_URL";
 pub const ENV_INSTRUCTOR_TOKEN: &str = "REFORCO_INSTRUCTOR_TOKEN";
 pub const ENV_DEV_USER_HEADER: &str = "REFORCO_DEV_USER_HEADER";
+pub const ENV_NO_RESUME_ON_START: &str = "REFORCO_NO_RESUME_ON_START";
 
 /// The resolved settings of one server.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -56,6 +58,9 @@ pub struct Settings {
     /// Development only: `X-Reforco-User: <name>` acts as the student of that name in the default
     /// class, made on first use, with no sign-in.
     pub dev_user_header: bool,
+    /// At start-up, the jobs that were running or queued when the server stopped go back in the
+    /// queue by themselves, in their old order, from their last checkpoint.
+    pub resume_on_start: bool,
 }
 
 impl Default for Settings {
@@ -68,6 +73,7 @@ impl Default for Settings {
             public_url: None,
             instructor_token: None,
             dev_user_header: false,
+            resume_on_start: true,
         }
     }
 }
@@ -108,6 +114,9 @@ pub struct ServeArgs {
     /// Development only: trust the X-Reforco-User header as the student's name [env: REFORCO_DEV_USER_HEADER=1].
     #[arg(long)]
     pub dev_user_header: bool,
+    /// Leave the jobs a crash interrupted `interrupted`, to be resumed by hand [env: REFORCO_NO_RESUME_ON_START=1].
+    #[arg(long)]
+    pub no_resume_on_start: bool,
 }
 
 /// A setting whose value could not be read, worded for the terminal.
@@ -191,6 +200,11 @@ impl Settings {
                 Some(v) => parse_flag(ENV_DEV_USER_HEADER, &v)?,
                 None => false,
             };
+        let no_resume = flags.no_resume_on_start
+            || match env(ENV_NO_RESUME_ON_START) {
+                Some(v) => parse_flag(ENV_NO_RESUME_ON_START, &v)?,
+                None => false,
+            };
         Ok(Self {
             addr,
             data_dir,
@@ -199,6 +213,7 @@ impl Settings {
             public_url,
             instructor_token,
             dev_user_header,
+            resume_on_start: !no_resume,
         })
     }
 }

@@ -12,7 +12,10 @@ use serde_json::{Map, Value};
 use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
 pub use crate::jobs::DEFAULT_TIMESTEPS;
-use crate::jobs::{spawn_store_writer, Job as LiveJob, JobSpec, Limits, LocalRunner, PersistSink, Pool, PoolError};
+use crate::jobs::{
+    spawn_store_writer, stored_history, Job as LiveJob, JobId, JobSpec, Limits, LocalRunner, PersistSink, Pool,
+    PoolError, Start,
+};
 use crate::rl::env::MakeOptions;
 use crate::rl::ppo::buffer::RolloutBuffer;
 use crate::rl::ppo::{preset, PpoConfig, Preset};
@@ -48,6 +51,8 @@ pub struct JobsService {
     closing: watch::Sender<bool>,
     sink: Mutex<Option<PersistSink>>,
     writer: Mutex<Option<JoinHandle<()>>>,
+    /// The jobs a stop of the previous process interrupted: running ones first, then queued ones.
+    pub interrupted_at_start: Vec<JobId>,
 }
 
 impl JobsService {
@@ -89,6 +94,7 @@ impl JobsService {
             closing: watch::Sender::new(false),
             sink: Mutex::new(Some(sink)),
             writer: Mutex::new(Some(writer)),
+            interrupted_at_start: interrupted,
         })
     }
 
@@ -121,6 +127,56 @@ impl JobsService {
             ),
         )
         .with_field("n_steps"))
+    }
+
+    /// Puts a stopped or interrupted job back in the queue, to go on from its latest checkpoint
+    /// with its curve up to that checkpoint; 409 `job_not_resumable` for any other status.
+    pub async fn resume(&self, id: JobId) -> Result<(), ApiError> {
+        let (job, checkpoint, earlier) = self
+            .with_store(move |s| {
+                let job = s.get_job(id)?;
+                let checkpoint = s.latest_checkpoint(id)?.map(|c| (c.num_timesteps, s.absolute(&c.path)));
+                let mut earlier = stored_history(s, id)?;
+                earlier.truncate_after(checkpoint.as_ref().map_or(0, |c| c.0));
+                Ok((job, checkpoint, earlier))
+            })
+            .await?;
+        if !job.status.can_become(JobStatus::Queued) {
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                "job_not_resumable",
+                format!(
+                    "o treino {id} está '{}': só dá para retomar um treino parado (stopped) ou interrompido (interrupted)",
+                    job.status.as_str()
+                ),
+            ));
+        }
+        let make_options = crate::web::scripts::make_options(self, &job.owner, &job.env_id).await?;
+        let spec = JobSpec {
+            owner: job.owner,
+            env_id: job.env_id,
+            make_options,
+            config: job.hyperparameters,
+            total_timesteps: job.total_timesteps,
+            start: Start::Resume {
+                checkpoint: checkpoint.map(|c| c.1),
+            },
+        };
+        let live = LiveJob::new(id, spec, self.sink());
+        live.preload(earlier);
+        self.pool.submit(live)?;
+        Ok(())
+    }
+
+    /// Resumes, in their old order, the jobs a stop of the server interrupted (running ones
+    /// first, then those that were queued); what cannot resume stays `interrupted`, and is logged.
+    pub async fn resume_interrupted_at_start(&self) {
+        for id in self.interrupted_at_start.clone() {
+            match self.resume(id).await {
+                Ok(()) => tracing::info!(job = id, "resumed after the restart"),
+                Err(error) => tracing::warn!(job = id, reason = %error.message, "not resumed after the restart"),
+            }
+        }
     }
 
     pub async fn create(&self, request: JobRequest) -> Result<Job, ApiError> {

@@ -60,6 +60,10 @@ impl Application {
         })?;
         let addr = settings.addr;
         let state = AppState::new(settings)?;
+        // Before any request can queue a new job, so that the interrupted ones keep their places.
+        if state.settings.resume_on_start {
+            state.jobs.resume_interrupted_at_start().await;
+        }
         let listener = TcpListener::bind(addr)
             .await
             .map_err(|source| StartupError::Bind { addr, source })?;

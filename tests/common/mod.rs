@@ -101,14 +101,20 @@ pub type Ws = tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStre
 
 /// Starts a server with `workers` worker threads on `dir` (a fresh one when `None`).
 pub async fn spawn(workers: usize, dir: Option<tempfile::TempDir>) -> App {
+    spawn_with(workers, dir, |_| {}).await
+}
+
+/// As [`spawn`], with the settings `adjust` changes.
+pub async fn spawn_with(workers: usize, dir: Option<tempfile::TempDir>, adjust: impl FnOnce(&mut Settings)) -> App {
     let dir = dir.unwrap_or_else(|| tempfile::tempdir().unwrap());
-    let settings = Settings {
+    let mut settings = Settings {
         addr: "127.0.0.1:0".parse().unwrap(),
         data_dir: dir.path().to_path_buf(),
         workers,
         instructor_token: Some(INSTRUCTOR_TOKEN.to_string()),
         ..Default::default()
     };
+    adjust(&mut settings);
     let app = Application::build(settings).await.unwrap();
     let url = app.url();
     let (stop, rx) = oneshot::channel::<()>();

@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use super::{owned_job, readable_job};
-use crate::jobs::{stored_history, Job as LiveJob, JobSpec, Start};
 use crate::rl::env;
 use crate::store::{self, JobFilter, JobStatus};
 use crate::web::auth::{Reader, Student};
@@ -342,40 +341,7 @@ async fn resume(
     Path(id): Path<i64>,
 ) -> Result<axum::Json<JobView>, ApiError> {
     owned_job(&state, &student, id).await?;
-    let (job, checkpoint, earlier) = state
-        .jobs
-        .with_store(move |s| {
-            let job = s.get_job(id)?;
-            let checkpoint = s.latest_checkpoint(id)?.map(|c| (c.num_timesteps, s.absolute(&c.path)));
-            let mut earlier = stored_history(s, id)?;
-            earlier.truncate_after(checkpoint.as_ref().map_or(0, |c| c.0));
-            Ok((job, checkpoint, earlier))
-        })
-        .await?;
-    if !job.status.can_become(store::JobStatus::Queued) {
-        return Err(ApiError::new(
-            StatusCode::CONFLICT,
-            "job_not_resumable",
-            format!(
-                "o treino {id} está '{}': só dá para retomar um treino parado (stopped) ou interrompido (interrupted)",
-                job.status.as_str()
-            ),
-        ));
-    }
-    let make_options = crate::web::scripts::make_options(&state.jobs, &job.owner, &job.env_id).await?;
-    let spec = JobSpec {
-        owner: job.owner,
-        env_id: job.env_id,
-        make_options,
-        config: job.hyperparameters,
-        total_timesteps: job.total_timesteps,
-        start: Start::Resume {
-            checkpoint: checkpoint.map(|c| c.1),
-        },
-    };
-    let live = LiveJob::new(id, spec, state.jobs.sink());
-    live.preload(earlier);
-    state.jobs.pool.submit(live)?;
+    state.jobs.resume(id).await?;
     Ok(axum::Json(view(&state, id).await?))
 }
 
