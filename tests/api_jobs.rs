@@ -369,10 +369,16 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
         }
     };
     let (before, after): (Vec<u64>, Vec<u64>) = steps.iter().partition(|&&s| s <= ckpt);
+    // One record per update from the start; a stop that lands after a rollout is collected but
+    // before its update is recorded has one record fewer than `at_stop` rollouts.
     assert_eq!(
         before,
-        (1..=at_stop / 256).map(|i| 256 * i).collect::<Vec<_>>(),
+        (1..=before.len() as u64).map(|i| 256 * i).collect::<Vec<_>>(),
         "the first run's curve is kept"
+    );
+    assert!(
+        before.last().is_some_and(|&last| last + 256 >= at_stop),
+        "up to where it stopped: {before:?}, {at_stop}"
     );
     assert!(!after.is_empty(), "the resumed run adds to it: {steps:?}");
     for (i, s) in after.iter().enumerate() {

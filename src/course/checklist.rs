@@ -142,8 +142,8 @@ pub const ITEMS: [Item; 11] = [
         title: "Mini-projeto “Desvio de Obstáculos” concluído",
         lesson: "07-mini-projeto-desvio-de-obstaculos",
         anchor: "9-documentar-os-resultados",
-        rule: "um modelo seu do ObstacleAvoid-v0 que chega mais vezes e bate menos que o controle reativo nos \
-               mesmos 50 episódios que você nunca viu, e o relatório da seção 9 aprovado pelo instrutor",
+        rule: "um modelo seu do ObstacleAvoid-v0 que chega mais vezes e bate menos (ou nunca) que o controle \
+               reativo nos mesmos 50 episódios que você nunca viu, e o relatório da seção 9 aprovado pelo instrutor",
     },
 ];
 

@@ -574,7 +574,8 @@ fn mini_project_rule(ev: &Evidence) -> Outcome {
         h.collision_rate(),
         h.baseline_number("collision_rate"),
     ) {
-        (Some(s), Some(bs), Some(col), Some(bcol)) => s > bs && col < bcol,
+        // Never colliding is as few collisions as there can be, even where reactive did not either.
+        (Some(s), Some(bs), Some(col), Some(bcol)) => s > bs && (col < bcol || col == 0.0),
         _ => false,
     };
     let success = |h: &store::HeldoutEvaluation| h.success_rate().unwrap_or(0.0);
@@ -808,6 +809,10 @@ mod tests {
         // More successes but as many collisions as reactive: not better.
         ev.heldout[0].result = serde_json::json!({"success_rate": 0.9, "collision_rate": 0.3});
         assert_eq!(status(&ev, c::MINI_PROJECT).0, Status::EmAndamento);
+        // No collision at all, on episodes where reactive did not collide either: better.
+        ev.heldout[0].result = serde_json::json!({"success_rate": 0.9, "collision_rate": 0.0});
+        ev.heldout[0].baseline = Some(serde_json::json!({"success_rate": 0.6, "collision_rate": 0.0}));
+        assert_eq!(status(&ev, c::MINI_PROJECT).0, Status::Concluido);
     }
 
     #[test]
