@@ -15,7 +15,7 @@
 //! `--client-nice 19` runs the clients at the lowest priority, standing in for browsers on other
 //! machines: the figure then is what the server's own work for the viewers costs the job.
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/server/common/mod.rs"]
 mod common;
 
 use std::process::{Command, Stdio};

@@ -61,7 +61,7 @@ fn a_job_runs_to_the_end_and_reports_in_order() {
     // The latest status is replayed (queued, or running if a worker was quicker), the rest is live.
     let mut statuses: Vec<JobStatus> = replayed
         .iter()
-        .filter_map(|e| match e {
+        .filter_map(|e| match &*e.event {
             JobEvent::Status { status, .. } => Some(*status),
             _ => None,
         })
@@ -104,7 +104,7 @@ fn a_job_runs_to_the_end_and_reports_in_order() {
     // A viewer joining after the end gets the whole (bounded) history.
     let (late, _) = job.subscribe();
     assert_eq!(
-        late.iter().filter(|e| matches!(e, JobEvent::Progress { .. })).count(),
+        late.iter().filter(|e| matches!(*e.event, JobEvent::Progress { .. })).count(),
         8
     );
 }

@@ -94,18 +94,20 @@ impl LiveEvent {
 /// history keeps every other one (the curve's shape survives, its size stays bounded).
 pub const HISTORY_LIMIT: usize = 2000;
 
-/// The run so far, for late viewers.
+/// The run so far, for late viewers. It holds the same [`LiveEvent`]s the live viewers got, so a
+/// viewer's replay is a list of pointers and each event's JSON is made once for all viewers: 500
+/// viewers joining a long run share one history instead of copying it 500 times.
 #[derive(Clone, Debug, Default)]
 pub struct History {
-    pub status: Option<JobEvent>,
-    pub progress: Vec<JobEvent>,
-    pub episodes: Vec<JobEvent>,
-    pub evaluation: Option<JobEvent>,
+    pub status: Option<Arc<LiveEvent>>,
+    pub progress: Vec<Arc<LiveEvent>>,
+    pub episodes: Vec<Arc<LiveEvent>>,
+    pub evaluation: Option<Arc<LiveEvent>>,
     /// The latest saved model, so that a late viewer knows it can download one.
-    pub model: Option<JobEvent>,
+    pub model: Option<Arc<LiveEvent>>,
 }
 
-fn push_bounded(v: &mut Vec<JobEvent>, e: JobEvent) {
+fn push_bounded(v: &mut Vec<Arc<LiveEvent>>, e: Arc<LiveEvent>) {
     if v.len() >= HISTORY_LIMIT {
         // Keep every other element, always keeping the first and the newest.
         let mut i = 0;
@@ -118,25 +120,32 @@ fn push_bounded(v: &mut Vec<JobEvent>, e: JobEvent) {
 }
 
 impl History {
-    pub fn record(&mut self, e: &JobEvent) {
-        match e {
-            JobEvent::Status { .. } => self.status = Some(e.clone()),
+    /// Records `e` (frames and checkpoints are not kept).
+    pub fn record(&mut self, e: &Arc<LiveEvent>) {
+        let keep = Some(e.clone());
+        match &*e.event {
+            JobEvent::Status { .. } => self.status = keep,
             JobEvent::Progress { .. } => push_bounded(&mut self.progress, e.clone()),
             JobEvent::Episode { .. } => push_bounded(&mut self.episodes, e.clone()),
-            JobEvent::Evaluation { .. } => self.evaluation = Some(e.clone()),
+            JobEvent::Evaluation { .. } => self.evaluation = keep,
             JobEvent::Resumed { num_timesteps } => self.truncate_after(*num_timesteps),
-            JobEvent::Model { .. } => self.model = Some(e.clone()),
+            JobEvent::Model { .. } => self.model = keep,
             JobEvent::Frame { .. } | JobEvent::Checkpoint { .. } => {}
         }
     }
 
+    /// Records an event that no live viewer has seen (one read back from the store).
+    pub fn push(&mut self, e: JobEvent) {
+        self.record(&Arc::new(LiveEvent::new(Arc::new(e))));
+    }
+
     /// Drops the progress records and episodes past `num_timesteps`.
     pub fn truncate_after(&mut self, num_timesteps: u64) {
-        self.progress.retain(|e| match e {
+        self.progress.retain(|e| match &*e.event {
             JobEvent::Progress { record } => record.total_timesteps() <= num_timesteps,
             _ => true,
         });
-        self.episodes.retain(|e| match e {
+        self.episodes.retain(|e| match &*e.event {
             JobEvent::Episode { num_timesteps: n, .. } => *n <= num_timesteps,
             _ => true,
         });
@@ -144,7 +153,7 @@ impl History {
 
     /// The events a late viewer receives first: status, then progress, then episodes (each oldest
     /// first), then the latest model and evaluation.
-    pub fn replay(&self) -> Vec<JobEvent> {
+    pub fn replay(&self) -> Vec<Arc<LiveEvent>> {
         self.status
             .iter()
             .chain(&self.progress)
@@ -194,13 +203,13 @@ mod tests {
         for i in 0..(3 * HISTORY_LIMIT) {
             let mut r = ProgressRecord::default();
             r.set("time/total_timesteps", i as f64);
-            h.record(&JobEvent::Progress { record: r });
+            h.push(JobEvent::Progress { record: r });
         }
         assert!(h.progress.len() <= HISTORY_LIMIT);
         let steps: Vec<f64> = h
             .progress
             .iter()
-            .map(|e| match e {
+            .map(|e| match &*e.event {
                 JobEvent::Progress { record } => record.get("time/total_timesteps").unwrap(),
                 _ => unreachable!(),
             })

@@ -101,8 +101,12 @@ impl Job {
     /// Sends `event` to live viewers and, except frames, to the history and the persistence sink.
     /// Never blocks on a viewer.
     pub fn emit(&self, event: JobEvent) {
-        let event = Arc::new(event);
-        let lasting = !matches!(*event, JobEvent::Frame { .. });
+        let lasting = !matches!(event, JobEvent::Frame { .. });
+        // Unwatched frames go nowhere: spare the training thread the allocation.
+        if !lasting && !self.has_viewers() {
+            return;
+        }
+        let event = Arc::new(LiveEvent::new(Arc::new(event)));
         // The history lock is held while sending so that a viewer joining now sees each event
         // exactly once: either in its replay or on its receiver.
         let mut history = self.history.lock().expect("history lock");
@@ -110,12 +114,11 @@ impl Job {
             history.record(&event);
             if let Some(sink) = &self.persist {
                 // The writer has gone only when the server is shutting down.
-                let _ = sink.send((self.id, event.clone()));
+                let _ = sink.send((self.id, event.event.clone()));
             }
         }
-        // Unwatched, most of a run's events go nowhere: spare the training thread the allocation.
-        if self.events.receiver_count() > 0 {
-            let _ = self.events.send(Arc::new(LiveEvent::new(event)));
+        if self.has_viewers() {
+            let _ = self.events.send(event);
         }
     }
 
@@ -125,7 +128,7 @@ impl Job {
     }
 
     /// The run so far and a receiver for what comes next, with no gap and no repeat between them.
-    pub fn subscribe(&self) -> (Vec<JobEvent>, broadcast::Receiver<Arc<LiveEvent>>) {
+    pub fn subscribe(&self) -> (Vec<Arc<LiveEvent>>, broadcast::Receiver<Arc<LiveEvent>>) {
         let history = self.history.lock().expect("history lock");
         (history.replay(), self.events.subscribe())
     }

@@ -136,7 +136,7 @@ pub fn spawn_store_writer(store: Store, rx: Receiver<(JobId, Arc<JobEvent>)>) ->
 pub fn stored_history(store: &Store, id: JobId) -> crate::store::Result<History> {
     let job = store.get_job(id)?;
     let mut history = History::default();
-    history.record(&JobEvent::Status {
+    history.push(JobEvent::Status {
         status: job.status,
         queue_position: None,
         error: job.error.clone(),
@@ -145,7 +145,7 @@ pub fn stored_history(store: &Store, id: JobId) -> crate::store::Result<History>
     loop {
         let page = store.progress_since(id, since, PAGE)?;
         for row in &page {
-            history.record(&JobEvent::Progress {
+            history.push(JobEvent::Progress {
                 record: row.record.clone(),
             });
         }
@@ -158,7 +158,7 @@ pub fn stored_history(store: &Store, id: JobId) -> crate::store::Result<History>
     loop {
         let page = store.episodes_since(id, since, PAGE)?;
         for e in &page {
-            history.record(&JobEvent::Episode {
+            history.push(JobEvent::Episode {
                 num_timesteps: e.row.num_timesteps,
                 episode: e.row.to_record(),
             });
@@ -169,14 +169,14 @@ pub fn stored_history(store: &Store, id: JobId) -> crate::store::Result<History>
         }
     }
     if let Some(model) = store.latest_model(id)? {
-        history.record(&JobEvent::Model {
+        history.push(JobEvent::Model {
             path: model.path,
             num_timesteps: model.num_timesteps,
         });
     }
     if let Some(eval_id) = job.final_evaluation_id {
         let e = store.get_evaluation(eval_id)?;
-        history.record(&JobEvent::Evaluation {
+        history.push(JobEvent::Evaluation {
             num_timesteps: e.num_timesteps,
             is_final: true,
             report: EvalReport {

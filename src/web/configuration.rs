@@ -15,12 +15,18 @@
 //! | `instructor_token` | `--instructor-token` | `REFORCO_INSTRUCTOR_TOKEN` | none: one is made at the first start and printed once |
 //! | `dev_user_header` | `--dev-user-header` | `REFORCO_DEV_USER_HEADER` | off: `X-Reforco-User` is ignored |
 //! | `resume_on_start` | `--no-resume-on-start` | `REFORCO_NO_RESUME_ON_START` | on: jobs a crash interrupted resume by themselves |
+//! | `connections.max_total` | `--max-connections` | `REFORCO_MAX_CONNECTIONS` | 4096 open connections (fewer if the descriptor limit is lower) |
+//! | `connections.max_per_ip` | `--max-connections-per-ip` | `REFORCO_MAX_CONNECTIONS_PER_IP` | 512 from one address |
+//! | `connections.header_read_timeout` | `--header-read-timeout` | `REFORCO_HEADER_READ_TIMEOUT` | 10 s to send headers, or idle |
 //!
 //! An environment variable that is set but empty counts as unset.
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
+use std::time::Duration;
+
+use super::connections::ConnectionLimits;
 use crate::jobs::Limits;
 
 /// The address the server listens on when none is given.
@@ -38,6 +44,9 @@ pub const ENV_PUBLIC_URL: &str = "REFORCO_PUBLIC_URL";
 pub const ENV_INSTRUCTOR_TOKEN: &str = "REFORCO_INSTRUCTOR_TOKEN";
 pub const ENV_DEV_USER_HEADER: &str = "REFORCO_DEV_USER_HEADER";
 pub const ENV_NO_RESUME_ON_START: &str = "REFORCO_NO_RESUME_ON_START";
+pub const ENV_MAX_CONNECTIONS: &str = "REFORCO_MAX_CONNECTIONS";
+pub const ENV_MAX_CONNECTIONS_PER_IP: &str = "REFORCO_MAX_CONNECTIONS_PER_IP";
+pub const ENV_HEADER_READ_TIMEOUT: &str = "REFORCO_HEADER_READ_TIMEOUT";
 
 /// The resolved settings of one server.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -61,6 +70,8 @@ pub struct Settings {
     /// At start-up, the jobs that were running or queued when the server stopped go back in the
     /// queue by themselves, in their old order, from their last checkpoint.
     pub resume_on_start: bool,
+    /// How many connections the server holds, from one address and in all, and for how long a silent one.
+    pub connections: ConnectionLimits,
 }
 
 impl Default for Settings {
@@ -74,6 +85,7 @@ impl Default for Settings {
             instructor_token: None,
             dev_user_header: false,
             resume_on_start: true,
+            connections: ConnectionLimits::default(),
         }
     }
 }
@@ -117,6 +129,15 @@ pub struct ServeArgs {
     /// Leave the jobs a crash interrupted `interrupted`, to be resumed by hand [env: REFORCO_NO_RESUME_ON_START=1].
     #[arg(long)]
     pub no_resume_on_start: bool,
+    /// Open connections in all [env: REFORCO_MAX_CONNECTIONS] [default: 4096, or what the descriptor limit allows].
+    #[arg(long, value_name = "N")]
+    pub max_connections: Option<String>,
+    /// Open connections from one IP address [env: REFORCO_MAX_CONNECTIONS_PER_IP] [default: 512].
+    #[arg(long, value_name = "N")]
+    pub max_connections_per_ip: Option<String>,
+    /// Seconds a client has to send a request's headers, or may stay idle [env: REFORCO_HEADER_READ_TIMEOUT] [default: 10].
+    #[arg(long, value_name = "SECONDS")]
+    pub header_read_timeout: Option<String>,
 }
 
 /// A setting whose value could not be read, worded for the terminal.
@@ -205,6 +226,32 @@ impl Settings {
                 Some(v) => parse_flag(ENV_NO_RESUME_ON_START, &v)?,
                 None => false,
             };
+        let connections = ConnectionLimits {
+            max_total: resolve(
+                &flags.max_connections,
+                "--max-connections",
+                env,
+                ENV_MAX_CONNECTIONS,
+                defaults.connections.max_total,
+                |src, v| parse_count(src, v, "conexões abertas ao todo, por exemplo 4096"),
+            )?,
+            max_per_ip: resolve(
+                &flags.max_connections_per_ip,
+                "--max-connections-per-ip",
+                env,
+                ENV_MAX_CONNECTIONS_PER_IP,
+                defaults.connections.max_per_ip,
+                |src, v| parse_count(src, v, "conexões abertas por endereço IP, por exemplo 512"),
+            )?,
+            header_read_timeout: resolve(
+                &flags.header_read_timeout,
+                "--header-read-timeout",
+                env,
+                ENV_HEADER_READ_TIMEOUT,
+                defaults.connections.header_read_timeout,
+                |src, v| parse_count(src, v, "segundos, por exemplo 10").map(Duration::from_secs),
+            )?,
+        };
         Ok(Self {
             addr,
             data_dir,
@@ -214,6 +261,7 @@ impl Settings {
             instructor_token,
             dev_user_header,
             resume_on_start: !no_resume,
+            connections,
         })
     }
 }

@@ -25,6 +25,9 @@ use crate::web::error::ApiError;
 /// The most memory one job's rollout buffer may take (the envs and histories are small beside it).
 pub const MAX_ROLLOUT_BYTES: u64 = 512 << 20;
 
+/// Store calls on blocking threads at once: one running, one ready to take the lock.
+const STORE_TURNS: usize = 2;
+
 /// A training job to create, as its owner asked for it (every field but `env` optional).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct JobRequest {
@@ -47,6 +50,9 @@ pub struct JobsService {
     pub pool: Pool,
     /// Evaluations running at once (each takes a core while it runs).
     evaluations: Semaphore,
+    /// Store calls handed to blocking threads at once; the store is one connection behind a lock,
+    /// so more would only wait there.
+    store_turns: Semaphore,
     /// Set when the server begins to shut down: live streams end so that shutdown never waits on a viewer.
     closing: watch::Sender<bool>,
     sink: Mutex<Option<PersistSink>>,
@@ -91,6 +97,7 @@ impl JobsService {
             store: Arc::new(Mutex::new(store)),
             pool: Pool::new(workers, limits, Arc::new(runner)),
             evaluations: Semaphore::new(workers.max(1)),
+            store_turns: Semaphore::new(STORE_TURNS),
             closing: watch::Sender::new(false),
             sink: Mutex::new(Some(sink)),
             writer: Mutex::new(Some(writer)),
@@ -272,12 +279,15 @@ impl JobsService {
         }
     }
 
-    /// Runs `f` with the store on a blocking thread.
+    /// Runs `f` with the store on a blocking thread. Requests wait for their turn here, as tasks,
+    /// rather than as blocking threads parked on the store's lock: 500 viewers opening at once
+    /// would otherwise start hundreds of threads, whose memory the allocator keeps after they end.
     pub async fn with_store<T: Send + 'static>(
         &self,
         f: impl FnOnce(&Store) -> Result<T, StoreError> + Send + 'static,
     ) -> Result<T, ApiError> {
         let store = self.store.clone();
+        let _turn = self.store_turns.acquire().await.expect("the semaphore is never closed");
         tokio::task::spawn_blocking(move || f(&store.lock().expect("store lock")))
             .await
             .map_err(ApiError::internal)?

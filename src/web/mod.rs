@@ -2,6 +2,7 @@
 //!
 //! - [`configuration`]: [`Settings`] from flags, environment variables and defaults;
 //! - [`startup`]: [`Application`] (bind, serve, graceful shutdown) and [`router`];
+//! - [`connections`]: the accept loop, its timeouts and its caps per address and in all;
 //! - [`state`]: [`AppState`], what handlers share;
 //! - [`auth`]: who is asking, a `Student` or the `Instructor`, as extractors;
 //! - [`error`]: [`ApiError`], the one JSON error of the API;
@@ -11,6 +12,7 @@
 
 pub mod auth;
 pub mod configuration;
+pub mod connections;
 pub mod error;
 pub mod experiments;
 pub mod extract;

@@ -53,12 +53,13 @@ pub struct Application {
 
 impl Application {
     /// Creates the data directory, prepares the state and binds `settings.addr`.
-    pub async fn build(settings: Settings) -> Result<Self, StartupError> {
+    pub async fn build(mut settings: Settings) -> Result<Self, StartupError> {
         std::fs::create_dir_all(&settings.data_dir).map_err(|source| StartupError::DataDir {
             path: settings.data_dir.clone(),
             source,
         })?;
         let addr = settings.addr;
+        settings.connections.max_total = super::connections::fit_to_descriptors(settings.connections.max_total);
         let state = AppState::new(settings)?;
         // Before any request can queue a new job, so that the interrupted ones keep their places.
         if state.settings.resume_on_start {
@@ -113,9 +114,8 @@ impl Application {
             shutdown.await;
             closing.begin_closing();
         };
-        let served = axum::serve(self.listener, router(self.state))
-            .with_graceful_shutdown(shutdown)
-            .await;
+        let limits = self.state.settings.connections.clone();
+        let served = super::connections::serve(self.listener, router(self.state), &limits, shutdown).await;
         // Running jobs checkpoint and end `interrupted`; the writer stores everything first.
         let _ = tokio::task::spawn_blocking(move || jobs.shutdown()).await;
         served

@@ -19,7 +19,9 @@ use bytes::Bytes;
 use futures_util::SinkExt;
 use tokio::sync::broadcast::error::{RecvError, TryRecvError};
 
-use crate::jobs::{stored_history, JobEvent, JobId};
+use std::sync::Arc;
+
+use crate::jobs::{stored_history, JobEvent, JobId, LiveEvent};
 use crate::web::auth::Reader;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Path;
@@ -95,7 +97,12 @@ async fn upgrade(
             ),
         )
     })?;
-    Ok(ws.on_upgrade(move |socket| serve(socket, state, id)))
+    Ok(ws
+        .read_buffer_size(READ_BUFFER)
+        .write_buffer_size(WRITE_BUFFER)
+        .max_write_buffer_size(MAX_WRITE_BUFFER)
+        .max_message_size(MAX_INCOMING_MESSAGE)
+        .on_upgrade(move |socket| serve(socket, state, id)))
 }
 
 async fn serve(mut socket: WebSocket, state: AppState, id: JobId) {
@@ -121,10 +128,6 @@ fn text(json: Bytes) -> Message {
     Message::Text(Utf8Bytes::try_from(json).expect("serde_json writes UTF-8"))
 }
 
-fn to_json(event: &JobEvent) -> Bytes {
-    serde_json::to_vec(event).expect("job events are plain data").into()
-}
-
 fn ends_stream(event: &JobEvent) -> bool {
     matches!(event, JobEvent::Status { status, .. } if !status.is_active())
 }
@@ -135,6 +138,35 @@ const BATCH: usize = 256;
 /// second (the frame rate) whatever the event rate, and sends what came meanwhile in one write.
 /// A resting viewer is not waiting on the channel, so the training thread does not wake it either.
 const REST: Duration = Duration::from_millis(33);
+/// A write that cannot complete in this long means the viewer stopped reading: it is dropped, and
+/// with it everything it held. Until then it holds at most [`MAX_WRITE_BUFFER`] of unsent messages.
+pub const WRITE_TIMEOUT: Duration = Duration::from_secs(20);
+/// How often a quiet stream (a queued job) pings its viewer, which answers by itself; the ping
+/// also tells a viewer that stopped reading from one that has nothing to read.
+pub const PING_INTERVAL: Duration = Duration::from_secs(20);
+/// Socket buffers per viewer: a viewer sends nothing but pongs and a close, and what waits for it
+/// is bounded (a message larger than the buffer still goes out, on its own).
+const READ_BUFFER: usize = 4 << 10;
+const WRITE_BUFFER: usize = 64 << 10;
+const MAX_WRITE_BUFFER: usize = 4 << 20;
+const MAX_INCOMING_MESSAGE: usize = 64 << 10;
+
+/// Writes `messages` in one go, or gives up on a viewer that does not read them in [`WRITE_TIMEOUT`].
+async fn write_all(socket: &mut WebSocket, messages: impl Iterator<Item = Message> + Send) -> Result<(), axum::Error> {
+    let write = async {
+        for m in messages {
+            socket.feed(m).await?;
+        }
+        socket.flush().await
+    };
+    tokio::time::timeout(WRITE_TIMEOUT, write)
+        .await
+        .map_err(|_| axum::Error::new("the viewer stopped reading"))?
+}
+
+fn texts(events: &[Arc<LiveEvent>]) -> impl Iterator<Item = Message> + Send + '_ {
+    events.iter().map(|e| text(e.json().clone()))
+}
 
 /// Sends the history, then the live events until the job ends (`Ok`) or the viewer leaves (`Err`).
 /// Whatever is waiting goes out in one write, at most every [`REST`]: with many viewers, a wake-up
@@ -145,32 +177,28 @@ async fn feed(socket: &mut WebSocket, state: &AppState, id: JobId) -> Result<(),
     };
     let (history, mut live) = job.subscribe();
     drop(job);
-    let mut ended = false;
-    for event in &history {
-        socket.feed(text(to_json(event))).await?;
-        ended |= ends_stream(event);
-    }
-    socket.flush().await?;
+    let mut ended = history.iter().any(|e| ends_stream(&e.event));
+    write_all(socket, texts(&history)).await?;
+    drop(history);
+    let mut ping = tokio::time::interval_at(tokio::time::Instant::now() + PING_INTERVAL, PING_INTERVAL);
     while !ended {
         tokio::select! {
             received = live.recv() => match received {
                 Ok(first) => {
-                    let mut next = Some(first);
-                    let mut batch = 0;
-                    while let Some(event) = next.take() {
-                        socket.feed(text(event.json().clone())).await?;
-                        ended = ends_stream(&event.event);
-                        batch += 1;
-                        if !ended && batch < BATCH {
-                            next = match live.try_recv() {
-                                Ok(e) => Some(e),
-                                // Fell behind: the oldest are gone; the next call gets the newest.
-                                Err(TryRecvError::Lagged(_)) => live.try_recv().ok(),
-                                Err(TryRecvError::Empty | TryRecvError::Closed) => None,
-                            };
+                    ended = ends_stream(&first.event);
+                    let mut batch = vec![first];
+                    while !ended && batch.len() < BATCH {
+                        match live.try_recv() {
+                            Ok(e) => {
+                                ended = ends_stream(&e.event);
+                                batch.push(e);
+                            }
+                            // Fell behind: the oldest are gone; the next call gets the oldest kept.
+                            Err(TryRecvError::Lagged(_)) => {}
+                            Err(TryRecvError::Empty | TryRecvError::Closed) => break,
                         }
                     }
-                    socket.flush().await?;
+                    write_all(socket, texts(&batch)).await?;
                     if !ended {
                         tokio::time::sleep(REST).await;
                     }
@@ -179,6 +207,7 @@ async fn feed(socket: &mut WebSocket, state: &AppState, id: JobId) -> Result<(),
                 Err(RecvError::Lagged(_)) => {}
                 Err(RecvError::Closed) => ended = true,
             },
+            _ = ping.tick() => write_all(socket, std::iter::once(Message::Ping(Bytes::new()))).await?,
             incoming = socket.recv() => match incoming {
                 Some(Ok(Message::Close(_))) | Some(Err(_)) | None => return Err(axum::Error::new("viewer left")),
                 Some(Ok(_)) => {}
@@ -198,14 +227,11 @@ async fn feed_stored(socket: &mut WebSocket, state: &AppState, id: JobId) -> Res
             // Deleted meanwhile, or the store failed (logged): nothing to show.
             Err(_) => return Ok(()),
         };
-        let settled = history.status.as_ref().is_some_and(ends_stream);
+        let settled = history.status.as_ref().is_some_and(|e| ends_stream(&e.event));
         if settled || tokio::time::Instant::now() >= deadline || state.jobs.pool.get(id).is_some() {
             break history;
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
     };
-    for event in history.replay() {
-        socket.feed(text(to_json(&event))).await?;
-    }
-    socket.flush().await
+    write_all(socket, texts(&history.replay())).await
 }

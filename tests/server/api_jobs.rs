@@ -2,7 +2,7 @@
 //! metrics; validation errors by field; queueing past the pool size; stop; per-owner limits; and
 //! a shutdown that leaves a running job `interrupted` in the store.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

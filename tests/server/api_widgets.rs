@@ -3,7 +3,7 @@
 //! experiments whose runs wait for room instead of being refused, evaluations by widget, an
 //! episode of a policy played step by step, and one count of steps for a stopped job.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

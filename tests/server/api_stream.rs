@@ -2,7 +2,7 @@
 //! episodes, frames), a late joiner's history, the stored history of an ended job, and a viewer
 //! that never reads, which must not hold the job back.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

@@ -2,7 +2,7 @@
 //! stepper and the ROS 2 view), the env checker's reports, policies compared on the same seeds,
 //! and a student's progress through the course.
 
-mod common;
+use crate::common;
 
 use common::{small, spawn};
 use serde_json::{json, Value};

@@ -4,7 +4,7 @@
 //! runs after it; a finished job and its metrics are unchanged; no file is left without its row,
 //! nor a row without its file.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::time::Duration;

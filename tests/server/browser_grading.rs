@@ -5,7 +5,7 @@
 //! the dashboard and a certificate (of a student whose items the instructor marked done: the
 //! fixture of a finished course).
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

@@ -3,7 +3,7 @@
 //! "Instalar o Stable-Baselines3" item; anything else gets a 4xx that says what to send instead.
 //! (`tests/sb3_models.rs` checks the reader against SB3's own `evaluate_policy`.)
 
-mod common;
+use crate::common;
 
 use common::{spawn, App};
 use serde_json::Value;

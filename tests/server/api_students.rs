@@ -3,7 +3,7 @@
 //! revocable), closed classes and rotated codes, and the old `X-Reforco-User` header ignored
 //! unless the development flag is on.
 
-mod common;
+use crate::common;
 
 use common::{spawn, INSTRUCTOR_TOKEN};
 use reforco::web::{Application, Settings};

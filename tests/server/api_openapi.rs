@@ -5,7 +5,7 @@
 //! document lists, and each JSON answer fits the documented schema. The websocket is opened for real and its
 //! messages are checked against `WsMessage`.
 
-mod common;
+use crate::common;
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -417,7 +417,7 @@ async fn probe(
         }
         "create_job" => req = req.json(&common::small(2048)),
         "save_script" => {
-            let source = include_str!("../lessons/scripts/robo_alcanca_objetivo.py");
+            let source = include_str!("../../lessons/scripts/robo_alcanca_objetivo.py");
             req = req.json(&json!({"name": "Sonda", "kind": "env", "source": source}))
         }
         "evaluate_job" => req = req.json(&json!({"n_eval_episodes": 2, "n_trajectories": 1})),

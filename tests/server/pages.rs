@@ -2,7 +2,7 @@
 //! its widget placeholders, the jobs and job pages, the embedded static files with their types and
 //! caching, and the friendly 404 page in Portuguese.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 

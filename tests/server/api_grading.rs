@@ -3,7 +3,7 @@
 //! a score posted by the client, another student's job or evaluation, an evaluation on seeds the
 //! client chose. Models are graded on held-out seeds only the server knows.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 

@@ -7,12 +7,12 @@
 //!
 //! Skips loudly where Chromium is missing, and fails there under `REFORCO_REQUIRE_BROWSER=1`.
 
-mod common;
+use crate::common;
 
 use common::browser::Browser;
 use serde_json::Value;
 
-const FIXED: &str = include_str!("fixtures/scripts/recompensa_v1.py");
+const FIXED: &str = include_str!("../fixtures/scripts/recompensa_v1.py");
 
 /// The template with a typo in the reward (`distanc`), and the line it is on.
 fn broken(template: &str) -> (String, usize) {

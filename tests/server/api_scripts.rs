@@ -4,14 +4,14 @@
 //! end beside it; and the module's 3.1 template, filled in, checked and trained, completes the
 //! checklist's "Criar ambiente Gym personalizado" once its model beats random on held-out seeds.
 
-mod common;
+use crate::common;
 
 use common::{small, spawn};
 use serde_json::{json, Value};
 
-const ROBO: &str = include_str!("../lessons/scripts/robo_alcanca_objetivo.py");
-const V1: &str = include_str!("fixtures/scripts/recompensa_v1.py");
-const TEMPLATE: &str = include_str!("../lessons/scripts/meu_ambiente.py");
+const ROBO: &str = include_str!("../../lessons/scripts/robo_alcanca_objetivo.py");
+const V1: &str = include_str!("../fixtures/scripts/recompensa_v1.py");
+const TEMPLATE: &str = include_str!("../../lessons/scripts/meu_ambiente.py");
 
 /// The module's 3.1 template filled in as a student would: the robot is rewarded for moving along
 /// x, and an episode lasts 200 steps.

@@ -4,7 +4,7 @@
 //! quiz attempt answers 404 to another student (the same 404 as an id that does not exist), and
 //! the websocket of another student's job is refused.
 
-mod common;
+use crate::common;
 
 use common::spawn;
 use serde_json::{json, Value};

@@ -8,7 +8,7 @@
 //!
 //! Skips loudly where Chromium is missing, and fails there under `REFORCO_REQUIRE_BROWSER=1`.
 
-mod common;
+use crate::common;
 
 use std::time::{Duration, Instant};
 
