@@ -21,5 +21,6 @@ mod browser_grading;
 mod browser_lessons;
 mod browser_scripts;
 mod browser_widgets;
+mod hardening;
 mod pages;
 mod restart;

@@ -1,0 +1,206 @@
+//! The server under hostile or crowded use: slow clients, floods from one address, idle
+//! connections, and hundreds of websocket viewers that stop reading. Each test asserts a bound on
+//! what the server holds (connections, threads, memory), not how fast it answers: the speeds are
+//! the benchmark's (`examples/server_load.rs`).
+
+use crate::common;
+
+use std::net::SocketAddr;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use futures_util::StreamExt;
+use serde_json::json;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::{TcpSocket, TcpStream};
+
+/// A connection to `server` from the local address `from` (any of 127.0.0.0/8 is this machine).
+async fn connect_from(from: &str, server: SocketAddr) -> TcpStream {
+    let socket = TcpSocket::new_v4().unwrap();
+    socket.bind(format!("{from}:0").parse().unwrap()).unwrap();
+    socket.connect(server).await.unwrap()
+}
+
+/// Reads until the server closes the connection (or `within` passes): what it sent, and whether it closed.
+async fn read_to_close(stream: &mut TcpStream, within: Duration) -> (String, bool) {
+    let mut got = Vec::new();
+    let closed = tokio::time::timeout(within, stream.read_to_end(&mut got)).await.is_ok();
+    (String::from_utf8_lossy(&got).into_owned(), closed)
+}
+
+/// Connections that trickle their headers, or send nothing, are closed after the header-read timeout;
+/// a flood from one address gets a `503` with `Retry-After` past its cap while another address is served
+/// at once; an idle kept-alive connection is closed too; and the slots come back when the flood leaves.
+#[tokio::test(flavor = "multi_thread")]
+async fn slow_and_flooding_clients_are_bounded_and_spare_the_others() {
+    const CAP: usize = 40;
+    let app = common::spawn_with(1, None, |s| {
+        s.connections.max_per_ip = CAP;
+        s.connections.header_read_timeout = Duration::from_secs(2);
+    })
+    .await;
+    let server: SocketAddr = app.url.trim_start_matches("http://").parse().unwrap();
+
+    // 3 × CAP connections from 127.0.0.2, each with half a request line, then silence.
+    let mut flood = Vec::new();
+    for _ in 0..3 * CAP {
+        let mut s = connect_from("127.0.0.2", server).await;
+        let _ = s.write_all(b"GET /healthz HTTP/1.1\r\nHo").await;
+        flood.push(s);
+    }
+    // Everyone else is served meanwhile.
+    let (status, body) = app.get("/healthz").await;
+    assert_eq!(status, 200, "{body}");
+
+    // Those past the cap were told why and closed at once; the others are held, until the timeout.
+    let started = Instant::now();
+    let mut refused = 0;
+    let mut held = Vec::new();
+    for mut s in flood {
+        let (text, closed) = read_to_close(&mut s, Duration::from_millis(100)).await;
+        if closed && text.starts_with("HTTP/1.1 503") {
+            assert!(text.contains("Retry-After: 5"), "{text}");
+            refused += 1;
+        } else {
+            held.push(s);
+        }
+    }
+    assert_eq!((held.len(), refused), (CAP, 2 * CAP));
+    for s in &mut held {
+        let (_, closed) = read_to_close(s, Duration::from_secs(5)).await;
+        assert!(closed, "a connection that trickles its headers is closed by the header-read timeout");
+    }
+    assert!(started.elapsed() < Duration::from_secs(6), "{:?}", started.elapsed());
+    drop(held);
+
+    // An idle kept-alive connection is closed too, after its response.
+    let mut idle = connect_from("127.0.0.3", server).await;
+    idle.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n").await.unwrap();
+    let mut first = [0u8; 12];
+    idle.read_exact(&mut first).await.unwrap();
+    assert_eq!(&first, b"HTTP/1.1 200");
+    let (_, closed) = read_to_close(&mut idle, Duration::from_secs(5)).await;
+    assert!(closed, "an idle keep-alive connection is closed");
+
+    // The flood's slots are back: the address may open CAP connections again.
+    let deadline = Instant::now() + Duration::from_secs(5);
+    let mut again = Vec::new();
+    while again.len() < CAP {
+        let mut s = connect_from("127.0.0.2", server).await;
+        s.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n").await.unwrap();
+        let mut head = [0u8; 12];
+        s.read_exact(&mut head).await.unwrap();
+        if &head == b"HTTP/1.1 200" {
+            again.push(s);
+        } else {
+            assert!(Instant::now() < deadline, "the slots did not come back");
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+    app.shutdown().await;
+}
+
+/// Threads and resident memory of process `pid`, from `/proc`.
+fn threads_and_rss_mib(pid: u32) -> (u64, u64) {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let field = |name: &str| -> u64 {
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix(name))
+            .unwrap()
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    (field("Threads:"), field("VmRSS:") / 1024)
+}
+
+/// 300 viewers of one long job open its websocket at once and read only their first message. The server
+/// shares the job's history between them (it once copied it to each) and queues their store reads as tasks
+/// (it once parked a thread for each): threads stay few and memory stays within tens of MiB, and both come
+/// back down when they leave. The job trains on meanwhile and stops when asked.
+#[tokio::test(flavor = "multi_thread")]
+async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
+    const VIEWERS: usize = 300;
+    let dir = tempfile::tempdir().unwrap();
+    let mut p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), dir.path(), 1);
+    let pid = p.child.id();
+    let token = common::join(&p.url, "ana").await.token;
+    let client = common::bearer_client(&token);
+    let job: serde_json::Value = client
+        .post(format!("{}/api/jobs", p.url))
+        .json(&json!({"env": "CartPole-v1", "total_timesteps": 2_000_000, "seed": 1}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let id = job["id"].as_i64().unwrap();
+    // A history worth copying: a few thousand episodes and a few dozen progress records.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let j: serde_json::Value = client
+            .get(format!("{}/api/jobs/{id}", p.url))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if j["num_timesteps"].as_u64().unwrap_or(0) >= 60_000 {
+            break;
+        }
+        assert!(Instant::now() < deadline, "the job does not train: {j}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let (threads_before, rss_before) = threads_and_rss_mib(pid);
+
+    let ws_url = format!("{}/api/jobs/{id}/ws", p.url.replacen("http", "ws", 1));
+    let opens = (0..VIEWERS).map(|_| {
+        let ws_url = ws_url.clone();
+        let token = token.clone();
+        async move {
+            use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+            let mut request = ws_url.into_client_request().unwrap();
+            request
+                .headers_mut()
+                .insert("authorization", format!("Bearer {token}").parse().unwrap());
+            let (mut ws, _) = tokio_tungstenite::connect_async(request).await.unwrap();
+            ws.next().await.unwrap().unwrap();
+            ws // and never read again
+        }
+    });
+    let viewers = futures_util::future::join_all(opens).await;
+    let mut peak = threads_and_rss_mib(pid);
+    for _ in 0..20 {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        let now = threads_and_rss_mib(pid);
+        peak = (peak.0.max(now.0), peak.1.max(now.1));
+    }
+    drop(viewers);
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let after = loop {
+        let now = threads_and_rss_mib(pid);
+        if now.0 <= threads_before + 8 || Instant::now() > deadline {
+            break now;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    eprintln!(
+        "{VIEWERS} viewers: threads {threads_before} → {} → {}, RSS {rss_before} → {} → {} MiB",
+        peak.0, after.0, peak.1, after.1
+    );
+    assert!(peak.0 <= threads_before + 24, "threads: {threads_before} → {}", peak.0);
+    assert!(peak.1 <= rss_before + 200, "RSS: {rss_before} → {} MiB", peak.1);
+    assert!(after.0 <= threads_before + 8, "threads after: {}", after.0);
+    assert!(after.1 <= rss_before + 120, "RSS after the viewers left: {} MiB", after.1);
+
+    let r = client.post(format!("{}/api/jobs/{id}/stop", p.url)).send().await.unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    common::wait_status(&client, &p.url, id, &["stopped"]).await;
+    p.child.kill().unwrap();
+    p.child.wait().unwrap();
+}
