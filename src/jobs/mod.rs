@@ -1,5 +1,5 @@
 //! Training jobs for the server: one job = one PPO run on a dedicated worker thread. The pool,
-//! its FIFO queue and limits, cancellation, and the fan-out of each job's events (a lossy
+//! its queue (fair between owners) and limits, cancellation, and the fan-out of each job's events (a lossy
 //! broadcast for live viewers, a bounded history for late joiners, a lossless sink for the store).
 
 pub mod evaluation;
@@ -7,6 +7,7 @@ pub mod events;
 pub mod job;
 pub mod persist;
 pub mod pool;
+pub mod queue;
 pub mod runner;
 
 /// Total steps of a job when its request does not say.

@@ -1,7 +1,7 @@
-//! The worker pool: a fixed number of dedicated threads (never tokio's) taking jobs from one FIFO
-//! queue. Each job runs on one thread, which it owns until it ends.
+//! The worker pool: a fixed number of dedicated threads (never tokio's) taking jobs from one queue,
+//! fair between owners ([`FairQueue`]). Each job runs on one thread, which it owns until it ends.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
@@ -10,6 +10,7 @@ use tokio::sync::broadcast;
 
 use super::events::JobStatus;
 use super::job::{Job, JobId};
+use super::queue::FairQueue;
 use super::runner::{RunOutcome, Runner};
 
 /// Limits that keep one student from filling the machine. All configurable.
@@ -68,10 +69,25 @@ impl PoolError {
 
 #[derive(Default)]
 struct State {
-    queue: VecDeque<Arc<Job>>,
+    queue: FairQueue,
     /// Queued and running jobs.
     active: HashMap<JobId, Arc<Job>>,
+    /// Running jobs per owner (owners with none are absent).
+    running: HashMap<String, usize>,
     shutting_down: bool,
+}
+
+impl State {
+    fn running_of(&self, owner: &str) -> usize {
+        self.running.get(owner).copied().unwrap_or(0)
+    }
+
+    /// Tells every waiting job its place.
+    fn announce_positions(&self) {
+        for (i, job) in self.queue.order(|o| self.running_of(o)).iter().enumerate() {
+            job.set_status(JobStatus::Queued, Some(i), None);
+        }
+    }
 }
 
 struct Shared {
@@ -165,8 +181,9 @@ impl Pool {
         }
         let job = Arc::new(job);
         st.active.insert(job.id, job.clone());
-        st.queue.push_back(job.clone());
-        job.set_status(JobStatus::Queued, Some(st.queue.len() - 1), None);
+        st.queue.push(job.clone());
+        // A job that goes ahead of others (its owner has fewer running) moves them back.
+        st.announce_positions();
         self.shared.work.notify_one();
         Ok(job)
     }
@@ -178,24 +195,18 @@ impl Pool {
 
     /// 0-based place in the queue, if queued.
     pub fn queue_position(&self, id: JobId) -> Option<usize> {
-        self.shared
-            .state
-            .lock()
-            .expect("pool lock")
-            .queue
-            .iter()
-            .position(|j| j.id == id)
+        let st = self.shared.state.lock().expect("pool lock");
+        st.queue.order(|o| st.running_of(o)).iter().position(|j| j.id == id)
     }
 
     /// Stops a job: a queued one leaves the queue at once (`stopped`); a running one is cancelled
     /// and ends `stopped` within one env step or one gradient step, keeping its model.
     pub fn stop(&self, id: JobId) -> Result<(), PoolError> {
         let mut st = self.shared.state.lock().expect("pool lock");
-        if let Some(i) = st.queue.iter().position(|j| j.id == id) {
-            let job = st.queue.remove(i).expect("position is in range");
+        if let Some(job) = st.queue.remove(id) {
             st.active.remove(&id);
             job.set_status(JobStatus::Stopped, None, None);
-            announce_positions(&st.queue);
+            st.announce_positions();
             drop(st);
             self.shared.announce_end(&job);
             return Ok(());
@@ -215,7 +226,8 @@ impl Pool {
         {
             let mut st = self.shared.state.lock().expect("pool lock");
             st.shutting_down = true;
-            for job in st.queue.drain(..) {
+            let State { queue, running, .. } = &mut *st;
+            for job in queue.drain(|o| running.get(o).copied().unwrap_or(0)) {
                 job.set_status(JobStatus::Interrupted, None, None);
             }
             for job in st.active.values() {
@@ -237,12 +249,6 @@ impl Pool {
     }
 }
 
-fn announce_positions(queue: &VecDeque<Arc<Job>>) {
-    for (i, job) in queue.iter().enumerate() {
-        job.set_status(JobStatus::Queued, Some(i), None);
-    }
-}
-
 fn worker(shared: &Shared) {
     loop {
         let job = {
@@ -251,8 +257,11 @@ fn worker(shared: &Shared) {
                 if st.shutting_down {
                     return;
                 }
-                if let Some(job) = st.queue.pop_front() {
-                    announce_positions(&st.queue);
+                let State { queue, running, .. } = &mut *st;
+                let next = queue.pop(|o| running.get(o).copied().unwrap_or(0));
+                if let Some(job) = next {
+                    *st.running.entry(job.spec.owner.clone()).or_default() += 1;
+                    st.announce_positions();
                     break job;
                 }
                 st = shared.work.wait(st).expect("pool lock");
@@ -269,7 +278,19 @@ fn worker(shared: &Shared) {
             RunOutcome::Cancelled => (JobStatus::Stopped, None),
             RunOutcome::Failed(e) => (JobStatus::Failed, Some(e)),
         };
-        shared.state.lock().expect("pool lock").active.remove(&job.id);
+        {
+            let mut st = shared.state.lock().expect("pool lock");
+            st.active.remove(&job.id);
+            let owner = &job.spec.owner;
+            if let Some(n) = st.running.get_mut(owner) {
+                *n -= 1;
+                if *n == 0 {
+                    st.running.remove(owner);
+                }
+            }
+            // Whose turn comes next may have changed.
+            st.announce_positions();
+        }
         job.set_status(status, None, error);
         shared.announce_end(&job);
     }

@@ -204,3 +204,33 @@ async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
     p.child.kill().unwrap();
     p.child.wait().unwrap();
 }
+
+/// One worker, and Ana queues three jobs before Bia queues one: Bia's starts second, not fourth, and the
+/// queue positions the API reports say so before it happens.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_student_with_many_jobs_does_not_starve_a_classmate() {
+    let app = common::spawn(1, None).await;
+    let mut ana = Vec::new();
+    for _ in 0..3 {
+        ana.push(app.create(common::small(60_000), "ana").await);
+    }
+    let bia = app.create(common::small(60_000), "bia").await;
+    let position = |id: i64| {
+        let app = &app;
+        async move { app.get(&format!("/api/jobs/{id}")).await.1["queue_position"].as_u64() }
+    };
+    // Ana's first may still be waiting for the worker to pick it up; Bia is next after it either way.
+    let (a1, b, a2, a3) = (position(ana[0]).await, position(bia).await, position(ana[1]).await, position(ana[2]).await);
+    assert!(a1.is_none() || a1 == Some(0), "{a1:?}");
+    let first = u64::from(a1.is_some());
+    assert_eq!((b, a2, a3), (Some(first), Some(first + 1), Some(first + 2)));
+    let mut started = Vec::new();
+    for id in [ana[0], bia, ana[1], ana[2]] {
+        let job = app.wait_status(id, &["finished"]).await;
+        started.push((job["started_ms"].as_u64().unwrap(), id));
+    }
+    started.sort();
+    let order: Vec<i64> = started.iter().map(|s| s.1).collect();
+    assert_eq!(order, [ana[0], bia, ana[1], ana[2]]);
+    app.shutdown().await;
+}
