@@ -104,7 +104,9 @@ fn a_job_runs_to_the_end_and_reports_in_order() {
     // A viewer joining after the end gets the whole (bounded) history.
     let (late, _) = job.subscribe();
     assert_eq!(
-        late.iter().filter(|e| matches!(*e.event, JobEvent::Progress { .. })).count(),
+        late.iter()
+            .filter(|e| matches!(*e.event, JobEvent::Progress { .. }))
+            .count(),
         8
     );
 }

@@ -44,9 +44,10 @@ impl FairQueue {
 
     /// Takes job `id` out of the queue, if it waits there.
     pub fn remove(&mut self, id: JobId) -> Option<Arc<Job>> {
-        let (owner, i) = self.waiting.iter().find_map(|(owner, jobs)| {
-            jobs.iter().position(|(_, j)| j.id == id).map(|i| (owner.clone(), i))
-        })?;
+        let (owner, i) = self
+            .waiting
+            .iter()
+            .find_map(|(owner, jobs)| jobs.iter().position(|(_, j)| j.id == id).map(|i| (owner.clone(), i)))?;
         let jobs = self.waiting.get_mut(&owner)?;
         let (_, job) = jobs.remove(i)?;
         if jobs.is_empty() {

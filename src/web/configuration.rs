@@ -27,6 +27,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use super::connections::ConnectionLimits;
+use super::rate_limit::RateLimitSettings;
 use crate::jobs::Limits;
 
 /// The address the server listens on when none is given.
@@ -72,6 +73,8 @@ pub struct Settings {
     pub resume_on_start: bool,
     /// How many connections the server holds, from one address and in all, and for how long a silent one.
     pub connections: ConnectionLimits,
+    /// How often one address may join and one student may create jobs, evaluate and grade.
+    pub rate_limits: RateLimitSettings,
 }
 
 impl Default for Settings {
@@ -86,6 +89,7 @@ impl Default for Settings {
             dev_user_header: false,
             resume_on_start: true,
             connections: ConnectionLimits::default(),
+            rate_limits: RateLimitSettings::default(),
         }
     }
 }
@@ -262,6 +266,7 @@ impl Settings {
             dev_user_header,
             resume_on_start: !no_resume,
             connections,
+            rate_limits: defaults.rate_limits,
         })
     }
 }

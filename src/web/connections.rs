@@ -67,7 +67,8 @@ impl Default for ConnectionLimits {
 }
 
 /// What a refused connection is told before it is closed.
-const REFUSED: &[u8] = b"HTTP/1.1 503 Service Unavailable\r\nRetry-After: 5\r\nContent-Type: text/plain; charset=utf-8\r\n\
+const REFUSED: &[u8] =
+    b"HTTP/1.1 503 Service Unavailable\r\nRetry-After: 5\r\nContent-Type: text/plain; charset=utf-8\r\n\
 Content-Length: 62\r\nConnection: close\r\n\r\nconexoes demais deste endereco; tente de novo em 5 segundos.\r\n";
 
 /// Raises the soft limit of open files to the hard limit and returns how many connections fit

@@ -26,6 +26,8 @@ pub struct ApiError {
     pub field: Option<String>,
     /// A student's script failed: where, so that the editor can mark the line.
     pub script: Option<Box<ScriptError>>,
+    /// When to try again (`Retry-After`), for 429 and 503.
+    pub retry_after: Option<std::time::Duration>,
 }
 
 /// Every API error's body: `{"error": {"code": "...", "message": "...", "field": "..."}}`.
@@ -39,7 +41,7 @@ pub(crate) struct ErrorFields<'a> {
     /// Stable, for programs: `not_found`, `method_not_allowed`, `invalid_json`, `payload_too_large`,
     /// `invalid_path`, `invalid_query`, `unknown_env`, `invalid_hyperparameter`, `invalid_total_timesteps`,
     /// `invalid_evaluation`, `invalid_env_option`, `invalid_action`, `limit_timesteps`, `limit_owner_jobs`,
-    /// `queue_full`, `shutting_down`, `job_not_found`, `job_active`, `job_not_active`, `job_not_resumable`,
+    /// `queue_full`, `rate_limited`, `shutting_down`, `job_not_found`, `job_active`, `job_not_active`, `job_not_resumable`,
     /// `invalid_transition`, `model_not_found`, `websocket_required`, `script_error`, `internal`.
     #[schema(example = "job_not_found")]
     code: &'a str,
@@ -63,7 +65,14 @@ impl ApiError {
             message: message.into(),
             field: None,
             script: None,
+            retry_after: None,
         }
+    }
+
+    /// Tells the client when to try again (the `Retry-After` header, in whole seconds).
+    pub fn with_retry_after(mut self, after: std::time::Duration) -> Self {
+        self.retry_after = Some(after);
+        self
     }
 
     /// Names the request field to blame.
@@ -122,7 +131,13 @@ impl IntoResponse for ApiError {
                 script: self.script.as_deref(),
             },
         };
-        (self.status, axum::Json(body)).into_response()
+        let mut response = (self.status, axum::Json(body)).into_response();
+        if let Some(after) = self.retry_after {
+            response
+                .headers_mut()
+                .insert(axum::http::header::RETRY_AFTER, after.as_secs().max(1).into());
+        }
+        response
     }
 }
 
@@ -358,10 +373,11 @@ impl From<crate::jobs::PoolError> for ApiError {
             P::NotActive(_) | P::AlreadyActive(_) => StatusCode::CONFLICT,
         };
         let err = Self::new(status, e.code(), e.to_string());
-        if matches!(e, P::TooManyTimesteps { .. }) {
-            err.with_field("total_timesteps")
-        } else {
-            err
+        match e {
+            P::TooManyTimesteps { .. } => err.with_field("total_timesteps"),
+            // Room comes back as jobs end; a class's CartPole job takes seconds.
+            P::OwnerLimit { .. } | P::QueueFull(_) => err.with_retry_after(std::time::Duration::from_secs(10)),
+            _ => err,
         }
     }
 }

@@ -155,3 +155,20 @@ mod tests {
         assert!(e.message.contains("Content-Type: application/json"), "{}", e.message);
     }
 }
+
+/// The client's IP address (from the connection; `127.0.0.1` when a test drives the router
+/// without one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ClientIp(pub std::net::IpAddr);
+
+impl<S: Send + Sync> FromRequestParts<S> for ClientIp {
+    type Rejection = std::convert::Infallible;
+
+    async fn from_request_parts(parts: &mut Parts, _: &S) -> Result<Self, Self::Rejection> {
+        let addr = parts
+            .extensions
+            .get::<axum::extract::ConnectInfo<std::net::SocketAddr>>()
+            .map_or(std::net::Ipv4Addr::LOCALHOST.into(), |c| c.0.ip());
+        Ok(ClientIp(addr))
+    }
+}

@@ -6,7 +6,8 @@
 //! - [`state`]: [`AppState`], what handlers share;
 //! - [`auth`]: who is asking, a `Student` or the `Instructor`, as extractors;
 //! - [`error`]: [`ApiError`], the one JSON error of the API;
-//! - [`extract`]: `Json`, `Path`, `Query` whose rejections are [`ApiError`]s;
+//! - [`extract`]: `Json`, `Path`, `Query` whose rejections are [`ApiError`]s, and `ClientIp`;
+//! - [`rate_limit`]: 429s with `Retry-After` for joining, creating jobs, evaluating and grading;
 //! - [`routes`]: one module per resource;
 //! - [`openapi`]: the API's OpenAPI document, `GET /api/openapi.json`.
 
@@ -19,6 +20,7 @@ pub mod extract;
 pub mod grader;
 pub mod jobs_service;
 pub mod openapi;
+pub mod rate_limit;
 pub mod routes;
 pub mod scripts;
 pub mod security;

@@ -215,13 +215,39 @@ fn parse_action(space: &Space, value: &Value, out: &mut [f32]) -> Result<(), Ses
     }
 }
 
+/// What tells the time to sessions: the real clock, or a test's.
+pub type Clock = Arc<dyn Fn() -> Instant + Send + Sync>;
+
 /// Every open session, by id.
-#[derive(Default)]
 pub struct Sessions {
     sessions: Mutex<HashMap<u64, Session>>,
+    now: Clock,
+}
+
+impl Default for Sessions {
+    fn default() -> Self {
+        Sessions::with_clock(Arc::new(Instant::now))
+    }
 }
 
 impl Sessions {
+    /// Sessions that read the time from `now` (a test moves it on by half an hour at a time).
+    pub fn with_clock(now: Clock) -> Sessions {
+        Sessions {
+            sessions: Mutex::default(),
+            now,
+        }
+    }
+
+    /// Sessions open now, everyone's (expired ones count until the next create sweeps them).
+    pub fn len(&self) -> usize {
+        self.sessions.lock().expect("sessions lock").len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// Opens a session on `env_id` for `owner`, reset with `seed`.
     pub fn create(
         &self,
@@ -245,11 +271,11 @@ impl Sessions {
             last: None,
             info: Info::default(),
             agents: HashMap::new(),
-            used: Instant::now(),
+            used: (self.now)(),
         };
         session.reset(seed)?;
         let mut sessions = self.sessions.lock().expect("sessions lock");
-        let now = Instant::now();
+        let now = (self.now)();
         sessions.retain(|_, s| now.duration_since(s.used) < IDLE);
         let mine: Vec<(Instant, u64)> = sessions
             .iter()
@@ -321,11 +347,15 @@ impl Sessions {
         f: impl FnOnce(&mut Session) -> Result<(), SessionError>,
     ) -> Result<SessionView, SessionError> {
         let mut sessions = self.sessions.lock().expect("sessions lock");
+        let now = (self.now)();
+        if sessions.get(&id).is_some_and(|s| now.duration_since(s.used) >= IDLE) {
+            sessions.remove(&id);
+        }
         let s = sessions
             .get_mut(&id)
             .filter(|s| s.owner == owner)
             .ok_or(SessionError::NotFound(id))?;
-        s.used = Instant::now();
+        s.used = now;
         f(s)?;
         Ok(s.view(id))
     }
@@ -460,5 +490,43 @@ mod tests {
         );
         assert!(matches!(sessions.close(other, "ana"), Err(SessionError::NotFound(_))));
         assert!(sessions.reset(other, "bia", None).is_ok(), "nor closed by them");
+    }
+
+    #[test]
+    fn a_session_unused_for_30_minutes_expires_and_one_in_use_does_not() {
+        let start = Instant::now();
+        let offset = Arc::new(Mutex::new(Duration::ZERO));
+        let clock = offset.clone();
+        let sessions = Sessions::with_clock(Arc::new(move || start + *clock.lock().unwrap()));
+        let advance = |by: Duration| *offset.lock().unwrap() += by;
+        let opts = MakeOptions::default();
+        let kept = sessions.create("ana", "CartPole-v1", &opts, 0, false).unwrap().id;
+        let idle = sessions.create("ana", "CartPole-v1", &opts, 0, false).unwrap().id;
+        // Used every 29 minutes, a session stays open for hours.
+        for _ in 0..4 {
+            advance(Duration::from_secs(29 * 60));
+            sessions.step(kept, "ana", &Actor::Baseline("random".into())).unwrap();
+        }
+        assert!(
+            matches!(sessions.reset(idle, "ana", None), Err(SessionError::NotFound(_))),
+            "unused for 116 minutes"
+        );
+        advance(IDLE - Duration::from_secs(1));
+        assert!(sessions.reset(kept, "ana", None).is_ok(), "1 s before its 30 minutes");
+        advance(IDLE);
+        assert!(
+            matches!(sessions.reset(kept, "ana", None), Err(SessionError::NotFound(_))),
+            "30 minutes unused"
+        );
+        // A new session sweeps every expired one, everyone's.
+        let other = sessions.create("bia", "CartPole-v1", &opts, 0, false).unwrap().id;
+        advance(IDLE);
+        sessions.create("caio", "CartPole-v1", &opts, 0, false).unwrap();
+        assert_eq!(sessions.len(), 1);
+        assert!(matches!(
+            sessions.reset(other, "bia", None),
+            Err(SessionError::NotFound(_))
+        ));
+        assert_eq!(IDLE, Duration::from_secs(30 * 60), "the documented 30 minutes");
     }
 }

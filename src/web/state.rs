@@ -8,6 +8,7 @@ use super::configuration::Settings;
 use super::experiments::Experiments;
 use super::grader::Grader;
 use super::jobs_service::JobsService;
+use super::rate_limit::RateLimits;
 use super::routes::envs::EnvCatalog;
 use super::sessions::{PolicyCache, Sessions};
 use crate::course::Course;
@@ -31,6 +32,8 @@ pub struct AppState {
     pub auth: Arc<Secrets>,
     /// Evaluates students' models on held-out seeds; gathers what grades rest on.
     pub grader: Arc<Grader>,
+    /// Joining, job creation, evaluation and grading, each at most so often.
+    pub rate_limits: Arc<RateLimits>,
 }
 
 impl AppState {
@@ -57,6 +60,7 @@ impl AppState {
         let auth = Arc::new(auth);
         Ok(Self {
             grader: Grader::start(jobs.clone(), auth.clone()),
+            rate_limits: Arc::new(RateLimits::new(&settings.rate_limits)),
             auth,
             settings: Arc::new(settings),
             envs,

@@ -68,14 +68,19 @@ async fn slow_and_flooding_clients_are_bounded_and_spare_the_others() {
     assert_eq!((held.len(), refused), (CAP, 2 * CAP));
     for s in &mut held {
         let (_, closed) = read_to_close(s, Duration::from_secs(5)).await;
-        assert!(closed, "a connection that trickles its headers is closed by the header-read timeout");
+        assert!(
+            closed,
+            "a connection that trickles its headers is closed by the header-read timeout"
+        );
     }
     assert!(started.elapsed() < Duration::from_secs(6), "{:?}", started.elapsed());
     drop(held);
 
     // An idle kept-alive connection is closed too, after its response.
     let mut idle = connect_from("127.0.0.3", server).await;
-    idle.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n").await.unwrap();
+    idle.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
+        .await
+        .unwrap();
     let mut first = [0u8; 12];
     idle.read_exact(&mut first).await.unwrap();
     assert_eq!(&first, b"HTTP/1.1 200");
@@ -196,9 +201,17 @@ async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
     assert!(peak.0 <= threads_before + 24, "threads: {threads_before} → {}", peak.0);
     assert!(peak.1 <= rss_before + 200, "RSS: {rss_before} → {} MiB", peak.1);
     assert!(after.0 <= threads_before + 8, "threads after: {}", after.0);
-    assert!(after.1 <= rss_before + 120, "RSS after the viewers left: {} MiB", after.1);
+    assert!(
+        after.1 <= rss_before + 120,
+        "RSS after the viewers left: {} MiB",
+        after.1
+    );
 
-    let r = client.post(format!("{}/api/jobs/{id}/stop", p.url)).send().await.unwrap();
+    let r = client
+        .post(format!("{}/api/jobs/{id}/stop", p.url))
+        .send()
+        .await
+        .unwrap();
     assert_eq!(r.status().as_u16(), 200);
     common::wait_status(&client, &p.url, id, &["stopped"]).await;
     p.child.kill().unwrap();
@@ -220,7 +233,12 @@ async fn a_student_with_many_jobs_does_not_starve_a_classmate() {
         async move { app.get(&format!("/api/jobs/{id}")).await.1["queue_position"].as_u64() }
     };
     // Ana's first may still be waiting for the worker to pick it up; Bia is next after it either way.
-    let (a1, b, a2, a3) = (position(ana[0]).await, position(bia).await, position(ana[1]).await, position(ana[2]).await);
+    let (a1, b, a2, a3) = (
+        position(ana[0]).await,
+        position(bia).await,
+        position(ana[1]).await,
+        position(ana[2]).await,
+    );
     assert!(a1.is_none() || a1 == Some(0), "{a1:?}");
     let first = u64::from(a1.is_some());
     assert_eq!((b, a2, a3), (Some(first), Some(first + 1), Some(first + 2)));
@@ -232,5 +250,98 @@ async fn a_student_with_many_jobs_does_not_starve_a_classmate() {
     started.sort();
     let order: Vec<i64> = started.iter().map(|s| s.1).collect();
     assert_eq!(order, [ana[0], bia, ana[1], ana[2]]);
+    app.shutdown().await;
+}
+
+/// Joining (per address), creating jobs, evaluating and grading (per student) each allow a burst, then
+/// answer `429 rate_limited` with `Retry-After`; a refused job leaves no row, and another student is not
+/// held back by the first one's limit.
+#[tokio::test(flavor = "multi_thread")]
+async fn bursts_past_the_rate_limits_get_429_with_retry_after() {
+    use reforco::web::rate_limit::Rate;
+    let app = common::spawn_with(1, None, |s| {
+        let two = Rate {
+            burst: 2,
+            per: Duration::from_secs(600),
+        };
+        s.rate_limits.join = Rate {
+            burst: 3,
+            per: Duration::from_secs(600),
+        };
+        s.rate_limits.create_job = two;
+        s.rate_limits.evaluate = two;
+        s.rate_limits.grade = two;
+    })
+    .await;
+    let ana = app.client_as("ana").await;
+    let bia = app.client_as("bia").await;
+    let limited = |r: reqwest::Response| async move {
+        let status = r.status().as_u16();
+        let retry: u64 = r
+            .headers()
+            .get("retry-after")
+            .map(|v| v.to_str().unwrap().parse().unwrap())
+            .unwrap_or(0);
+        let body: serde_json::Value = r.json().await.unwrap();
+        assert_eq!(
+            (status, body["error"]["code"].as_str()),
+            (429, Some("rate_limited")),
+            "{body}"
+        );
+        assert!((1..=300).contains(&retry), "Retry-After: {retry}");
+    };
+
+    // Joining: ana and bia took two of the address's three; one more, then 429 (and for resume codes too).
+    let join = |name: &str| {
+        reqwest::Client::new()
+            .post(format!("{}/api/students", app.url))
+            .json(&json!({"display_name": name, "class_code": "ABERTA"}))
+            .send()
+    };
+    assert_eq!(join("caio").await.unwrap().status().as_u16(), 201);
+    limited(join("davi").await.unwrap()).await;
+    let resume = reqwest::Client::new()
+        .post(format!("{}/api/students/resume", app.url))
+        .json(&json!({"resume_code": "AAAA-BBBB-CCCC"}))
+        .send()
+        .await
+        .unwrap();
+    limited(resume).await;
+
+    // Creating jobs.
+    let create = |c: &reqwest::Client| c.post(format!("{}/api/jobs", app.url)).json(&common::small(512)).send();
+    let mut made = Vec::new();
+    for _ in 0..2 {
+        let r = create(&ana).await.unwrap();
+        assert_eq!(r.status().as_u16(), 201);
+        made.push(r.json::<serde_json::Value>().await.unwrap()["id"].as_i64().unwrap());
+    }
+    limited(create(&ana).await.unwrap()).await;
+    assert_eq!(app.jobs("").await.len(), 2, "the refused job left no row");
+    assert_eq!(
+        create(&bia).await.unwrap().status().as_u16(),
+        201,
+        "bia has her own limit"
+    );
+
+    // Evaluating.
+    app.wait_status(made[0], &["finished"]).await;
+    let evaluate = || {
+        ana.post(format!("{}/api/jobs/{}/evaluate", app.url, made[0]))
+            .json(&json!({"n_eval_episodes": 5, "n_trajectories": 0}))
+            .send()
+    };
+    for _ in 0..2 {
+        assert_eq!(evaluate().await.unwrap().status().as_u16(), 201);
+    }
+    limited(evaluate().await.unwrap()).await;
+
+    // Grading.
+    for _ in 0..2 {
+        let r = ana.get(format!("{}/api/checklist", app.url)).send().await.unwrap();
+        assert_eq!(r.status().as_u16(), 200);
+    }
+    limited(ana.get(format!("{}/api/checklist", app.url)).send().await.unwrap()).await;
+    limited(ana.post(format!("{}/api/certificate", app.url)).send().await.unwrap()).await;
     app.shutdown().await;
 }

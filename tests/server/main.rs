@@ -21,6 +21,7 @@ mod browser_grading;
 mod browser_lessons;
 mod browser_scripts;
 mod browser_widgets;
+mod csrf;
 mod hardening;
 mod pages;
 mod restart;

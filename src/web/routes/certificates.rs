@@ -16,6 +16,7 @@ use crate::store::Certificate;
 use crate::web::auth::{random_code, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Path;
+use crate::web::rate_limit::Action;
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
@@ -70,6 +71,7 @@ pub fn verification_url(base: &str, id: &str) -> String {
     )
 )]
 async fn issue(State(state): State<AppState>, student: Student) -> Result<Response, ApiError> {
+    state.rate_limits.check(Action::Grade, &student.owner)?;
     let owner = student.owner.clone();
     if let Some(c) = state.jobs.with_store(move |s| s.valid_certificate(&owner)).await? {
         return Ok(axum::Json(c).into_response());

@@ -17,6 +17,7 @@ use crate::store;
 use crate::web::auth::Student;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path};
+use crate::web::rate_limit::Action;
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
@@ -64,6 +65,7 @@ pub struct Checklist {
     )
 )]
 async fn checklist(State(state): State<AppState>, student: Student) -> Result<axum::Json<Checklist>, ApiError> {
+    state.rate_limits.check(Action::Grade, &student.owner)?;
     let items = state.grader.grades(&student.owner).await?;
     let owner = student.owner.clone();
     let certificate = state.jobs.with_store(move |s| s.valid_certificate(&owner)).await?;

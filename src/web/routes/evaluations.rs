@@ -21,6 +21,7 @@ use crate::store::{self, Evaluation, NewComparison, NewEvaluation};
 use crate::web::auth::{Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
+use crate::web::rate_limit::Action;
 use crate::web::state::AppState;
 use crate::web::widgets::{lesson_widget, WidgetUse};
 
@@ -100,6 +101,7 @@ async fn evaluate(
     Path(id): Path<i64>,
     body: Option<Json<EvaluateBody>>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.check(Action::Evaluate, &student.owner)?;
     owned_job(&state, &student, id).await?;
     let body = body.map(|Json(b)| b).unwrap_or_default();
     let widget = body
@@ -386,6 +388,7 @@ async fn compare(
     student: Student,
     Json(mut request): Json<CompareRequest>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.check(Action::CreateJob, &student.owner)?;
     let env_id = state.envs.get(&env_id)?.id.to_string();
     request.widget = request
         .widget

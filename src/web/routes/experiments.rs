@@ -20,6 +20,7 @@ use crate::web::auth::{Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::jobs_service::DEFAULT_TIMESTEPS;
+use crate::web::rate_limit::Action;
 use crate::web::state::AppState;
 use crate::web::widgets::{lesson_widget, WidgetUse};
 
@@ -179,6 +180,7 @@ async fn create(
     student: Student,
     Json(req): Json<CreateExperiment>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.check(Action::CreateJob, &student.owner)?;
     let owner = student.owner.clone();
     let invalid =
         |field: &str, message: String| ApiError::unprocessable("invalid_experiment", message).with_field(field);

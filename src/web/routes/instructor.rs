@@ -19,6 +19,7 @@ use crate::web::auth::{
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::grader::unknown_item;
+use crate::web::rate_limit::{Action, INSTRUCTOR};
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
@@ -326,6 +327,7 @@ async fn grades(
     _: Instructor,
     Query(q): Query<ClassQuery>,
 ) -> Result<axum::Json<Grades>, ApiError> {
+    state.rate_limits.check(Action::Grade, INSTRUCTOR)?;
     Ok(axum::Json(all_grades(&state, q.class).await?))
 }
 
@@ -373,6 +375,7 @@ async fn grades_csv(
     _: Instructor,
     Query(q): Query<ClassQuery>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.check(Action::Grade, INSTRUCTOR)?;
     let grades = all_grades(&state, q.class).await?;
     let mut header: Vec<String> = ["aluno_id", "nome", "turma", "itens_concluidos", "certificado"]
         .map(String::from)

@@ -15,6 +15,7 @@ use crate::web::auth::{Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::jobs_service::JobRequest;
+use crate::web::rate_limit::Action;
 use crate::web::state::AppState;
 use crate::web::widgets::{lesson_widget, WidgetUse};
 
@@ -109,6 +110,7 @@ async fn create(
     student: Student,
     Json(req): Json<CreateJob>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.check(Action::CreateJob, &student.owner)?;
     let widget = req
         .widget
         .map(|id| lesson_widget(&state.course, &id, WidgetUse::Job).map(|w| w.id.clone()))

@@ -13,7 +13,7 @@ use crate::web::auth::{
     start_session, Student, STUDENT_COOKIE,
 };
 use crate::web::error::{ApiError, ErrorBody};
-use crate::web::extract::{Json, Path};
+use crate::web::extract::{ClientIp, Json, Path};
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
@@ -104,9 +104,11 @@ async fn signed_in(
 )]
 async fn join(
     State(state): State<AppState>,
+    ClientIp(ip): ClientIp,
     headers: HeaderMap,
     Json(req): Json<JoinRequest>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.join(ip)?;
     let name = display_name(&req.display_name, "display_name")?;
     let code = normalize_code(&req.class_code);
     let resume_code = random_code(RESUME_GROUPS);
@@ -166,9 +168,12 @@ pub struct ResumeRequest {
 )]
 async fn resume(
     State(state): State<AppState>,
+    ClientIp(ip): ClientIp,
     headers: HeaderMap,
     Json(req): Json<ResumeRequest>,
 ) -> Result<Response, ApiError> {
+    // Resume codes are secrets: guessing them is limited like joining.
+    state.rate_limits.join(ip)?;
     let hash = state.auth.resume_hash(&req.resume_code);
     let student = state.jobs.with_store(move |s| s.student_by_resume(&hash)).await?;
     let Some(student) = student else {
