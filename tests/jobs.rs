@@ -31,6 +31,7 @@ fn pool(dir: &std::path::Path, workers: usize, limits: Limits) -> Pool {
         Arc::new(LocalRunner {
             data_dir: dir.to_path_buf(),
             checkpoints_per_run: 4,
+            disk: Arc::new(reforco::store::Disk::new(dir, Default::default())),
         }),
     )
 }

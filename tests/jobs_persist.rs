@@ -27,13 +27,15 @@ fn a_finished_job_is_in_the_store_with_all_its_records_and_files() {
         .unwrap();
 
     let (sink, rx) = mpsc::channel();
-    let writer = spawn_store_writer(Store::open(dir.path()).unwrap(), rx);
+    let disk = std::sync::Arc::new(reforco::store::Disk::new(dir.path(), Default::default()));
+    let writer = spawn_store_writer(Store::open(dir.path()).unwrap(), disk.clone(), rx, Default::default());
     let pool = Pool::new(
         1,
         Limits::default(),
         Arc::new(LocalRunner {
             data_dir: dir.path().into(),
             checkpoints_per_run: 2,
+            disk,
         }),
     );
     let spec = JobSpec {

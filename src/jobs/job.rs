@@ -54,6 +54,8 @@ pub struct Job {
     pub cancel: CancelToken,
     /// Set before `cancel` when the server shuts down: the job ends `interrupted`, not `stopped`.
     interrupted: AtomicBool,
+    /// Set before `cancel` when the job must end `failed` with this error (a full disk).
+    failure: Mutex<Option<String>>,
     status: Mutex<JobStatus>,
     history: Mutex<History>,
     events: broadcast::Sender<Arc<LiveEvent>>,
@@ -77,6 +79,7 @@ impl Job {
             spec,
             cancel: CancelToken::new(),
             interrupted: AtomicBool::new(false),
+            failure: Mutex::new(None),
             status: Mutex::new(JobStatus::Queued),
             history: Mutex::new(History::default()),
             events: broadcast::channel(CHANNEL_CAPACITY).0,
@@ -146,5 +149,19 @@ impl Job {
 
     pub fn was_interrupted(&self) -> bool {
         self.interrupted.load(Ordering::SeqCst)
+    }
+
+    /// Asks the job to end `failed` with `error` (the first reason given wins).
+    pub fn fail(&self, error: &str) {
+        self.failure
+            .lock()
+            .expect("failure lock")
+            .get_or_insert_with(|| error.to_string());
+        self.cancel.cancel();
+    }
+
+    /// Why [`Job::fail`] was called, if it was.
+    pub fn failure(&self) -> Option<String> {
+        self.failure.lock().expect("failure lock").clone()
     }
 }

@@ -8,6 +8,7 @@ pub mod job;
 pub mod persist;
 pub mod pool;
 pub mod queue;
+pub mod retention;
 pub mod runner;
 
 /// Total steps of a job when its request does not say.
@@ -18,4 +19,5 @@ pub use events::{JobEvent, JobStatus, LiveEvent};
 pub use job::{Job, JobId, JobSpec, PersistSink, Start};
 pub use persist::{spawn_store_writer, stored_history};
 pub use pool::{Limits, Pool, PoolError};
+pub use retention::Retention;
 pub use runner::{LocalRunner, RunOutcome, Runner};

@@ -15,7 +15,8 @@ use std::time::{Duration, Instant};
 use super::evaluation::{EvalReport, EvalRequest};
 use super::events::{History, JobEvent};
 use super::job::JobId;
-use crate::store::{EpisodeRow, FileKind, NewEvaluation, NewProgress, Store};
+use super::retention::Retention;
+use crate::store::{Disk, EpisodeRow, FileKind, NewEvaluation, NewProgress, Store};
 
 /// How long the writer gathers events before writing them.
 pub const BATCH_WINDOW: Duration = Duration::from_millis(250);
@@ -27,37 +28,55 @@ struct Pending {
 }
 
 impl Pending {
-    fn flush_job(&mut self, store: &Store, id: JobId) {
+    fn flush_job(&mut self, store: &Store, disk: &Disk, id: JobId) {
         if let Some(rows) = self.progress.remove(&id) {
             if let Some(last) = rows.last() {
-                log_err(store.append_progress_batch(id, &rows), id, "progresso");
-                log_err(store.set_num_timesteps(id, last.num_timesteps), id, "passos");
+                log_err(disk, store.append_progress_batch(id, &rows), id, "progresso");
+                log_err(disk, store.set_num_timesteps(id, last.num_timesteps), id, "passos");
             }
         }
         if let Some(rows) = self.episodes.remove(&id) {
-            log_err(store.append_episodes(id, &rows), id, "episódios");
+            log_err(disk, store.append_episodes(id, &rows), id, "episódios");
         }
     }
 
-    fn flush_all(&mut self, store: &Store) {
+    fn flush_all(&mut self, store: &Store, disk: &Disk) {
         let ids: Vec<JobId> = self.progress.keys().chain(self.episodes.keys()).copied().collect();
         for id in ids {
-            self.flush_job(store, id);
+            self.flush_job(store, disk, id);
         }
     }
 }
 
-fn log_err<T, E: std::fmt::Display>(r: Result<T, E>, job: JobId, what: &str) {
+/// Logs a failed write; a disk fault also goes to `disk`, which fails the running jobs and frees
+/// the reserve, so that their final status can still be written.
+fn log_err<T>(disk: &Disk, r: crate::store::Result<T>, job: JobId, what: &str) {
     if let Err(e) = r {
         tracing::error!(job, "não consegui gravar {what}: {e}");
+        if let Some(fault) = e.disk_fault() {
+            disk.report(fault, &format!("gravando {what} do treino {job}"));
+        }
     }
 }
 
-fn apply(store: &Store, pending: &mut Pending, id: JobId, event: &JobEvent) {
+/// Writes that must get through even on a full disk (a job's status, a checkpoint's row): after a
+/// disk fault the reserve is freed, and the write is tried once more.
+fn retried<T>(disk: &Disk, job: JobId, what: &str, write: impl Fn() -> crate::store::Result<T>) -> crate::store::Result<T> {
+    match write() {
+        Err(e) if e.disk_fault().is_some() => {
+            disk.report(e.disk_fault().expect("checked"), &format!("gravando {what} do treino {job}"));
+            write()
+        }
+        done => done,
+    }
+}
+
+fn apply(store: &Store, disk: &Disk, retention: &Retention, pending: &mut Pending, id: JobId, event: &JobEvent) {
     match event {
         JobEvent::Status { status, error, .. } => {
-            pending.flush_job(store, id);
-            log_err(store.set_status(id, *status, error.as_deref()), id, "o status");
+            pending.flush_job(store, disk, id);
+            let written = retried(disk, id, "o status", || store.set_status(id, *status, error.as_deref()));
+            log_err(disk, written, id, "o status");
         }
         JobEvent::Progress { record } => pending
             .progress
@@ -75,12 +94,16 @@ fn apply(store: &Store, pending: &mut Pending, id: JobId, event: &JobEvent) {
             } else {
                 FileKind::Checkpoint
             };
-            pending.flush_job(store, id);
-            log_err(store.register_file(id, kind, path, *num_timesteps), id, "o arquivo");
+            pending.flush_job(store, disk, id);
+            let written = retried(disk, id, "o arquivo", || store.register_file(id, kind, path, *num_timesteps));
+            log_err(disk, written, id, "o arquivo");
+            if kind == FileKind::Checkpoint {
+                log_err(disk, prune_checkpoints(store, retention, id), id, "a limpeza dos checkpoints");
+            }
             if kind == FileKind::Model {
                 // One count of steps everywhere: the job has trained what its saved model has (on a
                 // stop, the rollout under way too, which no progress record counts).
-                log_err(store.set_num_timesteps(id, *num_timesteps), id, "passos");
+                log_err(disk, store.set_num_timesteps(id, *num_timesteps), id, "passos");
             }
         }
         JobEvent::Evaluation {
@@ -99,33 +122,56 @@ fn apply(store: &Store, pending: &mut Pending, id: JobId, event: &JobEvent) {
                 widget: None,
             };
             match store.insert_evaluation(&new) {
-                Ok(e) if *is_final => log_err(store.set_final_evaluation(id, e.id), id, "a avaliação final"),
+                Ok(e) if *is_final => {
+                    log_err(disk, store.set_final_evaluation(id, e.id), id, "a avaliação final");
+                    let pruned = store.prune_evaluations(id, retention.evaluations_per_job);
+                    log_err(disk, pruned, id, "a limpeza das avaliações");
+                }
                 Ok(_) => {}
-                Err(e) => log_err::<(), _>(Err(e), id, "a avaliação"),
+                Err(e) => log_err::<()>(disk, Err(e), id, "a avaliação"),
             }
         }
         JobEvent::Resumed { num_timesteps } => {
-            pending.flush_job(store, id);
-            log_err(store.truncate_after(id, *num_timesteps), id, "o recomeço");
+            pending.flush_job(store, disk, id);
+            log_err(disk, store.truncate_after(id, *num_timesteps), id, "o recomeço");
         }
         JobEvent::Frame { .. } => {}
     }
 }
 
+/// Deletes the job's checkpoints that `retention` does not keep: each file first, then its row, so
+/// that a crash in between leaves a row without a file (which start-up removes), never an orphan.
+fn prune_checkpoints(store: &Store, retention: &Retention, id: JobId) -> crate::store::Result<()> {
+    let total = store.get_job(id)?.total_timesteps;
+    let checkpoints = store.list_files(id, Some(FileKind::Checkpoint))?;
+    let steps: Vec<u64> = checkpoints.iter().map(|c| c.num_timesteps).collect();
+    for i in retention.checkpoints_to_delete(&steps, total) {
+        let path = store.absolute(&checkpoints[i].path);
+        store.remove_files(std::slice::from_ref(&path))?;
+        store.unregister_file(&path)?;
+    }
+    Ok(())
+}
+
 /// Starts the writer on its own thread. It ends when every sender of `rx` is gone, after writing
 /// everything they sent.
-pub fn spawn_store_writer(store: Store, rx: Receiver<(JobId, Arc<JobEvent>)>) -> JoinHandle<()> {
+pub fn spawn_store_writer(
+    store: Store,
+    disk: Arc<Disk>,
+    rx: Receiver<(JobId, Arc<JobEvent>)>,
+    retention: Retention,
+) -> JoinHandle<()> {
     std::thread::Builder::new()
         .name("reforco-store-writer".into())
         .spawn(move || {
             let mut pending = Pending::default();
             while let Ok((id, event)) = rx.recv() {
-                apply(&store, &mut pending, id, &event);
+                apply(&store, &disk, &retention, &mut pending, id, &event);
                 let deadline = Instant::now() + BATCH_WINDOW;
                 while let Ok((id, event)) = rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
-                    apply(&store, &mut pending, id, &event);
+                    apply(&store, &disk, &retention, &mut pending, id, &event);
                 }
-                pending.flush_all(&store);
+                pending.flush_all(&store, &disk);
             }
         })
         .expect("spawn store writer")

@@ -220,6 +220,15 @@ impl Pool {
         }
     }
 
+    /// Fails every running job with `error` (they stop within a step, as on a stop, and end
+    /// `failed`); queued ones wait, as new jobs are refused until the cause has passed.
+    pub fn fail_running(&self, error: &str) {
+        let st = self.shared.state.lock().expect("pool lock");
+        for job in st.active.values().filter(|j| j.status() == JobStatus::Running) {
+            job.fail(error);
+        }
+    }
+
     /// Ends every job: queued ones become `interrupted` at once; running ones are interrupted
     /// (they checkpoint) and this waits for their threads.
     pub fn shutdown(&self) {
@@ -272,11 +281,15 @@ fn worker(shared: &Shared) {
         let outcome = catch_unwind(AssertUnwindSafe(|| shared.runner.run(&job))).unwrap_or_else(|_| {
             RunOutcome::Failed("erro interno durante o treino (panic); veja o log do servidor".into())
         });
-        let (status, error) = match outcome {
-            RunOutcome::Finished => (JobStatus::Finished, None),
-            RunOutcome::Cancelled if job.was_interrupted() => (JobStatus::Interrupted, None),
-            RunOutcome::Cancelled => (JobStatus::Stopped, None),
-            RunOutcome::Failed(e) => (JobStatus::Failed, Some(e)),
+        let (status, error) = match (outcome, job.failure()) {
+            // Failed from outside (a full disk): that is the error, whatever the run said on its way out.
+            (RunOutcome::Cancelled | RunOutcome::Failed(_), Some(failure)) => (JobStatus::Failed, Some(failure)),
+            (outcome, _) => match outcome {
+                RunOutcome::Finished => (JobStatus::Finished, None),
+                RunOutcome::Cancelled if job.was_interrupted() => (JobStatus::Interrupted, None),
+                RunOutcome::Cancelled => (JobStatus::Stopped, None),
+                RunOutcome::Failed(e) => (JobStatus::Failed, Some(e)),
+            },
         };
         {
             let mut st = shared.state.lock().expect("pool lock");

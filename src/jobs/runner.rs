@@ -3,6 +3,7 @@
 //! implement the same trait (see `docs/scaling.md`).
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::evaluation::{evaluate_with_baseline, EvalRequest};
@@ -11,7 +12,8 @@ use super::job::{Job, Start};
 use crate::rl::env::{make, Env, MakeOptions};
 use crate::rl::logger::{Observer, ProgressRecord};
 use crate::rl::ppo::policy::{ActorCritic, Workspace};
-use crate::rl::ppo::{CheckpointSchedule, LearnOutcome, Ppo};
+use crate::rl::ppo::{CheckpointSchedule, LearnOutcome, Ppo, TrainError};
+use crate::store::{Disk, DiskFault};
 use crate::rl::rng::{seeded, EnvRng};
 use crate::rl::vec_env::EpisodeRecord;
 
@@ -35,6 +37,8 @@ pub struct LocalRunner {
     pub data_dir: PathBuf,
     /// Checkpoints per run (at evenly spaced step counts); at least one rollout apart.
     pub checkpoints_per_run: u64,
+    /// Where a failed write is reported (a full disk fails every running job, not just this one).
+    pub disk: Arc<Disk>,
 }
 
 /// The viewer episodes reset with the job's seed plus this, plus their number: seeds training
@@ -55,8 +59,8 @@ impl LocalRunner {
     fn train(&self, job: &Job) -> Result<LearnOutcome, String> {
         let spec = &job.spec;
         let mut ppo = match &spec.start {
-            Start::Resume { checkpoint: Some(path) } => Ppo::from_checkpoint(path).map_err(|e| e.to_string())?.0,
-            _ => Ppo::new(&spec.env_id, spec.make_options.clone(), spec.config.clone()).map_err(|e| e.to_string())?,
+            Start::Resume { checkpoint: Some(path) } => Ppo::from_checkpoint(path).map_err(|e| self.failed(job, e))?.0,
+            _ => Ppo::new(&spec.env_id, spec.make_options.clone(), spec.config.clone()).map_err(|e| self.failed(job, e))?,
         };
         if matches!(spec.start, Start::Resume { .. }) {
             job.emit(JobEvent::Resumed {
@@ -76,14 +80,14 @@ impl LocalRunner {
         };
         let outcome = ppo
             .learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule))
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| self.failed(job, e))?;
         if outcome == LearnOutcome::Cancelled {
             // Stopped or interrupted: keep everything needed to resume from exactly here.
             let path = schedule
                 .dir
                 .join(format!("ppo_model_{}_steps.safetensors", ppo.num_timesteps));
             ppo.save_checkpoint(&path, spec.total_timesteps)
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| self.failed(job, e))?;
             job.emit(JobEvent::Checkpoint {
                 path: self.relative(&path),
                 num_timesteps: ppo.num_timesteps,
@@ -91,14 +95,14 @@ impl LocalRunner {
         }
         // Stopped or finished, the model trained so far is kept.
         let model = self.data_dir.join("models").join(format!("job-{}.safetensors", job.id));
-        ppo.save_model(&model).map_err(|e| e.to_string())?;
+        ppo.save_model(&model).map_err(|e| self.failed(job, e))?;
         job.emit(JobEvent::Model {
             path: self.relative(&model),
             num_timesteps: ppo.num_timesteps,
         });
         if outcome == LearnOutcome::Finished {
             let report = evaluate_with_baseline(&ppo.policy, &spec.env_id, &spec.make_options, &EvalRequest::default())
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| self.failed(job, e.into()))?;
             job.emit(JobEvent::Evaluation {
                 num_timesteps: ppo.num_timesteps,
                 is_final: true,
@@ -115,6 +119,25 @@ impl Runner for LocalRunner {
             Ok(LearnOutcome::Finished) => RunOutcome::Finished,
             Ok(LearnOutcome::Cancelled) => RunOutcome::Cancelled,
             Err(e) => RunOutcome::Failed(e),
+        }
+    }
+}
+
+impl LocalRunner {
+    /// A training error as the job's error; a disk fault is reported (which fails the other running
+    /// jobs too) and worded as such, with its code.
+    fn failed(&self, job: &Job, e: TrainError) -> String {
+        let fault = match &e {
+            TrainError::Io(io) => DiskFault::of_io(io),
+            _ => None,
+        };
+        match fault {
+            Some(fault) => {
+                let detail = format!("gravando um arquivo do treino {}", job.id);
+                self.disk.report(fault, &detail);
+                format!("{fault} ({}): {detail}: {e}", fault.code())
+            }
+            None => e.to_string(),
         }
     }
 }

@@ -116,6 +116,15 @@ impl From<rusqlite::Error> for StoreError {
 }
 
 impl StoreError {
+    /// The disk fault behind this error, if it is one (a full or read-only disk, an I/O error).
+    pub fn disk_fault(&self) -> Option<super::DiskFault> {
+        match self {
+            StoreError::Io { source, .. } => super::DiskFault::of_io(source),
+            StoreError::Sqlite(e) => super::DiskFault::of_sqlite(e),
+            _ => None,
+        }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         StoreError::Io {
             path: path.into(),

@@ -196,4 +196,17 @@ impl Store {
             .collect::<rusqlite::Result<_>>()?;
         Ok(rows)
     }
+
+    /// Deletes the job's evaluations past the newest `keep`, never its final one nor one whose
+    /// trajectories a student opened (a grade rests on that). Returns how many went.
+    pub fn prune_evaluations(&self, job_id: JobId, keep: usize) -> Result<usize> {
+        let n = self.conn.execute(
+            "DELETE FROM evaluations WHERE job_id = ?1
+               AND id IS NOT (SELECT final_evaluation_id FROM jobs WHERE id = ?1)
+               AND id NOT IN (SELECT evaluation_id FROM trajectory_views)
+               AND id NOT IN (SELECT id FROM evaluations WHERE job_id = ?1 ORDER BY id DESC LIMIT ?2)",
+            params![job_id, sql_limit(keep)],
+        )?;
+        Ok(n)
+    }
 }

@@ -42,6 +42,7 @@
 //! waits up to [`BUSY_TIMEOUT`] for the other writers.
 
 mod comparisons;
+pub mod disk;
 mod error;
 mod evaluations;
 mod experiments;
@@ -60,6 +61,7 @@ use std::time::Duration;
 use rusqlite::{Connection, Transaction, TransactionBehavior};
 
 pub use comparisons::{Comparison, NewComparison};
+pub use disk::{Disk, DiskFault, DiskHealth, DiskSettings};
 pub use error::{Result, StoreError};
 pub use evaluations::{Evaluation, NewEvaluation};
 pub use experiments::{Experiment, ExperimentRun, NewExperiment, RunState};
@@ -82,6 +84,8 @@ pub const MODELS_DIR: &str = "models";
 pub const CHECKPOINTS_DIR: &str = "checkpoints";
 /// Folder where reconcile() moves files that have no row.
 pub const ORPHANS_DIR: &str = "orphans";
+/// What a path must escape to sit in a `file:` URI.
+const URI_PATH: &percent_encoding::AsciiSet = &percent_encoding::CONTROLS.add(b' ').add(b'?').add(b'#').add(b'%');
 /// How long a write waits for another connection's write before failing with [`StoreError::Busy`].
 pub const BUSY_TIMEOUT: Duration = Duration::from_secs(5);
 
@@ -115,6 +119,33 @@ impl Store {
         conn.pragma_update(None, "synchronous", "FULL")?;
         conn.pragma_update(None, "foreign_keys", true)?;
         migrations::migrate(&conn, &db_path)?;
+        Ok(Store { conn, data_dir })
+    }
+
+    /// Opens the store of `data_dir` for reading only, when [`Store::open`] cannot write (a full or
+    /// read-only disk), to serve what it has. Read-only with the write-ahead log if SQLite can still
+    /// read it; else `immutable` (no lock, no journal: what the database file holds, which after a
+    /// clean shutdown is everything). Every write through it fails (`SQLITE_READONLY`).
+    pub fn open_immutable(data_dir: impl AsRef<Path>) -> Result<Store> {
+        let data_dir = data_dir.as_ref();
+        let data_dir = std::fs::canonicalize(data_dir).map_err(|e| StoreError::io(data_dir, e))?;
+        let db_path = data_dir.join(DB_FILE);
+        let path = percent_encoding::utf8_percent_encode(&db_path.to_string_lossy(), URI_PATH).to_string();
+        let flags = rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY | rusqlite::OpenFlags::SQLITE_OPEN_URI;
+        let readable = |uri: String| -> rusqlite::Result<(Connection, u32)> {
+            let conn = Connection::open_with_flags(uri, flags)?;
+            let version = conn.pragma_query_value(None, "user_version", |row| row.get(0))?;
+            Ok((conn, version))
+        };
+        let (conn, found) = readable(format!("file:{path}?mode=ro"))
+            .or_else(|_| readable(format!("file:{path}?immutable=1")))?;
+        if found != migrations::SCHEMA_VERSION {
+            return Err(StoreError::SchemaTooNew {
+                path: db_path,
+                found,
+                supported: migrations::SCHEMA_VERSION,
+            });
+        }
         Ok(Store { conn, data_dir })
     }
 

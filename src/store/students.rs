@@ -373,6 +373,10 @@ impl Store {
 
     /// Replaces the secret `name`.
     pub fn set_secret(&self, name: &str, value: &str) -> Result<()> {
+        // Unchanged, nothing is written (so a read-only start with the same configuration works).
+        if self.stored_secret(name)?.as_deref() == Some(value) {
+            return Ok(());
+        }
         self.conn.execute(
             "INSERT INTO secrets (name, value) VALUES (?1, ?2) ON CONFLICT (name) DO UPDATE SET value = excluded.value",
             params![name, value],

@@ -18,6 +18,7 @@
 //! | `connections.max_total` | `--max-connections` | `REFORCO_MAX_CONNECTIONS` | 4096 open connections (fewer if the descriptor limit is lower) |
 //! | `connections.max_per_ip` | `--max-connections-per-ip` | `REFORCO_MAX_CONNECTIONS_PER_IP` | 512 from one address |
 //! | `connections.header_read_timeout` | `--header-read-timeout` | `REFORCO_HEADER_READ_TIMEOUT` | 10 s to send headers, or idle |
+//! | `retention.checkpoints_keep_last` | `--keep-checkpoints` | `REFORCO_KEEP_CHECKPOINTS` | the newest 3, plus milestones at 25/50/75 % |
 //!
 //! An environment variable that is set but empty counts as unset.
 
@@ -28,7 +29,8 @@ use std::time::Duration;
 
 use super::connections::ConnectionLimits;
 use super::rate_limit::RateLimitSettings;
-use crate::jobs::Limits;
+use crate::jobs::{Limits, Retention};
+use crate::store::DiskSettings;
 
 /// The address the server listens on when none is given.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8080";
@@ -48,6 +50,7 @@ pub const ENV_NO_RESUME_ON_START: &str = "REFORCO_NO_RESUME_ON_START";
 pub const ENV_MAX_CONNECTIONS: &str = "REFORCO_MAX_CONNECTIONS";
 pub const ENV_MAX_CONNECTIONS_PER_IP: &str = "REFORCO_MAX_CONNECTIONS_PER_IP";
 pub const ENV_HEADER_READ_TIMEOUT: &str = "REFORCO_HEADER_READ_TIMEOUT";
+pub const ENV_KEEP_CHECKPOINTS: &str = "REFORCO_KEEP_CHECKPOINTS";
 
 /// The resolved settings of one server.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -75,6 +78,10 @@ pub struct Settings {
     pub connections: ConnectionLimits,
     /// How often one address may join and one student may create jobs, evaluate and grade.
     pub rate_limits: RateLimitSettings,
+    /// The free space new jobs need, and the reserve freed on a full disk.
+    pub disk: DiskSettings,
+    /// How many checkpoints and evaluations each job keeps.
+    pub retention: Retention,
 }
 
 impl Default for Settings {
@@ -90,6 +97,8 @@ impl Default for Settings {
             resume_on_start: true,
             connections: ConnectionLimits::default(),
             rate_limits: RateLimitSettings::default(),
+            disk: DiskSettings::default(),
+            retention: Retention::default(),
         }
     }
 }
@@ -142,6 +151,9 @@ pub struct ServeArgs {
     /// Seconds a client has to send a request's headers, or may stay idle [env: REFORCO_HEADER_READ_TIMEOUT] [default: 10].
     #[arg(long, value_name = "SECONDS")]
     pub header_read_timeout: Option<String>,
+    /// Newest checkpoints kept per job, besides its milestones at 25/50/75 % [env: REFORCO_KEEP_CHECKPOINTS] [default: 3].
+    #[arg(long, value_name = "N")]
+    pub keep_checkpoints: Option<String>,
 }
 
 /// A setting whose value could not be read, worded for the terminal.
@@ -267,6 +279,18 @@ impl Settings {
             resume_on_start: !no_resume,
             connections,
             rate_limits: defaults.rate_limits,
+            disk: defaults.disk,
+            retention: Retention {
+                checkpoints_keep_last: resolve(
+                    &flags.keep_checkpoints,
+                    "--keep-checkpoints",
+                    env,
+                    ENV_KEEP_CHECKPOINTS,
+                    defaults.retention.checkpoints_keep_last,
+                    |src, v| parse_count(src, v, "checkpoints guardados por treino, os mais novos, por exemplo 3"),
+                )?,
+                ..defaults.retention
+            },
         })
     }
 }

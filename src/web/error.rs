@@ -41,7 +41,7 @@ pub(crate) struct ErrorFields<'a> {
     /// Stable, for programs: `not_found`, `method_not_allowed`, `invalid_json`, `payload_too_large`,
     /// `invalid_path`, `invalid_query`, `unknown_env`, `invalid_hyperparameter`, `invalid_total_timesteps`,
     /// `invalid_evaluation`, `invalid_env_option`, `invalid_action`, `limit_timesteps`, `limit_owner_jobs`,
-    /// `queue_full`, `rate_limited`, `shutting_down`, `job_not_found`, `job_active`, `job_not_active`, `job_not_resumable`,
+    /// `queue_full`, `rate_limited`, `disk_full`, `read_only`, `disk_error`, `shutting_down`, `job_not_found`, `job_active`, `job_not_active`, `job_not_resumable`,
     /// `invalid_transition`, `model_not_found`, `websocket_required`, `script_error`, `internal`.
     #[schema(example = "job_not_found")]
     code: &'a str,
@@ -357,8 +357,35 @@ impl From<crate::store::StoreError> for ApiError {
             S::CodeTaken(..) => Self::new(StatusCode::CONFLICT, "class_code_taken", e.to_string()),
             S::InvalidTransition { .. } => Self::new(StatusCode::CONFLICT, "invalid_transition", e.to_string()),
             S::JobActive { .. } => Self::new(StatusCode::CONFLICT, "job_active", e.to_string()),
-            _ => Self::internal(e),
+            _ => match e.disk_fault() {
+                Some(fault) => Self::from(fault),
+                None => Self::internal(e),
+            },
         }
+    }
+}
+
+/// A full disk is 507 `disk_full`; a read-only one (or a read-only start) 503 `read_only`; another
+/// I/O error 503 `disk_error`. What was already stored is still served.
+impl From<crate::store::DiskFault> for ApiError {
+    fn from(fault: crate::store::DiskFault) -> Self {
+        use crate::store::DiskFault as D;
+        let (status, what) = match fault {
+            D::Full => (
+                StatusCode::INSUFFICIENT_STORAGE,
+                "não há espaço para gravar nada novo; o que já foi treinado continua disponível. Avise o instrutor",
+            ),
+            D::ReadOnly => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                "o servidor está só para leitura: as lições e os treinos terminados continuam disponíveis, mas nada \
+                 novo pode ser gravado. Avise o instrutor",
+            ),
+            D::Io => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                "a gravação falhou; tente de novo daqui a pouco e, se continuar, avise o instrutor",
+            ),
+        };
+        Self::new(status, fault.code(), format!("{fault}: {what}")).with_retry_after(std::time::Duration::from_secs(60))
     }
 }
 

@@ -19,11 +19,43 @@ use crate::jobs::{
 use crate::rl::env::MakeOptions;
 use crate::rl::ppo::buffer::RolloutBuffer;
 use crate::rl::ppo::{preset, PpoConfig, Preset};
-use crate::store::{Job, JobStatus, NewJob, Store, StoreError};
+use crate::jobs::Retention;
+use crate::store::{Disk, DiskSettings, Job, JobStatus, NewJob, Store, StoreError};
 use crate::web::error::ApiError;
 
 /// The most memory one job's rollout buffer may take (the envs and histories are small beside it).
 pub const MAX_ROLLOUT_BYTES: u64 = 512 << 20;
+
+fn open_store(data_dir: &Path, disk: &Disk) -> Result<Store, StoreError> {
+    if disk.is_read_only() {
+        Store::open_immutable(data_dir)
+    } else {
+        Store::open(data_dir)
+    }
+}
+
+/// Start-up recovery: reconciles files and rows, and turns the jobs a stop of the previous
+/// process left running or queued into `interrupted` ones, to resume; returns them, running first.
+fn recover(store: &Store) -> Result<Vec<JobId>, StoreError> {
+    let orphans = store.reconcile()?;
+    if !orphans.rows_without_file.is_empty() || !orphans.files_without_row.is_empty() {
+        tracing::warn!(
+            rows = orphans.rows_without_file.len(),
+            files = orphans.files_without_row.len(),
+            "reconciled files and rows left by a crash"
+        );
+    }
+    let mut interrupted = store.mark_running_as_interrupted()?;
+    // Jobs still waiting when the server stopped lost their place with the old process's queue.
+    for job in store.jobs_with_status(JobStatus::Queued)? {
+        store.set_status(job.id, JobStatus::Interrupted, None)?;
+        interrupted.push(job.id);
+    }
+    if !interrupted.is_empty() {
+        tracing::warn!(?interrupted, "jobs that were running when the server stopped are now interrupted");
+    }
+    Ok(interrupted)
+}
 
 /// Store calls on blocking threads at once: one running, one ready to take the lock.
 const STORE_TURNS: usize = 2;
@@ -47,7 +79,11 @@ pub struct JobRequest {
 
 pub struct JobsService {
     store: Arc<Mutex<Store>>,
-    pub pool: Pool,
+    pub pool: Arc<Pool>,
+    /// The data dir's disk: room, faults, read-only start.
+    pub disk: Arc<Disk>,
+    /// How many checkpoints and evaluations each job keeps.
+    pub retention: Retention,
     /// Evaluations running at once (each takes a core while it runs).
     evaluations: Semaphore,
     /// Store calls handed to blocking threads at once; the store is one connection behind a lock,
@@ -64,38 +100,47 @@ pub struct JobsService {
 impl JobsService {
     /// Opens the store in `data_dir`, recovers from a previous crash (jobs left `running` or `queued`
     /// become `interrupted`, to be resumed; files and rows are reconciled), and starts `workers`
-    /// worker threads.
-    pub fn start(data_dir: &Path, workers: usize, limits: Limits) -> Result<JobsService, StoreError> {
-        let store = Store::open(data_dir)?;
-        let orphans = store.reconcile()?;
-        if !orphans.rows_without_file.is_empty() || !orphans.files_without_row.is_empty() {
-            tracing::warn!(
-                rows = orphans.rows_without_file.len(),
-                files = orphans.files_without_row.len(),
-                "reconciled files and rows left by a crash"
-            );
-        }
-        let mut interrupted = store.mark_running_as_interrupted()?;
-        // Jobs still waiting when the server stopped lost their place with the old process's queue.
-        for job in store.jobs_with_status(crate::store::JobStatus::Queued)? {
-            store.set_status(job.id, crate::store::JobStatus::Interrupted, None)?;
-            interrupted.push(job.id);
-        }
-        if !interrupted.is_empty() {
-            tracing::warn!(
-                ?interrupted,
-                "jobs that were running when the server stopped are now interrupted"
-            );
-        }
+    /// worker threads. When the disk is full or read-only and the database cannot be written, the
+    /// service starts read-only ([`Disk`]): it serves what is stored and refuses new jobs.
+    pub fn start(
+        data_dir: &Path,
+        workers: usize,
+        limits: Limits,
+        disk: DiskSettings,
+        retention: Retention,
+    ) -> Result<JobsService, StoreError> {
+        let disk = Arc::new(Disk::new(data_dir, disk));
+        let (store, interrupted) = match Store::open(data_dir).and_then(|s| recover(&s).map(|i| (s, i))) {
+            Ok(opened) => opened,
+            Err(e) if e.disk_fault().is_some() => {
+                tracing::error!(error = %e, "the data dir cannot be written: starting read-only");
+                disk.set_read_only("o banco de dados não pôde ser gravado na partida");
+                (Store::open_immutable(data_dir)?, Vec::new())
+            }
+            Err(e) => return Err(e),
+        };
         let (sink, rx) = mpsc::channel();
-        let writer = spawn_store_writer(Store::open(data_dir)?, rx);
+        let writer = spawn_store_writer(open_store(data_dir, &disk)?, disk.clone(), rx, retention.clone());
         let runner = LocalRunner {
             data_dir: data_dir.to_path_buf(),
             checkpoints_per_run: 10,
+            disk: disk.clone(),
         };
+        let pool = Arc::new(Pool::new(workers, limits, Arc::new(runner)));
+        let failing = Arc::downgrade(&pool);
+        disk.on_fault(move |fault, _| {
+            if let Some(pool) = failing.upgrade() {
+                pool.fail_running(&format!(
+                    "{fault} ({}): o treino parou; o que ele gravou até o último checkpoint continua salvo",
+                    fault.code()
+                ));
+            }
+        });
         Ok(JobsService {
             store: Arc::new(Mutex::new(store)),
-            pool: Pool::new(workers, limits, Arc::new(runner)),
+            pool,
+            disk,
+            retention,
             evaluations: Semaphore::new(workers.max(1)),
             store_turns: Semaphore::new(STORE_TURNS),
             closing: watch::Sender::new(false),
@@ -103,6 +148,27 @@ impl JobsService {
             writer: Mutex::new(Some(writer)),
             interrupted_at_start: interrupted,
         })
+    }
+
+    /// Another connection to the store (read-only after a read-only start).
+    pub fn open_store(&self, data_dir: &Path) -> Result<Store, StoreError> {
+        open_store(data_dir, &self.disk)
+    }
+
+    /// Stores an evaluation a student asked for, keeping the job's newest ones only ([`Retention`]).
+    pub async fn store_evaluation(&self, new: crate::store::NewEvaluation) -> Result<crate::store::Evaluation, ApiError> {
+        let keep = self.retention.evaluations_per_job;
+        self.with_store(move |s| {
+            let stored = s.insert_evaluation(&new)?;
+            s.prune_evaluations(new.job_id, keep)?;
+            Ok(stored)
+        })
+        .await
+    }
+
+    /// `Ok` if a job may start now; else 507 `disk_full` or 503 `read_only`.
+    pub fn disk_room(&self) -> Result<(), ApiError> {
+        self.disk.room_for_new_job().map_err(ApiError::from)
     }
 
     /// Validates `request` (env, preset, every hyperparameter, the step limits), stores the job and
@@ -139,6 +205,7 @@ impl JobsService {
     /// Puts a stopped or interrupted job back in the queue, to go on from its latest checkpoint
     /// with its curve up to that checkpoint; 409 `job_not_resumable` for any other status.
     pub async fn resume(&self, id: JobId) -> Result<(), ApiError> {
+        self.disk_room()?;
         let (job, checkpoint, earlier) = self
             .with_store(move |s| {
                 let job = s.get_job(id)?;
@@ -187,6 +254,7 @@ impl JobsService {
     }
 
     pub async fn create(&self, request: JobRequest) -> Result<Job, ApiError> {
+        self.disk_room()?;
         let make_options = crate::web::scripts::make_options(self, &request.owner, &request.env).await?;
         let preset_name = request.preset.clone().unwrap_or_else(|| "course".into());
         let p: Preset = preset_name

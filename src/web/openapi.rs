@@ -16,8 +16,11 @@ use axum::Router;
 use serde::Serialize;
 use serde_json::Value;
 use utoipa::openapi::path::Operation;
-use utoipa::openapi::schema::{Schema, SchemaType, Type};
+use utoipa::openapi::schema::{
+    AdditionalProperties, ArrayItems, KnownFormat, Object, Schema, SchemaFormat, SchemaType, Type,
+};
 use utoipa::openapi::{RefOr, Required};
+use utoipa::Number;
 use utoipa::{Modify, OpenApi, ToSchema};
 
 use super::error::{ErrorBody, ErrorFields};
@@ -154,7 +157,7 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         (name = "health", description = "Liveness."),
         (name = "docs", description = "This document."),
     ),
-    modifiers(&Tidy, &Security),
+    modifiers(&Tidy, &Security, &Ranges, &Integers, &Errors),
 )]
 pub struct ApiDoc;
 
@@ -289,11 +292,19 @@ pub enum PresetName {
 #[allow(dead_code)] // only a schema
 pub struct ModelFile(Vec<u8>);
 
+/// `POST /api/uploads`'s body: the `.zip` that SB3's `model.save()` wrote.
+#[derive(ToSchema)]
+#[schema(value_type = String, format = Binary, content_media_type = "application/zip")]
+#[allow(dead_code)] // only a schema
+pub struct ZipFile(Vec<u8>);
+
 /// `GET /healthz`'s body.
 #[derive(Serialize, ToSchema)]
 pub struct Health {
+    /// `ok`, or `degraded` while the disk is full or read-only (the server still answers).
     #[schema(example = "ok")]
-    pub status: String,
+    pub status: &'static str,
+    pub disk: crate::store::DiskHealth,
 }
 
 /// `GET /api/jobs/{id}/metrics`'s body: one page of each list, oldest first.
@@ -424,4 +435,560 @@ pub enum WsMessage {
         #[schema(value_type = Option<Object>)]
         baseline: Value,
     },
+}
+
+
+/// Every integer's range: the one its Rust type has, where no narrower range is set. utoipa (with
+/// `non_strict_integers`) names each integer's width in `format`: `uint64` (`u64`), `uint32` (`u32`), `int64`
+/// (`i64`), ...; `usize`, the one it leaves without a format, is written as the `uint64` (or `uint32`) it is on
+/// this machine. `minimum` and `maximum` are then the type's, unless a narrower pass or attribute set them.
+struct Integers;
+
+impl Modify for Integers {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        each_schema(openapi, &mut |schema| {
+            if let Schema::Object(o) = schema {
+                integer_range(o);
+            }
+        });
+    }
+}
+
+fn is_integer(o: &Object) -> bool {
+    match &o.schema_type {
+        SchemaType::Type(t) => *t == Type::Integer,
+        SchemaType::Array(types) => types.contains(&Type::Integer),
+        SchemaType::AnyValue => false,
+    }
+}
+
+fn integer_range(o: &mut Object) {
+    if !is_integer(o) {
+        return;
+    }
+    // The width's name; utoipa would write `u-int64` for `KnownFormat::UInt64`, so the unsigned
+    // ones are written as custom formats.
+    let width = match &o.format {
+        Some(SchemaFormat::KnownFormat(format)) => match format {
+            KnownFormat::UInt64 => "uint64",
+            KnownFormat::UInt32 => "uint32",
+            KnownFormat::UInt16 => "uint16",
+            KnownFormat::UInt8 => "uint8",
+            KnownFormat::Int64 => "int64",
+            KnownFormat::Int32 => "int32",
+            KnownFormat::Int16 => "int16",
+            KnownFormat::Int8 => "int8",
+            _ => panic!("an integer of a format that is not an integer's"),
+        },
+        Some(SchemaFormat::Custom(custom)) => match custom.as_str() {
+            "uint64" => "uint64",
+            "uint32" => "uint32",
+            other => panic!("an integer of format {other}"),
+        },
+        // `usize`.
+        None if usize::BITS == 64 => "uint64",
+        None => "uint32",
+    };
+    let unsigned = |max: u64| {
+        (
+            Number::UInt(0),
+            Number::UInt(usize::try_from(max).expect("a 64-bit server")),
+        )
+    };
+    let signed = |min: i64, max: i64| {
+        (
+            Number::Int(isize::try_from(min).expect("a 64-bit server")),
+            Number::Int(isize::try_from(max).expect("a 64-bit server")),
+        )
+    };
+    let (min, max) = match width {
+        "uint64" => unsigned(u64::MAX),
+        "uint32" => unsigned(u32::MAX.into()),
+        "uint16" => unsigned(u16::MAX.into()),
+        "uint8" => unsigned(u8::MAX.into()),
+        "int64" => signed(i64::MIN, i64::MAX),
+        "int32" => signed(i32::MIN.into(), i32::MAX.into()),
+        "int16" => signed(i16::MIN.into(), i16::MAX.into()),
+        _ => signed(i8::MIN.into(), i8::MAX.into()),
+    };
+    o.format = Some(match width {
+        "int64" => SchemaFormat::KnownFormat(KnownFormat::Int64),
+        "int32" => SchemaFormat::KnownFormat(KnownFormat::Int32),
+        other => SchemaFormat::Custom(other.to_string()),
+    });
+    o.minimum.get_or_insert(min);
+    o.maximum.get_or_insert(max);
+}
+
+/// The ranges the server enforces beyond the types', each from the constant the code checks against:
+/// what a handler or a validator refuses (422 or 400) outside them. Ranges that are clamped rather than
+/// refused (`limit`) keep their type's range and say so in their description.
+struct Ranges;
+
+impl Modify for Ranges {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use crate::jobs::evaluation::{MAX_EVAL_EPISODES, MAX_TRAJECTORIES};
+        let max_timesteps = crate::jobs::Limits::default().max_timesteps;
+        let schemas = &mut openapi.components.as_mut().expect("components").schemas;
+        let mut range = |schema: &str, field: &str, min: u64, max: u64| {
+            let o = property(schemas, schema, field);
+            assert!(is_integer(o), "{schema}.{field} is an integer");
+            o.minimum = Some(Number::UInt(usize::try_from(min).expect("a 64-bit server")));
+            o.maximum = Some(Number::UInt(usize::try_from(max).expect("a 64-bit server")));
+        };
+        // `JobsService::check_total_timesteps` (the default limit; `--max-timesteps` changes it).
+        range("CreateJob", "total_timesteps", 1, max_timesteps);
+        range("CreateExperiment", "total_timesteps", 1, max_timesteps);
+        // `PpoConfig::validate`.
+        range("CreateJob", "n_envs", 1, crate::rl::ppo::config::MAX_N_ENVS as u64);
+        // `EvalRequest::validate`, which evaluating and comparing call.
+        for schema in ["EvalRequest", "EvaluateBody", "CompareRequest"] {
+            range(schema, "n_eval_episodes", 1, MAX_EVAL_EPISODES.into());
+            range(schema, "n_trajectories", 0, MAX_TRAJECTORIES.into());
+        }
+        let mut items = |schema: &str, field: &str, min: usize, max: usize| match schemas
+            .get_mut(schema)
+            .and_then(|s| match s {
+                RefOr::T(Schema::Object(o)) => o.properties.get_mut(field),
+                _ => None,
+            }) {
+            Some(RefOr::T(Schema::Array(a))) => {
+                a.min_items = Some(min);
+                a.max_items = Some(max);
+            }
+            _ => panic!("{schema}.{field} is an array"),
+        };
+        // `routes::evaluations::compare`.
+        items("CompareRequest", "policies", 1, routes::evaluations::MAX_COMPARED);
+        // `course::widget::Experiment::new`: 2 values at least, one job each.
+        items(
+            "CreateExperiment",
+            "values",
+            2,
+            crate::course::widget::MAX_EXPERIMENT_VALUES,
+        );
+        // `GET /api/jobs`'s page: clamped, not refused.
+        use routes::jobs::{DEFAULT_PAGE, MAX_PAGE};
+        let limit = parameter(openapi, "list_jobs", "limit");
+        limit.description = Some(format!(
+            "Jobs per page: default {DEFAULT_PAGE}; a value below 1 or above {MAX_PAGE} counts as that end."
+        ));
+    }
+}
+
+/// Parameter `name` of operation `id`.
+fn parameter<'a>(
+    openapi: &'a mut utoipa::openapi::OpenApi,
+    id: &str,
+    name: &str,
+) -> &'a mut utoipa::openapi::path::Parameter {
+    openapi
+        .paths
+        .paths
+        .values_mut()
+        .flat_map(operations)
+        .filter(|(_, op)| op.operation_id.as_deref() == Some(id))
+        .flat_map(|(_, op)| op.parameters.iter_mut().flatten())
+        .find(|p| p.name == name)
+        .unwrap_or_else(|| panic!("{id} has no parameter {name}"))
+}
+
+/// The object schema `schema`'s property `field` (through `Option`'s `null`).
+fn property<'a>(
+    schemas: &'a mut std::collections::BTreeMap<String, RefOr<Schema>>,
+    schema: &str,
+    field: &str,
+) -> &'a mut Object {
+    match schemas.get_mut(schema) {
+        Some(RefOr::T(Schema::Object(o))) => match o.properties.get_mut(field) {
+            Some(RefOr::T(Schema::Object(p))) => p,
+            _ => panic!("{schema} has no plain property {field}"),
+        },
+        _ => panic!("no object schema {schema}"),
+    }
+}
+
+/// Calls `f` on every schema of the document, depth first: the components, and each operation's
+/// parameters, bodies, responses and their headers.
+fn each_schema(openapi: &mut utoipa::openapi::OpenApi, f: &mut impl FnMut(&mut Schema)) {
+    if let Some(components) = &mut openapi.components {
+        components.schemas.values_mut().for_each(|s| walk(s, f));
+    }
+    for item in openapi.paths.paths.values_mut() {
+        for op in operations(item).into_iter().map(|(_, op)| op) {
+            for p in op.parameters.iter_mut().flatten() {
+                p.schema.iter_mut().for_each(|s| walk(s, f));
+            }
+            if let Some(body) = &mut op.request_body {
+                body.content
+                    .values_mut()
+                    .filter_map(|c| c.schema.as_mut())
+                    .for_each(|s| walk(s, f));
+            }
+            for response in op.responses.responses.values_mut() {
+                if let RefOr::T(r) = response {
+                    r.content
+                        .values_mut()
+                        .filter_map(|c| c.schema.as_mut())
+                        .for_each(|s| walk(s, f));
+                    r.headers.values_mut().for_each(|h| walk(&mut h.schema, f));
+                }
+            }
+        }
+    }
+}
+
+fn walk(schema: &mut RefOr<Schema>, f: &mut impl FnMut(&mut Schema)) {
+    let RefOr::T(schema) = schema else { return };
+    f(schema);
+    match schema {
+        Schema::Object(o) => {
+            o.properties.values_mut().for_each(|s| walk(s, f));
+            if let Some(extra) = o.additional_properties.as_deref_mut() {
+                if let AdditionalProperties::RefOr(s) = extra {
+                    walk(s, f);
+                }
+            }
+        }
+        Schema::Array(a) => {
+            if let ArrayItems::RefOrSchema(items) = &mut a.items {
+                walk(items, f);
+            }
+        }
+        Schema::OneOf(x) => x.items.iter_mut().for_each(|s| walk(s, f)),
+        Schema::AllOf(x) => x.items.iter_mut().for_each(|s| walk(s, f)),
+        Schema::AnyOf(x) => x.items.iter_mut().for_each(|s| walk(s, f)),
+        _ => {}
+    }
+}
+
+/// Each operation of a path with its method's name.
+fn operations(item: &mut utoipa::openapi::path::PathItem) -> Vec<(&'static str, &mut Operation)> {
+    [
+        ("get", &mut item.get),
+        ("put", &mut item.put),
+        ("post", &mut item.post),
+        ("delete", &mut item.delete),
+        ("patch", &mut item.patch),
+        ("head", &mut item.head),
+        ("options", &mut item.options),
+        ("trace", &mut item.trace),
+    ]
+    .into_iter()
+    .filter_map(|(method, op)| op.as_mut().map(|op| (method, op)))
+    .collect()
+}
+
+/// Operations that reach neither the store nor anything else that can fail: no 500.
+const INFALLIBLE: &[&str] = &[
+    "openapi_document",
+    "healthz",
+    "script_templates",
+    "badge_class",
+    "badge_issuer",
+    "check_env",
+];
+
+/// Operations that read with GET but write as they go (the grader stores its held-out evaluations).
+const WRITING_READS: &[&str] = &[
+    "get_checklist",
+    "instructor_grades",
+    "instructor_grades_csv",
+    "instructor_student",
+];
+
+/// The errors every operation of a kind can answer, whatever its handler does, written here once rather
+/// than in each `#[utoipa::path]` (which lists what is the handler's own):
+///
+/// - a path parameter: 400 `invalid_path` (`extract::Path`); a query string: 400 `invalid_query`
+///   (`extract::Query`); a JSON body: 400 `invalid_json` and 413 `payload_too_large` (`extract::Json`;
+///   a missing `Content-Type` is 400 too, never 415);
+/// - a sign-in (`security`): 401 with the extractor's codes; a state-changing method with a cookie
+///   session among its ways in: 403 `csrf` (`auth::check_csrf`);
+/// - the store: 500 `internal`, and, for what writes, 507 `disk_full` and 503 `read_only` or `disk_error`;
+/// - 429, 503 and 507 carry `Retry-After` (whole seconds) when waiting helps (`ApiError::with_retry_after`).
+struct Errors;
+
+impl Modify for Errors {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        for item in openapi.paths.paths.values_mut() {
+            for (method, op) in operations(item) {
+                errors_of(method, op);
+            }
+        }
+    }
+}
+
+fn errors_of(method: &str, op: &mut Operation) {
+    use utoipa::openapi::path::ParameterIn;
+    let id = op.operation_id.clone().unwrap_or_default();
+    let has_in = |op: &Operation, place: ParameterIn| {
+        op.parameters
+            .iter()
+            .flatten()
+            .any(|p| p.parameter_in == place)
+    };
+    if has_in(op, ParameterIn::Path) {
+        add_error(
+            op,
+            400,
+            "invalid_path",
+            "a path parameter is not of its type or is out of its range",
+        );
+    }
+    if has_in(op, ParameterIn::Query) {
+        add_error(
+            op,
+            400,
+            "invalid_query",
+            "a query parameter is not of its type or is out of its range",
+        );
+    }
+    let json_body = op
+        .request_body
+        .as_ref()
+        .is_some_and(|b| b.content.contains_key("application/json"));
+    if json_body {
+        add_error(
+            op,
+            400,
+            "invalid_json",
+            "the body is not JSON or not of its schema (a missing or unknown field, a value of the wrong type \
+             or out of its range), or came without `Content-Type: application/json`",
+        );
+        add_error(op, 413, "payload_too_large", "the body is over 2 MB");
+    }
+
+    let schemes: Vec<String> = op
+        .security
+        .iter()
+        .flatten()
+        .flat_map(|r| match serde_json::to_value(r) {
+            Ok(Value::Object(m)) if m.is_empty() => vec![String::new()],
+            Ok(Value::Object(m)) => m.keys().cloned().collect(),
+            _ => Vec::new(),
+        })
+        .collect();
+    let has = |name: &str| schemes.iter().any(|s| s == name);
+    let student = has("session") || has("bearer");
+    if !schemes.is_empty() {
+        let optional = has("");
+        if student {
+            if optional {
+                add_error(op, 401, "invalid_token", "a bearer token that does not exist or was revoked");
+            } else {
+                add_error(op, 401, "sign_in_required", "the request is signed in as no student");
+                add_error(op, 401, "invalid_token", "a bearer token that does not exist or was revoked");
+            }
+        } else if !optional {
+            add_error(
+                op,
+                401,
+                "instructor_required",
+                "neither the instructor's token nor their session",
+            );
+        }
+        let changes_state = !matches!(method, "get" | "head" | "options");
+        if changes_state && (has("session") || has("instructor_session")) {
+            add_error(
+                op,
+                403,
+                "csrf",
+                "signed in by the session cookie, without the session's `X-CSRF-Token`",
+            );
+        }
+    }
+
+    if !INFALLIBLE.contains(&id.as_str()) {
+        add_error(op, 500, "internal", "the detail is in the server's log");
+        let writes = !matches!(method, "get" | "head" | "options") || WRITING_READS.contains(&id.as_str());
+        if writes {
+            add_error(op, 507, "disk_full", "the server's disk is full");
+            add_error(
+                op,
+                503,
+                "read_only",
+                "the server's disk is read-only, or it started on a full or read-only disk and only serves what \
+                 it has",
+            );
+            add_error(op, 503, "disk_error", "writing failed; try again in a moment");
+        }
+    }
+
+    for (status, response) in op.responses.responses.iter_mut() {
+        if let ("429" | "503" | "507", RefOr::T(r)) = (status.as_str(), response) {
+            r.headers.entry("Retry-After".to_string()).or_insert_with(|| {
+                utoipa::openapi::HeaderBuilder::new()
+                    .schema(
+                        utoipa::openapi::ObjectBuilder::new()
+                            .schema_type(Type::Integer)
+                            .format(Some(SchemaFormat::Custom("uint64".to_string())))
+                            .minimum(Some(1))
+                            .build(),
+                    )
+                    .description(Some(
+                        "Seconds to wait before trying again, where waiting helps (not with `shutting_down`)."
+                            .to_string(),
+                    ))
+                    .build()
+            });
+        }
+    }
+}
+
+/// Lists error `code` under `status`: a new response, or one more code in the description of the one there.
+fn add_error(op: &mut Operation, status: u16, code: &str, what: &str) {
+    use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
+    let line = format!("`{code}`: {what}.");
+    match op.responses.responses.entry(status.to_string()) {
+        std::collections::btree_map::Entry::Vacant(slot) => {
+            slot.insert(RefOr::T(
+                ResponseBuilder::new()
+                    .description(line)
+                    .content(
+                        "application/json",
+                        ContentBuilder::new()
+                            .schema(Some(Ref::from_schema_name("ErrorBody")))
+                            .build(),
+                    )
+                    .build(),
+            ));
+        }
+        std::collections::btree_map::Entry::Occupied(mut slot) => {
+            if let RefOr::T(r) = slot.get_mut() {
+                if !r.description.contains(&format!("`{code}`")) {
+                    r.description = format!("{} {line}", r.description.trim_end());
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn doc() -> Value {
+        serde_json::from_str(document()).expect("the document is JSON")
+    }
+
+    /// Each integer of `v` (a schema, walked as JSON), with where it is.
+    fn integers<'a>(v: &'a Value, at: String, out: &mut Vec<(String, &'a Value)>) {
+        match v {
+            Value::Object(m) => {
+                let t = &m.get("type");
+                let integer = matches!(t, Some(Value::String(s)) if s == "integer")
+                    || matches!(t, Some(Value::Array(a)) if a.iter().any(|t| t == "integer"));
+                if integer {
+                    out.push((at.clone(), v));
+                }
+                for (k, x) in m {
+                    integers(x, format!("{at}/{k}"), out);
+                }
+            }
+            Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    integers(x, format!("{at}/{i}"), out);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn openapi_every_integer_states_its_format_and_range() {
+        let doc = doc();
+        let mut found = Vec::new();
+        integers(&doc, String::new(), &mut found);
+        assert!(found.len() > 100, "{}", found.len());
+        for (at, schema) in found {
+            let format = schema["format"].as_str().unwrap_or_else(|| panic!("{at}: no format"));
+            let (lo, hi): (i128, i128) = match format {
+                "uint64" => (0, u64::MAX.into()),
+                "uint32" => (0, u32::MAX.into()),
+                "uint8" => (0, u8::MAX.into()),
+                "int64" => (i64::MIN.into(), i64::MAX.into()),
+                "int32" => (i32::MIN.into(), i32::MAX.into()),
+                other => panic!("{at}: format {other}"),
+            };
+            let bound = |k: &str| -> i128 {
+                let v = &schema[k];
+                v.as_i64()
+                    .map(i128::from)
+                    .or(v.as_u64().map(i128::from))
+                    .unwrap_or_else(|| panic!("{at}: {k} is {v}"))
+            };
+            let (min, max) = (bound("minimum"), bound("maximum"));
+            assert!(lo <= min && min <= max && max <= hi, "{at}: {min}..={max} in {format}");
+        }
+        // The seeds are `u64`s: every value of one is accepted.
+        let s = &doc["components"]["schemas"];
+        for (schema, field) in [("CreateJob", "seed"), ("EvalRequest", "seed"), ("CompareRequest", "seed")] {
+            let seed = &s[schema]["properties"][field];
+            assert_eq!(seed["format"], "uint64", "{schema}.{field}");
+            assert_eq!(seed["maximum"], u64::MAX, "{schema}.{field}");
+            assert_eq!(seed["minimum"], 0, "{schema}.{field}");
+        }
+        assert_eq!(
+            s["CreateJob"]["properties"]["n_envs"]["maximum"],
+            crate::rl::ppo::config::MAX_N_ENVS
+        );
+        assert_eq!(
+            s["CompareRequest"]["properties"]["policies"]["maxItems"],
+            routes::evaluations::MAX_COMPARED
+        );
+    }
+
+    #[test]
+    fn openapi_derived_errors_are_listed() {
+        let doc = doc();
+        for (path, item) in doc["paths"].as_object().unwrap() {
+            for (method, op) in item.as_object().unwrap() {
+                let responses = &op["responses"];
+                let what = format!("{method} {path}");
+                let lists = |status: &str, code: &str| {
+                    responses[status]["description"]
+                        .as_str()
+                        .is_some_and(|d| d.contains(&format!("`{code}`")))
+                };
+                let has_param_in = |place: &str| {
+                    op["parameters"]
+                        .as_array()
+                        .is_some_and(|ps| ps.iter().any(|p| p["in"] == place))
+                };
+                if has_param_in("path") {
+                    assert!(lists("400", "invalid_path"), "{what}");
+                }
+                if has_param_in("query") {
+                    assert!(lists("400", "invalid_query"), "{what}");
+                }
+                if op["requestBody"]["content"].get("application/json").is_some() {
+                    assert!(lists("400", "invalid_json") && lists("413", "payload_too_large"), "{what}");
+                }
+                let security = op["security"].as_array().cloned().unwrap_or_default();
+                let cookie = security
+                    .iter()
+                    .any(|r| r.get("session").is_some() || r.get("instructor_session").is_some());
+                if cookie && method != "get" {
+                    assert!(lists("403", "csrf"), "{what}");
+                }
+                for status in ["429", "503", "507"] {
+                    if responses.get(status).is_some() {
+                        assert!(
+                            responses[status]["headers"].get("Retry-After").is_some(),
+                            "{what} {status}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod dump_tmp {
+    #[test]
+    fn openapi_dump_tmp() {
+        std::fs::write("/tmp/openapi_after.json", super::document()).unwrap();
+    }
 }

@@ -47,8 +47,10 @@ impl AppState {
             &settings.data_dir,
             settings.workers,
             settings.limits.clone(),
+            settings.disk.clone(),
+            settings.retention.clone(),
         )?);
-        let store = crate::store::Store::open(&settings.data_dir)?;
+        let store = jobs.open_store(&settings.data_dir)?;
         let (auth, made) = Secrets::load(&store, settings.instructor_token.as_deref())?;
         if let Some(token) = made {
             // Printed once: only its hash is stored, so this is the one time anyone can read it.

@@ -22,6 +22,7 @@ mod browser_lessons;
 mod browser_scripts;
 mod browser_widgets;
 mod csrf;
+mod disk;
 mod hardening;
 mod pages;
 mod restart;

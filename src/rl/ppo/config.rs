@@ -118,6 +118,9 @@ pub struct ParamHelp {
     pub help: &'static str,
 }
 
+/// Most envs one job steps together.
+pub const MAX_N_ENVS: usize = 256;
+
 /// The hyperparameters a student can set, with their ranges and a pt-BR explanation.
 pub const PARAMS: &[ParamHelp] = &[
     ParamHelp { name: "learning_rate", min: 1e-6, max: 1.0, integer: false,
@@ -140,7 +143,7 @@ pub const PARAMS: &[ParamHelp] = &[
         help: "Peso da perda da função de valor na perda total." },
     ParamHelp { name: "max_grad_norm", min: 0.0, max: 1e6, integer: false,
         help: "Norma máxima do gradiente (corte global) a cada passo do otimizador." },
-    ParamHelp { name: "n_envs", min: 1.0, max: 256.0, integer: true,
+    ParamHelp { name: "n_envs", min: 1.0, max: MAX_N_ENVS as f64, integer: true,
         help: "Quantas cópias do ambiente rodam juntas; cada atualização usa n_steps × n_envs transições." },
     ParamHelp { name: "seed", min: 0.0, max: f64::INFINITY, integer: true,
         help: "Semente: a mesma semente reproduz o mesmo treino. Qualquer inteiro a partir de 0." },
@@ -186,8 +189,8 @@ impl PpoConfig {
                 return Err(err(name, v, "precisa ser um inteiro maior ou igual a 1"));
             }
         }
-        if self.n_envs > 256 {
-            return Err(err("n_envs", self.n_envs, "precisa estar entre 1 e 256"));
+        if self.n_envs > MAX_N_ENVS {
+            return Err(err("n_envs", self.n_envs, &format!("precisa estar entre 1 e {MAX_N_ENVS}")));
         }
         if self.n_steps.checked_mul(self.n_envs).is_none_or(|n| n > 10_000_000) {
             return Err(err(

@@ -30,6 +30,7 @@ pub fn routes() -> Router<AppState> {
     path = "/api/jobs/{id}/model",
     tag = "artifacts",
     operation_id = "get_job_model",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 200, description = "The model file.", content_type = "application/octet-stream",
@@ -108,6 +109,7 @@ impl From<FileRow> for Checkpoint {
     path = "/api/jobs/{id}/checkpoints",
     tag = "artifacts",
     operation_id = "list_job_checkpoints",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 200, description = "The checkpoints.", body = crate::web::openapi::CheckpointList),

@@ -68,6 +68,8 @@ pub fn verification_url(base: &str, id: &str) -> String {
         (status = 403, description = "`csrf`.", body = ErrorBody),
         (status = 409, description = "`checklist_incomplete`: the message lists the items still missing.",
             body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more grade requests in a short time than the server \
+            takes from one student (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn issue(State(state): State<AppState>, student: Student) -> Result<Response, ApiError> {

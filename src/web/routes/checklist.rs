@@ -62,6 +62,8 @@ pub struct Checklist {
     responses(
         (status = 200, description = "The checklist.", body = Checklist),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more grade requests in a short time than the server \
+            takes from one student (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn checklist(State(state): State<AppState>, student: Student) -> Result<axum::Json<Checklist>, ApiError> {

@@ -224,6 +224,7 @@ impl EnvCatalog {
     path = "/api/envs",
     tag = "envs",
     operation_id = "list_envs",
+    security((), ("session" = []), ("bearer" = [])),
     responses((status = 200, description = "The env catalogue.", body = EnvList)),
 )]
 async fn list(State(state): State<AppState>, student: MaybeStudent) -> Result<Response, ApiError> {
@@ -240,11 +241,14 @@ async fn list(State(state): State<AppState>, student: MaybeStudent) -> Result<Re
     path = "/api/envs/{id}",
     tag = "envs",
     operation_id = "get_env",
-    params(("id" = String, Path, description = "The env id.", example = "CartPole-v1")),
+    security((), ("session" = []), ("bearer" = [])),
+    params(("id" = String, Path, description = "The env id: a built-in one, or a signed-in student's \
+        `meu/<name>-v<version>`.", example = "CartPole-v1")),
     responses(
         (status = 200, description = "The env.", body = EnvInfo),
         (status = 404, description = "`unknown_env` (`field`: `env`); the message lists the env ids.",
             body = ErrorBody),
+        (status = 422, description = "`script_error`: the student's script env does not build.", body = ErrorBody),
     )
 )]
 async fn show(

@@ -41,15 +41,14 @@ pub fn routes() -> Router<AppState> {
 #[serde(default, deny_unknown_fields)]
 #[schema(default)]
 pub struct EvaluateBody {
-    /// Episodes to play, from 1 to 1000.
-    #[schema(minimum = 1, maximum = 1000)]
+    /// Episodes to play, from 1 to `MAX_EVAL_EPISODES`.
     pub n_eval_episodes: u32,
     /// Take the most likely action (as SB3's `evaluate_policy`); `false` samples from the policy.
     pub deterministic: bool,
     /// Episode `k` resets with `seed + k`.
     pub seed: u64,
-    /// How many of the episodes to return step by step: from 0 to 20, and no more than `n_eval_episodes`.
-    #[schema(minimum = 0, maximum = 20)]
+    /// How many of the episodes to return step by step: from 0 to `MAX_TRAJECTORIES`, and no more than
+    /// `n_eval_episodes`.
     pub n_trajectories: u32,
     /// The lesson's `evaluate` widget that asks (`<lesson slug>/<key>`), so that it shows the evaluation again.
     pub widget: Option<String>,
@@ -80,18 +79,21 @@ impl Default for EvaluateBody {
     path = "/api/jobs/{id}/evaluate",
     tag = "evaluations",
     operation_id = "evaluate_job",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     request_body(content = Option<EvaluateBody>, content_type = "application/json"),
     responses(
         (status = 201, description = "The stored evaluation.", body = Evaluation),
         (status = 400, description = "`invalid_path`, or `invalid_json` (not JSON, an unknown field, a wrong \
             type, or a body sent with another `Content-Type`).", body = ErrorBody),
-        (status = 404, description = "`job_not_found`.", body = ErrorBody),
         (status = 404, description = "`job_not_found`, or `model_not_found`: the job has saved neither a model nor a checkpoint.",
             body = ErrorBody),
         (status = 413, description = "`payload_too_large`.", body = ErrorBody),
         (status = 422, description = "`invalid_evaluation` (`field`: `n_eval_episodes` or `n_trajectories`), \
-            `invalid_widget` (not an `evaluate` widget of the course).", body = ErrorBody),
+            `invalid_widget` (not an `evaluate` widget of the course), `script_error` (a script env that no \
+            longer builds).", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more evaluations in a short time than the server takes \
+            from one student (`Retry-After` says when to try again).", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
@@ -139,7 +141,7 @@ async fn evaluate(
         baseline: Some(report.baseline),
         widget,
     };
-    let stored = state.jobs.with_store(move |s| s.insert_evaluation(&new)).await?;
+    let stored = state.jobs.store_evaluation(new).await?;
     Ok((StatusCode::CREATED, axum::Json(stored)).into_response())
 }
 
@@ -152,6 +154,7 @@ async fn evaluate(
     path = "/api/jobs/{id}/evaluations",
     tag = "evaluations",
     operation_id = "list_job_evaluations",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 200, description = "The evaluations.", body = crate::web::openapi::EvaluationList),
@@ -227,6 +230,7 @@ pub struct EpisodeView {
     path = "/api/jobs/{id}/episode",
     tag = "evaluations",
     operation_id = "play_episode",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id."), EpisodeQuery),
     responses(
         (status = 200, description = "The episode.", body = EpisodeView),
@@ -294,11 +298,16 @@ pub struct EvaluationPage {
     path = "/api/evaluations",
     tag = "evaluations",
     operation_id = "list_widget_evaluations",
-    params(RecordsQuery),
+    params(
+        ("widget" = String, Query, description = "The lesson widget (`<lesson slug>/<key>`)."),
+        ("before" = Option<i64>, Query, description = "Only those older than this id: the previous page's `next_before`."),
+        ("limit" = Option<usize>, Query,
+            description = "Per page: default 20; a value below 1 or above 100 counts as that end."),
+    ),
     security(("session" = []), ("bearer" = [])),
     responses(
         (status = 200, description = "A page of evaluations.", body = EvaluationPage),
-        (status = 400, description = "`invalid_query` (`widget` is required), `sign_in_required` (401).", body = ErrorBody),
+        (status = 400, description = "`invalid_query` (`widget` is required).", body = ErrorBody),
     )
 )]
 async fn widget_evaluations(
@@ -334,14 +343,17 @@ pub enum PolicyRef {
 pub struct CompareRequest {
     /// 1 to [`MAX_COMPARED`] policies.
     pub policies: Vec<PolicyRef>,
-    /// Default 100.
+    /// Episodes each policy plays, from 1 to `MAX_EVAL_EPISODES`.
     #[serde(default = "compare_episodes")]
+    #[schema(default = compare_episodes)]
     pub n_eval_episodes: u32,
-    /// Default 1,000,000, seeds no training run resets with.
+    /// Episode `k` resets with `seed + k`; by default seeds no training run resets with.
     #[serde(default = "compare_seed")]
+    #[schema(default = compare_seed)]
     pub seed: u64,
-    /// Default 5.
+    /// Episodes returned step by step: from 0 to `MAX_TRAJECTORIES`, and no more than `n_eval_episodes`.
     #[serde(default = "compare_trajectories")]
+    #[schema(default = compare_trajectories)]
     pub n_trajectories: u32,
     /// The lesson's `compare` widget that asks (`<lesson slug>/<key>`), so that it shows the comparison again.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -372,14 +384,20 @@ fn compare_trajectories() -> u32 {
     path = "/api/envs/{id}/compare",
     tag = "evaluations",
     operation_id = "compare_policies",
-    params(("id" = String, Path, description = "An env id.")),
+    security(("session" = []), ("bearer" = [])),
+    params(("id" = String, Path, description = "An env id.", example = "ReachGoal-v1")),
     request_body(content = CompareRequest, content_type = "application/json"),
     responses(
         (status = 200, description = "One line per policy, as stored.", body = ComparisonView),
-        (status = 400, description = "`invalid_json`, `sign_in_required` (401).", body = ErrorBody),
+        (status = 400, description = "`invalid_json`.", body = ErrorBody),
         (status = 404, description = "`unknown_env`, `job_not_found`, `model_not_found`.", body = ErrorBody),
         (status = 422, description = "`invalid_evaluation` (`field`: `policies`, `n_eval_episodes` or \
             `n_trajectories`), `unknown_policy`, `env_mismatch`, `invalid_widget`.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more new jobs, experiments and comparisons in a short time \
+            than the server takes from one student (`Retry-After` says when to try again).", body = ErrorBody),
+        (status = 503, description = "`read_only`: the server started on a full or read-only disk and only \
+            serves what it has.", body = ErrorBody),
+        (status = 507, description = "`disk_full`: the server's disk is full.", body = ErrorBody),
     )
 )]
 async fn compare(
@@ -530,11 +548,16 @@ pub struct ComparisonPage {
     path = "/api/comparisons",
     tag = "evaluations",
     operation_id = "list_comparisons",
-    params(RecordsQuery),
+    params(
+        ("widget" = String, Query, description = "The lesson widget (`<lesson slug>/<key>`)."),
+        ("before" = Option<i64>, Query, description = "Only those older than this id: the previous page's `next_before`."),
+        ("limit" = Option<usize>, Query,
+            description = "Per page: default 20; a value below 1 or above 100 counts as that end."),
+    ),
     security(("session" = []), ("bearer" = [])),
     responses(
         (status = 200, description = "A page of comparisons.", body = ComparisonPage),
-        (status = 400, description = "`invalid_query` (`widget` is required), `sign_in_required` (401).", body = ErrorBody),
+        (status = 400, description = "`invalid_query` (`widget` is required).", body = ErrorBody),
     )
 )]
 async fn comparisons(

@@ -46,7 +46,8 @@ pub struct CreateExperiment {
     pub preset: Option<String>,
     /// Without `widget`: the hyperparameter that changes, by its SB3 name (`n_envs` too).
     pub parameter: Option<String>,
-    /// Without `widget`: its values, 2 to 4, one job each (a number, or a schedule `{"linear": v}`).
+    /// Without `widget`: its values, 2 to `MAX_EXPERIMENT_VALUES`, one job each (a number, or a schedule
+    /// `{"linear": v}`).
     pub values: Option<Vec<Value>>,
     /// Without `widget`: steps of each job (default 100000).
     pub total_timesteps: Option<u64>,
@@ -166,13 +167,18 @@ async fn one(state: &AppState, x: store::Experiment) -> Result<ExperimentView, A
     request_body(content = CreateExperiment, content_type = "application/json"),
     responses(
         (status = 201, description = "The experiment, with the runs that started.", body = ExperimentView),
-        (status = 400, description = "`invalid_json`, `sign_in_required` (401).", body = ErrorBody),
+        (status = 400, description = "`invalid_json`.", body = ErrorBody),
         (status = 404, description = "`unknown_env`.", body = ErrorBody),
         (status = 422, description = "`invalid_widget` (not an experiment widget of the course), \
             `invalid_experiment` (a missing or extra field, or a value the preset cannot take: `field` says which), \
-            `limit_timesteps`, `invalid_total_timesteps`.", body = ErrorBody),
+            `invalid_hyperparameter` (`field`: `preset`), `limit_timesteps`, `invalid_total_timesteps`.",
+            body = ErrorBody),
         (status = 429, description = "`limit_pending_runs`: the owner's experiments already have as many runs \
-            waiting as the server takes.", body = ErrorBody),
+            waiting as the server takes; `rate_limited`: more new jobs, experiments and comparisons in a short \
+            time than the server takes from one student (`Retry-After` says when to try again).", body = ErrorBody),
+        (status = 503, description = "`read_only`: the server started on a full or read-only disk and only \
+            serves what it has.", body = ErrorBody),
+        (status = 507, description = "`disk_full`: the server's disk is full.", body = ErrorBody),
     )
 )]
 async fn create(
@@ -296,6 +302,7 @@ async fn list(
     path = "/api/experiments/{id}",
     tag = "experiments",
     operation_id = "get_experiment",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The experiment's id.")),
     responses(
         (status = 200, description = "The experiment.", body = ExperimentView),
@@ -327,6 +334,7 @@ async fn readable_experiment(state: &AppState, reader: &Reader, id: i64) -> Resu
     path = "/api/experiments/{id}/stop",
     tag = "experiments",
     operation_id = "stop_experiment",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = i64, Path, description = "The experiment's id.")),
     responses(
         (status = 200, description = "The experiment just after the request; running jobs stop within a step.",

@@ -320,6 +320,8 @@ async fn all_grades(state: &AppState, class: Option<i64>) -> Result<Grades, ApiE
     responses(
         (status = 200, description = "The grades.", body = Grades),
         (status = 401, description = "`instructor_required`.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more grade requests in a short time than the server \
+            takes (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn grades(
@@ -366,8 +368,12 @@ fn csv_response(file_name: &str, rows: Vec<Vec<String>>) -> Result<Response, Api
     security(("instructor" = []), ("instructor_session" = [])),
     params(ClassQuery),
     responses(
-        (status = 200, description = "The CSV.", content_type = "text/csv", body = String),
+        (status = 200, description = "The CSV (UTF-8 with a byte-order mark, `;` between fields), as an \
+            attachment.", content_type = "text/csv", body = String,
+            headers(("Content-Disposition" = String, description = "`attachment; filename=\"notas.csv\"`"))),
         (status = 401, description = "`instructor_required`.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more grade requests in a short time than the server \
+            takes (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn grades_csv(
@@ -630,7 +636,9 @@ async fn audit(State(state): State<AppState>, _: Instructor) -> Result<axum::Jso
     operation_id = "instructor_audit_csv",
     security(("instructor" = []), ("instructor_session" = [])),
     responses(
-        (status = 200, description = "The CSV (UTF-8 with BOM, `;`).", content_type = "text/csv", body = String),
+        (status = 200, description = "The CSV (UTF-8 with BOM, `;`), as an attachment.", content_type = "text/csv",
+            body = String,
+            headers(("Content-Disposition" = String, description = "`attachment; filename=\"registro.csv\"`"))),
         (status = 401, description = "`instructor_required`.", body = ErrorBody),
     )
 )]

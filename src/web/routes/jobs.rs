@@ -48,13 +48,13 @@ pub struct CreateJob {
     #[serde(default)]
     #[schema(value_type = Object, example = json!({"learning_rate": {"linear": 0.001}, "n_steps": 32}))]
     pub hyperparameters: Map<String, Value>,
-    /// Environment steps to train for, over all envs: from 1 to the server's limit (2000000 by default).
-    #[schema(default = 100000, minimum = 1, maximum = 2000000)]
+    /// Environment steps to train for, over all envs: from 1 to the server's limit (`maximum` is the default
+    /// one; `--max-timesteps` changes it).
+    #[schema(default = json!(crate::web::jobs_service::DEFAULT_TIMESTEPS))]
     pub total_timesteps: Option<u64>,
     /// Seed of every random draw; overrides the preset's (0).
     pub seed: Option<u64>,
     /// Envs stepped together; overrides the preset's (`course`: 1; `tuned`: 8).
-    #[schema(minimum = 1)]
     pub n_envs: Option<usize>,
     /// The lesson widget the job comes from (`<lesson slug>/<key>`, a playground or a stepper), so that the
     /// widget finds it again (`GET /api/jobs?widget=…`) and the lesson's progress counts it.
@@ -95,13 +95,18 @@ pub struct JobView {
         (status = 413, description = "`payload_too_large`: the body is over 2 MB.", body = ErrorBody),
         (status = 422, description = "`invalid_hyperparameter` (`field`: the hyperparameter, or `preset`; the \
             message gives its range), `invalid_total_timesteps` (0), `limit_timesteps` (over the server's \
-            limit, 2000000 by default), `job_too_large` (`field`: `n_steps`: the rollout of `n_steps × n_envs` \
-            transitions would take over 512 MiB; the message names the product), `invalid_widget` (`field`: \
-            `widget`: not a playground, stepper or script editor of the course).", body = ErrorBody),
+            limit), `job_too_large` (`field`: `n_steps`: the rollout of `n_steps × n_envs` transitions would \
+            take more memory than one job may; the message names the product), `invalid_widget` (`field`: \
+            `widget`: not a playground, stepper or script editor of the course), `script_error` (a script env \
+            that does not build), `invalid_env_option`.", body = ErrorBody),
         (status = 429, description = "`limit_owner_jobs`: the owner already has as many jobs queued or running \
-            as the server allows (`--max-jobs-per-owner`).",
-            body = ErrorBody),
-        (status = 503, description = "`queue_full` (200 jobs waiting) or `shutting_down`.", body = ErrorBody),
+            as the server allows (`--max-jobs-per-owner`); `rate_limited`: more new jobs, experiments and \
+            comparisons in a short time than the server takes from one student. `Retry-After` says when to try \
+            again.", body = ErrorBody),
+        (status = 503, description = "`queue_full` (as many jobs waiting as the server takes; `Retry-After`), \
+            `shutting_down`, or `read_only`: the server started on a full or read-only disk and only serves what \
+            it has.", body = ErrorBody),
+        (status = 507, description = "`disk_full`: the server's disk is full.", body = ErrorBody),
         (status = 500, description = "`internal`: the detail is in the server's log.", body = ErrorBody),
     )
 )]
@@ -156,6 +161,7 @@ pub(crate) fn live_view(state: &AppState, mut job: store::Job) -> JobView {
     path = "/api/jobs",
     tag = "jobs",
     operation_id = "list_jobs",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(ListQuery),
     responses(
         (status = 200, description = "A page of jobs, newest first.", body = JobList),
@@ -234,8 +240,8 @@ pub struct ListQuery {
     pub status: Option<String>,
     /// Only jobs older than this id: the previous page's `next_before`.
     pub before: Option<i64>,
-    /// Jobs per page: default 100, clamped to 1..=1000.
-    #[param(default = 100, minimum = 1, maximum = 1000)]
+    /// Jobs per page: default [`DEFAULT_PAGE`]; a value below 1 or above [`MAX_PAGE`] counts as that end.
+    #[param(default = json!(DEFAULT_PAGE))]
     pub limit: Option<usize>,
 }
 
@@ -254,6 +260,7 @@ pub struct JobList {
     path = "/api/jobs/{id}",
     tag = "jobs",
     operation_id = "get_job",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 200, description = "The job.", body = JobView),
@@ -281,6 +288,7 @@ async fn read(
     path = "/api/jobs/{id}/stop",
     tag = "jobs",
     operation_id = "stop_job",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 200, description = "The job, as it stands just after the request.", body = JobView),
@@ -320,6 +328,7 @@ async fn stop(
     path = "/api/jobs/{id}/resume",
     tag = "jobs",
     operation_id = "resume_job",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 200, description = "The job as stored just after the request. The store follows the queue \
@@ -331,9 +340,11 @@ async fn stop(
         (status = 422, description = "`limit_timesteps`: its `total_timesteps` is over the server's limit.",
             body = ErrorBody),
         (status = 429, description = "`limit_owner_jobs`: the owner already has as many jobs queued or running \
-            as the server allows (`--max-jobs-per-owner`).",
+            as the server allows (`--max-jobs-per-owner`); `Retry-After` says when to try again.",
             body = ErrorBody),
-        (status = 503, description = "`queue_full` or `shutting_down`.", body = ErrorBody),
+        (status = 503, description = "`queue_full` (`Retry-After`), `shutting_down`, or `read_only`: the server \
+            started on a full or read-only disk and only serves what it has.", body = ErrorBody),
+        (status = 507, description = "`disk_full`: the server's disk is full.", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
@@ -355,6 +366,7 @@ async fn resume(
     path = "/api/jobs/{id}",
     tag = "jobs",
     operation_id = "delete_job",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 204, description = "Deleted, with its files; the id is never reused."),
@@ -389,8 +401,9 @@ pub struct Since {
     #[serde(default)]
     #[param(default = 0)]
     pub since_episode: i64,
-    /// Most progress records, and most episodes, in one answer: default 1000, clamped to 1..=10000.
-    #[param(default = 1000, minimum = 1, maximum = 10000)]
+    /// Most progress records, and most episodes, in one answer: default 1000; a value below 1 or above 10000
+    /// counts as that end.
+    #[param(default = 1000)]
     pub limit: Option<usize>,
 }
 
@@ -403,6 +416,7 @@ pub struct Since {
     path = "/api/jobs/{id}/metrics",
     tag = "jobs",
     operation_id = "get_job_metrics",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id."), Since),
     responses(
         (status = 200, description = "The page.", body = crate::web::openapi::MetricsPage),

@@ -221,7 +221,8 @@ async fn check(
 #[utoipa::path(get, path = "/api/scripts/{name}/versions/{version}/python", tag = "scripts", operation_id = "export_script",
     security(("session" = []), ("bearer" = [])),
     params(("name" = String, Path), ("version" = u32, Path)),
-    responses((status = 200, description = "The file, as an attachment.", content_type = "text/x-python", body = String),
+    responses((status = 200, description = "The file (UTF-8), as an attachment.", content_type = "text/x-python", body = String,
+            headers(("Content-Disposition" = String, description = "`attachment; filename=\"<file name>.py\"`"))),
         (status = 401, body = ErrorBody), (status = 404, description = "`script_not_found`.", body = ErrorBody),
         (status = 422, description = "`script_error`: not a whole env (`not_exportable`) or it does not compile.",
             body = ErrorBody)))]

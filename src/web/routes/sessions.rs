@@ -60,6 +60,7 @@ pub struct CreateSession {
     path = "/api/envs/{id}/sessions",
     tag = "sessions",
     operation_id = "create_session",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = String, Path, description = "The env id.", example = "ReachGoal-v1")),
     request_body(content = Option<CreateSession>, content_type = "application/json"),
     responses(
@@ -103,6 +104,7 @@ pub struct StepSession {
     path = "/api/sessions/{id}/step",
     tag = "sessions",
     operation_id = "step_session",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = u64, Path, description = "The session's id.")),
     request_body(content = StepSession, content_type = "application/json"),
     responses(
@@ -208,6 +210,7 @@ pub struct ResetSession {
     path = "/api/sessions/{id}/reset",
     tag = "sessions",
     operation_id = "reset_session",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = u64, Path, description = "The session's id.")),
     request_body(content = Option<ResetSession>, content_type = "application/json"),
     responses(
@@ -233,6 +236,7 @@ async fn reset(
     path = "/api/sessions/{id}",
     tag = "sessions",
     operation_id = "close_session",
+    security(("session" = []), ("bearer" = [])),
     params(("id" = u64, Path, description = "The session's id.")),
     responses(
         (status = 204, description = "Closed."),

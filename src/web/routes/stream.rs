@@ -51,6 +51,7 @@ const SETTLE_TIMEOUT: Duration = Duration::from_secs(2);
     path = "/api/jobs/{id}/ws",
     tag = "stream",
     operation_id = "job_events_websocket",
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(
         ("id" = i64, Path, description = "The job's id."),
         ("Connection" = String, Header, description = "`Upgrade`."),

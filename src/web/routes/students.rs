@@ -100,6 +100,8 @@ async fn signed_in(
         (status = 404, description = "`class_not_found`: no class has this code (`field`: `class_code`).",
             body = ErrorBody),
         (status = 422, description = "`invalid_name` (`field`: `display_name`).", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more joins and resumes from this address in a short time \
+            than the server takes (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn join(
@@ -164,6 +166,8 @@ pub struct ResumeRequest {
         (status = 200, description = "Signed in.", body = Me),
         (status = 400, description = "`invalid_json`.", body = ErrorBody),
         (status = 404, description = "`resume_code_not_found` (`field`: `resume_code`).", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more joins and resumes from this address in a short time \
+            than the server takes (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn resume(
@@ -212,7 +216,7 @@ async fn me(State(state): State<AppState>, student: Student) -> Result<axum::Jso
     path = "/api/me/signout",
     tag = "students",
     operation_id = "sign_out",
-    security(("session" = [])),
+    security(("session" = []), ("bearer" = [])),
     responses(
         (status = 204, description = "Signed out."),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),

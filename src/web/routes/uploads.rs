@@ -71,9 +71,10 @@ pub struct Uploaded {
     operation_id = "upload_model",
     security(("session" = []), ("bearer" = [])),
     params(UploadQuery),
-    request_body(content = Vec<u8>, content_type = "application/zip"),
+    request_body(content = crate::web::openapi::ZipFile, content_type = "application/zip"),
     responses(
         (status = 201, description = "Read, kept and evaluated.", body = Uploaded),
+        (status = 400, description = "`invalid_body`: the body could not be read.", body = ErrorBody),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
         (status = 403, description = "`csrf`.", body = ErrorBody),
         (status = 404, description = "`upload_unknown_env`: `env` is not an env we host.", body = ErrorBody),

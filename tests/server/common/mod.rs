@@ -114,6 +114,8 @@ pub async fn spawn_with(workers: usize, dir: Option<tempfile::TempDir>, adjust: 
         instructor_token: Some(INSTRUCTOR_TOKEN.to_string()),
         ..Default::default()
     };
+    // Each test server has its own data dir: a small reserve spares the disk 16 MiB per test.
+    settings.disk.reserve_bytes = 1 << 20;
     adjust(&mut settings);
     let app = Application::build(settings).await.unwrap();
     let url = app.url();
@@ -365,4 +367,76 @@ pub fn start_process(bin: &Path, data_dir: &Path, workers: usize) -> ServerProce
         .unwrap_or_else(|| panic!("no URL in {line:?}"))
         .to_string();
     ServerProcess { child, url }
+}
+
+/// A TCP connection to `server` from the local address `from` (any of 127.0.0.0/8 is this machine, so
+/// a test or a benchmark can stand in for many clients, each under its own per-address cap).
+pub async fn connect_from(
+    from: std::net::IpAddr,
+    server: std::net::SocketAddr,
+) -> std::io::Result<tokio::net::TcpStream> {
+    let socket = tokio::net::TcpSocket::new_v4()?;
+    socket.bind(std::net::SocketAddr::new(from, 0))?;
+    socket.connect(server).await
+}
+
+/// Opens job `id`'s websocket on the server at `url` (`http://host:port`) with the API `token`, from the
+/// local address `from`.
+pub async fn ws_from(
+    url: &str,
+    id: i64,
+    token: &str,
+    from: std::net::IpAddr,
+) -> Result<Ws, tokio_tungstenite::tungstenite::Error> {
+    use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+    let server: std::net::SocketAddr = url
+        .trim_start_matches("http://")
+        .parse()
+        .unwrap_or_else(|e| panic!("{url} is not http://ip:port: {e}"));
+    let mut request = format!("ws://{server}/api/jobs/{id}/ws").into_client_request()?;
+    request
+        .headers_mut()
+        .insert("authorization", format!("Bearer {token}").parse().unwrap());
+    let stream = connect_from(from, server).await?;
+    let (ws, _) = tokio_tungstenite::client_async(request, tokio_tungstenite::MaybeTlsStream::Plain(stream)).await?;
+    Ok(ws)
+}
+
+/// What a process holds, from `/proc/<pid>`: resident memory, threads and open descriptors.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ProcStats {
+    /// `VmRSS`, in KiB.
+    pub rss_kib: u64,
+    pub threads: u64,
+    /// Entries of `/proc/<pid>/fd`.
+    pub fds: u64,
+}
+
+impl ProcStats {
+    /// The figures of process `pid` now (an error once it has exited).
+    pub fn of(pid: u32) -> std::io::Result<ProcStats> {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status"))?;
+        let field = |name: &str| -> u64 {
+            status
+                .lines()
+                .find_map(|l| l.strip_prefix(name))
+                .and_then(|v| v.split_whitespace().next())
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(0)
+        };
+        Ok(ProcStats {
+            rss_kib: field("VmRSS:"),
+            threads: field("Threads:"),
+            fds: std::fs::read_dir(format!("/proc/{pid}/fd"))?.count() as u64,
+        })
+    }
+
+    /// Each figure's larger of `self` and `other`.
+    pub fn max(self, other: ProcStats) -> ProcStats {
+        ProcStats {
+            rss_kib: self.rss_kib.max(other.rss_kib),
+            threads: self.threads.max(other.threads),
+            fds: self.fds.max(other.fds),
+        }
+    }
 }
