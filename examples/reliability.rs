@@ -10,15 +10,18 @@
 //!    30 s at most); how many were held and how many refused with `503`; how long the server took to
 //!    cut the held ones (its header-read timeout, 10 s); and the latency, from 127.0.0.1, of a lesson
 //!    page and `/healthz` on a kept-alive connection, and of `/healthz` on a new connection each time,
-//!    while the flood connects and while it is held (until the server cuts the first one). The flood
+//!    while the flood connects and while it is held (until the server cuts the first one); and how
+//!    many handshakes the kernel dropped because the listen queue was full. The flood
 //!    runs in child processes of this example (a hidden `--flood-child` mode), as many as the
 //!    descriptor hard limit asks for: 20,000 sockets and a margin do not fit in one process under a
 //!    hard limit of 20,000 (`ulimit -Hn`), so that takes two.
-//! 2. **Viewers** (`--viewers V`, 500, `--rounds R`, 5). A long CartPole job, and R rounds of V
-//!    websocket viewers (100 per local address, from 127.0.1.1 on) that read their first message
-//!    (the run so far) and then stop reading, held `--hold` seconds (5) and then closed. Per round:
-//!    RSS, threads and descriptors before, at their peak and after; the p99/max latency of
-//!    `GET /api/jobs/{id}` and of the lesson page meanwhile. Then the job is stopped.
+//! 2. **Viewers** (`--viewers V`, 500, `--rounds R`, 5). A long CartPole job (trained 60,000 steps
+//!    first, so that the run so far is worth sending), and R rounds of V websocket viewers (100 per
+//!    local address, from 127.0.1.1 on) that read their first message (the run so far) and then
+//!    stop reading, held `--hold` seconds (5) and then closed. Per round: RSS, threads and
+//!    descriptors before, at their peak and after; the p50/p99/max latency of `GET /api/jobs/{id}`
+//!    and of the lesson page meanwhile. Round 0 has no viewers: the job alone, to compare with.
+//!    Then the job is stopped.
 //! 3. **A class** (`--class C`, 30). C students join and each starts CartPole-v1 `tuned` (the default
 //!    100,000 steps; student `i` with seed `i`, so that the runs differ), all at once. Figures: the
 //!    wall time until all have finished, the training time of each, how many reached a final
@@ -37,7 +40,8 @@
 //! `--flood-procs K` (at least K flood processes), `--viewers V`, `--rounds R`, `--hold SECONDS`,
 //! `--class C`, `--path /lessons/<slug>` (the page sampled). A quick check of the benchmark itself:
 //! `--slow 2000 --viewers 50 --rounds 2 --class 4`. Every client runs on the server's machine and
-//! takes its share of the cores: the figures are an upper bound of what clients elsewhere would see.
+//! takes its share of the cores: the latencies are an upper bound of what clients on other machines
+//! would see. Run it on a quiet machine.
 
 #[path = "../tests/server/common/mod.rs"]
 mod common;
@@ -62,7 +66,8 @@ const WORKERS: usize = 2;
 const HALF_REQUEST: &[u8] = b"GET / HTTP/1.1\r\nHo";
 /// How long a slow connection waits for the server to cut it (three times its header-read timeout).
 const CUT_WAIT: Duration = Duration::from_secs(30);
-/// Connects in flight at once per flood process (more only overflows the listen backlog).
+/// Connects in flight at once per flood process. (The kernel completes handshakes whether or not the
+/// server accepts them, so this does not keep the listen queue from overflowing.)
 const CONNECTING_AT_ONCE: usize = 256;
 /// Descriptors a flood process keeps for everything but its connections.
 const FD_MARGIN: u64 = 256;
@@ -75,7 +80,7 @@ const SAMPLE_EVERY: Duration = Duration::from_millis(50);
 /// Viewers per local address (under the per-address cap of 512).
 const VIEWERS_PER_ADDR: usize = 100;
 /// Steps the viewers' job trains before the first round, so that its history is worth sending.
-const HISTORY_STEPS: u64 = 20_000;
+const HISTORY_STEPS: u64 = 60_000;
 /// Joins allowed from one address at once (the server's rate limit: a burst of 60).
 const JOIN_BURST: usize = 60;
 /// The final evaluation's mean reward that counts as solving CartPole-v1.
@@ -161,24 +166,25 @@ fn main() {
 
 async fn run(args: Args, mut server: Server) {
     println!(
-        "# Reliability: `reforco serve --workers {WORKERS}`, {} cores, descriptor limit {}\n",
+        "# Reliability: `reforco serve --workers {WORKERS}`, {} cores, descriptor hard limit {}\n",
         std::thread::available_parallelism().map_or(0, |n| n.get()),
         nofile().1
     );
     let lesson = format!("{}{}", server.url, args.path);
     let r = reqwest::get(&lesson).await.unwrap();
     assert_eq!(r.status().as_u16(), 200, "GET {lesson}: pick a lesson with --path");
-    if args.runs("slow") {
-        slow_phase(&args, &server).await;
+    for phase in ["slow", "viewers", "class"] {
+        if !args.runs(phase) {
+            continue;
+        }
+        let start = Instant::now();
+        match phase {
+            "slow" => slow_phase(&args, &server).await,
+            "viewers" => viewers_phase(&args, &server).await,
+            _ => class_phase(&args, &server).await,
+        }
         server.check_alive();
-    }
-    if args.runs("viewers") {
-        viewers_phase(&args, &server).await;
-        server.check_alive();
-    }
-    if args.runs("class") {
-        class_phase(&args, &server).await;
-        server.check_alive();
+        println!("\n_The {phase} phase took {} s._", start.elapsed().as_secs());
     }
 }
 
@@ -728,12 +734,29 @@ async fn next_report(reports: &mut mpsc::UnboundedReceiver<Value>, children: &mu
     }
 }
 
+/// How many handshakes the system has dropped because a listen queue was full (`TcpExt:
+/// ListenOverflows` in `/proc/net/netstat`, for all sockets): a client dropped so retries its
+/// handshake after 1 s, then 3 s.
+fn listen_overflows() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/net/netstat").ok()?;
+    let mut lines = text.lines().filter(|l| l.starts_with("TcpExt:"));
+    let (names, values) = (lines.next()?, lines.next()?);
+    let i = names.split_whitespace().position(|n| n == "ListenOverflows")?;
+    values.split_whitespace().nth(i)?.parse().ok()
+}
+
 async fn slow_phase(args: &Args, server: &Server) {
     let n = args.slow;
     let (_, hard) = nofile();
     let fit = hard.saturating_sub(FD_MARGIN).max(1) as usize;
     let procs = args.flood_procs.max(n.div_ceil(fit)).max(1);
     let addrs = n.div_ceil(args.per_addr);
+    if args.per_addr > 512 {
+        println!(
+            "\n(--per-addr {} is over the per-address cap of 512: that cap binds, not the total.)",
+            args.per_addr
+        );
+    }
     let healthz = format!("{}/healthz", server.url);
     let targets = vec![
         Target::kept(
@@ -753,6 +776,7 @@ async fn slow_phase(args: &Args, server: &Server) {
     let before = server.stats();
     let watch = ProcWatch::start(server.pid);
     let sampler = Sampler::start(targets);
+    let overflows_before = listen_overflows();
     let t0 = Instant::now();
     let (mut children, mut reports) = spawn_flood(server.addr(), n, args.per_addr, procs);
     let mut flood = FloodProgress::default();
@@ -771,6 +795,9 @@ async fn slow_phase(args: &Args, server: &Server) {
         assert!(status.success(), "a flood process failed: {status}");
     }
     let FloodProgress { opened_at, done, .. } = flood;
+    let overflows = overflows_before
+        .zip(listen_overflows())
+        .map_or("–".to_string(), |(a, b)| (b - a).to_string());
     let (settled, after) = settle(server, before).await;
 
     let sum = |key: &str| done.iter().map(|d| d[key].as_u64().unwrap()).sum::<u64>();
@@ -826,6 +853,7 @@ async fn slow_phase(args: &Args, server: &Server) {
             sum("not_cut").to_string(),
         ],
         vec!["s to connect them all".into(), open_all],
+        vec!["handshakes dropped, listen queue full (system-wide)".into(), overflows],
         vec!["s until the server cut a held one: min / p50 / max".into(), cut_range],
     ];
     if let Some(first) = errors.first() {
@@ -919,7 +947,14 @@ async fn viewers_phase(args: &Args, server: &Server) {
     }
 
     let (mut resources, mut latencies) = (Vec::new(), Vec::new());
-    for round in 1..=args.rounds {
+    // Round 0 has no viewers: the figures of the job alone, to compare the others with.
+    for round in 0..=args.rounds {
+        let wanted = if round == 0 { 0 } else { args.viewers };
+        let name = if round == 0 {
+            "0 (no viewers)".to_string()
+        } else {
+            round.to_string()
+        };
         let before = server.stats();
         let watch = ProcWatch::start(server.pid);
         let sampler = Sampler::start(vec![
@@ -927,7 +962,7 @@ async fn viewers_phase(args: &Args, server: &Server) {
             Target::kept(&format!("GET {}", args.path), format!("{url}{}", args.path), None),
         ]);
         let t0 = Instant::now();
-        let opens = (0..args.viewers).map(|i| open_viewer(url, id, &token, viewer_addr(i)));
+        let opens = (0..wanted).map(|i| open_viewer(url, id, &token, viewer_addr(i)));
         let results = futures_util::future::join_all(opens).await;
         let opened_in = t0.elapsed();
         let mut failures: Vec<String> = results.iter().filter_map(|r| r.as_ref().err().cloned()).collect();
@@ -941,8 +976,8 @@ async fn viewers_phase(args: &Args, server: &Server) {
         let (settled, after) = settle(server, before).await;
         failures.dedup();
         resources.push(vec![
-            round.to_string(),
-            format!("{open} / {}", args.viewers),
+            name.clone(),
+            format!("{open} / {wanted}"),
             secs(opened_in),
             format!(
                 "{} → {} → {}",
@@ -957,7 +992,7 @@ async fn viewers_phase(args: &Args, server: &Server) {
         ]);
         for (label, s) in &samples {
             let mut row = latency_row(label, s, t0..t1);
-            row[0] = format!("round {round}: {}", row[0]);
+            row[0] = format!("round {name}: {}", row[0]);
             latencies.push(row);
         }
     }
@@ -966,7 +1001,7 @@ async fn viewers_phase(args: &Args, server: &Server) {
     common::wait_status(&client, url, id, &["stopped"]).await;
 
     println!(
-        "\n## Viewers: {} rounds of {} websocket viewers (from {} addresses) that read one message and stop reading, held {} s",
+        "\n## Viewers: {} rounds of {} websocket viewers (from {} local address(es)) that read one message and stop reading, held {} s",
         args.rounds,
         args.viewers,
         args.viewers.div_ceil(VIEWERS_PER_ADDR),

@@ -82,7 +82,9 @@ async fn healthz_and_data_dir() {
     assert!(app.data_dir.is_dir(), "the data dir was created");
     let (status, body) = app.get("/healthz").await;
     assert_eq!(status, 200);
-    assert_eq!(body, serde_json::json!({"status": "ok"}));
+    assert_eq!(body["status"], "ok", "{body}");
+    assert_eq!(body["disk"]["status"], "ok", "{body}");
+    assert!(body["disk"]["free_bytes"].as_u64().is_some_and(|b| b > 0), "{body}");
     app.stop().await;
 }
 

@@ -38,6 +38,7 @@ fn limit(env: &Value, name: &str) -> f64 {
 
 #[test]
 fn the_readme_lessons_and_api_docs_quote_the_code() {
+    use reforco::web::connections;
     let limits = Limits::default();
     let catalog = EnvCatalog::build().unwrap();
     let env = |id: &str| serde_json::to_value(catalog.get(id).unwrap()).unwrap();
@@ -65,6 +66,34 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
         (
             "README.md",
             format!("| `--max-queued` | `REFORCO_MAX_QUEUED` | `{}` |", limits.max_queued),
+        ),
+        (
+            "README.md",
+            format!(
+                "| `--max-connections` | `REFORCO_MAX_CONNECTIONS` | `{}` |",
+                connections::DEFAULT_MAX_CONNECTIONS
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "| `--max-connections-per-ip` | `REFORCO_MAX_CONNECTIONS_PER_IP` | `{}` |",
+                connections::DEFAULT_MAX_CONNECTIONS_PER_IP
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "| `--header-read-timeout` | `REFORCO_HEADER_READ_TIMEOUT` | `{}` |",
+                connections::DEFAULT_HEADER_READ_TIMEOUT.as_secs()
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "| `--keep-checkpoints` | `REFORCO_KEEP_CHECKPOINTS` | `{}` |",
+                reforco::jobs::Retention::default().checkpoints_keep_last
+            ),
         ),
         (
             "README.md",
@@ -176,17 +205,14 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
             missing.push(format!("{path}: \"{quote}\""));
         }
     }
-    // The API's own docs.
-    for quote in [
-        format!("limit, {} by default", limits.max_timesteps),
-        format!("`queue_full` ({} jobs waiting)", limits.max_queued),
-        format!(
-            "transitions would take over {} MiB",
-            reforco::web::jobs_service::MAX_ROLLOUT_BYTES >> 20
-        ),
+    // The API's own document states its limits as schema ranges made from the constants (its unit tests
+    // check them), and its prose names them without numbers: a quoted number there is a copy to go stale.
+    for stale in [
+        format!("{} by default", limits.max_timesteps),
+        format!("({} jobs waiting)", limits.max_queued),
     ] {
-        if !openapi.contains(&quote) {
-            missing.push(format!("the OpenAPI document: \"{quote}\""));
+        if openapi.contains(&stale) {
+            missing.push(format!("the OpenAPI document quotes a limit: \"{stale}\""));
         }
     }
     assert!(

@@ -61,10 +61,18 @@ fn log_err<T>(disk: &Disk, r: crate::store::Result<T>, job: JobId, what: &str) {
 
 /// Writes that must get through even on a full disk (a job's status, a checkpoint's row): after a
 /// disk fault the reserve is freed, and the write is tried once more.
-fn retried<T>(disk: &Disk, job: JobId, what: &str, write: impl Fn() -> crate::store::Result<T>) -> crate::store::Result<T> {
+fn retried<T>(
+    disk: &Disk,
+    job: JobId,
+    what: &str,
+    write: impl Fn() -> crate::store::Result<T>,
+) -> crate::store::Result<T> {
     match write() {
         Err(e) if e.disk_fault().is_some() => {
-            disk.report(e.disk_fault().expect("checked"), &format!("gravando {what} do treino {job}"));
+            disk.report(
+                e.disk_fault().expect("checked"),
+                &format!("gravando {what} do treino {job}"),
+            );
             write()
         }
         done => done,
@@ -95,10 +103,17 @@ fn apply(store: &Store, disk: &Disk, retention: &Retention, pending: &mut Pendin
                 FileKind::Checkpoint
             };
             pending.flush_job(store, disk, id);
-            let written = retried(disk, id, "o arquivo", || store.register_file(id, kind, path, *num_timesteps));
+            let written = retried(disk, id, "o arquivo", || {
+                store.register_file(id, kind, path, *num_timesteps)
+            });
             log_err(disk, written, id, "o arquivo");
             if kind == FileKind::Checkpoint {
-                log_err(disk, prune_checkpoints(store, retention, id), id, "a limpeza dos checkpoints");
+                log_err(
+                    disk,
+                    prune_checkpoints(store, retention, id),
+                    id,
+                    "a limpeza dos checkpoints",
+                );
             }
             if kind == FileKind::Model {
                 // One count of steps everywhere: the job has trained what its saved model has (on a

@@ -49,16 +49,25 @@ mod tests {
         // A 1M-step run checkpointed every 100k steps.
         let steps: Vec<u64> = (1..=10).map(|k| k * 100_000).collect();
         let gone = r.checkpoints_to_delete(&steps, 1_000_000);
-        let kept: Vec<u64> = (0..steps.len()).filter(|i| !gone.contains(i)).map(|i| steps[i]).collect();
+        let kept: Vec<u64> = (0..steps.len())
+            .filter(|i| !gone.contains(i))
+            .map(|i| steps[i])
+            .collect();
         assert_eq!(kept, [300_000, 500_000, 800_000, 900_000, 1_000_000]);
         // A 250k milestone falls between checkpoints: the first one past it stands for it.
         assert!(kept.contains(&300_000));
-        assert!(r.checkpoints_to_delete(&steps[..3], 1_000_000).is_empty(), "few enough: all kept");
+        assert!(
+            r.checkpoints_to_delete(&steps[..3], 1_000_000).is_empty(),
+            "few enough: all kept"
+        );
         let none = Retention {
             checkpoints_keep_last: 1,
             checkpoint_milestones: 1,
             ..Default::default()
         };
-        assert_eq!(none.checkpoints_to_delete(&steps, 1_000_000), (0..9).collect::<Vec<_>>());
+        assert_eq!(
+            none.checkpoints_to_delete(&steps, 1_000_000),
+            (0..9).collect::<Vec<_>>()
+        );
     }
 }

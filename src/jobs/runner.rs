@@ -13,9 +13,9 @@ use crate::rl::env::{make, Env, MakeOptions};
 use crate::rl::logger::{Observer, ProgressRecord};
 use crate::rl::ppo::policy::{ActorCritic, Workspace};
 use crate::rl::ppo::{CheckpointSchedule, LearnOutcome, Ppo, TrainError};
-use crate::store::{Disk, DiskFault};
 use crate::rl::rng::{seeded, EnvRng};
 use crate::rl::vec_env::EpisodeRecord;
+use crate::store::{Disk, DiskFault};
 
 /// How a run ended, as the runner sees it; the pool turns it into the job's final status.
 #[derive(Debug, PartialEq)]
@@ -60,7 +60,8 @@ impl LocalRunner {
         let spec = &job.spec;
         let mut ppo = match &spec.start {
             Start::Resume { checkpoint: Some(path) } => Ppo::from_checkpoint(path).map_err(|e| self.failed(job, e))?.0,
-            _ => Ppo::new(&spec.env_id, spec.make_options.clone(), spec.config.clone()).map_err(|e| self.failed(job, e))?,
+            _ => Ppo::new(&spec.env_id, spec.make_options.clone(), spec.config.clone())
+                .map_err(|e| self.failed(job, e))?,
         };
         if matches!(spec.start, Start::Resume { .. }) {
             job.emit(JobEvent::Resumed {

@@ -106,6 +106,10 @@ pub struct DiskHealth {
     pub reason: Option<String>,
     /// Free bytes for the server's files, when the system tells.
     pub free_bytes: Option<u64>,
+    /// Files start-up recovery moved to `orphans/` (a crash left them without a row), and their
+    /// size: kept for a person to look at, reported here so that they are not forgotten.
+    pub orphan_files: u64,
+    pub orphan_bytes: u64,
 }
 
 #[derive(Default)]
@@ -114,13 +118,16 @@ struct State {
     read_only: bool,
 }
 
+/// What is told of a new fault: which, and what could not be written.
+type FaultHandler = Box<dyn Fn(DiskFault, &str) + Send + Sync>;
+
 /// The data dir's disk, shared by the store writer, the jobs and the routes.
 pub struct Disk {
     dir: PathBuf,
     settings: DiskSettings,
     state: Mutex<State>,
     /// Called once per new fault (the jobs service fails the running jobs).
-    on_fault: OnceLock<Box<dyn Fn(DiskFault, &str) + Send + Sync>>,
+    on_fault: OnceLock<FaultHandler>,
 }
 
 impl Disk {
@@ -220,11 +227,14 @@ impl Disk {
             ),
             (None, false) => (None, None),
         };
+        let (orphan_files, orphan_bytes) = tree_size(&self.dir.join(super::ORPHANS_DIR));
         DiskHealth {
             status: if code.is_some() { "degraded" } else { "ok" },
             code,
             reason,
             free_bytes,
+            orphan_files,
+            orphan_bytes,
         }
     }
 
@@ -282,6 +292,21 @@ impl Disk {
             tracing::warn!(%error, "could not write the disk reserve");
         }
     }
+}
+
+/// Files under `dir` and their total size (0, 0 when it does not exist).
+fn tree_size(dir: &Path) -> (u64, u64) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return (0, 0);
+    };
+    entries.flatten().fold((0, 0), |(n, bytes), e| match e.file_type() {
+        Ok(t) if t.is_dir() => {
+            let (n2, b2) = tree_size(&e.path());
+            (n + n2, bytes + b2)
+        }
+        Ok(_) => (n + 1, bytes + e.metadata().map_or(0, |m| m.len())),
+        Err(_) => (n, bytes),
+    })
 }
 
 #[cfg(test)]

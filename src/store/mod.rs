@@ -7,7 +7,7 @@
 //!   reforco.sqlite3             the database, in WAL mode (with -wal and -shm beside it while open)
 //!   models/job-<id>.safetensors the model a job finished or stopped with (SB3-loadable)
 //!   checkpoints/job-<id>/ppo_model_<steps>_steps.safetensors
-//!   orphans/                    files reconcile() found without a row; moved aside, never deleted
+//!   orphans/                    files reconcile() found without a row; moved aside, never deleted, counted by /healthz
 //! ```
 //!
 //! Every path stored in the database is relative to the data dir and `/`-separated, so a data dir can be moved.
@@ -137,8 +137,8 @@ impl Store {
             let version = conn.pragma_query_value(None, "user_version", |row| row.get(0))?;
             Ok((conn, version))
         };
-        let (conn, found) = readable(format!("file:{path}?mode=ro"))
-            .or_else(|_| readable(format!("file:{path}?immutable=1")))?;
+        let (conn, found) =
+            readable(format!("file:{path}?mode=ro")).or_else(|_| readable(format!("file:{path}?immutable=1")))?;
         if found != migrations::SCHEMA_VERSION {
             return Err(StoreError::SchemaTooNew {
                 path: db_path,

@@ -9,7 +9,9 @@
 //!   [`ConnectionLimits::max_total`] in all (websockets included: a slot goes with the socket, not
 //!   with the request that opened it). A connection over a cap is answered `503` with
 //!   `Retry-After` and closed at once, without a task, a buffer or a timer: a flood from one
-//!   address costs the others nothing but the accept.
+//!   address costs the others nothing but the accept. When a flood from many addresses fills the
+//!   total, an address that holds fewer than [`FEW`] connections still gets in, on a further
+//!   [`OVERFLOW`] slots kept for them: a student opening the page is not locked out by the flood.
 //! - **Descriptors.** At start-up the soft limit of open files is raised to the hard one, and the
 //!   total cap is kept below it, so that `accept` never fails with "too many open files" and the
 //!   store and the jobs always have descriptors left.
@@ -49,6 +51,11 @@ pub struct ConnectionLimits {
 pub const DEFAULT_MAX_CONNECTIONS: usize = 4096;
 pub const DEFAULT_MAX_CONNECTIONS_PER_IP: usize = 512;
 pub const DEFAULT_HEADER_READ_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// An address holding fewer connections than this is a visitor, not a flood.
+pub const FEW: usize = 8;
+/// Slots past the total for visitors while the total is full.
+pub const OVERFLOW: usize = 256;
 
 /// Descriptors kept for everything but client connections: SQLite, models, checkpoints, logs.
 const RESERVED_DESCRIPTORS: u64 = 256;
@@ -94,7 +101,7 @@ pub fn fit_to_descriptors(wanted: usize) -> usize {
         }
         lim.rlim_cur
     };
-    let room = soft.saturating_sub(RESERVED_DESCRIPTORS).max(16);
+    let room = soft.saturating_sub(RESERVED_DESCRIPTORS + OVERFLOW as u64).max(16);
     wanted.min(usize::try_from(room).unwrap_or(usize::MAX))
 }
 
@@ -102,6 +109,7 @@ pub fn fit_to_descriptors(wanted: usize) -> usize {
 #[derive(Clone)]
 struct Slots {
     total: Arc<Semaphore>,
+    overflow: Arc<Semaphore>,
     per_ip: Arc<Mutex<HashMap<IpAddr, usize>>>,
     max_per_ip: usize,
 }
@@ -115,12 +123,27 @@ struct Slot {
 
 impl Slots {
     fn take(&self, ip: IpAddr) -> Option<Slot> {
-        let total = self.total.clone().try_acquire_owned().ok()?;
         let mut per_ip = self.per_ip.lock().expect("connections lock");
         let held = per_ip.entry(ip).or_default();
         if *held >= self.max_per_ip {
+            if *held == 0 {
+                per_ip.remove(&ip);
+            }
             return None;
         }
+        let total = match self.total.clone().try_acquire_owned() {
+            Ok(p) => p,
+            Err(_) if *held < FEW => match self.overflow.clone().try_acquire_owned() {
+                Ok(p) => p,
+                Err(_) => {
+                    if *held == 0 {
+                        per_ip.remove(&ip);
+                    }
+                    return None;
+                }
+            },
+            Err(_) => return None,
+        };
         *held += 1;
         Some(Slot {
             _total: total,
@@ -187,6 +210,7 @@ pub async fn serve(
 ) -> io::Result<()> {
     let slots = Slots {
         total: Arc::new(Semaphore::new(limits.max_total)),
+        overflow: Arc::new(Semaphore::new(OVERFLOW)),
         per_ip: Arc::default(),
         max_per_ip: limits.max_per_ip,
     };
@@ -245,6 +269,7 @@ mod tests {
     fn slots_cap_each_address_and_the_total_and_come_back() {
         let slots = Slots {
             total: Arc::new(Semaphore::new(3)),
+            overflow: Arc::new(Semaphore::new(1)),
             per_ip: Arc::default(),
             max_per_ip: 2,
         };
@@ -255,7 +280,15 @@ mod tests {
         let _a2 = slots.take(a).unwrap();
         assert!(slots.take(a).is_none(), "a third from the same address");
         let _b1 = slots.take(b).unwrap();
-        assert!(slots.take(c).is_none(), "the total is full");
+        // The total is full: a new address still gets one of the overflow slots, once.
+        let c1 = slots.take(c).expect("a visitor gets in past a full total");
+        let d: IpAddr = "10.0.0.4".parse().unwrap();
+        assert!(slots.take(d).is_none(), "the overflow is full too");
+        assert!(
+            !slots.per_ip.lock().unwrap().contains_key(&d),
+            "a refused address leaves no entry"
+        );
+        drop(c1);
         drop(a1);
         assert!(slots.take(c).is_some(), "a slot comes back when its socket goes");
         assert_eq!(slots.per_ip.lock().unwrap().get(&a), Some(&1));

@@ -38,11 +38,31 @@ pub(crate) struct ErrorBody<'a> {
 
 #[derive(Serialize, utoipa::ToSchema)]
 pub(crate) struct ErrorFields<'a> {
-    /// Stable, for programs: `not_found`, `method_not_allowed`, `invalid_json`, `payload_too_large`,
-    /// `invalid_path`, `invalid_query`, `unknown_env`, `invalid_hyperparameter`, `invalid_total_timesteps`,
-    /// `invalid_evaluation`, `invalid_env_option`, `invalid_action`, `limit_timesteps`, `limit_owner_jobs`,
-    /// `queue_full`, `rate_limited`, `disk_full`, `read_only`, `disk_error`, `shutting_down`, `job_not_found`, `job_active`, `job_not_active`, `job_not_resumable`,
-    /// `invalid_transition`, `model_not_found`, `websocket_required`, `script_error`, `internal`.
+    /// Stable, for programs. Each operation's responses say which it answers; all of them, by status:
+    ///
+    /// - 400: `invalid_json`, `invalid_path`, `invalid_query`, `invalid_body`, `invalid_step`,
+    ///   `websocket_required`;
+    /// - 401: `sign_in_required`, `invalid_token`, `instructor_required`;
+    /// - 403: `csrf`, `forbidden`, `class_closed`, `origin_refused`;
+    /// - 404: `not_found`, `unknown_env`, `job_not_found`, `model_not_found`, `experiment_not_found`,
+    ///   `evaluation_not_found`, `session_not_found`, `class_not_found`, `student_not_found`,
+    ///   `resume_code_not_found`, `token_not_found`, `lesson_not_found`, `quiz_not_found`, `attempt_not_found`,
+    ///   `report_not_found`, `certificate_not_found`, `script_not_found`, `unknown_item`, `upload_unknown_env`;
+    /// - 405: `method_not_allowed`;
+    /// - 409: `job_active`, `job_not_active`, `job_not_resumable`, `invalid_transition`, `episode_over`,
+    ///   `attempt_answered`, `checklist_incomplete`, `class_code_taken`;
+    /// - 413: `payload_too_large`, `upload_too_large`;
+    /// - 422: `invalid_hyperparameter`, `invalid_total_timesteps`, `limit_timesteps`, `job_too_large`,
+    ///   `invalid_evaluation`, `invalid_env_option`, `invalid_action`, `invalid_widget`, `invalid_experiment`,
+    ///   `unknown_policy`, `env_mismatch`, `invalid_name`, `invalid_label`, `invalid_report`, `invalid_status`,
+    ///   `invalid_comment`, `invalid_verdict`, `invalid_script_name`, `script_too_large`, `script_error`,
+    ///   `upload_not_zip`, `upload_corrupt`, `upload_not_sb3`, `upload_not_ppo`, `upload_unsupported`,
+    ///   `upload_bad_tensor`, `upload_spaces`, `upload_ambiguous_env`;
+    /// - 426: `websocket_required`;
+    /// - 429: `rate_limited`, `limit_owner_jobs`, `limit_pending_runs` (with `Retry-After`, but the last);
+    /// - 500: `internal`;
+    /// - 503: `queue_full`, `shutting_down`, `sessions_full`, `read_only`, `disk_error`;
+    /// - 507: `disk_full`.
     #[schema(example = "job_not_found")]
     code: &'a str,
     /// What was wrong and what is allowed, in Portuguese, for the student.

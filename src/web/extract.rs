@@ -7,7 +7,10 @@
 //! async fn create(Json(body): Json<NewJob>) -> Result<(StatusCode, Json<Job>), ApiError> { ... }
 //! ```
 
+use axum::body::Bytes;
+use axum::extract::rejection::{JsonRejection, MissingJsonContentType};
 use axum::extract::{FromRequest, FromRequestParts, OptionalFromRequest, Request};
+use axum::http::header::CONTENT_TYPE;
 use axum::http::request::Parts;
 use axum::response::{IntoResponse, Response};
 use serde::de::DeserializeOwned;
@@ -16,6 +19,9 @@ use serde::Serialize;
 use super::error::ApiError;
 
 /// A JSON body (`axum::Json`) whose rejection is a 400 `invalid_json`; also a JSON response.
+///
+/// Every body of the API is an object: one that is not (an array, a number) is refused, where serde alone
+/// would read a struct from an array too, field by field in order.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Json<T>(pub T);
 
@@ -27,13 +33,18 @@ where
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
-        let axum::Json(value) = <axum::Json<T> as FromRequest<S>>::from_request(req, state).await?;
+        if !json_content_type(req.headers()) {
+            return Err(JsonRejection::from(MissingJsonContentType::default()).into());
+        }
+        let bytes = Bytes::from_request(req, state).await.map_err(JsonRejection::from)?;
+        object(&bytes)?;
+        let axum::Json(value) = axum::Json::<T>::from_bytes(&bytes)?;
         Ok(Json(value))
     }
 }
 
-/// `Option<Json<T>>`: `None` when the request has no JSON content type (an empty body), so a
-/// body whose every field is optional can be left out.
+/// `Option<Json<T>>`: `None` when the request has no content type (an empty body), so a body whose
+/// every field is optional can be left out.
 impl<T, S> OptionalFromRequest<S> for Json<T>
 where
     T: DeserializeOwned,
@@ -42,8 +53,33 @@ where
     type Rejection = ApiError;
 
     async fn from_request(req: Request, state: &S) -> Result<Option<Self>, Self::Rejection> {
-        let value = <axum::Json<T> as OptionalFromRequest<S>>::from_request(req, state).await?;
-        Ok(value.map(|axum::Json(v)| Json(v)))
+        if !req.headers().contains_key(CONTENT_TYPE) {
+            return Ok(None);
+        }
+        <Json<T> as FromRequest<S>>::from_request(req, state).await.map(Some)
+    }
+}
+
+/// `application/json`, or `application/<anything>+json`, as axum's `Json` takes.
+fn json_content_type(headers: &axum::http::HeaderMap) -> bool {
+    let Some(value) = headers.get(CONTENT_TYPE).and_then(|v| v.to_str().ok()) else {
+        return false;
+    };
+    let essence = value.split(';').next().unwrap_or("").trim().to_ascii_lowercase();
+    match essence.split_once('/') {
+        Some(("application", subtype)) => subtype == "json" || subtype.ends_with("+json"),
+        _ => false,
+    }
+}
+
+/// 400 `invalid_json` unless the body is a JSON object (it may still be broken inside: serde says where).
+fn object(bytes: &[u8]) -> Result<(), ApiError> {
+    match bytes.iter().find(|b| !b.is_ascii_whitespace()) {
+        Some(b'{') => Ok(()),
+        _ => Err(ApiError::bad_request(
+            "invalid_json",
+            "o corpo da requisição precisa ser um objeto JSON ({\"campo\": valor, ...})",
+        )),
     }
 }
 
@@ -149,6 +185,21 @@ mod tests {
 
         let e = extract(json, r#"{"env": "CartPole-v1", "sede": 1}"#).await.unwrap_err();
         assert!(e.message.contains("campo desconhecido `sede`"), "{}", e.message);
+
+        // A struct is not read from an array (serde would, field by field).
+        for not_object in [r#"["CartPole-v1", 1]"#, "[]", "5", r#""env""#, "null"] {
+            let e = extract(json, not_object).await.unwrap_err();
+            assert_eq!(
+                (e.status, e.code),
+                (StatusCode::BAD_REQUEST, "invalid_json"),
+                "{not_object}"
+            );
+        }
+        assert!(
+            extract(Some("application/vnd.reforco+json; charset=utf-8"), r#" {"env": "x"}"#)
+                .await
+                .is_ok()
+        );
 
         let e = extract(None, r#"{"env": "CartPole-v1"}"#).await.unwrap_err();
         assert_eq!((e.status, e.code), (StatusCode::BAD_REQUEST, "invalid_json"));

@@ -11,6 +11,7 @@ use axum::http::StatusCode;
 use serde_json::{Map, Value};
 use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
+use crate::jobs::Retention;
 pub use crate::jobs::DEFAULT_TIMESTEPS;
 use crate::jobs::{
     spawn_store_writer, stored_history, Job as LiveJob, JobId, JobSpec, Limits, LocalRunner, PersistSink, Pool,
@@ -19,7 +20,6 @@ use crate::jobs::{
 use crate::rl::env::MakeOptions;
 use crate::rl::ppo::buffer::RolloutBuffer;
 use crate::rl::ppo::{preset, PpoConfig, Preset};
-use crate::jobs::Retention;
 use crate::store::{Disk, DiskSettings, Job, JobStatus, NewJob, Store, StoreError};
 use crate::web::error::ApiError;
 
@@ -52,7 +52,10 @@ fn recover(store: &Store) -> Result<Vec<JobId>, StoreError> {
         interrupted.push(job.id);
     }
     if !interrupted.is_empty() {
-        tracing::warn!(?interrupted, "jobs that were running when the server stopped are now interrupted");
+        tracing::warn!(
+            ?interrupted,
+            "jobs that were running when the server stopped are now interrupted"
+        );
     }
     Ok(interrupted)
 }
@@ -156,7 +159,10 @@ impl JobsService {
     }
 
     /// Stores an evaluation a student asked for, keeping the job's newest ones only ([`Retention`]).
-    pub async fn store_evaluation(&self, new: crate::store::NewEvaluation) -> Result<crate::store::Evaluation, ApiError> {
+    pub async fn store_evaluation(
+        &self,
+        new: crate::store::NewEvaluation,
+    ) -> Result<crate::store::Evaluation, ApiError> {
         let keep = self.retention.evaluations_per_job;
         self.with_store(move |s| {
             let stored = s.insert_evaluation(&new)?;

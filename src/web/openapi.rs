@@ -3,9 +3,27 @@
 //! Each handler carries its own `#[utoipa::path]` (parameters, body, every status it can answer); the types
 //! it reads and answers derive `utoipa::ToSchema` where they are defined. This module gathers them, and
 //! holds the schemas of the bodies that handlers build as `serde_json::json!` (the lists, the metrics page)
-//! and of the websocket's messages. `tests/api_openapi.rs` requests every documented operation from a live
-//! server, so the document cannot list a route that does not exist, and checks the answers against these
-//! schemas.
+//! and of the websocket's messages. `tests/server/api_openapi.rs` requests every documented operation from a
+//! live server, so the document cannot list a route that does not exist, and checks the answers against
+//! these schemas; `tests/server/api_contract.rs` sends each operation requests generated from the document
+//! (valid, at and past the bounds, of the wrong type) and checks that the server takes and refuses what the
+//! document says it does.
+//!
+//! Passes over what the derives write, each stating a fact once:
+//!
+//! - **Integers** ([`Integers`]): every integer has a `format` naming its Rust type's width and an explicit
+//!   `minimum` and `maximum`. The convention: `u64` is `format: uint64` with `minimum: 0, maximum:
+//!   18446744073709551615` (not `int64`, whose range it is not); `u32` is `uint32` (0 to 4294967295); `usize`
+//!   is written as the `uint64` it is on the 64-bit machines the server runs on; `i64` and `i32` keep
+//!   OpenAPI's `int64` and `int32`, with their ranges spelt out. `uint64` and `uint32` are not in OpenAPI's
+//!   format registry, which has no unsigned formats: the bounds say the same to tools that ignore them.
+//! - **Ranges** ([`Ranges`]): the narrower ranges the server refuses values outside of (422 or 400), each
+//!   taken from the constant its validator checks against (`MAX_EVAL_EPISODES`, `MAX_N_ENVS`,
+//!   `Limits::default().max_timesteps`, ...), never restated as a literal. Page sizes (`limit`) are clamped,
+//!   not refused, so they keep their type's range and state the clamp in their description.
+//! - **Errors** ([`Errors`]): the errors an operation answers because of its extractors and its sign-in
+//!   (400 `invalid_path`, `invalid_query`, `invalid_json`; 413; 401; 403 `csrf`), because of the store (500,
+//!   507, 503), and `Retry-After` on 429, 503 and 507; each handler's `#[utoipa::path]` lists its own.
 
 use std::sync::OnceLock;
 
@@ -292,6 +310,16 @@ pub enum PresetName {
 #[allow(dead_code)] // only a schema
 pub struct ModelFile(Vec<u8>);
 
+/// An action, as `POST /api/sessions/{id}/step` takes it: an integer below `n` for a `Discrete` action space,
+/// an array of numbers (one per dimension) for a `Box`.
+#[derive(ToSchema)]
+#[serde(untagged)]
+#[allow(dead_code)] // only a schema
+pub enum ActionValue {
+    Discrete(u64),
+    Box(Vec<f64>),
+}
+
 /// `POST /api/uploads`'s body: the `.zip` that SB3's `model.save()` wrote.
 #[derive(ToSchema)]
 #[schema(value_type = String, format = Binary, content_media_type = "application/zip")]
@@ -397,7 +425,7 @@ pub enum WsMessage {
         step: u32,
         /// The env's `render_state`: CartPole `{"x", "theta"}` (metres, radians); ReachGoal `{"x", "y",
         /// "theta", "goal": [x, y], "goal_radius", "arena"}`; `null` before a reset.
-        #[schema(value_type = Object)]
+        #[schema(value_type = Option<Object>)]
         state: Value,
     },
     /// A checkpoint was written.
@@ -436,7 +464,6 @@ pub enum WsMessage {
         baseline: Value,
     },
 }
-
 
 /// Every integer's range: the one its Rust type has, where no narrower range is set. utoipa (with
 /// `non_strict_integers`) names each integer's width in `format`: `uint64` (`u64`), `uint32` (`u32`), `int64`
@@ -546,18 +573,17 @@ impl Modify for Ranges {
             range(schema, "n_eval_episodes", 1, MAX_EVAL_EPISODES.into());
             range(schema, "n_trajectories", 0, MAX_TRAJECTORIES.into());
         }
-        let mut items = |schema: &str, field: &str, min: usize, max: usize| match schemas
-            .get_mut(schema)
-            .and_then(|s| match s {
+        let mut items =
+            |schema: &str, field: &str, min: usize, max: usize| match schemas.get_mut(schema).and_then(|s| match s {
                 RefOr::T(Schema::Object(o)) => o.properties.get_mut(field),
                 _ => None,
             }) {
-            Some(RefOr::T(Schema::Array(a))) => {
-                a.min_items = Some(min);
-                a.max_items = Some(max);
-            }
-            _ => panic!("{schema}.{field} is an array"),
-        };
+                Some(RefOr::T(Schema::Array(a))) => {
+                    a.min_items = Some(min);
+                    a.max_items = Some(max);
+                }
+                _ => panic!("{schema}.{field} is an array"),
+            };
         // `routes::evaluations::compare`.
         items("CompareRequest", "policies", 1, routes::evaluations::MAX_COMPARED);
         // `course::widget::Experiment::new`: 2 values at least, one job each.
@@ -644,10 +670,8 @@ fn walk(schema: &mut RefOr<Schema>, f: &mut impl FnMut(&mut Schema)) {
     match schema {
         Schema::Object(o) => {
             o.properties.values_mut().for_each(|s| walk(s, f));
-            if let Some(extra) = o.additional_properties.as_deref_mut() {
-                if let AdditionalProperties::RefOr(s) = extra {
-                    walk(s, f);
-                }
+            if let Some(AdditionalProperties::RefOr(s)) = o.additional_properties.as_deref_mut() {
+                walk(s, f);
             }
         }
         Schema::Array(a) => {
@@ -722,12 +746,7 @@ impl Modify for Errors {
 fn errors_of(method: &str, op: &mut Operation) {
     use utoipa::openapi::path::ParameterIn;
     let id = op.operation_id.clone().unwrap_or_default();
-    let has_in = |op: &Operation, place: ParameterIn| {
-        op.parameters
-            .iter()
-            .flatten()
-            .any(|p| p.parameter_in == place)
-    };
+    let has_in = |op: &Operation, place: ParameterIn| op.parameters.iter().flatten().any(|p| p.parameter_in == place);
     if has_in(op, ParameterIn::Path) {
         add_error(
             op,
@@ -775,10 +794,20 @@ fn errors_of(method: &str, op: &mut Operation) {
         let optional = has("");
         if student {
             if optional {
-                add_error(op, 401, "invalid_token", "a bearer token that does not exist or was revoked");
+                add_error(
+                    op,
+                    401,
+                    "invalid_token",
+                    "a bearer token that does not exist or was revoked",
+                );
             } else {
                 add_error(op, 401, "sign_in_required", "the request is signed in as no student");
-                add_error(op, 401, "invalid_token", "a bearer token that does not exist or was revoked");
+                add_error(
+                    op,
+                    401,
+                    "invalid_token",
+                    "a bearer token that does not exist or was revoked",
+                );
             }
         } else if !optional {
             add_error(
@@ -824,6 +853,7 @@ fn errors_of(method: &str, op: &mut Operation) {
                             .schema_type(Type::Integer)
                             .format(Some(SchemaFormat::Custom("uint64".to_string())))
                             .minimum(Some(1))
+                            .maximum(Some(Number::UInt(usize::try_from(u64::MAX).expect("a 64-bit server"))))
                             .build(),
                     )
                     .description(Some(
@@ -923,7 +953,11 @@ mod tests {
         }
         // The seeds are `u64`s: every value of one is accepted.
         let s = &doc["components"]["schemas"];
-        for (schema, field) in [("CreateJob", "seed"), ("EvalRequest", "seed"), ("CompareRequest", "seed")] {
+        for (schema, field) in [
+            ("CreateJob", "seed"),
+            ("EvalRequest", "seed"),
+            ("CompareRequest", "seed"),
+        ] {
             let seed = &s[schema]["properties"][field];
             assert_eq!(seed["format"], "uint64", "{schema}.{field}");
             assert_eq!(seed["maximum"], u64::MAX, "{schema}.{field}");
@@ -963,7 +997,10 @@ mod tests {
                     assert!(lists("400", "invalid_query"), "{what}");
                 }
                 if op["requestBody"]["content"].get("application/json").is_some() {
-                    assert!(lists("400", "invalid_json") && lists("413", "payload_too_large"), "{what}");
+                    assert!(
+                        lists("400", "invalid_json") && lists("413", "payload_too_large"),
+                        "{what}"
+                    );
                 }
                 let security = op["security"].as_array().cloned().unwrap_or_default();
                 let cookie = security
@@ -982,13 +1019,5 @@ mod tests {
                 }
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod dump_tmp {
-    #[test]
-    fn openapi_dump_tmp() {
-        std::fs::write("/tmp/openapi_after.json", super::document()).unwrap();
     }
 }

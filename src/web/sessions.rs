@@ -69,7 +69,7 @@ pub struct SessionView {
     pub ep_return: f64,
     pub observation: Vec<f32>,
     /// The action applied by the last step (as the env received it), `null` after reset.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<crate::web::openapi::ActionValue>)]
     pub action: Option<Value>,
     /// The last step's reward, `null` after reset.
     pub reward: Option<f64>,
@@ -79,8 +79,9 @@ pub struct SessionView {
     pub end_reason: Option<String>,
     #[schema(value_type = Object)]
     pub info: Info,
-    /// The env's render state (what the canvas draws).
-    #[schema(value_type = Object)]
+    /// The env's render state (what the canvas draws); `null` where the env has none (a script env
+    /// whose `render_state` returns nothing).
+    #[schema(value_type = Option<Object>)]
     pub state: Value,
     /// The ROS 2 messages of this step, for sessions created with `ros2: true`.
     #[serde(skip_serializing_if = "Option::is_none")]

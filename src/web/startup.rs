@@ -44,6 +44,20 @@ fn bind_hint(e: &io::Error) -> &'static str {
     }
 }
 
+/// Connections the kernel holds for `accept`: a burst of clients (a flood, or a class opening the
+/// page at once) waits there instead of having its handshakes dropped (and retried a second later).
+const LISTEN_BACKLOG: u32 = 4096;
+
+fn listen(addr: SocketAddr) -> io::Result<TcpListener> {
+    let socket = match addr {
+        SocketAddr::V4(_) => tokio::net::TcpSocket::new_v4()?,
+        SocketAddr::V6(_) => tokio::net::TcpSocket::new_v6()?,
+    };
+    socket.set_reuseaddr(true)?;
+    socket.bind(addr)?;
+    socket.listen(LISTEN_BACKLOG)
+}
+
 /// A bound, not yet serving, Reforço server.
 pub struct Application {
     listener: TcpListener,
@@ -65,9 +79,7 @@ impl Application {
         if state.settings.resume_on_start {
             state.jobs.resume_interrupted_at_start().await;
         }
-        let listener = TcpListener::bind(addr)
-            .await
-            .map_err(|source| StartupError::Bind { addr, source })?;
+        let listener = listen(addr).map_err(|source| StartupError::Bind { addr, source })?;
         let local_addr = listener
             .local_addr()
             .map_err(|source| StartupError::Bind { addr, source })?;

@@ -6,8 +6,9 @@
 //! messages are checked against `WsMessage`.
 
 use crate::common;
+use crate::common::schema::{check, check_request, check_schema, walk_refs};
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
 use reforco::jobs::{EvalReport, EvalRequest, JobEvent, JobStatus};
 use reforco::rl::logger::ProgressRecord;
@@ -36,137 +37,6 @@ fn operations(doc: &Value) -> Vec<(String, String, Value)> {
 fn is_websocket(op: &Value) -> bool {
     op["responses"].get("101").is_some()
 }
-
-// ---------------------------------------------------------------------------------------------------------
-// A small checker for the subset of JSON Schema that utoipa writes: $ref, allOf, oneOf, anyOf, type (one or
-// several), enum, properties/required (undocumented keys are errors where properties are listed), items.
-
-fn resolve<'a>(doc: &'a Value, schema: &'a Value) -> &'a Value {
-    match schema.get("$ref").and_then(Value::as_str) {
-        Some(r) => {
-            let name = r.strip_prefix("#/components/schemas/").expect("local $ref");
-            let target = &doc["components"]["schemas"][name];
-            assert!(!target.is_null(), "unresolved $ref {r}");
-            resolve(doc, target)
-        }
-        None => schema,
-    }
-}
-
-/// The properties an object schema lists, through `$ref`s and `allOf`; `None` for a free-form object.
-fn properties(doc: &Value, schema: &Value) -> Option<BTreeMap<String, Value>> {
-    let schema = resolve(doc, schema);
-    let mut out: Option<BTreeMap<String, Value>> = None;
-    if let Some(props) = schema.get("properties").and_then(Value::as_object) {
-        out.get_or_insert_with(BTreeMap::new)
-            .extend(props.iter().map(|(k, v)| (k.clone(), v.clone())));
-    }
-    for part in schema.get("allOf").and_then(Value::as_array).into_iter().flatten() {
-        if let Some(p) = properties(doc, part) {
-            out.get_or_insert_with(BTreeMap::new).extend(p);
-        }
-    }
-    out
-}
-
-fn type_fits(t: &str, v: &Value) -> bool {
-    match t {
-        "null" => v.is_null(),
-        "boolean" => v.is_boolean(),
-        "integer" => v.is_i64() || v.is_u64(),
-        "number" => v.is_number(),
-        "string" => v.is_string(),
-        "array" => v.is_array(),
-        "object" => v.is_object(),
-        other => panic!("unknown schema type {other}"),
-    }
-}
-
-/// Whether `v` fits `schema`. With `strict`, an object may have no key its schema (with its `allOf` parts)
-/// does not list; the parts of an `allOf` are checked without, since each lists only its own keys.
-fn check(doc: &Value, schema: &Value, v: &Value, at: &str) -> Result<(), String> {
-    check_as(doc, schema, v, at, true)
-}
-
-fn check_as(doc: &Value, schema: &Value, v: &Value, at: &str, strict: bool) -> Result<(), String> {
-    let schema = resolve(doc, schema);
-    for part in schema.get("allOf").and_then(Value::as_array).into_iter().flatten() {
-        check_as(doc, part, v, at, false)?;
-    }
-    for key in ["oneOf", "anyOf"] {
-        if let Some(alternatives) = schema.get(key).and_then(Value::as_array) {
-            let errors: Vec<String> = alternatives
-                .iter()
-                .filter_map(|alt| check(doc, alt, v, at).err())
-                .collect();
-            if errors.len() == alternatives.len() {
-                return Err(format!("{at}: fits none of {key}: {errors:?}"));
-            }
-        }
-    }
-    match schema.get("type") {
-        Some(Value::String(t)) if !type_fits(t, v) => return Err(format!("{at}: {v} is not {t}")),
-        Some(Value::Array(ts)) if !ts.iter().any(|t| type_fits(t.as_str().unwrap(), v)) => {
-            return Err(format!("{at}: {v} is none of {ts:?}"));
-        }
-        _ => {}
-    }
-    if let Some(allowed) = schema.get("enum").and_then(Value::as_array) {
-        if !allowed.contains(v) {
-            return Err(format!("{at}: {v} is not one of {allowed:?}"));
-        }
-    }
-    if let Some(obj) = v.as_object() {
-        for name in schema.get("required").and_then(Value::as_array).into_iter().flatten() {
-            let name = name.as_str().unwrap();
-            if !obj.contains_key(name) {
-                return Err(format!("{at}: required `{name}` is missing"));
-            }
-        }
-        if let Some(props) = schema.get("properties").and_then(Value::as_object) {
-            for (key, value) in obj {
-                if let Some(p) = props.get(key) {
-                    check(doc, p, value, &format!("{at}.{key}"))?;
-                }
-            }
-        }
-        if strict {
-            if let Some(props) = properties(doc, schema) {
-                if let Some(key) = obj.keys().find(|k| !props.contains_key(*k)) {
-                    return Err(format!("{at}: `{key}` is not documented"));
-                }
-            }
-        }
-    }
-    if let (Some(items), Some(array)) = (schema.get("items"), v.as_array()) {
-        for (i, item) in array.iter().enumerate() {
-            check(doc, items, item, &format!("{at}[{i}]"))?;
-        }
-    }
-    Ok(())
-}
-
-fn check_schema(doc: &Value, name: &str, v: &Value) {
-    let schema = json!({ "$ref": format!("#/components/schemas/{name}") });
-    if let Err(e) = check(doc, &schema, v, name) {
-        panic!("{e}\nin {v}");
-    }
-}
-
-fn walk_refs(doc: &Value, v: &Value) {
-    match v {
-        Value::Object(map) => {
-            if map.contains_key("$ref") {
-                resolve(doc, v);
-            }
-            map.values().for_each(|x| walk_refs(doc, x));
-        }
-        Value::Array(a) => a.iter().for_each(|x| walk_refs(doc, x)),
-        _ => {}
-    }
-}
-
-// ---------------------------------------------------------------------------------------------------------
 
 #[test]
 fn the_document_is_openapi_3_and_consistent() {
@@ -270,6 +140,22 @@ fn the_schema_checker_refuses_what_does_not_fit() {
     let mut extra = episode.clone();
     extra["ep_return"] = json!(15.0);
     assert!(check(&doc, &json!({"$ref": "#/components/schemas/Episode"}), &extra, "extra").is_err());
+    // A request reads unlisted keys as JSON Schema does, and every bound counts.
+    let create_job = json!({"$ref": "#/components/schemas/CreateJob"});
+    let ok = json!({"env": "CartPole-v1", "seed": u64::MAX, "total_timesteps": 1});
+    assert!(check_request(&doc, &create_job, &ok, "ok").is_ok());
+    for bad in [
+        json!({"env": "CartPole-v1", "seed": -1}),
+        json!({"env": "CartPole-v1", "total_timesteps": 0}),
+        json!({"env": "CartPole-v1", "n_envs": 100_000}),
+        json!({"env": "CartPole-v1", "sede": 1}),
+        json!({"seed": 1}),
+    ] {
+        assert!(check_request(&doc, &create_job, &bad, "bad").is_err(), "{bad}");
+    }
+    let compare = json!({"$ref": "#/components/schemas/CompareRequest"});
+    assert!(check_request(&doc, &compare, &json!({"policies": ["random"]}), "ok").is_ok());
+    assert!(check_request(&doc, &compare, &json!({"policies": []}), "empty").is_err());
     // oneOf: a websocket message of an unknown type fits none.
     assert!(check(
         &doc,

@@ -91,8 +91,9 @@ async fn lesson_03_playgrounds_show_their_own_jobs_after_every_reload() {
     for reload in 0..RELOADS {
         b.client.refresh().await.unwrap();
         b.wait_for(
-            "[...document.querySelectorAll('.widget.playground')].every((w) => w.dataset.jobId && w.querySelector('.pg-evaluation:not([hidden])') && w.querySelector('.player[data-length]:not([data-length=\"0\"])'))",
-            &format!("reload {reload}: both playgrounds restored"),
+            "[...document.querySelectorAll('.widget.playground')].every((w) => w.dataset.jobId && w.querySelector('.pg-evaluation:not([hidden])') && w.querySelector('.player[data-length]:not([data-length=\"0\"])') \
+             && Number(w.querySelector('svg[data-points]')?.dataset.points) > 10)",
+            &format!("reload {reload}: both playgrounds restored, curves drawn"),
         )
         .await;
         let shown = b

@@ -100,17 +100,34 @@ async fn a_full_disk_fails_the_job_cleanly_and_a_read_only_one_still_serves() {
 
     // A long job trains; the disk fills up under it.
     let id = app.create(common::small(2_000_000), "ana").await;
-    wait_for(&app, "the job trains", |j| j["num_timesteps"].as_u64() > Some(0), &format!("/api/jobs/{id}")).await;
+    wait_for(
+        &app,
+        "the job trains",
+        |j| j["num_timesteps"].as_u64() > Some(0),
+        &format!("/api/jobs/{id}"),
+    )
+    .await;
     let filler = fill(disk.path());
     let job = app.wait_status(id, &["failed"]).await;
     let error = job["error"].as_str().unwrap();
     eprintln!("the job failed with: {error}");
-    assert!(error.contains("disk_full") && error.contains("disco do servidor está cheio"), "{error}");
+    assert!(
+        error.contains("disk_full") && error.contains("disco do servidor está cheio"),
+        "{error}"
+    );
 
     let (_, h) = app.get("/healthz").await;
-    assert_eq!((h["status"].as_str(), h["disk"]["code"].as_str()), (Some("degraded"), Some("disk_full")), "{h}");
+    assert_eq!(
+        (h["status"].as_str(), h["disk"]["code"].as_str()),
+        (Some("degraded"), Some("disk_full")),
+        "{h}"
+    );
     let (status, body) = app.post("/api/jobs", common::small(2048), "ana").await;
-    assert_eq!((status, body["error"]["code"].as_str()), (507, Some("disk_full")), "{body}");
+    assert_eq!(
+        (status, body["error"]["code"].as_str()),
+        (507, Some("disk_full")),
+        "{body}"
+    );
 
     // Every checkpoint on disk has its row, and every row its file.
     let (_, listed) = app.get(&format!("/api/jobs/{id}/checkpoints")).await;
@@ -124,7 +141,10 @@ async fn a_full_disk_fails_the_job_cleanly_and_a_read_only_one_still_serves() {
         .map(|d| {
             d.filter_map(|e| {
                 let name = e.unwrap().file_name().into_string().unwrap();
-                name.strip_prefix("ppo_model_")?.strip_suffix("_steps.safetensors")?.parse().ok()
+                name.strip_prefix("ppo_model_")?
+                    .strip_suffix("_steps.safetensors")?
+                    .parse()
+                    .ok()
             })
             .collect()
         })
@@ -148,10 +168,16 @@ async fn a_full_disk_fails_the_job_cleanly_and_a_read_only_one_still_serves() {
     })
     .await;
     let (_, h) = app.get("/healthz").await;
-    assert_eq!((h["status"].as_str(), h["disk"]["code"].as_str()), (Some("degraded"), Some("read_only")), "{h}");
+    assert_eq!(
+        (h["status"].as_str(), h["disk"]["code"].as_str()),
+        (Some("degraded"), Some("read_only")),
+        "{h}"
+    );
     let (status, job) = app.get(&format!("/api/jobs/{done}")).await;
     assert_eq!((status, job["status"].as_str()), (200, Some("finished")), "{job}");
-    let page = reqwest::get(format!("{}/lessons/01-o-que-e-aprendizado-por-reforco", app.url)).await.unwrap();
+    let page = reqwest::get(format!("{}/lessons/01-o-que-e-aprendizado-por-reforco", app.url))
+        .await
+        .unwrap();
     assert_eq!(page.status().as_u16(), 200);
     let refused = common::bearer_client(&token)
         .post(format!("{}/api/jobs", app.url))
@@ -161,6 +187,10 @@ async fn a_full_disk_fails_the_job_cleanly_and_a_read_only_one_still_serves() {
         .unwrap();
     let status = refused.status().as_u16();
     let body: Value = refused.json().await.unwrap();
-    assert_eq!((status, body["error"]["code"].as_str()), (503, Some("read_only")), "{body}");
+    assert_eq!(
+        (status, body["error"]["code"].as_str()),
+        (503, Some("read_only")),
+        "{body}"
+    );
     let _ = app.shutdown().await;
 }

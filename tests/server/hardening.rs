@@ -105,6 +105,16 @@ async fn slow_and_flooding_clients_are_bounded_and_spare_the_others() {
     app.shutdown().await;
 }
 
+/// A server process killed however the test ends: a failed assertion must not leave it training for hours.
+struct KillOnDrop(std::process::Child);
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
 /// Threads and resident memory of process `pid`, from `/proc`.
 fn threads_and_rss_mib(pid: u32) -> (u64, u64) {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
@@ -130,12 +140,14 @@ fn threads_and_rss_mib(pid: u32) -> (u64, u64) {
 async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
     const VIEWERS: usize = 300;
     let dir = tempfile::tempdir().unwrap();
-    let mut p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), dir.path(), 1);
+    let p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), dir.path(), 1);
     let pid = p.child.id();
-    let token = common::join(&p.url, "ana").await.token;
+    let url = p.url.clone();
+    let _server = KillOnDrop(p.child);
+    let token = common::join(&url, "ana").await.token;
     let client = common::bearer_client(&token);
     let job: serde_json::Value = client
-        .post(format!("{}/api/jobs", p.url))
+        .post(format!("{}/api/jobs", url))
         .json(&json!({"env": "CartPole-v1", "total_timesteps": 2_000_000, "seed": 1}))
         .send()
         .await
@@ -148,7 +160,7 @@ async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
     let deadline = Instant::now() + Duration::from_secs(60);
     loop {
         let j: serde_json::Value = client
-            .get(format!("{}/api/jobs/{id}", p.url))
+            .get(format!("{}/api/jobs/{id}", url))
             .send()
             .await
             .unwrap()
@@ -163,7 +175,7 @@ async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
     }
     let (threads_before, rss_before) = threads_and_rss_mib(pid);
 
-    let ws_url = format!("{}/api/jobs/{id}/ws", p.url.replacen("http", "ws", 1));
+    let ws_url = format!("{}/api/jobs/{id}/ws", url.replacen("http", "ws", 1));
     let opens = (0..VIEWERS).map(|_| {
         let ws_url = ws_url.clone();
         let token = token.clone();
@@ -207,15 +219,9 @@ async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
         after.1
     );
 
-    let r = client
-        .post(format!("{}/api/jobs/{id}/stop", p.url))
-        .send()
-        .await
-        .unwrap();
+    let r = client.post(format!("{}/api/jobs/{id}/stop", url)).send().await.unwrap();
     assert_eq!(r.status().as_u16(), 200);
-    common::wait_status(&client, &p.url, id, &["stopped"]).await;
-    p.child.kill().unwrap();
-    p.child.wait().unwrap();
+    common::wait_status(&client, &url, id, &["stopped"]).await;
 }
 
 /// One worker, and Ana queues three jobs before Bia queues one: Bia's starts second, not fourth, and the
@@ -344,4 +350,84 @@ async fn bursts_past_the_rate_limits_get_429_with_retry_after() {
     limited(ana.get(format!("{}/api/checklist", app.url)).send().await.unwrap()).await;
     limited(ana.post(format!("{}/api/certificate", app.url)).send().await.unwrap()).await;
     app.shutdown().await;
+}
+
+/// With every log on (`RUST_LOG=debug`, requests traced), no secret reaches a log line: not the instructor's
+/// token, not a student's API token, session cookie, CSRF value or resume code.
+#[tokio::test(flavor = "multi_thread")]
+async fn no_secret_reaches_a_log_line() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("server.log");
+    let mut server = KillOnDrop(
+        Command::new(env!("CARGO_BIN_EXE_reforco"))
+            .args([
+                "serve",
+                "--addr",
+                "127.0.0.1:0",
+                "--workers",
+                "1",
+                "--instructor-token",
+                common::INSTRUCTOR_TOKEN,
+            ])
+            .arg("--data-dir")
+            .arg(dir.path().join("data"))
+            .env("RUST_LOG", "debug")
+            .stdout(Stdio::piped())
+            .stderr(std::fs::File::create(&log).unwrap())
+            .spawn()
+            .unwrap(),
+    );
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(server.0.stdout.take().unwrap()), &mut line).unwrap();
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://"))
+        .unwrap()
+        .to_string();
+
+    let ana = common::join(&url, "ana").await;
+    let bearer = common::bearer_client(&ana.token);
+    let r = bearer
+        .post(format!("{url}/api/jobs"))
+        .json(&common::small(512))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 201);
+    let cookies: Vec<String> = ana.cookies.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    let r = reqwest::Client::new()
+        .get(format!("{url}/api/me"))
+        .header("cookie", cookies.join("; "))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let r = reqwest::Client::new()
+        .post(format!("{url}/api/students/resume"))
+        .json(&json!({"resume_code": ana.resume_code}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    let r = common::bearer_client(common::INSTRUCTOR_TOKEN)
+        .get(format!("{url}/api/instructor/grades"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 200);
+    drop(server);
+
+    let written = std::fs::read_to_string(&log).unwrap();
+    assert!(written.lines().count() > 5, "the log was written: {written}");
+    let mut secrets = vec![("the instructor's token", common::INSTRUCTOR_TOKEN.to_string())];
+    secrets.push(("an API token", ana.token.clone()));
+    secrets.push(("a resume code", ana.resume_code.clone()));
+    for (name, value) in &ana.cookies {
+        secrets.push(("a cookie", format!("{name}={value}")));
+        secrets.push(("a cookie's value", value.clone()));
+    }
+    for (what, secret) in secrets {
+        assert!(!written.contains(&secret), "{what} is in the log:\n{written}");
+    }
 }

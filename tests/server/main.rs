@@ -7,6 +7,7 @@
 mod common;
 
 mod api_authz;
+mod api_contract;
 mod api_course;
 mod api_grading;
 mod api_jobs;

@@ -190,7 +190,11 @@ impl PpoConfig {
             }
         }
         if self.n_envs > MAX_N_ENVS {
-            return Err(err("n_envs", self.n_envs, &format!("precisa estar entre 1 e {MAX_N_ENVS}")));
+            return Err(err(
+                "n_envs",
+                self.n_envs,
+                &format!("precisa estar entre 1 e {MAX_N_ENVS}"),
+            ));
         }
         if self.n_steps.checked_mul(self.n_envs).is_none_or(|n| n > 10_000_000) {
             return Err(err(

@@ -27,8 +27,8 @@ pub struct RecordsQuery {
     pub widget: Option<String>,
     /// Only those older than this id: the previous page's `next_before`.
     pub before: Option<i64>,
-    /// Per page: default 20, clamped to 1..=100.
-    #[param(default = 20, minimum = 1, maximum = 100)]
+    /// Per page: default 20; a value below 1 or above 100 counts as that end.
+    #[param(default = 20)]
     pub limit: Option<usize>,
 }
 

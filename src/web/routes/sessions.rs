@@ -90,7 +90,7 @@ async fn create(
 #[serde(deny_unknown_fields)]
 pub struct StepSession {
     /// The student's action: an integer for a `Discrete` space, an array of numbers for a `Box`.
-    #[schema(value_type = Option<Object>)]
+    #[schema(value_type = Option<crate::web::openapi::ActionValue>)]
     pub action: Option<Value>,
     /// `random`, a baseline that fits the env (see the env's `baselines`), or `trained` with `job`.
     pub policy: Option<String>,
