@@ -95,6 +95,66 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
                 reforco::jobs::Retention::default().checkpoints_keep_last
             ),
         ),
+        // The README's reliability section.
+        (
+            "README.md",
+            format!(
+                "a client has {} s to send a request's headers",
+                connections::DEFAULT_HEADER_READ_TIMEOUT.as_secs()
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "at most {} connections per address and {} in all",
+                connections::DEFAULT_MAX_CONNECTIONS_PER_IP,
+                connections::DEFAULT_MAX_CONNECTIONS
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "an address holding fewer than {} connections still gets in on a further {} slots",
+                connections::FEW,
+                connections::OVERFLOW
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "a viewer whose socket does not drain in {} s is dropped; quiet streams are pinged every {} s",
+                reforco::web::routes::stream::WRITE_TIMEOUT.as_secs(),
+                reforco::web::routes::stream::PING_INTERVAL.as_secs()
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "a {} MiB reserve file is freed",
+                reforco::store::DiskSettings::default().reserve_bytes >> 20
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "job keeps its {} newest checkpoints plus those at 25/50/75 %",
+                reforco::jobs::Retention::default().checkpoints_keep_last
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "and its {} newest evaluations",
+                reforco::jobs::Retention::default().evaluations_per_job
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "env sessions close after {} minutes unused",
+                reforco::web::sessions::IDLE.as_secs() / 60
+            ),
+        ),
         (
             "README.md",
             format!(
