@@ -12,13 +12,11 @@ use std::time::{Duration, Instant};
 use futures_util::StreamExt;
 use serde_json::json;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::{TcpSocket, TcpStream};
+use tokio::net::TcpStream;
 
 /// A connection to `server` from the local address `from` (any of 127.0.0.0/8 is this machine).
 async fn connect_from(from: &str, server: SocketAddr) -> TcpStream {
-    let socket = TcpSocket::new_v4().unwrap();
-    socket.bind(format!("{from}:0").parse().unwrap()).unwrap();
-    socket.connect(server).await.unwrap()
+    common::connect_from(from.parse().unwrap(), server).await.unwrap()
 }
 
 /// Reads until the server closes the connection (or `within` passes): what it sent, and whether it closed.
@@ -115,21 +113,10 @@ impl Drop for KillOnDrop {
     }
 }
 
-/// Threads and resident memory of process `pid`, from `/proc`.
+/// Threads and resident memory (MiB) of process `pid`.
 fn threads_and_rss_mib(pid: u32) -> (u64, u64) {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
-    let field = |name: &str| -> u64 {
-        status
-            .lines()
-            .find_map(|l| l.strip_prefix(name))
-            .unwrap()
-            .split_whitespace()
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
-    (field("Threads:"), field("VmRSS:") / 1024)
+    let now = common::ProcStats::of(pid).unwrap();
+    (now.threads, now.rss_kib / 1024)
 }
 
 /// 300 viewers of one long job open its websocket at once and read only their first message. The server
