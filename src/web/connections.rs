@@ -16,9 +16,11 @@
 //!   total cap is kept below it, so that `accept` never fails with "too many open files" and the
 //!   store and the jobs always have descriptors left.
 //!
-//! Websockets have their own bounds once upgraded (a write timeout and pings, in `routes::stream`).
+//! A request body its handler left unread is read to its end or ends the connection
+//! ([`super::leftover`]). Websockets have their own bounds once upgraded (a write timeout and pings, in `routes::stream`).
 
 use std::collections::HashMap;
+use std::convert::Infallible;
 use std::future::Future;
 use std::io;
 use std::net::{IpAddr, SocketAddr};
@@ -35,6 +37,8 @@ use hyper_util::server::graceful::GracefulShutdown;
 use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
+
+use super::leftover;
 
 /// How many connections the server holds, and for how long a silent one.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -238,9 +242,16 @@ pub async fn serve(
         let _ = stream.set_nodelay(true);
         let io = TokioIo::new(Counted { stream, _slot: slot });
         let router = router.clone();
-        let service = hyper::service::service_fn(move |mut request: hyper::Request<hyper::body::Incoming>| {
-            request.extensions_mut().insert(ConnectInfo::<SocketAddr>(peer));
-            tower::ServiceExt::oneshot(router.clone(), request)
+        let service = hyper::service::service_fn(move |request: hyper::Request<hyper::body::Incoming>| {
+            let (mut parts, body) = request.into_parts();
+            parts.extensions.insert(ConnectInfo::<SocketAddr>(peer));
+            let (body, leftover) = leftover::track(body);
+            let answer = tower::ServiceExt::oneshot(router.clone(), axum::extract::Request::from_parts(parts, body));
+            async move {
+                let mut response = answer.await?;
+                leftover.settle(&mut response).await;
+                Ok::<_, Infallible>(response)
+            }
         });
         let mut builder = auto::Builder::new(TokioExecutor::new()).http1_only();
         builder

@@ -19,6 +19,7 @@ pub mod experiments;
 pub mod extract;
 pub mod grader;
 pub mod jobs_service;
+pub mod leftover;
 pub mod openapi;
 pub mod rate_limit;
 pub mod routes;

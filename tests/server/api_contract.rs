@@ -501,13 +501,8 @@ async fn send(t: &Target<'_>, method: &str, template: &str, req: &Request) -> Re
     } else {
         format!("{}{url_path}?{}", t.app.url, query.join("&"))
     };
-    // An oversized body goes on a connection of its own: the server may answer before reading it all and
-    // close the connection, which must not be one a later request reuses.
-    let client = match req.body {
-        Body::Huge => reqwest::Client::new(),
-        _ => t.client.clone(),
-    };
-    let mut r = client.request(method.to_uppercase().parse().unwrap(), url);
+    // An oversized body is read through and refused (`web::leftover`): its connection is reused like any other.
+    let mut r = t.client.request(method.to_uppercase().parse().unwrap(), url);
     r = match req.who {
         Who::Student => r.bearer_auth(&t.student_token),
         Who::Instructor => r.bearer_auth(common::INSTRUCTOR_TOKEN),
@@ -524,7 +519,7 @@ async fn send(t: &Target<'_>, method: &str, template: &str, req: &Request) -> Re
 }
 
 /// Sends `req` and checks the answer against the document (see the module's doc).
-/// `Ok` is the status answered (`None` when there was no answer to check).
+/// `Ok` is the status answered.
 async fn probe(
     t: &Target<'_>,
     doc: &Value,
@@ -532,17 +527,11 @@ async fn probe(
     path: &str,
     op: &Value,
     req: &Request,
-) -> Result<Option<u16>, String> {
+) -> Result<u16, String> {
     let id = op["operationId"].as_str().unwrap();
     let invalid = violations(doc, op, req);
     let allowed = authorized(op, req.who);
-    let resp = match send(t, method, path, req).await {
-        Ok(resp) => resp,
-        // The server may answer (401, 413) before the client has written all of an oversized body, and close
-        // the connection: the client then sees the write fail, not the answer. Nothing to check.
-        Err(_) if matches!(req.body, Body::Huge) => return Ok(None),
-        Err(e) => return Err(e),
-    };
+    let resp = send(t, method, path, req).await?;
     let status = resp.status().as_u16();
     let retry_after = resp
         .headers()
@@ -620,7 +609,7 @@ async fn probe(
             "{what}: refused as malformed, though the document takes it: {text}"
         ));
     }
-    Ok(Some(status))
+    Ok(status)
 }
 
 /// A seed of its own for each operation, fixed.
@@ -878,7 +867,7 @@ fn every_operation_answers_generated_requests_as_its_document_says() {
             let status = rt
                 .block_on(probe(&target, &doc, method, path, op, &req))
                 .map_err(TestCaseError::fail)?;
-            statuses.lock().unwrap().extend(status);
+            statuses.lock().unwrap().insert(status);
             Ok(())
         });
         let statuses = statuses.into_inner().unwrap();

@@ -103,6 +103,70 @@ async fn slow_and_flooding_clients_are_bounded_and_spare_the_others() {
     app.shutdown().await;
 }
 
+/// Reads one response from `stream`: its head, and its body by `Content-Length`.
+async fn read_response(stream: &mut TcpStream) -> (String, Vec<u8>) {
+    let mut got = Vec::new();
+    let mut byte = [0u8; 1];
+    while !got.ends_with(b"\r\n\r\n") {
+        stream.read_exact(&mut byte).await.expect("a response head");
+        got.push(byte[0]);
+    }
+    let head = String::from_utf8(got).unwrap().to_ascii_lowercase();
+    let length: usize = head
+        .lines()
+        .find_map(|l| l.strip_prefix("content-length: "))
+        .map_or(0, |n| n.trim().parse().unwrap());
+    let mut body = vec![0u8; length];
+    stream.read_exact(&mut body).await.unwrap();
+    (head, body)
+}
+
+/// A request refused before its body was read (here 401, an upload without a session) leaves its
+/// connection usable: the rest of the body is read, so the client's next request on the same connection
+/// is answered. A body too long to read through ends the connection, and its response says so.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_refused_body_leaves_its_connection_usable_or_says_it_is_closed() {
+    use reforco::web::leftover::DRAIN_BYTES;
+    let app = common::spawn(1, None).await;
+    let server: SocketAddr = app.url.trim_start_matches("http://").parse().unwrap();
+    let upload = |length: u64| {
+        format!(
+            "POST /api/uploads HTTP/1.1\r\nHost: x\r\nContent-Type: application/zip\r\nContent-Length: {length}\r\n\r\n"
+        )
+    };
+
+    let mut stream = common::connect_from("127.0.0.4".parse().unwrap(), server)
+        .await
+        .unwrap();
+    stream.write_all(upload(200_000).as_bytes()).await.unwrap();
+    // The body comes after the handler has refused the request, as it does over a real network.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    stream.write_all(&vec![7u8; 200_000]).await.unwrap();
+    let (head, body) = read_response(&mut stream).await;
+    assert!(head.starts_with("http/1.1 401"), "{head}");
+    assert!(!head.contains("connection: close"), "{head}");
+    assert!(String::from_utf8_lossy(&body).contains("sign_in_required"));
+    stream
+        .write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
+        .await
+        .unwrap();
+    let (head, _) = tokio::time::timeout(Duration::from_secs(5), read_response(&mut stream))
+        .await
+        .expect("the next request on the connection is answered");
+    assert!(head.starts_with("http/1.1 200"), "{head}");
+
+    let mut stream = common::connect_from("127.0.0.4".parse().unwrap(), server)
+        .await
+        .unwrap();
+    stream.write_all(upload(DRAIN_BYTES + 1).as_bytes()).await.unwrap();
+    let (head, _) = read_response(&mut stream).await;
+    assert!(head.starts_with("http/1.1 401"), "{head}");
+    assert!(head.contains("connection: close"), "{head}");
+    let (_, closed) = read_to_close(&mut stream, Duration::from_secs(5)).await;
+    assert!(closed, "the server closes the connection it said it would");
+    app.shutdown().await;
+}
+
 /// A server process killed however the test ends: a failed assertion must not leave it training for hours.
 struct KillOnDrop(std::process::Child);
 
