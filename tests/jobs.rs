@@ -20,6 +20,7 @@ fn spec(owner: &str, total: u64) -> JobSpec {
         env_id: "CartPole-v1".into(),
         config,
         total_timesteps: total,
+        eval: None,
         start: Default::default(),
     }
 }

@@ -23,6 +23,7 @@ fn a_finished_job_is_in_the_store_with_all_its_records_and_files() {
             hyperparameters: config.clone(),
             total_timesteps: 2048,
             widget: None,
+            evaluation: None,
         })
         .unwrap();
 
@@ -44,6 +45,7 @@ fn a_finished_job_is_in_the_store_with_all_its_records_and_files() {
         env_id: "CartPole-v1".into(),
         config,
         total_timesteps: 2048,
+        eval: None,
         start: Default::default(),
     };
     let job = pool.submit(Job::new(row.id, spec, Some(sink))).unwrap();

@@ -23,6 +23,7 @@ fn new_job(owner: &str) -> NewJob {
         hyperparameters,
         total_timesteps: 100_000,
         widget: None,
+        evaluation: None,
     }
 }
 
@@ -272,6 +273,7 @@ fn jobs_are_listed_newest_first_and_counted_per_owner() {
     let from = store
         .create_job(&NewJob {
             widget: Some("02-x/curso".into()),
+            evaluation: None,
             ..new_job("ana")
         })
         .unwrap()

@@ -105,7 +105,7 @@ fn env_stepping(s: &Subject, steps: u64) -> Result<Row, Box<dyn std::error::Erro
 fn training(s: &Subject, p: Preset, steps: u64) -> Result<Row, Box<dyn std::error::Error>> {
     let mut ppo = Ppo::new(&s.id, s.options.clone(), preset(p, &s.id))?;
     let start = Instant::now();
-    ppo.learn(steps, &mut NoObserver, &CancelToken::new(), None)?;
+    ppo.learn(steps, &mut NoObserver, &CancelToken::new(), None, None)?;
     let seconds = start.elapsed().as_secs_f64();
     let name = match p {
         Preset::Course => "train course",

@@ -9,8 +9,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::Value;
 
 use super::CliResult;
+use crate::rl::callbacks::{EvalCallback, EvalPoint, EvalCallbackRequest};
+use crate::rl::checkpoint::{save_model, ModelMeta};
 use crate::rl::logger::{CancelToken, Fanout, Observer, ProgressRecord};
-use crate::rl::ppo::{preset, CheckpointSchedule, Ppo, PpoConfig, Preset, Schedule};
+use crate::rl::ppo::policy::ActorCritic;
+use crate::rl::ppo::{preset, CheckpointSchedule, LearnOutcome, Ppo, PpoConfig, Preset, Schedule};
 
 #[derive(clap::Args, Debug)]
 pub struct TrainArgs {
@@ -50,6 +53,17 @@ pub struct TrainArgs {
     /// Env keyword arguments as a JSON object.
     #[arg(long)]
     pub kwargs: Option<String>,
+    /// Evaluate the policy every N steps of the vectorised env, i.e. every N × n_envs timesteps
+    /// (SB3's EvalCallback eval_freq) [default: 10000 when --stop-at-reward is given].
+    #[arg(long)]
+    pub eval_freq: Option<u64>,
+    /// Episodes per evaluation (SB3's n_eval_episodes) [default: 5].
+    #[arg(long)]
+    pub n_eval_episodes: Option<usize>,
+    /// Stop once an evaluation's mean reward reaches this (SB3's StopTrainingOnRewardThreshold),
+    /// e.g. 475 for CartPole-v1.
+    #[arg(long)]
+    pub stop_at_reward: Option<f64>,
     #[command(flatten)]
     pub hyperparameters: Hyperparameters,
 }
@@ -181,6 +195,27 @@ impl Observer for Console {
     }
 }
 
+/// Saves each new best model of the evaluations, as SB3's `best_model_save_path`.
+struct BestModel {
+    path: PathBuf,
+    meta: ModelMeta,
+    bar: ProgressBar,
+}
+
+impl Observer for BestModel {
+    fn on_new_best(&mut self, policy: &ActorCritic, e: &EvalPoint) {
+        self.meta.num_timesteps = e.num_timesteps;
+        let said = match save_model(&self.path, policy, &self.meta) {
+            Ok(()) => format!("salvo em {}", self.path.display()),
+            Err(err) => format!("não foi possível salvá-lo: {err}"),
+        };
+        self.bar.println(format!(
+            "novo melhor modelo em {} passos: eval/mean_reward {:.1}, {said}",
+            e.num_timesteps, e.mean_reward
+        ));
+    }
+}
+
 /// One JSON object per rollout.
 struct JsonLog(BufWriter<File>);
 
@@ -264,9 +299,31 @@ pub fn run(a: TrainArgs) -> CliResult {
             .unwrap_or_else(|| a.out.parent().unwrap_or(Path::new(".")).join("checkpoints")),
         prefix: "ppo_model".into(),
     });
+    let request = EvalCallbackRequest {
+        eval_freq: a.eval_freq,
+        n_eval_episodes: a.n_eval_episodes,
+        stop_at_reward: a.stop_at_reward,
+    };
+    let mut eval = request.settings(ppo.config.seed)?.map(EvalCallback::new);
+    let mut best = eval.as_ref().map(|_| BestModel {
+        path: a.out.with_file_name("best_model.safetensors"),
+        meta: ppo.model_meta(),
+        bar: bar.clone(),
+    });
+    if let Some(b) = best.as_mut() {
+        observers.push(b);
+    }
     let cancel = CancelToken::new();
-    ppo.learn(total, &mut Fanout(observers), &cancel, schedule.as_ref())?;
+    let outcome = ppo.learn(total, &mut Fanout(observers), &cancel, schedule.as_ref(), eval.as_mut())?;
     bar.finish();
+    if let (LearnOutcome::RewardThreshold, Some(e)) = (outcome, eval.as_ref().and_then(|e| e.evaluations.last())) {
+        eprintln!(
+            "resolvido: eval/mean_reward {:.1} ≥ {} em {} passos; o treino parou antes dos {total}",
+            e.mean_reward,
+            a.stop_at_reward.unwrap_or_default(),
+            e.num_timesteps
+        );
+    }
     if let Some(j) = json.as_mut() {
         j.0.flush()?;
     }

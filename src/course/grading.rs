@@ -719,6 +719,8 @@ mod tests {
             num_timesteps: 1000,
             final_evaluation_id: None,
             widget: None,
+            evaluation: None,
+            stop_reason: None,
         }
     }
 

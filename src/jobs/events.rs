@@ -53,6 +53,21 @@ pub enum JobEvent {
     Model { path: String, num_timesteps: u64 },
     /// A resumed run starts here: what came after `num_timesteps` in the earlier run is dropped.
     Resumed { num_timesteps: u64 },
+    /// An evaluation during training beat every one before it: its policy was saved as the job's
+    /// best model (path relative to the data dir).
+    #[serde(rename = "best_model")]
+    BestModel {
+        path: String,
+        num_timesteps: u64,
+        mean_reward: f64,
+    },
+    /// An evaluation during training reached the job's `stop_at_reward`: training ends here, as
+    /// `finished`, before `total_timesteps`.
+    Solved {
+        num_timesteps: u64,
+        mean_reward: f64,
+        stop_at_reward: f64,
+    },
     /// The policy evaluated with the random baseline on the same seeds; `final` for the one taken
     /// when the job finished.
     Evaluation {
@@ -105,6 +120,8 @@ pub struct History {
     pub evaluation: Option<Arc<LiveEvent>>,
     /// The latest saved model, so that a late viewer knows it can download one.
     pub model: Option<Arc<LiveEvent>>,
+    /// Why training ended early, if it did.
+    pub solved: Option<Arc<LiveEvent>>,
 }
 
 fn push_bounded(v: &mut Vec<Arc<LiveEvent>>, e: Arc<LiveEvent>) {
@@ -130,7 +147,8 @@ impl History {
             JobEvent::Evaluation { .. } => self.evaluation = keep,
             JobEvent::Resumed { num_timesteps } => self.truncate_after(*num_timesteps),
             JobEvent::Model { .. } => self.model = keep,
-            JobEvent::Frame { .. } | JobEvent::Checkpoint { .. } => {}
+            JobEvent::Solved { .. } => self.solved = keep,
+            JobEvent::Frame { .. } | JobEvent::Checkpoint { .. } | JobEvent::BestModel { .. } => {}
         }
     }
 
@@ -159,6 +177,7 @@ impl History {
             .chain(&self.progress)
             .chain(&self.episodes)
             .chain(&self.model)
+            .chain(&self.solved)
             .chain(&self.evaluation)
             .cloned()
             .collect()

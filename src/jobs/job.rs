@@ -9,6 +9,7 @@ use serde::Serialize;
 use tokio::sync::broadcast;
 
 use super::events::{History, JobEvent, JobStatus, LiveEvent};
+use crate::rl::callbacks::EvalSettings;
 use crate::rl::env::MakeOptions;
 use crate::rl::logger::CancelToken;
 use crate::rl::ppo::PpoConfig;
@@ -29,6 +30,8 @@ pub struct JobSpec {
     /// The fully resolved hyperparameters (preset + overrides), `n_envs` and `seed` included.
     pub config: PpoConfig,
     pub total_timesteps: u64,
+    /// Evaluations during training, and when to stop (SB3's `EvalCallback`); `None` for none.
+    pub eval: Option<EvalSettings>,
     pub start: Start,
 }
 

@@ -16,7 +16,7 @@ use super::evaluation::{EvalReport, EvalRequest};
 use super::events::{History, JobEvent};
 use super::job::JobId;
 use super::retention::Retention;
-use crate::store::{Disk, EpisodeRow, FileKind, NewEvaluation, NewProgress, Store};
+use crate::store::{Disk, EpisodeRow, FileKind, NewEvaluation, NewProgress, Store, STOP_REWARD_THRESHOLD};
 
 /// How long the writer gathers events before writing them.
 pub const BATCH_WINDOW: Duration = Duration::from_millis(250);
@@ -96,11 +96,13 @@ fn apply(store: &Store, disk: &Disk, retention: &Retention, pending: &mut Pendin
             .entry(id)
             .or_default()
             .push(EpisodeRow::from_record(episode, *num_timesteps)),
-        JobEvent::Checkpoint { path, num_timesteps } | JobEvent::Model { path, num_timesteps } => {
-            let kind = if matches!(event, JobEvent::Model { .. }) {
-                FileKind::Model
-            } else {
-                FileKind::Checkpoint
+        JobEvent::Checkpoint { path, num_timesteps }
+        | JobEvent::Model { path, num_timesteps }
+        | JobEvent::BestModel { path, num_timesteps, .. } => {
+            let kind = match event {
+                JobEvent::Model { .. } => FileKind::Model,
+                JobEvent::BestModel { .. } => FileKind::BestModel,
+                _ => FileKind::Checkpoint,
             };
             pending.flush_job(store, disk, id);
             let written = retried(disk, id, "o arquivo", || {
@@ -149,6 +151,10 @@ fn apply(store: &Store, disk: &Disk, retention: &Retention, pending: &mut Pendin
         JobEvent::Resumed { num_timesteps } => {
             pending.flush_job(store, disk, id);
             log_err(disk, store.truncate_after(id, *num_timesteps), id, "o recomeço");
+        }
+        JobEvent::Solved { .. } => {
+            pending.flush_job(store, disk, id);
+            log_err(disk, store.set_stop_reason(id, STOP_REWARD_THRESHOLD), id, "o motivo da parada");
         }
         JobEvent::Frame { .. } => {}
     }

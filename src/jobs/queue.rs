@@ -130,6 +130,7 @@ mod tests {
             make_options: Default::default(),
             config: PpoConfig::default(),
             total_timesteps: 1,
+            eval: None,
             start: Default::default(),
         };
         Arc::new(Job::new(id, spec, None))

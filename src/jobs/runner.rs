@@ -9,6 +9,8 @@ use std::time::{Duration, Instant};
 use super::evaluation::{evaluate_with_baseline, EvalRequest};
 use super::events::JobEvent;
 use super::job::{Job, Start};
+use crate::rl::callbacks::{EvalCallback, EvalPoint};
+use crate::rl::checkpoint::{save_model, ModelMeta};
 use crate::rl::env::{make, Env, MakeOptions};
 use crate::rl::logger::{Observer, ProgressRecord};
 use crate::rl::ppo::policy::{ActorCritic, Workspace};
@@ -78,10 +80,26 @@ impl LocalRunner {
             job,
             runner: self,
             frames: FrameStreamer::new(&spec.env_id, &spec.make_options, spec.config.seed)?,
+            best: spec.eval.as_ref().map(|_| BestModel {
+                path: self.data_dir.join("models").join(format!("job-{}-best.safetensors", job.id)),
+                meta: ppo.model_meta(),
+                error: None,
+            }),
         };
+        let mut eval = spec.eval.clone().map(EvalCallback::new);
         let outcome = ppo
-            .learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule))
+            .learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule), eval.as_mut())
             .map_err(|e| self.failed(job, e))?;
+        if let Some(e) = observer.best.as_mut().and_then(|b| b.error.take()) {
+            return Err(self.failed(job, e));
+        }
+        if let (LearnOutcome::RewardThreshold, Some(e)) = (outcome, eval.as_ref().and_then(|e| e.evaluations.last())) {
+            job.emit(JobEvent::Solved {
+                num_timesteps: e.num_timesteps,
+                mean_reward: e.mean_reward,
+                stop_at_reward: spec.eval.as_ref().and_then(|s| s.stop_at_reward).unwrap_or(e.mean_reward),
+            });
+        }
         if outcome == LearnOutcome::Cancelled {
             // Stopped or interrupted: keep everything needed to resume from exactly here.
             let path = schedule
@@ -101,7 +119,7 @@ impl LocalRunner {
             path: self.relative(&model),
             num_timesteps: ppo.num_timesteps,
         });
-        if outcome == LearnOutcome::Finished {
+        if outcome != LearnOutcome::Cancelled {
             let report = evaluate_with_baseline(&ppo.policy, &spec.env_id, &spec.make_options, &EvalRequest::default())
                 .map_err(|e| self.failed(job, e.into()))?;
             job.emit(JobEvent::Evaluation {
@@ -117,7 +135,7 @@ impl LocalRunner {
 impl Runner for LocalRunner {
     fn run(&self, job: &Job) -> RunOutcome {
         match self.train(job) {
-            Ok(LearnOutcome::Finished) => RunOutcome::Finished,
+            Ok(LearnOutcome::Finished | LearnOutcome::RewardThreshold) => RunOutcome::Finished,
             Ok(LearnOutcome::Cancelled) => RunOutcome::Cancelled,
             Err(e) => RunOutcome::Failed(e),
         }
@@ -148,6 +166,15 @@ struct JobObserver<'a> {
     job: &'a Job,
     runner: &'a LocalRunner,
     frames: FrameStreamer,
+    best: Option<BestModel>,
+}
+
+/// Where a job's best model goes, and the first error writing it (which fails the job after
+/// `learn` returns, as any other failed write).
+struct BestModel {
+    path: PathBuf,
+    meta: ModelMeta,
+    error: Option<TrainError>,
 }
 
 impl Observer for JobObserver<'_> {
@@ -169,6 +196,20 @@ impl Observer for JobObserver<'_> {
     fn on_step(&mut self, policy: &ActorCritic, num_timesteps: u64) {
         if self.job.has_viewers() {
             self.frames.maybe_step(self.job, policy, num_timesteps);
+        }
+    }
+    fn on_new_best(&mut self, policy: &ActorCritic, e: &EvalPoint) {
+        let Some(best) = self.best.as_mut().filter(|b| b.error.is_none()) else {
+            return;
+        };
+        best.meta.num_timesteps = e.num_timesteps;
+        match save_model(&best.path, policy, &best.meta) {
+            Ok(()) => self.job.emit(JobEvent::BestModel {
+                path: self.runner.relative(&best.path),
+                num_timesteps: e.num_timesteps,
+                mean_reward: e.mean_reward,
+            }),
+            Err(err) => best.error = Some(err),
         }
     }
 }

@@ -18,6 +18,7 @@ use std::path::Path;
 use candle_core::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
+use crate::rl::callbacks::EvalPoint;
 use crate::rl::env::MakeOptions;
 use crate::rl::ppo::adam::Adam;
 use crate::rl::ppo::policy::{ActionKind, ActorCritic};
@@ -49,6 +50,9 @@ struct RunState {
     adam_step: u64,
     rngs: Rngs,
     episodes: Vec<EpisodeRecord>,
+    /// The best evaluation of an `EvalCallback` so far (absent in checkpoints of runs without one).
+    #[serde(default)]
+    best_evaluation: Option<EvalPoint>,
 }
 
 fn err(msg: impl std::fmt::Display) -> TrainError {
@@ -166,7 +170,7 @@ pub fn policy_from_state_dict(
                 name: slot.name.clone(),
                 message: e.to_string(),
             })?;
-        policy.params[slot.offset..slot.offset + slot.len()].copy_from_slice(&values);
+        policy.params_mut()[slot.offset..slot.offset + slot.len()].copy_from_slice(&values);
     }
     Ok(policy)
 }
@@ -234,6 +238,7 @@ impl Ppo {
             adam_step: self.adam.step,
             rngs: self.rngs.clone(),
             episodes: self.ep_info_buffer.iter().cloned().collect(),
+            best_evaluation: self.best_evaluation.clone(),
         };
         let mut metadata = model_metadata(&self.model_meta(), CHECKPOINT_FORMAT);
         metadata.insert(
@@ -258,7 +263,7 @@ impl Ppo {
             .get("run_state")
             .and_then(|s| serde_json::from_str(s).ok())
             .ok_or_else(|| err("checkpoint sem estado de treino"))?;
-        let mut adam = Adam::new(policy.params.len());
+        let mut adam = Adam::new(policy.params().len());
         adam.step = state.adam_step;
         for slot in policy.tensors() {
             for (prefix, moments) in [("exp_avg", &mut adam.exp_avg), ("exp_avg_sq", &mut adam.exp_avg_sq)] {
@@ -283,6 +288,7 @@ impl Ppo {
         ppo.iteration = state.iteration;
         ppo.n_updates = state.n_updates;
         ppo.ep_info_buffer = state.episodes.into_iter().collect();
+        ppo.best_evaluation = state.best_evaluation;
         Ok((ppo, state.total_timesteps))
     }
 }
@@ -302,7 +308,7 @@ mod tests {
         ] {
             let mut policy = ActorCritic::new(&obs, &act, &mut seeded(9));
             if let Some(o) = policy.log_std {
-                policy.params[o] = -0.123_456_79;
+                policy.params_mut()[o] = -0.123_456_79;
             }
             let meta = ModelMeta {
                 env_id: "CartPole-v1".into(),
@@ -315,11 +321,11 @@ mod tests {
             save_model(&path, &policy, &meta).unwrap();
             let (back, meta_back) = load_model(&path).unwrap();
             assert_eq!(meta_back, meta);
-            assert_eq!(back.params.len(), policy.params.len());
+            assert_eq!(back.params().len(), policy.params().len());
             assert!(back
-                .params
+                .params()
                 .iter()
-                .zip(&policy.params)
+                .zip(policy.params())
                 .all(|(a, b)| a.to_bits() == b.to_bits()));
             // The file carries SB3's names, shapes and the metadata.
             let bytes = std::fs::read(&path).unwrap();
@@ -350,7 +356,7 @@ mod tests {
             prefix: "ppo".into(),
         };
         let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
-        ppo.learn(512, &mut NoObserver, &CancelToken::new(), Some(&schedule))
+        ppo.learn(512, &mut NoObserver, &CancelToken::new(), Some(&schedule), None)
             .unwrap();
         let path = dir.path().join("ppo_256_steps.safetensors");
         let (resumed, total) = Ppo::from_checkpoint(&path).unwrap();
@@ -363,9 +369,9 @@ mod tests {
         let (finished, _) = Ppo::from_checkpoint(&at_end).unwrap();
         assert!(finished
             .policy
-            .params
+            .params()
             .iter()
-            .zip(&ppo.policy.params)
+            .zip(ppo.policy.params())
             .all(|(a, b)| a.to_bits() == b.to_bits()));
         assert_eq!(finished.adam, ppo.adam);
     }

@@ -9,6 +9,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
+use super::callbacks::EvalPoint;
 use super::ppo::policy::ActorCritic;
 use super::vec_env::EpisodeRecord;
 
@@ -75,6 +76,9 @@ pub trait Observer {
     /// After every rollout step, with the policy as it is now (for live views of the robot). Called
     /// on the training hot path: an implementation must return quickly when it has nothing to do.
     fn on_step(&mut self, _policy: &ActorCritic, _num_timesteps: u64) {}
+    /// An `EvalCallback`'s evaluation beat every one before it: `policy` is the new best model
+    /// (SB3 saves it as `best_model.zip`).
+    fn on_new_best(&mut self, _policy: &ActorCritic, _evaluation: &EvalPoint) {}
 }
 
 /// An observer that ignores everything.
@@ -96,6 +100,9 @@ impl Observer for Fanout<'_> {
     }
     fn on_step(&mut self, policy: &ActorCritic, num_timesteps: u64) {
         self.0.iter_mut().for_each(|o| o.on_step(policy, num_timesteps));
+    }
+    fn on_new_best(&mut self, policy: &ActorCritic, evaluation: &EvalPoint) {
+        self.0.iter_mut().for_each(|o| o.on_new_best(policy, evaluation));
     }
 }
 

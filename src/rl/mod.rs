@@ -2,6 +2,7 @@
 //! Synchronous and free of any web or async dependency: usable as a library and from the CLI.
 
 pub mod baselines;
+pub mod callbacks;
 pub mod checkpoint;
 pub mod env;
 pub mod eval;

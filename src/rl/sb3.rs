@@ -852,7 +852,7 @@ fn build_policy(
             extra.join(", ")
         )));
     }
-    if policy.params.iter().any(|v| !v.is_finite()) {
+    if policy.params().iter().any(|v| !v.is_finite()) {
         return Err(bad_tensor("há pesos NaN ou infinitos"));
     }
     Ok(policy)
@@ -1311,7 +1311,7 @@ mod tests {
         let e = entries(&fixture("ppo_cartpole.zip"));
         let deflated = read_sb3_zip(&zip_of(&e, CompressionMethod::Deflated)).unwrap();
         let stored = read_sb3_zip(&fixture("ppo_cartpole.zip")).unwrap();
-        assert_eq!(deflated.policy.params, stored.policy.params);
+        assert_eq!(deflated.policy.params(), stored.policy.params());
     }
 
     #[test]

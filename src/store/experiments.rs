@@ -328,6 +328,7 @@ mod tests {
                 hyperparameters: crate::rl::ppo::PpoConfig::default(),
                 total_timesteps: 1000,
                 widget: Some("06/lr".into()),
+                evaluation: None,
             })
             .unwrap();
         assert!(store.start_run(a.id, 0, job.id).unwrap());

@@ -19,6 +19,8 @@ pub enum FileKind {
     Model,
     /// Policy, optimiser state and counters to resume from, under `checkpoints/`.
     Checkpoint,
+    /// The policy of the best evaluation during training (SB3's `best_model.zip`), under `models/`.
+    BestModel,
 }
 
 impl FileKind {
@@ -26,13 +28,14 @@ impl FileKind {
         match self {
             FileKind::Model => "model",
             FileKind::Checkpoint => "checkpoint",
+            FileKind::BestModel => "best_model",
         }
     }
 
     /// The folder of the data dir where files of this kind live.
     pub fn dir(self) -> &'static str {
         match self {
-            FileKind::Model => MODELS_DIR,
+            FileKind::Model | FileKind::BestModel => MODELS_DIR,
             FileKind::Checkpoint => CHECKPOINTS_DIR,
         }
     }
@@ -55,6 +58,7 @@ impl FromSql for FileKind {
         match value.as_str()? {
             "model" => Ok(FileKind::Model),
             "checkpoint" => Ok(FileKind::Checkpoint),
+            "best_model" => Ok(FileKind::BestModel),
             other => Err(FromSqlError::Other(format!("unknown file kind '{other}'").into())),
         }
     }
@@ -259,6 +263,11 @@ impl Store {
     /// The job's model with the most steps (normally its only one).
     pub fn latest_model(&self, job_id: JobId) -> Result<Option<FileRow>> {
         self.latest_file(job_id, FileKind::Model)
+    }
+
+    /// The job's best model of its evaluations during training, if it has one.
+    pub fn best_model(&self, job_id: JobId) -> Result<Option<FileRow>> {
+        self.latest_file(job_id, FileKind::BestModel)
     }
 
     fn latest_file(&self, job_id: JobId, kind: FileKind) -> Result<Option<FileRow>> {

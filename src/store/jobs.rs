@@ -9,6 +9,7 @@ use rusqlite::{params, OptionalExtension, Row};
 use serde::{Deserialize, Serialize};
 
 use super::{get_json, get_u64, now_ms, to_json, to_sql_int, Result, Store, StoreError};
+use crate::rl::callbacks::EvalSettings;
 use crate::rl::ppo::PpoConfig;
 
 /// A job's id (the row id; never reused, also after a delete).
@@ -135,6 +136,8 @@ pub struct NewJob {
     pub total_timesteps: u64,
     /// The lesson widget that started it (`<lesson slug>/<key>`), if any.
     pub widget: Option<String>,
+    /// Evaluations during training, if any (SB3's `EvalCallback`).
+    pub evaluation: Option<EvalSettings>,
 }
 
 /// Which jobs [`Store::list_jobs`] answers: every filter that is set must hold. Newest first.
@@ -208,10 +211,23 @@ pub struct Job {
     pub final_evaluation_id: Option<i64>,
     /// The lesson widget that started it (`<lesson slug>/<key>`); `null` for a job made by a script.
     pub widget: Option<String>,
+    /// Evaluations during training (SB3's `EvalCallback`): `eval_freq` (steps of the vectorised env between
+    /// them), `n_eval_episodes`, `seed` (episode `k` resets with `seed + k`) and `stop_at_reward` (or `null`);
+    /// `null` for none.
+    #[schema(value_type = Option<Object>, example = json!({"eval_freq": 500, "n_eval_episodes": 5,
+        "seed": 2000000, "stop_at_reward": 475.0}))]
+    pub evaluation: Option<EvalSettings>,
+    /// Why a `finished` job ended before its `total_timesteps`: `reward_threshold` (an evaluation
+    /// reached `evaluation.stop_at_reward`); `null` otherwise.
+    pub stop_reason: Option<String>,
 }
 
+/// `stop_reason` of a job an evaluation ended by reaching its `stop_at_reward`.
+pub const STOP_REWARD_THRESHOLD: &str = "reward_threshold";
+
 const JOB_COLUMNS: &str = "id, owner, env_id, preset, hyperparameters, total_timesteps, seed, n_envs, status, error, \
-                           created_ms, started_ms, finished_ms, num_timesteps, final_evaluation_id, widget";
+                           created_ms, started_ms, finished_ms, num_timesteps, final_evaluation_id, widget, \
+                           evaluation, stop_reason";
 
 fn job_from_row(row: &Row<'_>) -> rusqlite::Result<Job> {
     let n_envs: i64 = row.get(7)?;
@@ -232,6 +248,15 @@ fn job_from_row(row: &Row<'_>) -> rusqlite::Result<Job> {
         num_timesteps: get_u64(row, 13)?,
         final_evaluation_id: row.get(14)?,
         widget: row.get(15)?,
+        evaluation: row
+            .get::<_, Option<String>>(16)?
+            .map(|text| {
+                serde_json::from_str(&text).map_err(|e| {
+                    rusqlite::Error::FromSqlConversionFailure(16, rusqlite::types::Type::Text, Box::new(e))
+                })
+            })
+            .transpose()?,
+        stop_reason: row.get(17)?,
     })
 }
 
@@ -254,11 +279,13 @@ impl Store {
         let hp = to_json(&new.hyperparameters, "hyperparameters")?;
         let total = to_sql_int(new.total_timesteps, "total_timesteps")?;
         let n_envs = to_sql_int(new.hyperparameters.n_envs as u64, "n_envs")?;
+        let evaluation = new.evaluation.as_ref().map(|e| to_json(e, "evaluation")).transpose()?;
         let tx = self.write_tx()?;
         let job = tx.query_row(
             &format!(
                 "INSERT INTO jobs (owner, env_id, preset, hyperparameters, total_timesteps, seed, n_envs, status, \
-                 created_ms, widget) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'queued', ?8, ?9) RETURNING {JOB_COLUMNS}"
+                 created_ms, widget, evaluation) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, 'queued', ?8, ?9, ?10) \
+                 RETURNING {JOB_COLUMNS}"
             ),
             params![
                 new.owner,
@@ -269,7 +296,8 @@ impl Store {
                 new.hyperparameters.seed as i64,
                 n_envs,
                 now_ms(),
-                new.widget
+                new.widget,
+                evaluation
             ],
             job_from_row,
         )?;
@@ -333,6 +361,17 @@ impl Store {
     /// clears `finished_ms`. Setting the status the job already has changes nothing (so repeated status events,
     /// such as a queued job's new queue position, can be passed on as they come). Check and update are one
     /// transaction.
+    /// Records why the job ended before its `total_timesteps` ([`STOP_REWARD_THRESHOLD`]).
+    pub fn set_stop_reason(&self, id: JobId, reason: &str) -> Result<()> {
+        let tx = self.write_tx()?;
+        let n = tx.execute("UPDATE jobs SET stop_reason = ?2 WHERE id = ?1", params![id, reason])?;
+        tx.commit()?;
+        if n == 0 {
+            return Err(StoreError::JobNotFound(id));
+        }
+        Ok(())
+    }
+
     pub fn set_status(&self, id: JobId, status: JobStatus, error: Option<&str>) -> Result<Job> {
         let tx = self.write_tx()?;
         let from: JobStatus = tx

@@ -334,8 +334,30 @@ CREATE TABLE script_versions (
 );
 "#;
 
+/// V6: evaluations during training (SB3's `EvalCallback`): a job's settings, why a finished job
+/// ended before its `total_timesteps`, and its best model among the files (the table is rebuilt to
+/// widen `kind`'s check; nothing refers to it).
+const V6: &str = r#"
+ALTER TABLE jobs ADD COLUMN evaluation TEXT CHECK (evaluation IS NULL OR json_valid(evaluation));
+ALTER TABLE jobs ADD COLUMN stop_reason TEXT CHECK (stop_reason IS NULL OR stop_reason IN ('reward_threshold'));
+
+CREATE TABLE files_v6 (
+    id            INTEGER PRIMARY KEY AUTOINCREMENT,
+    job_id        INTEGER NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+    kind          TEXT NOT NULL CHECK (kind IN ('model', 'checkpoint', 'best_model')),
+    path          TEXT NOT NULL UNIQUE,
+    num_timesteps INTEGER NOT NULL CHECK (num_timesteps >= 0),
+    size_bytes    INTEGER NOT NULL CHECK (size_bytes >= 0),
+    created_ms    INTEGER NOT NULL
+);
+INSERT INTO files_v6 SELECT id, job_id, kind, path, num_timesteps, size_bytes, created_ms FROM files;
+DROP TABLE files;
+ALTER TABLE files_v6 RENAME TO files;
+CREATE INDEX files_job ON files (job_id, kind, num_timesteps);
+"#;
+
 /// The migrations, in order.
-const MIGRATIONS: &[&str] = &[V1, V2, V3, V4, V5];
+const MIGRATIONS: &[&str] = &[V1, V2, V3, V4, V5, V6];
 
 /// The schema version this build writes and reads.
 pub const SCHEMA_VERSION: u32 = MIGRATIONS.len() as u32;

@@ -67,7 +67,7 @@ pub use evaluations::{Evaluation, NewEvaluation};
 pub use experiments::{Experiment, ExperimentRun, NewExperiment, RunState};
 pub use files::{FileKind, FileRow, OrphanFile, Orphans};
 pub use grading::{AuditEntry, Certificate, HeldoutEvaluation, NewHeldout, Override, QuizAttempt, Report, Upload};
-pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus};
+pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus, STOP_REWARD_THRESHOLD};
 pub use metrics::{Episode, EpisodeRow, NewProgress, ProgressRow, Truncated};
 pub use migrations::SCHEMA_VERSION;
 pub use progress::{Visit, WidgetEvidence};

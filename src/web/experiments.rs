@@ -152,6 +152,7 @@ impl Experiments {
                 seed: None,
                 n_envs: None,
                 widget: experiment.widget.clone(),
+                eval: Default::default(),
             };
             let id = experiment.id;
             match self.jobs.create(request).await {

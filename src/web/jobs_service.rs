@@ -17,6 +17,7 @@ use crate::jobs::{
     spawn_store_writer, stored_history, Job as LiveJob, JobId, JobSpec, Limits, LocalRunner, PersistSink, Pool,
     PoolError, Start,
 };
+use crate::rl::callbacks::EvalCallbackRequest;
 use crate::rl::env::MakeOptions;
 use crate::rl::ppo::buffer::RolloutBuffer;
 use crate::rl::ppo::{preset, PpoConfig, Preset};
@@ -78,6 +79,8 @@ pub struct JobRequest {
     pub n_envs: Option<usize>,
     /// The lesson widget it comes from (already checked against the course).
     pub widget: Option<String>,
+    /// Evaluations during training, and when to stop.
+    pub eval: EvalCallbackRequest,
 }
 
 pub struct JobsService {
@@ -238,6 +241,7 @@ impl JobsService {
             make_options,
             config: job.hyperparameters,
             total_timesteps: job.total_timesteps,
+            eval: job.evaluation,
             start: Start::Resume {
                 checkpoint: checkpoint.map(|c| c.1),
             },
@@ -280,6 +284,10 @@ impl JobsService {
         self.check_memory(&request.env, &make_options, &config).await?;
         let total_timesteps = request.total_timesteps.unwrap_or(DEFAULT_TIMESTEPS);
         self.check_total_timesteps(total_timesteps)?;
+        let eval = request
+            .eval
+            .settings(config.seed)
+            .map_err(|e| ApiError::unprocessable("invalid_evaluation", e.message).with_field(e.field))?;
         let new = NewJob {
             owner: request.owner.clone(),
             env_id: request.env.clone(),
@@ -287,6 +295,7 @@ impl JobsService {
             hyperparameters: config.clone(),
             total_timesteps,
             widget: request.widget,
+            evaluation: eval.clone(),
         };
         let row = self.with_store(move |s| s.create_job(&new)).await?;
         let spec = JobSpec {
@@ -295,6 +304,7 @@ impl JobsService {
             make_options,
             config,
             total_timesteps,
+            eval,
             start: Default::default(),
         };
         let id = row.id;

@@ -446,6 +446,25 @@ pub enum WsMessage {
     /// A resumed run starts here: drop what an earlier run showed after `num_timesteps`.
     #[schema(example = json!({"type": "resumed", "num_timesteps": 4096}))]
     Resumed { num_timesteps: u64 },
+    /// An evaluation during training (the job's `evaluation`) beat every one before it: its policy is now the
+    /// job's best model (`GET /api/jobs/{id}/model?best=true`).
+    #[serde(rename = "best_model")]
+    #[schema(example = json!({"type": "best_model", "path": "models/job-1-best.safetensors", "num_timesteps": 20480,
+        "mean_reward": 500.0}))]
+    BestModel {
+        /// Relative to the data dir.
+        path: String,
+        num_timesteps: u64,
+        mean_reward: f64,
+    },
+    /// An evaluation reached the job's `stop_at_reward`: training ends here and the job `finished`, with
+    /// `stop_reason` `reward_threshold`.
+    #[schema(example = json!({"type": "solved", "num_timesteps": 30720, "mean_reward": 500.0, "stop_at_reward": 475.0}))]
+    Solved {
+        num_timesteps: u64,
+        mean_reward: f64,
+        stop_at_reward: f64,
+    },
     /// The policy evaluated with the random baseline on the same seeds (as `Evaluation.result` and
     /// `.baseline`); `final` for the one taken when the job finished.
     #[schema(example = json!({"type": "evaluation", "num_timesteps": 6144, "final": true,
@@ -568,6 +587,9 @@ impl Modify for Ranges {
         range("CreateExperiment", "total_timesteps", 1, max_timesteps);
         // `PpoConfig::validate`.
         range("CreateJob", "n_envs", 1, crate::rl::ppo::config::MAX_N_ENVS as u64);
+        // `EvalCallbackRequest::settings`.
+        range("CreateJob", "eval_freq", 1, u64::MAX);
+        range("CreateJob", "n_eval_episodes", 1, crate::rl::callbacks::MAX_N_EVAL_EPISODES as u64);
         // `EvalRequest::validate`, which evaluating and comparing call.
         for schema in ["EvalRequest", "EvaluateBody", "CompareRequest"] {
             range(schema, "n_eval_episodes", 1, MAX_EVAL_EPISODES.into());

@@ -170,6 +170,7 @@ fn crashed_data_dir() -> tempfile::TempDir {
         hyperparameters: Default::default(),
         total_timesteps: 100_000,
         widget: None,
+        evaluation: None,
     };
     let running = store.create_job(&new).unwrap();
     store

@@ -38,7 +38,7 @@ pub struct Tape {
     outs: Vec<Vec<f32>>,
     delta: Vec<f32>,
     delta_in: Vec<f32>,
-    wt: Vec<f32>,
+    scratch: Vec<f32>,
 }
 
 impl Tape {
@@ -115,11 +115,100 @@ fn dense_forward(x: &[f32], w: &[f32], wt: &[f32], b: &[f32], n_in: usize, n_out
             combine::<FMA>(n_out, or, Some(b), xr, 1, wt);
         }
         if tanh {
-            for o in or.iter_mut() {
-                *o = fast_tanh(*o);
-            }
+            tanh_in_place(or);
         }
     }
+}
+
+#[inline(always)]
+fn tanh_in_place(xs: &mut [f32]) {
+    for x in xs {
+        *x = fast_tanh(*x);
+    }
+}
+
+/// Batches at least this large (minibatches) go through the `gemm` crate's packed, register-blocked
+/// kernels; smaller ones (a rollout's one observation per env) through the loops above, where
+/// packing the operands would cost more than it saves.
+pub const GEMM_BATCH: usize = 32;
+
+/// A matrix inside a slice: element `(i, j)` is `data[i·rs + j·cs]`.
+#[derive(Clone, Copy)]
+struct View<'a> {
+    data: &'a [f32],
+    rs: usize,
+    cs: usize,
+}
+
+impl View<'_> {
+    fn covers(&self, rows: usize, cols: usize) -> bool {
+        rows == 0 || cols == 0 || (rows - 1) * self.rs + (cols - 1) * self.cs < self.data.len()
+    }
+}
+
+/// `dst = lhs · rhs` (`+ dst` if `accumulate`), with `lhs` `[m, k]`, `rhs` `[k, n]` and `dst`
+/// row-major `[m, n]`, on this thread.
+fn matmul(m: usize, n: usize, k: usize, dst: &mut [f32], accumulate: bool, lhs: View<'_>, rhs: View<'_>) {
+    assert!(dst.len() >= m * n && lhs.covers(m, k) && rhs.covers(k, n));
+    // SAFETY: the assert keeps every element gemm reads or writes inside its slice, and `dst` is
+    // borrowed mutably, so it aliases neither operand.
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            dst.as_mut_ptr(),
+            1,
+            n as isize,
+            accumulate,
+            lhs.data.as_ptr(),
+            lhs.cs as isize,
+            lhs.rs as isize,
+            rhs.data.as_ptr(),
+            rhs.cs as isize,
+            rhs.rs as isize,
+            1.0,
+            1.0,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+}
+
+/// [`dense_forward`] for a minibatch: `out = act(x · Wᵀ + b)`, read from `w` in place.
+#[multiversion(targets = "simd")]
+#[allow(clippy::too_many_arguments)]
+fn dense_forward_batch(x: &[f32], w: &[f32], b: &[f32], n_in: usize, n_out: usize, out: &mut [f32], tanh: bool) {
+    let batch = x.len() / n_in;
+    for row in out.chunks_exact_mut(n_out) {
+        row.copy_from_slice(b);
+    }
+    let x = View { data: x, rs: n_in, cs: 1 };
+    let wt = View { data: w, rs: 1, cs: n_in };
+    matmul(batch, n_out, n_in, out, true, x, wt);
+    if tanh {
+        tanh_in_place(out);
+    }
+}
+
+/// [`dense_grad_params`] for a minibatch: `dW = deltaᵀ · x`, `db` the column sums of `delta`.
+#[multiversion(targets = "simd")]
+fn dense_grad_params_batch(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &mut [f32], db: &mut [f32]) {
+    let batch = x.len() / n_in;
+    let delta_t = View { data: delta, rs: 1, cs: n_out };
+    matmul(n_out, n_in, batch, dw, false, delta_t, View { data: x, rs: n_in, cs: 1 });
+    bias_grad(delta, db);
+}
+
+/// [`dense_grad_input`] for a minibatch: `dx = (delta · W) ⊙ (1 − h²)`.
+#[multiversion(targets = "simd")]
+fn dense_grad_input_batch(delta: &[f32], w: &[f32], h: &[f32], n_in: usize, n_out: usize, dx: &mut [f32]) {
+    let batch = delta.len() / n_out;
+    let delta = View { data: delta, rs: n_out, cs: 1 };
+    matmul(batch, n_in, n_out, dx, false, delta, View { data: w, rs: n_in, cs: 1 });
+    times_tanh_derivative(dx, h);
 }
 
 /// `dw[o, :] = Σ_r delta[r, o] · x[r, :]` and `db[o] = Σ_r delta[r, o]`. A layer with few inputs
@@ -148,8 +237,14 @@ fn dense_grad_params(
             combine::<FMA>(n_in, dwrow, None, &delta[o..], n_out, x);
         }
     }
+    bias_grad(delta, db);
+}
+
+/// `db[o] = Σ_r delta[r, o]`.
+#[inline(always)]
+fn bias_grad(delta: &[f32], db: &mut [f32]) {
     db.fill(0.0);
-    for dr in delta.chunks_exact(n_out) {
+    for dr in delta.chunks_exact(db.len()) {
         for (g, d) in db.iter_mut().zip(dr) {
             *g += d;
         }
@@ -167,9 +262,15 @@ fn dense_grad_input(delta: &[f32], w: &[f32], h: &[f32], n_in: usize, n_out: usi
         .zip(dx.chunks_exact_mut(n_in))
     {
         combine::<FMA>(n_in, xr, None, dr, 1, w);
-        for (x, hv) in xr.iter_mut().zip(hr) {
-            *x *= 1.0 - hv * hv;
-        }
+        times_tanh_derivative(xr, hr);
+    }
+}
+
+/// `dx ⊙= 1 − h²`: back through the tanh whose output is `h`.
+#[inline(always)]
+fn times_tanh_derivative(dx: &mut [f32], h: &[f32]) {
+    for (x, hv) in dx.iter_mut().zip(h) {
+        *x *= 1.0 - hv * hv;
     }
 }
 
@@ -270,12 +371,28 @@ impl Mlp {
         self.layers.last().expect("an MLP has layers").n_out
     }
 
-    /// Runs `x` (`[batch, n_in]`) through the network, keeping activations in `tape`.
-    pub fn forward<'t>(&self, params: &[f32], x: &[f32], batch: usize, tape: &'t mut Tape) -> &'t [f32] {
+    /// Writes Wᵀ of every layer [`dense_forward`] multiplies through it (those at least
+    /// [`NARROW`] wide) into `packed`, one after the other: what [`Mlp::forward`] reads. Done once
+    /// per parameter update, not per forward: a rollout's forward is of one observation per env,
+    /// where transposing the weights would cost as much as multiplying by them.
+    pub fn pack(&self, params: &[f32], packed: &mut Vec<f32>) {
+        packed.clear();
+        for layer in self.layers.iter().filter(|l| l.n_out >= NARROW) {
+            let start = packed.len();
+            packed.resize(start + layer.n_in * layer.n_out, 0.0);
+            let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
+            transpose(w, layer.n_out, layer.n_in, &mut packed[start..]);
+        }
+    }
+
+    /// Runs `x` (`[batch, n_in]`) through the network, keeping activations in `tape`. `packed` is
+    /// what [`Mlp::pack`] wrote for these `params`.
+    pub fn forward<'t>(&self, params: &[f32], packed: &[f32], x: &[f32], batch: usize, tape: &'t mut Tape) -> &'t [f32] {
         debug_assert_eq!(x.len(), batch * self.n_in());
         tape.batch = batch;
         tape.outs.resize_with(self.layers.len(), Vec::new);
         let last = self.layers.len() - 1;
+        let mut packed = packed;
         for (l, layer) in self.layers.iter().enumerate() {
             let (before, rest) = tape.outs.split_at_mut(l);
             let input: &[f32] = if l == 0 { x } else { &before[l - 1] };
@@ -283,11 +400,18 @@ impl Mlp {
             out.resize(batch * layer.n_out, 0.0);
             let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
             let b = &params[layer.b..layer.b + layer.n_out];
-            if layer.n_out >= NARROW {
-                tape.wt.resize(layer.n_in * layer.n_out, 0.0);
-                transpose(w, layer.n_out, layer.n_in, &mut tape.wt);
+            let wt = if layer.n_out >= NARROW {
+                let (wt, others) = packed.split_at(layer.n_in * layer.n_out);
+                packed = others;
+                wt
+            } else {
+                &[]
+            };
+            if batch >= GEMM_BATCH {
+                dense_forward_batch(input, w, b, layer.n_in, layer.n_out, out, l != last);
+            } else {
+                dense_forward(input, w, wt, b, layer.n_in, layer.n_out, out, l != last);
             }
-            dense_forward(input, w, &tape.wt, b, layer.n_in, layer.n_out, out, l != last);
         }
         tape.output()
     }
@@ -304,21 +428,22 @@ impl Mlp {
             let input: &[f32] = if l == 0 { x } else { &tape.outs[l - 1] };
             let (dw, rest) = grads[layer.w..].split_at_mut(layer.n_in * layer.n_out);
             debug_assert_eq!(layer.b, layer.w + layer.n_in * layer.n_out);
-            dense_grad_params(
-                input,
-                &tape.delta,
-                layer.n_in,
-                layer.n_out,
-                dw,
-                &mut rest[..layer.n_out],
-                &mut tape.wt,
-            );
+            let db = &mut rest[..layer.n_out];
+            if batch >= GEMM_BATCH {
+                dense_grad_params_batch(input, &tape.delta, layer.n_in, layer.n_out, dw, db);
+            } else {
+                dense_grad_params(input, &tape.delta, layer.n_in, layer.n_out, dw, db, &mut tape.scratch);
+            }
             if l == 0 {
                 break;
             }
             tape.delta_in.resize(batch * layer.n_in, 0.0);
             let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
-            dense_grad_input(&tape.delta, w, input, layer.n_in, layer.n_out, &mut tape.delta_in);
+            if batch >= GEMM_BATCH {
+                dense_grad_input_batch(&tape.delta, w, input, layer.n_in, layer.n_out, &mut tape.delta_in);
+            } else {
+                dense_grad_input(&tape.delta, w, input, layer.n_in, layer.n_out, &mut tape.delta_in);
+            }
             std::mem::swap(&mut tape.delta, &mut tape.delta_in);
         }
     }
@@ -346,7 +471,9 @@ mod tests {
         let params: Vec<f32> = (0..n).map(|i| ((i * 7919) % 13) as f32 / 13.0 - 0.5).collect();
         let x = [0.1, -0.2, 0.3, 1.0, 0.5, -0.5];
         let mut tape = Tape::default();
-        let out = mlp.forward(&params, &x, 2, &mut tape).to_vec();
+        let mut packed = Vec::new();
+        mlp.pack(&params, &mut packed);
+        let out = mlp.forward(&params, &packed, &x, 2, &mut tape).to_vec();
         for r in 0..2 {
             let xr = &x[r * 3..r * 3 + 3];
             let l0 = mlp.layers[0];

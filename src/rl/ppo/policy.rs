@@ -87,8 +87,38 @@ pub struct ActorCritic {
     pub(crate) vf: Mlp,
     /// Offset of `log_std` (Gaussian only).
     pub(crate) log_std: Option<usize>,
-    pub params: Vec<f32>,
+    /// Every parameter, in the order of [`ActorCritic::tensors`]; changed only through
+    /// [`ActorCritic::params_mut`], which keeps `pi_packed` and `vf_packed` in step.
+    params: Vec<f32>,
+    /// [`Mlp::pack`] of `pi` and of `vf`.
+    pi_packed: Vec<f32>,
+    vf_packed: Vec<f32>,
     slots: Vec<TensorSlot>,
+}
+
+/// The parameters, open for writing; the weights the forward pass reads are packed again when
+/// this is dropped (once per optimiser step or load, not once per forward).
+pub struct ParamsMut<'a>(&'a mut ActorCritic);
+
+impl std::ops::Deref for ParamsMut<'_> {
+    type Target = [f32];
+    fn deref(&self) -> &[f32] {
+        &self.0.params
+    }
+}
+
+impl std::ops::DerefMut for ParamsMut<'_> {
+    fn deref_mut(&mut self) -> &mut [f32] {
+        &mut self.0.params
+    }
+}
+
+impl Drop for ParamsMut<'_> {
+    fn drop(&mut self) {
+        let p = &mut *self.0;
+        p.pi.pack(&p.params, &mut p.pi_packed);
+        p.vf.pack(&p.params, &mut p.vf_packed);
+    }
 }
 
 /// One action chosen during a rollout.
@@ -181,7 +211,7 @@ impl ActorCritic {
             for (l, layer) in mlp.layers.iter().enumerate() {
                 let gain = gains.get(l).copied().unwrap_or(head_gain);
                 let w = orthogonal(layer.n_out, layer.n_in, gain, rng);
-                policy.params[layer.w..layer.w + w.len()].copy_from_slice(&w);
+                policy.params_mut()[layer.w..layer.w + w.len()].copy_from_slice(&w);
             }
         }
         policy
@@ -227,15 +257,29 @@ impl ActorCritic {
                 offset,
             });
         }
-        ActorCritic {
+        let mut policy = ActorCritic {
             obs_dim,
             kind,
             pi,
             vf,
             log_std,
             params: vec![0.0; len],
+            pi_packed: Vec::new(),
+            vf_packed: Vec::new(),
             slots,
-        }
+        };
+        policy.params_mut();
+        policy
+    }
+
+    /// Every parameter, in the order of [`ActorCritic::tensors`].
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    /// The parameters, to change them (an optimiser step, a load).
+    pub fn params_mut(&mut self) -> ParamsMut<'_> {
+        ParamsMut(self)
     }
 
     /// The named tensors, SB3's state-dict names and shapes.
@@ -250,7 +294,7 @@ impl ActorCritic {
 
     /// The action head's output for one observation: logits, or the Gaussian's mean.
     pub fn head(&self, obs: &[f32]) -> Vec<f32> {
-        self.pi.forward(&self.params, obs, 1, &mut Tape::default()).to_vec()
+        self.pi.forward(&self.params, &self.pi_packed, obs, 1, &mut Tape::default()).to_vec()
     }
 
     /// `log_std` of a Gaussian policy (empty for categorical).
@@ -272,7 +316,7 @@ impl ActorCritic {
     /// V(s) for a batch of observations.
     pub fn values(&self, obs: &[f32], tape: &mut Tape, out: &mut [f32]) {
         let batch = obs.len() / self.obs_dim;
-        out[..batch].copy_from_slice(self.vf.forward(&self.params, obs, batch, tape));
+        out[..batch].copy_from_slice(self.vf.forward(&self.params, &self.vf_packed, obs, batch, tape));
     }
 
     /// Chooses actions for a batch of observations (the rollout's `policy(obs)`): writes the
@@ -289,7 +333,7 @@ impl ActorCritic {
     ) {
         self.choose(obs, deterministic, rng, ws, actions);
         let batch = obs.len() / self.obs_dim;
-        let values = self.vf.forward(&self.params, obs, batch, &mut ws.vf_tape);
+        let values = self.vf.forward(&self.params, &self.vf_packed, obs, batch, &mut ws.vf_tape);
         for (i, o) in out.iter_mut().take(batch).enumerate() {
             *o = ActOutput {
                 value: values[i],
@@ -302,7 +346,7 @@ impl ActorCritic {
     /// `ws.log_probs`; the value net is not run.
     fn choose(&self, obs: &[f32], deterministic: bool, rng: &mut EnvRng, ws: &mut Workspace, actions: &mut [f32]) {
         let batch = obs.len() / self.obs_dim;
-        let head = self.pi.forward(&self.params, obs, batch, &mut ws.pi_tape);
+        let head = self.pi.forward(&self.params, &self.pi_packed, obs, batch, &mut ws.pi_tape);
         let h = self.kind.head_dim();
         ws.log_probs.clear();
         for i in 0..batch {
@@ -343,7 +387,7 @@ impl ActorCritic {
         let b = mb.len();
         let bf = b as f32;
         normalised_advantages(mb.advantages, c.normalize_advantage, &mut ws.adv);
-        let head = self.pi.forward(&self.params, mb.obs, b, &mut ws.pi_tape);
+        let head = self.pi.forward(&self.params, &self.pi_packed, mb.obs, b, &mut ws.pi_tape);
         let h = self.kind.head_dim();
         ws.d_head.resize(b * h, 0.0);
         let mut stats = LossStats::default();
@@ -420,7 +464,7 @@ impl ActorCritic {
             grads[o..o + h].copy_from_slice(&d_log_std);
         }
 
-        let values = self.vf.forward(&self.params, mb.obs, b, &mut ws.vf_tape);
+        let values = self.vf.forward(&self.params, &self.vf_packed, mb.obs, b, &mut ws.vf_tape);
         ws.d_value.resize(b, 0.0);
         for (i, (&v, &old)) in values.iter().zip(mb.old_values).enumerate() {
             let (pred, passes) = match c.clip_range_vf {
@@ -541,6 +585,7 @@ pub fn log_prob_and_entropy(policy: &ActorCritic, obs: &[f32], action: &[f32]) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rl::ppo::mlp::GEMM_BATCH;
     use crate::rl::ppo::reference::candle_loss;
     use crate::rl::rng::seeded;
 
@@ -581,8 +626,16 @@ mod tests {
         (obs, actions, old_lp, old_v, adv, ret)
     }
 
+    /// Both paths of the fused pass: a minibatch through `gemm`, and one below `GEMM_BATCH`
+    /// through the loops a rollout's forward uses.
     fn check_against_candle(policy: &ActorCritic, c: LossCoefs) {
-        let (obs, actions, old_lp, old_v, adv, ret) = batch(policy, 48, 5);
+        for b in [GEMM_BATCH + 16, GEMM_BATCH / 2] {
+            check_batch_against_candle(policy, c, b);
+        }
+    }
+
+    fn check_batch_against_candle(policy: &ActorCritic, c: LossCoefs, b: usize) {
+        let (obs, actions, old_lp, old_v, adv, ret) = batch(policy, b, 5);
         let mb = Minibatch {
             obs: &obs,
             actions: &actions,
@@ -591,7 +644,7 @@ mod tests {
             advantages: &adv,
             returns: &ret,
         };
-        let mut grads = vec![0.0; policy.params.len()];
+        let mut grads = vec![0.0; policy.params().len()];
         let stats = policy.loss_and_grad(&mb, c, &mut Workspace::default(), &mut grads);
         assert!(
             stats.clip_fraction > 0.05 && stats.clip_fraction < 0.95,
@@ -647,8 +700,8 @@ mod tests {
         );
         // A non-zero log_std so that its gradient is exercised away from the initial point.
         let o = policy.log_std.unwrap();
-        policy.params[o] = -0.3;
-        policy.params[o + 1] = 0.2;
+        policy.params_mut()[o] = -0.3;
+        policy.params_mut()[o + 1] = 0.2;
         check_against_candle(&policy, coefs());
         check_against_candle(
             &policy,
@@ -676,7 +729,7 @@ mod tests {
             },
         );
         let o = g.log_std.unwrap();
-        g.params[o] = 0.5f32.ln(); // σ₀ = 0.5
+        g.params_mut()[o] = 0.5f32.ln(); // σ₀ = 0.5
         let (lp, ent) = log_prob_and_entropy(&g, &[0.0; 3], &[0.5, -1.0]);
         // N(0.5; 0, 0.5²) and N(−1; 0, 1): −½·1² − ln 0.5 − ½ln2π  +  −½·1² − 0 − ½ln2π
         let half_ln_2pi = 0.5 * (2.0 * std::f32::consts::PI).ln();
@@ -708,7 +761,7 @@ mod tests {
             normalize_advantage: false,
             ..coefs()
         };
-        let stats = policy.loss_and_grad(&mb, c, &mut Workspace::default(), &mut vec![0.0; policy.params.len()]);
+        let stats = policy.loss_and_grad(&mb, c, &mut Workspace::default(), &mut vec![0.0; policy.params().len()]);
         // min(A·r, A·clip(r)): 1.5→1.2 clipped: 1.2; 0.5: min(0.5, 0.8) = 0.5; −1.1 (inside);
         // −0.9 vs −0.9 (inside). Loss = −mean = −(1.2 + 0.5 − 1.1 − 0.9)/4.
         assert!((stats.policy_gradient_loss - (-(1.2 + 0.5 - 1.1 - 0.9) / 4.0)).abs() < 1e-6);

@@ -7,7 +7,8 @@
 //!   `reset_num_timesteps=False` adds it to the steps already done); schedules therefore continue
 //!   exactly where an uninterrupted run would be.
 //! - Checkpoints are taken between rollouts (at the first rollout boundary at or after each
-//!   multiple of `checkpoint_every`), where the state is complete.
+//!   multiple of `checkpoint_every`), where the state is complete; so are the evaluations of an
+//!   [`EvalCallback`] (see [`crate::rl::callbacks`]).
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -20,6 +21,7 @@ use super::buffer::RolloutBuffer;
 use super::config::{ConfigError, PpoConfig};
 use super::mlp::Tape;
 use super::policy::{ActOutput, ActorCritic, LossCoefs, LossStats, Workspace};
+use crate::rl::callbacks::{EvalCallback, EvalPoint};
 use crate::rl::env::{EnvError, MakeOptions};
 use crate::rl::logger::{CancelToken, Observer, ProgressRecord};
 use crate::rl::rng::{seeded, EnvRng};
@@ -42,10 +44,13 @@ pub enum TrainError {
 
 /// How one call to [`Ppo::learn`] ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum LearnOutcome {
     /// `total_timesteps` reached.
     Finished,
+    /// An evaluation reached the [`EvalCallback`]'s `stop_at_reward` (SB3's
+    /// `StopTrainingOnRewardThreshold`): solved before `total_timesteps`.
+    RewardThreshold,
     /// The cancel token was set; the policy keeps what it learned so far.
     Cancelled,
 }
@@ -92,6 +97,8 @@ pub struct Ppo {
     pub n_updates: u64,
     /// The last [`STATS_WINDOW`] episodes (SB3's `ep_info_buffer`).
     pub ep_info_buffer: VecDeque<EpisodeRecord>,
+    /// The best evaluation of the run's [`EvalCallback`], kept in checkpoints.
+    pub best_evaluation: Option<EvalPoint>,
     env: VecEnv,
     buffer: RolloutBuffer,
     last_episode_starts: Vec<bool>,
@@ -134,7 +141,7 @@ impl Ppo {
         rngs: Rngs,
         env: VecEnv,
     ) -> Ppo {
-        let n_params = policy.params.len();
+        let n_params = policy.params().len();
         let adam = if adam.exp_avg.len() == n_params {
             adam
         } else {
@@ -153,6 +160,7 @@ impl Ppo {
             iteration: 0,
             n_updates: 0,
             ep_info_buffer: VecDeque::with_capacity(STATS_WINDOW),
+            best_evaluation: None,
             env,
             buffer,
             needs_reset: true,
@@ -166,13 +174,15 @@ impl Ppo {
         (self.env.observation_space().clone(), self.env.action_space().clone())
     }
 
-    /// Trains until `num_timesteps >= total_timesteps` or `cancel` is set, reporting to `observer`.
+    /// Trains until `num_timesteps >= total_timesteps`, `cancel` is set, or an evaluation of `eval`
+    /// reaches its `stop_at_reward`, reporting to `observer`.
     pub fn learn(
         &mut self,
         total_timesteps: u64,
         observer: &mut dyn Observer,
         cancel: &CancelToken,
         checkpoints: Option<&CheckpointSchedule>,
+        mut eval: Option<&mut EvalCallback>,
     ) -> Result<LearnOutcome, TrainError> {
         let start = Instant::now();
         let start_timesteps = self.num_timesteps;
@@ -183,6 +193,11 @@ impl Ppo {
             self.last_episode_starts.fill(true);
             self.needs_reset = false;
         }
+        if let Some(cb) = eval.as_deref_mut() {
+            // A resumed run goes on from its best so far.
+            cb.best = cb.best.take().or_else(|| self.best_evaluation.clone());
+        }
+        let rollout = self.config.rollout_size() as u64;
         while self.num_timesteps < total_timesteps {
             if !self.collect_rollout(observer, cancel)? {
                 return Ok(LearnOutcome::Cancelled);
@@ -192,10 +207,22 @@ impl Ppo {
             let Some(stats) = self.train(progress_remaining, cancel) else {
                 return Ok(LearnOutcome::Cancelled);
             };
-            let record = self.progress_record(&stats, start, start_timesteps);
+            let mut record = self.progress_record(&stats, start, start_timesteps);
+            let mut solved = false;
+            if let Some(cb) = eval.as_deref_mut() {
+                let span = (self.num_timesteps - rollout, self.num_timesteps);
+                let evaluated = cb.after_rollout(&self.policy, &self.env_id, &self.make_options, span, self.config.n_envs)?;
+                if let Some(e) = evaluated {
+                    e.point.record_into(&mut record);
+                    if e.new_best {
+                        self.best_evaluation = Some(e.point.clone());
+                        observer.on_new_best(&self.policy, &e.point);
+                    }
+                    solved = e.solved;
+                }
+            }
             observer.on_progress(&record);
             if let Some(schedule) = checkpoints {
-                let rollout = self.config.rollout_size() as u64;
                 if self.num_timesteps / schedule.every > (self.num_timesteps - rollout) / schedule.every {
                     let path = schedule
                         .dir
@@ -203,6 +230,9 @@ impl Ppo {
                     self.save_checkpoint(&path, total_timesteps)?;
                     observer.on_checkpoint(&path, self.num_timesteps);
                 }
+            }
+            if solved {
+                return Ok(LearnOutcome::RewardThreshold);
             }
         }
         Ok(LearnOutcome::Finished)
@@ -320,7 +350,7 @@ impl Ppo {
                     break;
                 }
                 clip_grad_norm(&mut self.grads, max_grad_norm);
-                self.adam.step(&mut self.policy.params, &self.grads, lr);
+                self.adam.step(&mut self.policy.params_mut(), &self.grads, lr);
             }
             self.n_updates += 1;
             if !continue_training {
@@ -529,7 +559,7 @@ mod tests {
             let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
             let cancel = CancelToken::new();
             let mut rec = Rec(Vec::new(), cancel_after.map(|n| (n, cancel.clone())));
-            let outcome = ppo.learn(2048, &mut rec, &cancel, None).unwrap();
+            let outcome = ppo.learn(2048, &mut rec, &cancel, None, None).unwrap();
             (outcome, rec.0, ppo.num_timesteps)
         };
         let (o1, a, _) = run(None);

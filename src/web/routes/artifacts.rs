@@ -6,12 +6,12 @@ use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::store::{FileKind, FileRow};
 use crate::web::auth::Reader;
 use crate::web::error::{ApiError, ErrorBody};
-use crate::web::extract::Path;
+use crate::web::extract::{Path, Query};
 use crate::web::state::AppState;
 
 pub fn routes() -> Router<AppState> {
@@ -20,18 +20,29 @@ pub fn routes() -> Router<AppState> {
         .route("/jobs/{id}/checkpoints", get(checkpoints))
 }
 
+/// `GET /api/jobs/{id}/model`'s query.
+#[derive(Debug, Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
+pub struct ModelQuery {
+    /// The best model of the evaluations during training, not the latest.
+    #[param(default = false)]
+    pub best: Option<bool>,
+}
+
 /// Download a job's model
 ///
 /// `GET /api/jobs/{id}/model`: the latest saved model, as a download: a safetensors file with SB3's
 /// state-dict names (`reforco eval --model FILE`, `reforco predict --model FILE`, or SB3 with `strict=True`).
-/// A job saves its model when it finishes or is stopped.
+/// A job saves its model when it finishes or is stopped. With `?best=true`, the best model of the job's
+/// evaluations during training instead (SB3's `best_model.zip`; only for a job created with `eval_freq`,
+/// `n_eval_episodes` or `stop_at_reward`).
 #[utoipa::path(
     get,
     path = "/api/jobs/{id}/model",
     tag = "artifacts",
     operation_id = "get_job_model",
     security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
-    params(("id" = i64, Path, description = "The job's id.")),
+    params(("id" = i64, Path, description = "The job's id."), ModelQuery),
     responses(
         (status = 200, description = "The model file.", content_type = "application/octet-stream",
             body = crate::web::openapi::ModelFile,
@@ -39,32 +50,44 @@ pub fn routes() -> Router<AppState> {
                 description = "`attachment; filename=\"reforco-job-<id>-<env>.safetensors\"`"))),
         (status = 400, description = "`invalid_path`.", body = ErrorBody),
         (status = 404, description = "`job_not_found`, or `model_not_found`: the job has not saved a model yet \
-            (it is queued, running, failed before saving, or was interrupted).", body = ErrorBody),
+            (it is queued, running, failed before saving, or was interrupted), or with `best=true` no evaluation \
+            during training has been made yet.", body = ErrorBody),
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn model(State(state): State<AppState>, reader: Reader, Path(id): Path<i64>) -> Result<Response, ApiError> {
+async fn model(
+    State(state): State<AppState>,
+    reader: Reader,
+    Path(id): Path<i64>,
+    Query(q): Query<ModelQuery>,
+) -> Result<Response, ApiError> {
     super::readable_job(&state, &reader, id).await?;
+    let best = q.best.unwrap_or(false);
     let (job, file) = state
         .jobs
         .with_store(move |s| {
             let job = s.get_job(id)?;
-            let file = s.latest_model(id)?.map(|f| s.absolute(&f.path));
-            Ok((job, file))
+            let file = if best { s.best_model(id)? } else { s.latest_model(id)? };
+            Ok((job, file.map(|f| s.absolute(&f.path))))
         })
         .await?;
     let Some(path) = file else {
-        return Err(ApiError::new(
-            axum::http::StatusCode::NOT_FOUND,
-            "model_not_found",
+        let message = if best {
+            format!(
+                "o treino {id} não tem melhor modelo: ele só existe depois da primeira avaliação durante o treino, \
+                 num treino criado com eval_freq, n_eval_episodes ou stop_at_reward"
+            )
+        } else {
             format!(
                 "o treino {id} ainda não tem modelo salvo (status '{}'); o modelo é salvo quando o treino termina ou é parado",
                 job.status.as_str()
-            ),
-        ));
+            )
+        };
+        return Err(ApiError::new(axum::http::StatusCode::NOT_FOUND, "model_not_found", message));
     };
     let bytes = tokio::fs::read(&path).await.map_err(ApiError::internal)?;
-    let name = format!("reforco-job-{id}-{}.safetensors", job.env_id);
+    let which = if best { "-best" } else { "" };
+    let name = format!("reforco-job-{id}{which}-{}.safetensors", job.env_id);
     Ok((
         [
             (header::CONTENT_TYPE, "application/octet-stream".to_string()),

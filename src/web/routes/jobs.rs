@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use super::{owned_job, readable_job};
+use crate::rl::callbacks::EvalCallbackRequest;
 use crate::rl::env;
 use crate::store::{self, JobFilter, JobStatus};
 use crate::web::auth::{Reader, Student};
@@ -60,6 +61,20 @@ pub struct CreateJob {
     /// widget finds it again (`GET /api/jobs?widget=…`) and the lesson's progress counts it.
     #[schema(example = "02-instalacao-e-primeiro-codigo/curso")]
     pub widget: Option<String>,
+    /// Evaluate the policy during training every `eval_freq` steps of the vectorised env, i.e. every
+    /// `eval_freq × n_envs` timesteps (SB3's `EvalCallback`; default 10000 when `n_eval_episodes` or
+    /// `stop_at_reward` is given). Results: `eval/mean_reward` and `eval/mean_ep_length` in the progress
+    /// records; the best policy is kept as the job's best model.
+    #[schema(example = 500)]
+    pub eval_freq: Option<u64>,
+    /// Episodes per evaluation, deterministic (default 5).
+    #[schema(example = 5)]
+    pub n_eval_episodes: Option<usize>,
+    /// End the job, `finished` with `stop_reason` `reward_threshold`, once an evaluation's mean reward reaches
+    /// this (SB3's `StopTrainingOnRewardThreshold`), e.g. 475 for CartPole-v1 (its `reward_threshold` in
+    /// `GET /api/envs`).
+    #[schema(example = 475.0)]
+    pub stop_at_reward: Option<f64>,
 }
 
 /// A job as the API shows it: the stored row and, while queued, its place in the queue.
@@ -129,6 +144,11 @@ async fn create(
         seed: req.seed,
         n_envs: req.n_envs,
         widget,
+        eval: EvalCallbackRequest {
+            eval_freq: req.eval_freq,
+            n_eval_episodes: req.n_eval_episodes,
+            stop_at_reward: req.stop_at_reward,
+        },
     };
     let row = state.jobs.create(request).await?;
     let view = view(&state, row.id).await?;
