@@ -79,8 +79,8 @@ def rows(side, rep):
 
 measures = [
     ("env.step", "CartPole-v1 env.step (steps/s)", 100),
-    ("train course", "PPO course, 1 env (env steps/s)", 20),
-    ("train tuned", "PPO tuned, 8 envs (env steps/s)", 5),
+    ("train course", "PPO course, 1 env (env steps/s)", 60),
+    ("train tuned", "PPO tuned, 8 envs (env steps/s)", 15),
 ]
 theirs = {w: [rows("py", r)[w]["steps_per_second"] for r in range(1, reps + 1)] for w, _, _ in measures}
 ours = {w: [rows("rust", r)[w]["steps_per_second"] for r in range(1, reps + 1)] for w, _, _ in measures}

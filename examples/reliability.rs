@@ -26,6 +26,11 @@
 //!    100,000 steps; student `i` with seed `i`, so that the runs differ), all at once. Figures: the
 //!    wall time until all have finished, the training time of each, how many reached a final
 //!    evaluation mean reward ≥ 475, and the latency of the lesson page and of `GET /api/jobs` meanwhile.
+//! 4. **A class that stops when solved** (`class-stop`): the same, with the lessons' "Parar quando
+//!    resolver" on ([`STOP_WHEN_SOLVED`]: evaluated every 500 × 8 steps on 20 episodes, stopped once all
+//!    20 reach 500), and the steps each job trained. Its students join under other names, so run it
+//!    on its own (`--phases class-stop`) when the class phase runs too: one address may join only
+//!    so many times at once.
 //!
 //! Latencies are of requests sent one after another every 50 ms per target (a user, not a load
 //! generator: the phases measure the server under their own load, not under the sampler's); p50,
@@ -99,7 +104,14 @@ struct Args {
     phases: Vec<String>,
 }
 
-const USAGE: &str = "flags: --phases slow,viewers,class --slow N --per-addr P --flood-procs K --viewers V \
+/// The phases, in the order they run.
+const PHASES: [&str; 4] = ["slow", "viewers", "class", "class-stop"];
+
+/// What the lessons' "Parar quando resolver" sends with a CartPole job (`lessons/00-playground.md`):
+/// an evaluation every 500 steps of the 8 envs, on 20 episodes, and a stop once all 20 reach 500.
+const STOP_WHEN_SOLVED: (u64, u64, f64) = (500, 20, 500.0);
+
+const USAGE: &str = "flags: --phases slow,viewers,class,class-stop --slow N --per-addr P --flood-procs K --viewers V \
                      --rounds R --hold SECONDS --class C --path /lessons/<slug>";
 
 fn parse_args() -> Args {
@@ -132,14 +144,12 @@ fn parse_args() -> Args {
         }
     }
     for p in &a.phases {
-        assert!(
-            ["slow", "viewers", "class"].contains(&p.as_str()),
-            "unknown phase {p}; {USAGE}"
-        );
+        assert!(PHASES.contains(&p.as_str()), "unknown phase {p}; {USAGE}");
     }
-    let joins = a.class + usize::from(a.runs("viewers"));
+    let classes = usize::from(a.runs("class")) + usize::from(a.runs("class-stop"));
+    let joins = classes * a.class + usize::from(a.runs("viewers"));
     assert!(
-        !a.runs("class") || joins <= JOIN_BURST,
+        classes == 0 || joins <= JOIN_BURST,
         "--class {}: the server lets one address join {JOIN_BURST} times at once, and this run joins {joins}",
         a.class
     );
@@ -173,7 +183,7 @@ async fn run(args: Args, mut server: Server) {
     let lesson = format!("{}{}", server.url, args.path);
     let r = reqwest::get(&lesson).await.unwrap();
     assert_eq!(r.status().as_u16(), 200, "GET {lesson}: pick a lesson with --path");
-    for phase in ["slow", "viewers", "class"] {
+    for phase in PHASES {
         if !args.runs(phase) {
             continue;
         }
@@ -181,7 +191,8 @@ async fn run(args: Args, mut server: Server) {
         match phase {
             "slow" => slow_phase(&args, &server).await,
             "viewers" => viewers_phase(&args, &server).await,
-            _ => class_phase(&args, &server).await,
+            "class" => class_phase(&args, &server, false).await,
+            _ => class_phase(&args, &server, true).await,
         }
         server.check_alive();
         println!("\n_The {phase} phase took {} s._", start.elapsed().as_secs());
@@ -1070,10 +1081,11 @@ fn min_median_max(mut v: Vec<f64>, digits: usize) -> String {
     )
 }
 
-async fn class_phase(args: &Args, server: &Server) {
+async fn class_phase(args: &Args, server: &Server, stop: bool) {
     let url = &server.url;
     let c = args.class;
-    let names: Vec<String> = (1..=c).map(|i| format!("aluno-{i:02}")).collect();
+    let prefix = if stop { "resolve" } else { "aluno" };
+    let names: Vec<String> = (1..=c).map(|i| format!("{prefix}-{i:02}")).collect();
     let joins = names.iter().map(|name| common::join(url, name));
     let students: Vec<reqwest::Client> = futures_util::future::join_all(joins)
         .await
@@ -1092,7 +1104,13 @@ async fn class_phase(args: &Args, server: &Server) {
     ]);
     let t0 = Instant::now();
     let creates = students.iter().enumerate().map(|(i, client)| async move {
-        let body = json!({"env": "CartPole-v1", "preset": "tuned", "seed": i + 1});
+        let mut body = json!({"env": "CartPole-v1", "preset": "tuned", "seed": i + 1});
+        if stop {
+            let (eval_freq, n_eval_episodes, stop_at_reward) = STOP_WHEN_SOLVED;
+            body["eval_freq"] = eval_freq.into();
+            body["n_eval_episodes"] = n_eval_episodes.into();
+            body["stop_at_reward"] = stop_at_reward.into();
+        }
         let r = client.post(format!("{url}/api/jobs")).json(&body).send().await.unwrap();
         let status = r.status().as_u16();
         let job: Value = r.json().await.unwrap();
@@ -1105,7 +1123,7 @@ async fn class_phase(args: &Args, server: &Server) {
     let mut ended: Vec<Option<Value>> = vec![None; c];
     let mut last_report = Instant::now();
     while ended.iter().any(Option::is_none) {
-        tokio::time::sleep(Duration::from_secs(1)).await;
+        tokio::time::sleep(Duration::from_millis(200)).await;
         for (i, id) in ids.iter().enumerate() {
             if ended[i].is_none() {
                 let job = job_json(&students[i], url, *id).await;
@@ -1150,8 +1168,19 @@ async fn class_phase(args: &Args, server: &Server) {
         .collect();
     let steps = jobs[0]["total_timesteps"].as_u64().unwrap_or(0);
     let solved = rewards.iter().filter(|&&r| r >= SOLVED).count();
+    let trained: Vec<f64> = jobs
+        .iter()
+        .map(|j| j["num_timesteps"].as_f64().unwrap_or(f64::NAN))
+        .collect();
+    let stopped = jobs.iter().filter(|j| j["stop_reason"] == "reward_threshold").count();
 
-    println!("\n## A class: {c} students start CartPole-v1 `tuned` ({steps} steps) at once, {WORKERS} workers");
+    let how = if stop {
+        let (eval_freq, n, reward) = STOP_WHEN_SOLVED;
+        format!(", stopping when solved (eval_freq {eval_freq}, {n} episodes, stop_at_reward {reward})")
+    } else {
+        String::new()
+    };
+    println!("\n## A class: {c} students start CartPole-v1 `tuned` ({steps} steps{how}) at once, {WORKERS} workers");
     table(
         "Jobs",
         &["", "value"],
@@ -1171,6 +1200,11 @@ async fn class_phase(args: &Args, server: &Server) {
                 format!("final evaluation mean reward ≥ {SOLVED}"),
                 format!("{solved} / {c}"),
             ],
+            vec![
+                "steps trained, each: min / median / max".into(),
+                min_median_max(trained, 0),
+            ],
+            vec!["stopped when solved".into(), format!("{stopped} / {c}")],
         ],
     );
     table(

@@ -1,6 +1,8 @@
 // The lesson playground: pick an env, a preset and hyperparameters, press Treinar, watch PPO
 // learn. Mounted on `<div class="widget playground" data-env data-preset data-total-timesteps
-// data-controls>` placeholders (see src/course/widget.rs).
+// data-controls>` placeholders (see src/course/widget.rs); with `data-stop-at-reward
+// data-n-eval-episodes data-eval-freq data-stop-when-solved`, also "Parar quando resolver" (SB3's
+// EvalCallback with StopTrainingOnRewardThreshold).
 
 import { api, ApiError, envCatalog, myJobs, widgetId } from './api.js';
 import { connectionNote, el, errorContent, fmt, isActive, perFrame, statusSentence, PRESET_LABELS } from './ui.js';
@@ -10,6 +12,20 @@ import { ALL_CONTROLS, TrainingView } from './training.js';
 const SCHEDULES = new Set(['learning_rate', 'clip_range']);
 
 const asSchedule = (v) => (v && typeof v === 'object' && 'linear' in v ? { mode: 'linear', value: v.linear } : { mode: 'constant', value: v });
+
+/** The jobs API's fields of "Parar quando resolver"; the server's errors about them go to its checkbox. */
+const STOP_FIELDS = ['stop_at_reward', 'n_eval_episodes', 'eval_freq'];
+
+/** The block's "Parar quando resolver" (the API's values and whether it starts ticked), or null. */
+function stopOffer(data) {
+  if (data.stopAtReward === undefined) return null;
+  return {
+    stop_at_reward: Number(data.stopAtReward),
+    n_eval_episodes: Number(data.nEvalEpisodes),
+    eval_freq: Number(data.evalFreq),
+    checked: data.stopWhenSolved === 'true',
+  };
+}
 
 let mounted = 0;
 
@@ -26,6 +42,7 @@ class Playground {
     this.widget = widgetId(root);
     this.uid = uid;
     this.job = null;
+    this.stopOffer = stopOffer(root.dataset);
     this.controls = new Set((root.dataset.controls || ALL_CONTROLS.join(' ')).split(/\s+/).filter(Boolean));
     this.fields = new Map();
     this.errors = new Map();
@@ -65,6 +82,16 @@ class Playground {
       value: this.root.dataset.totalTimesteps,
       'aria-describedby': `${id('total_timesteps')}-help ${id('total_timesteps')}-error`,
     });
+    if (this.stopOffer) {
+      this.stopCheck = el('input', {
+        id: id('stop_when_solved'),
+        name: 'stop_when_solved',
+        type: 'checkbox',
+        checked: this.stopOffer.checked,
+        'aria-describedby': `${id('stop_when_solved')}-help ${id('stop_when_solved')}-error`,
+      });
+      this.stopHint = el('p', { class: 'field-help', id: `${id('stop_when_solved')}-help` });
+    }
     this.envSelect.addEventListener('change', () => this.setEnv(this.envSelect.value, this.presetSelect.value));
     this.presetSelect.addEventListener('change', () => this.fillFromPreset());
 
@@ -83,6 +110,7 @@ class Playground {
     this.status = el('p', { class: 'pg-status status-line', role: 'status', 'aria-live': 'polite', text: 'Pronto para treinar.' });
     this.link = el('a', { class: 'pg-job-link', hidden: true });
     this.progress = el('progress', { class: 'pg-progress', max: 1, value: 0, 'aria-label': 'Progresso do treino', hidden: true });
+    this.evalStatus = el('p', { class: 'pg-eval-status', hidden: true });
     this.evaluation = el('p', { class: 'pg-evaluation', hidden: true });
     this.formError = el('p', { class: 'form-error pg-error', role: 'alert', hidden: true });
     this.checkpoints = this.controls.has('checkpoints') ? new CheckpointList((job) => this.resumed(job), (e) => this.showError(e)) : null;
@@ -96,6 +124,7 @@ class Playground {
         this.field('env', 'Ambiente', this.envSelect),
         this.field('preset', 'Preset', this.presetSelect),
         this.field('total_timesteps', 'Passos de treino (total_timesteps)', this.timesteps, 'Quantos passos de ambiente treinar, somando todas as cópias.'),
+        this.stopOffer ? this.stopField() : null,
       ),
       this.description,
       this.controls.has('hyperparameters')
@@ -113,6 +142,7 @@ class Playground {
         : null,
       el('div', { class: 'pg-actions' }, this.trainButton, this.stopButton, this.status, this.link),
       this.progress,
+      this.evalStatus,
       this.evaluation,
       this.formError,
       this.checkpoints?.node,
@@ -145,7 +175,55 @@ class Playground {
     );
   }
 
+  /**
+   * "Parar quando resolver": the checkbox and what it does; the server's errors about the
+   * evaluation fields show under it.
+   */
+  stopField() {
+    const id = this.stopCheck.id;
+    const error = el('p', { class: 'field-error', id: `${id}-error`, hidden: true });
+    for (const name of STOP_FIELDS) this.errors.set(name, { error, control: this.stopCheck });
+    this.stopNode = el(
+      'div',
+      { class: 'field pg-stop-field', dataset: { field: 'stop_when_solved' } },
+      el('label', { class: 'check', for: id }, this.stopCheck, 'Parar quando resolver'),
+      this.stopHint,
+      error,
+    );
+    return this.stopNode;
+  }
+
+  /** Whether the next job evaluates during training and stops once solved. */
+  get stopWanted() {
+    return Boolean(this.stopOffer && !this.stopNode.hidden && this.stopCheck.checked);
+  }
+
+  /** A hyperparameter as the form has it (the preset's without the form, or while it is not a number). */
+  hyperparameter(name) {
+    const text = this.fields.get(name)?.input.value.trim();
+    const value = text ? Number(text) : NaN;
+    return Number.isFinite(value) ? value : Number(this.preset[name]);
+  }
+
+  /**
+   * What the checkbox does, with the block's numbers: evaluations are eval_freq × n_envs steps
+   * apart, at the end of a rollout (n_steps × n_envs steps), so never closer than one rollout.
+   */
+  updateStopHint() {
+    if (!this.stopOffer) return;
+    const { stop_at_reward: goal, n_eval_episodes: episodes, eval_freq: freq } = this.stopOffer;
+    const nEnvs = this.hyperparameter('n_envs');
+    const every = freq * nEnvs;
+    const rollout = this.hyperparameter('n_steps') * nEnvs;
+    let when = `a cada eval_freq × n_envs = ${fmt.int(freq)} × n_envs passos`;
+    if (Number.isFinite(rollout) && every <= rollout) when = `depois de cada atualização (a cada ${fmt.int(rollout)} passos)`;
+    else if (Number.isFinite(every)) when = `a cada ${fmt.int(every)} passos`;
+    this.stopHint.textContent = `Avalia o agente ${when} em ${fmt.int(episodes)} episódios sem exploração e para o treino quando a média deles chega a ${fmt.num(goal)}.`;
+  }
+
   setEnv(envId, presetName) {
+    // The block's threshold is its env's: another env's returns are on another scale.
+    if (this.stopNode) this.stopNode.hidden = envId !== this.root.dataset.env;
     this.envSelect.value = envId;
     this.presetSelect.value = presetName;
     this.description.textContent = this.env.description;
@@ -222,6 +300,7 @@ class Playground {
     for (const [name, f] of this.fields) f.node.classList.toggle('changed', name in changed);
     const n = Object.keys(changed).length;
     this.changedCount.textContent = n ? `(${n} alterado${n > 1 ? 's' : ''})` : '(valores do preset)';
+    this.updateStopHint();
   }
 
   clearErrors() {
@@ -269,6 +348,10 @@ class Playground {
       total_timesteps: Number(this.timesteps.value),
       widget: this.widget ?? undefined,
     };
+    if (this.stopWanted) {
+      const { stop_at_reward, n_eval_episodes, eval_freq } = this.stopOffer;
+      Object.assign(body, { eval_freq, n_eval_episodes, stop_at_reward });
+    }
     this.trainButton.disabled = true;
     this.status.textContent = 'Enviando…';
     try {
@@ -304,6 +387,7 @@ class Playground {
       this.setEnv(job.env_id, job.preset in PRESET_LABELS ? job.preset : 'course');
       this.fillFromPreset(job.hyperparameters);
       this.timesteps.value = job.total_timesteps;
+      if (this.stopCheck) this.stopCheck.checked = Number.isFinite(job.evaluation?.stop_at_reward);
       this.attach(job);
       if (job.final_evaluation_id) this.showFinalEvaluation(job);
     } catch (error) {
@@ -334,6 +418,9 @@ class Playground {
     this.link.textContent = `ver treino #${job.id}`;
     this.link.hidden = false;
     this.evaluation.hidden = true;
+    this.lastEval = null;
+    this.bestEval = null;
+    this.solved = null;
     this.connection = '';
     this.render();
     this.view.watch(job, {
@@ -362,11 +449,20 @@ class Playground {
       job.error = event.error ?? null;
       this.checkpoints?.refresh(job);
       if (event.status === 'finished' || event.status === 'stopped') window.dispatchEvent(new CustomEvent('reforco:job-ended'));
+      if (event.status === 'finished' && !this.solved && Number.isFinite(job.evaluation?.stop_at_reward)) this.readStopReason(job);
       this.render();
     } else if (event.type === 'progress') {
       // Live progress; a stored run's count is the row's (its saved model's, after a stop).
       if (isActive(job.status)) job.num_timesteps = event.record['time/total_timesteps'];
+      const mean = event.record['eval/mean_reward'];
+      if (mean !== undefined) {
+        this.lastEval = { num_timesteps: event.record['time/total_timesteps'], mean_reward: mean };
+        if (!this.bestEval || mean > this.bestEval.mean_reward) this.bestEval = this.lastEval;
+      }
       this.renderSoon();
+    } else if (event.type === 'solved') {
+      this.solved = event;
+      this.render();
     } else if (event.type === 'model') {
       // One count of steps: what the saved model trained (a stop counts the rollout under way).
       job.num_timesteps = event.num_timesteps;
@@ -376,14 +472,68 @@ class Playground {
     }
   }
 
+  /** Why a finished job ended, where no `solved` message told it (the polling fallback). */
+  async readStopReason(job) {
+    try {
+      const row = await api(`/api/jobs/${job.id}`);
+      if (this.job?.id !== job.id) return;
+      job.stop_reason = row.stop_reason;
+      this.render();
+    } catch {
+      // The status line keeps saying "Concluído"; nothing else depends on it.
+    }
+  }
+
+  /** The evaluation that ended `job` early, if one did: the `solved` message, or the stored row. */
+  solvedBy(job) {
+    if (job.status !== 'finished') return null;
+    if (this.solved) return this.solved;
+    if (job.stop_reason !== 'reward_threshold') return null;
+    return { num_timesteps: job.num_timesteps, mean_reward: this.lastEval?.mean_reward, stop_at_reward: job.evaluation?.stop_at_reward };
+  }
+
+  /** Episodes per evaluation of `job`'s evaluations during training. */
+  evalEpisodes(job) {
+    return job.evaluation?.n_eval_episodes ?? this.stopOffer?.n_eval_episodes;
+  }
+
+  /** "Resolvido em 24.064 passos: a média dos 20 episódios de avaliação chegou a 500; …". */
+  solvedSentence(job, s) {
+    const goal = s.stop_at_reward;
+    const episodes = this.evalEpisodes(job);
+    const of = Number.isFinite(episodes) ? `dos ${fmt.int(episodes)} episódios de avaliação` : 'da avaliação';
+    let reached = `chegou à meta de ${fmt.num(goal)}`;
+    if (Number.isFinite(s.mean_reward)) {
+      reached = `chegou a ${fmt.num(s.mean_reward)}${s.mean_reward > goal ? `, acima da meta de ${fmt.num(goal)}` : ''}`;
+    }
+    const early = s.num_timesteps < job.total_timesteps ? `; o treino parou antes dos ${fmt.int(job.total_timesteps)}` : '';
+    return `Resolvido em ${fmt.int(s.num_timesteps)} passos: a média ${of} (sem exploração) ${reached}${early}.`;
+  }
+
+  /** The latest evaluation during training, while there is no verdict yet. */
+  evalSentence(job) {
+    const e = this.lastEval;
+    const episodes = this.evalEpisodes(job);
+    const how = Number.isFinite(episodes) ? `${fmt.int(episodes)} episódios sem exploração` : 'sem exploração';
+    const goal = job.evaluation?.stop_at_reward;
+    const target = Number.isFinite(goal) ? ` O treino para quando ela chegar a ${fmt.num(goal)}.` : '';
+    const best = this.bestEval.mean_reward > e.mean_reward ? ` A melhor até aqui: ${fmt.num(this.bestEval.mean_reward)}, em ${fmt.int(this.bestEval.num_timesteps)} passos.` : '';
+    return `Última avaliação, em ${fmt.int(e.num_timesteps)} passos (${how}): média ${fmt.num(e.mean_reward)}.${target}${best}`;
+  }
+
   render() {
     const job = this.job;
     if (!job) return;
     const active = isActive(job.status);
     this.trainButton.disabled = active;
     this.stopButton.disabled = !active;
-    this.status.textContent = statusSentence(job) + (active ? this.connection : '');
+    const solved = this.solvedBy(job);
+    this.status.textContent = solved ? this.solvedSentence(job, solved) : statusSentence(job) + (active ? this.connection : '');
     this.status.dataset.status = job.status;
+    if (solved) this.status.dataset.stopReason = 'reward_threshold';
+    else delete this.status.dataset.stopReason;
+    this.evalStatus.hidden = Boolean(solved) || !this.lastEval;
+    if (!this.evalStatus.hidden) this.evalStatus.textContent = this.evalSentence(job);
     this.progress.hidden = false;
     this.progress.max = job.total_timesteps;
     this.progress.value = Math.min(job.num_timesteps || 0, job.total_timesteps);

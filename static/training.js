@@ -27,6 +27,9 @@ export const ALL_CONTROLS = ['hyperparameters', 'reward', 'losses', 'robot'];
 const EMPTY_REWARD = 'Aperte Treinar: cada episódio terminado vira um ponto.';
 const EMPTY_METRIC = 'Chega a cada atualização.';
 
+/** The reward chart's series of the evaluations during training (SB3's EvalCallback, `eval/mean_reward`). */
+const EVAL_SERIES = 'eval';
+
 /** Statuses after which a job has a policy to watch. */
 const WATCHABLE = ['finished', 'stopped', 'interrupted'];
 
@@ -43,7 +46,7 @@ export class TrainingView {
     if (show.has('reward')) {
       this.reward = new LineChart(main, {
         title: 'Retorno por episódio',
-        help: 'Cada episódio de treino (claro), suavizado (forte) e a média dos últimos 100 (tracejada, o rollout/ep_rew_mean do SB3).',
+        help: 'Cada episódio de treino (claro), suavizado (forte) e a média dos últimos 100 (tracejada, o rollout/ep_rew_mean do SB3); com avaliações durante o treino, a média de cada uma, sem exploração (eval/mean_reward).',
         yLabel: 'retorno',
         xName: 'passo',
         smoothing: 0.6,
@@ -92,6 +95,8 @@ export class TrainingView {
   }
 
   reset() {
+    // Only a job that evaluates during training has the evaluations' series (and its legend entry).
+    this.reward?.removeSeries(EVAL_SERIES);
     if (this.reward) this.reward.emptyText = EMPTY_REWARD;
     for (const m of this.metrics) m.chart.emptyText = EMPTY_METRIC;
     this.reward?.clear();
@@ -134,6 +139,11 @@ export class TrainingView {
         for (const m of this.metrics) {
           const y = event.record[m.key];
           if (y !== undefined) m.chart.push('value', x, y);
+        }
+        const evaluated = event.record['eval/mean_reward'];
+        if (evaluated !== undefined && this.reward) {
+          this.reward.addSeries(EVAL_SERIES, { label: 'Avaliação (média, sem exploração)', color: PALETTE[2] });
+          this.reward.push(EVAL_SERIES, x, evaluated);
         }
         break;
       }

@@ -194,3 +194,57 @@ fn check_env_passes_cartpole_and_fails_the_course_original() {
         "{report}"
     );
 }
+
+/// `--eval-freq`/`--stop-at-reward`, SB3's `EvalCallback` and `StopTrainingOnRewardThreshold`: the run
+/// stops once its evaluations reach the threshold, says so, logs `eval/mean_reward`, and leaves the best
+/// model beside the model; a bad value is refused by name.
+#[test]
+fn train_stops_when_its_evaluations_reach_the_threshold() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("m.safetensors");
+    let log = dir.path().join("log.jsonl");
+    let (ok, _, err) = reforco(&[
+        "train",
+        "--env",
+        "CartPole-v1",
+        "--preset",
+        "tuned",
+        "--timesteps",
+        "100000",
+        "--eval-freq",
+        "500",
+        "--n-eval-episodes",
+        "5",
+        "--stop-at-reward",
+        "500",
+        "--log-interval",
+        "0",
+        "--out",
+        p(&model),
+        "--log-json",
+        p(&log),
+    ]);
+    assert!(ok, "{err}");
+    assert!(err.contains("resolvido: eval/mean_reward 500.0"), "{err}");
+    assert!(dir.path().join("best_model.safetensors").exists());
+    let records: Vec<Value> = std::fs::read_to_string(&log)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let last = records.last().unwrap();
+    assert_eq!(last["eval/mean_reward"], 500.0);
+    assert!(last["time/total_timesteps"].as_f64().unwrap() < 100_000.0);
+    assert!(records.iter().filter(|r| r.get("eval/mean_reward").is_some()).count() >= 1);
+
+    let (ok, _, err) = reforco(&[
+        "train",
+        "--env",
+        "CartPole-v1",
+        "--n-eval-episodes",
+        "0",
+        "--out",
+        p(&model),
+    ]);
+    assert!(!ok && err.contains("n_eval_episodes"), "{err}");
+}

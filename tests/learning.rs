@@ -14,7 +14,8 @@ fn train(env: &str, options: MakeOptions, p: Preset, steps: u64, seed: u64) -> P
     let mut config = preset(p, env);
     config.seed = seed;
     let mut ppo = Ppo::new(env, options, config).unwrap();
-    ppo.learn(steps, &mut NoObserver, &CancelToken::new(), None, None).unwrap();
+    ppo.learn(steps, &mut NoObserver, &CancelToken::new(), None, None)
+        .unwrap();
     ppo
 }
 

@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::Value;
 
 use super::CliResult;
-use crate::rl::callbacks::{EvalCallback, EvalPoint, EvalCallbackRequest};
+use crate::rl::callbacks::{EvalCallback, EvalCallbackRequest, EvalPoint};
 use crate::rl::checkpoint::{save_model, ModelMeta};
 use crate::rl::logger::{CancelToken, Fanout, Observer, ProgressRecord};
 use crate::rl::ppo::policy::ActorCritic;

@@ -342,6 +342,7 @@ mod tests {
                     preset: Preset::Tuned,
                     total_timesteps: std::num::NonZeroU64::new(50_000),
                     controls: vec![Control::Reward, Control::Robot],
+                    stop: None,
                 })
             }]
         );
@@ -381,6 +382,118 @@ mod tests {
             "the server's default: {}",
             l.html
         );
+    }
+
+    #[test]
+    fn a_playground_can_offer_to_stop_when_solved() {
+        let l = lesson(&format!(
+            "{FRONT}```playground\nkey = \"p\"\nenv = \"CartPole-v1\"\npreset = \"tuned\"\nstop_at_reward = 500\n\
+             n_eval_episodes = 20\neval_freq = 500\nstop_when_solved = true\n```\n"
+        ));
+        let Widget::Playground(p) = &l.widgets[0].widget else {
+            panic!("{:?}", l.widgets)
+        };
+        assert_eq!(
+            p.stop,
+            Some(widget::StopWhenSolved {
+                stop_at_reward: 500.0,
+                n_eval_episodes: 20,
+                eval_freq: 500,
+                checked: true,
+            })
+        );
+        assert!(
+            l.html.contains(
+                r#"data-controls="hyperparameters reward losses robot" data-stop-at-reward="500" data-n-eval-episodes="20" data-eval-freq="500" data-stop-when-solved="true">"#
+            ),
+            "{}",
+            l.html
+        );
+
+        // Only stop_at_reward: SB3's EvalCallback defaults, and the checkbox starts unticked.
+        let l = lesson(&format!(
+            "{FRONT}```playground\nkey = \"p\"\nenv = \"CartPole-v1\"\nstop_at_reward = 475.5\n```\n"
+        ));
+        let Widget::Playground(p) = &l.widgets[0].widget else {
+            panic!("{:?}", l.widgets)
+        };
+        assert_eq!(
+            p.stop,
+            Some(widget::StopWhenSolved {
+                stop_at_reward: 475.5,
+                n_eval_episodes: crate::rl::callbacks::DEFAULT_N_EVAL_EPISODES,
+                eval_freq: crate::rl::callbacks::DEFAULT_EVAL_FREQ,
+                checked: false,
+            })
+        );
+        for attr in [
+            r#"data-stop-at-reward="475.5""#,
+            r#"data-n-eval-episodes="5""#,
+            r#"data-eval-freq="10000""#,
+            r#"data-stop-when-solved="false""#,
+        ] {
+            assert!(l.html.contains(attr), "{attr} in {}", l.html);
+        }
+
+        // Without stop_at_reward there is no checkbox to offer, nor any of its attributes.
+        let l = lesson(&format!(
+            "{FRONT}```playground\nkey = \"p\"\nenv = \"CartPole-v1\"\n```\n"
+        ));
+        let Widget::Playground(p) = &l.widgets[0].widget else {
+            panic!("{:?}", l.widgets)
+        };
+        assert_eq!(p.stop, None);
+        assert!(
+            l.html
+                .contains(r#"data-controls="hyperparameters reward losses robot">"#),
+            "{}",
+            l.html
+        );
+        assert!(
+            !l.html.contains("data-stop") && !l.html.contains("data-eval"),
+            "{}",
+            l.html
+        );
+    }
+
+    #[test]
+    fn stop_when_solved_errors_name_the_line_and_what_is_allowed() {
+        // FRONT is 5 lines, the fence is line 7, env is line 8, the key under test line 9.
+        let block = |body: &str| {
+            err(&format!(
+                "{FRONT}\n```playground\nenv = \"CartPole-v1\"\n{body}key = \"p\"\n```\n"
+            ))
+        };
+        // A value of the wrong type is pointed at on its own line.
+        for (body, says) in [
+            ("stop_at_reward = 500\neval_freq = -3\n", "-3"),
+            ("stop_at_reward = 500\nstop_when_solved = \"sim\"\n", "bool"),
+            ("stop_at_reward = 500\nparar = true\n", "parar"),
+        ] {
+            let e = block(body);
+            assert_eq!(e.line, 10, "{body}: {e}");
+            assert!(e.message.contains(says), "{body}: {e}");
+        }
+        // A value out of the jobs API's range is refused with the API's own message, at the block.
+        for (body, says) in [
+            ("stop_at_reward = 500\nn_eval_episodes = 0\n", "100"),
+            ("stop_at_reward = 500\nn_eval_episodes = 101\n", "100"),
+            ("stop_at_reward = 500\neval_freq = 0\n", "eval_freq"),
+            ("stop_at_reward = nan\n", "stop_at_reward"),
+            ("stop_at_reward = -inf\n", "stop_at_reward"),
+        ] {
+            let e = block(body);
+            assert!((7..=8).contains(&e.line), "{body}: {e}");
+            assert!(e.message.contains(says), "{body}: {e}");
+        }
+        assert_eq!(block("stop_at_reward = \"500\"\n").line, 9, "a string");
+        // The evaluation settings alone: there is no threshold to stop at.
+        let e = block("n_eval_episodes = 20\nstop_when_solved = true\n");
+        assert!(
+            e.message.contains("n_eval_episodes, stop_when_solved") && e.message.contains("stop_at_reward"),
+            "{e}"
+        );
+        assert!((7..=8).contains(&e.line), "{e}");
     }
 
     #[test]
@@ -463,6 +576,7 @@ mod tests {
                 preset,
                 total_timesteps: None,
                 controls: vec![],
+                stop: None,
             };
             assert_eq!(p.preset_name().parse::<Preset>().unwrap(), preset);
         }

@@ -25,8 +25,8 @@ use std::str::FromStr;
 use askama::Template;
 use serde::{Deserialize, Deserializer};
 
-use crate::rl::env;
 use crate::rl::ppo::Preset;
+use crate::rl::{callbacks, env};
 
 /// A widget, tagged by its kind: the block `{kind}` with body `{…}` is deserialized as the TOML
 /// table `{kind = {…}}`, serde's external tag, so the body keeps its spans for error lines.
@@ -242,20 +242,107 @@ impl Control {
     }
 }
 
-/// `playground`: an env, a starting preset and a training length, with the controls to show.
+/// `playground`: an env, a starting preset and a training length, with the controls to show and,
+/// when the block sets `stop_at_reward`, the "Parar quando resolver" checkbox.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "PlaygroundToml")]
 pub struct Playground {
     /// A registered env id.
-    #[serde(deserialize_with = "parse")]
     pub env: EnvId,
     /// `course` (the default) or `tuned`.
-    #[serde(default = "course_preset", deserialize_with = "parse")]
     pub preset: Preset,
     /// The form's initial total; the server's default when absent.
     pub total_timesteps: Option<std::num::NonZeroU64>,
-    #[serde(default = "all_controls")]
     pub controls: Vec<Control>,
+    /// The evaluations during training that end the job once it is solved, if the block offers them.
+    pub stop: Option<StopWhenSolved>,
+}
+
+/// "Parar quando resolver": SB3's `EvalCallback` with `StopTrainingOnRewardThreshold`, as the jobs API
+/// takes them (`eval_freq`, `n_eval_episodes`, `stop_at_reward`). The block writes them with the API's
+/// names:
+///
+/// ```toml
+/// stop_at_reward = 500      # the mean evaluation return that ends training
+/// n_eval_episodes = 20      # episodes per evaluation (default 5, as SB3)
+/// eval_freq = 500           # steps of the vectorised env between evaluations (default 10000, as SB3)
+/// stop_when_solved = true   # whether the checkbox starts ticked (default false)
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct StopWhenSolved {
+    pub stop_at_reward: f64,
+    pub n_eval_episodes: usize,
+    /// Evaluations are `eval_freq × n_envs` timesteps apart.
+    pub eval_freq: u64,
+    /// Whether the checkbox starts ticked.
+    pub checked: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlaygroundToml {
+    #[serde(deserialize_with = "parse")]
+    env: EnvId,
+    #[serde(default = "course_preset", deserialize_with = "parse")]
+    preset: Preset,
+    total_timesteps: Option<std::num::NonZeroU64>,
+    #[serde(default = "all_controls")]
+    controls: Vec<Control>,
+    stop_at_reward: Option<f64>,
+    n_eval_episodes: Option<usize>,
+    eval_freq: Option<u64>,
+    stop_when_solved: Option<bool>,
+}
+
+impl TryFrom<PlaygroundToml> for Playground {
+    type Error = String;
+    fn try_from(t: PlaygroundToml) -> Result<Self, String> {
+        let stop = match t.stop_at_reward {
+            Some(stop_at_reward) => {
+                // The jobs API's checks, so that what the lesson offers is what a job accepts.
+                let asked = callbacks::EvalCallbackRequest {
+                    eval_freq: t.eval_freq,
+                    n_eval_episodes: t.n_eval_episodes,
+                    stop_at_reward: Some(stop_at_reward),
+                };
+                let settings = asked
+                    .settings(0)
+                    .map_err(|e| e.message)?
+                    .expect("stop_at_reward is set");
+                Some(StopWhenSolved {
+                    stop_at_reward,
+                    n_eval_episodes: settings.n_eval_episodes,
+                    eval_freq: settings.eval_freq,
+                    checked: t.stop_when_solved.unwrap_or(false),
+                })
+            }
+            None => {
+                let given: Vec<&str> = [
+                    ("n_eval_episodes", t.n_eval_episodes.is_some()),
+                    ("eval_freq", t.eval_freq.is_some()),
+                    ("stop_when_solved", t.stop_when_solved.is_some()),
+                ]
+                .into_iter()
+                .filter_map(|(name, set)| set.then_some(name))
+                .collect();
+                if !given.is_empty() {
+                    return Err(format!(
+                        "{} só vale com stop_at_reward: o retorno médio de avaliação em que o treino para \
+                         (\"Parar quando resolver\"), como stop_at_reward = 500 no CartPole-v1",
+                        given.join(", ")
+                    ));
+                }
+                None
+            }
+        };
+        Ok(Playground {
+            env: t.env,
+            preset: t.preset,
+            total_timesteps: t.total_timesteps,
+            controls: t.controls,
+            stop,
+        })
+    }
 }
 
 impl Playground {
@@ -271,6 +358,20 @@ impl Playground {
     /// `data-controls`: the names, space-separated.
     fn controls_attr(&self) -> String {
         self.controls.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(" ")
+    }
+
+    /// `data-stop-at-reward`, `data-n-eval-episodes`, `data-eval-freq` and `data-stop-when-solved`, when
+    /// the block offers "Parar quando resolver".
+    fn stop_attrs(&self) -> Vec<(&'static str, String)> {
+        let Some(s) = &self.stop else {
+            return Vec::new();
+        };
+        vec![
+            ("stop-at-reward", s.stop_at_reward.to_string()),
+            ("n-eval-episodes", s.n_eval_episodes.to_string()),
+            ("eval-freq", s.eval_freq.to_string()),
+            ("stop-when-solved", s.checked.to_string()),
+        ]
     }
 }
 

@@ -98,7 +98,9 @@ fn apply(store: &Store, disk: &Disk, retention: &Retention, pending: &mut Pendin
             .push(EpisodeRow::from_record(episode, *num_timesteps)),
         JobEvent::Checkpoint { path, num_timesteps }
         | JobEvent::Model { path, num_timesteps }
-        | JobEvent::BestModel { path, num_timesteps, .. } => {
+        | JobEvent::BestModel {
+            path, num_timesteps, ..
+        } => {
             let kind = match event {
                 JobEvent::Model { .. } => FileKind::Model,
                 JobEvent::BestModel { .. } => FileKind::BestModel,
@@ -154,7 +156,12 @@ fn apply(store: &Store, disk: &Disk, retention: &Retention, pending: &mut Pendin
         }
         JobEvent::Solved { .. } => {
             pending.flush_job(store, disk, id);
-            log_err(disk, store.set_stop_reason(id, STOP_REWARD_THRESHOLD), id, "o motivo da parada");
+            log_err(
+                disk,
+                store.set_stop_reason(id, STOP_REWARD_THRESHOLD),
+                id,
+                "o motivo da parada",
+            );
         }
         JobEvent::Frame { .. } => {}
     }

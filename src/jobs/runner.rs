@@ -81,14 +81,23 @@ impl LocalRunner {
             runner: self,
             frames: FrameStreamer::new(&spec.env_id, &spec.make_options, spec.config.seed)?,
             best: spec.eval.as_ref().map(|_| BestModel {
-                path: self.data_dir.join("models").join(format!("job-{}-best.safetensors", job.id)),
+                path: self
+                    .data_dir
+                    .join("models")
+                    .join(format!("job-{}-best.safetensors", job.id)),
                 meta: ppo.model_meta(),
                 error: None,
             }),
         };
         let mut eval = spec.eval.clone().map(EvalCallback::new);
         let outcome = ppo
-            .learn(spec.total_timesteps, &mut observer, &job.cancel, Some(&schedule), eval.as_mut())
+            .learn(
+                spec.total_timesteps,
+                &mut observer,
+                &job.cancel,
+                Some(&schedule),
+                eval.as_mut(),
+            )
             .map_err(|e| self.failed(job, e))?;
         if let Some(e) = observer.best.as_mut().and_then(|b| b.error.take()) {
             return Err(self.failed(job, e));
@@ -97,7 +106,11 @@ impl LocalRunner {
             job.emit(JobEvent::Solved {
                 num_timesteps: e.num_timesteps,
                 mean_reward: e.mean_reward,
-                stop_at_reward: spec.eval.as_ref().and_then(|s| s.stop_at_reward).unwrap_or(e.mean_reward),
+                stop_at_reward: spec
+                    .eval
+                    .as_ref()
+                    .and_then(|s| s.stop_at_reward)
+                    .unwrap_or(e.mean_reward),
             });
         }
         if outcome == LearnOutcome::Cancelled {

@@ -27,8 +27,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::env::{EnvError, MakeOptions};
-use super::eval::{evaluate_policy, PolicyAgent};
-use super::logger::ProgressRecord;
+use super::eval::{evaluate_policy_unless_cancelled, PolicyAgent};
+use super::logger::{CancelToken, ProgressRecord};
 use super::ppo::policy::ActorCritic;
 
 /// SB3's `EvalCallback(eval_freq=10000)`.
@@ -80,7 +80,10 @@ impl EvalCallbackRequest {
         }
         let refuse = |field, message: String| Err(EvalSettingsError { field, message });
         if self.eval_freq == Some(0) {
-            return refuse("eval_freq", "eval_freq conta passos do ambiente vetorizado entre avaliações: pelo menos 1".into());
+            return refuse(
+                "eval_freq",
+                "eval_freq conta passos do ambiente vetorizado entre avaliações: pelo menos 1".into(),
+            );
         }
         if let Some(n) = self.n_eval_episodes.filter(|n| !(1..=MAX_N_EVAL_EPISODES).contains(n)) {
             return refuse(
@@ -89,7 +92,10 @@ impl EvalCallbackRequest {
             );
         }
         if let Some(r) = self.stop_at_reward.filter(|r| !r.is_finite()) {
-            return refuse("stop_at_reward", format!("stop_at_reward = {r}: precisa ser um número (por exemplo 475 no CartPole-v1)"));
+            return refuse(
+                "stop_at_reward",
+                format!("stop_at_reward = {r}: precisa ser um número (por exemplo 475 no CartPole-v1)"),
+            );
         }
         let defaults = EvalSettings::for_run(run_seed);
         Ok(Some(EvalSettings {
@@ -172,7 +178,9 @@ impl EvalCallback {
         after / every > before / every
     }
 
-    /// Evaluates `policy` (at `num_timesteps`) if due, and keeps it if it is the best so far.
+    /// Evaluates `policy` (at `num_timesteps`) if due, and keeps it if it is the best so far;
+    /// `None` if not due, or if `cancel` was set during the evaluation (which then counts for
+    /// nothing).
     pub fn after_rollout(
         &mut self,
         policy: &ActorCritic,
@@ -180,13 +188,17 @@ impl EvalCallback {
         options: &MakeOptions,
         (before, after): (u64, u64),
         n_envs: usize,
+        cancel: &CancelToken,
     ) -> Result<Option<Evaluated>, EnvError> {
         if !self.due(before, after, n_envs) {
             return Ok(None);
         }
         let mut agent = PolicyAgent::new(policy, true, self.settings.seed);
         let s = &self.settings;
-        let result = evaluate_policy(&mut agent, env_id, options, s.n_eval_episodes, s.seed, 0)?;
+        let result = evaluate_policy_unless_cancelled(&mut agent, env_id, options, s.n_eval_episodes, s.seed, cancel)?;
+        let Some(result) = result else {
+            return Ok(None);
+        };
         let n = result.episode_lengths.len().max(1) as f64;
         let point = EvalPoint {
             num_timesteps: after,
@@ -201,7 +213,11 @@ impl EvalCallback {
         }
         let solved = s.stop_at_reward.is_some_and(|t| point.mean_reward >= t);
         self.evaluations.push(point.clone());
-        Ok(Some(Evaluated { point, new_best, solved }))
+        Ok(Some(Evaluated {
+            point,
+            new_best,
+            solved,
+        }))
     }
 }
 
@@ -238,14 +254,28 @@ mod tests {
             stop_at_reward: Some(1e9),
         });
         let e = cb
-            .after_rollout(&policy, "CartPole-v1", &MakeOptions::default(), (0, 4), 4)
+            .after_rollout(
+                &policy,
+                "CartPole-v1",
+                &MakeOptions::default(),
+                (0, 4),
+                4,
+                &CancelToken::new(),
+            )
             .unwrap()
             .expect("due");
         assert!(e.new_best && !e.solved, "{e:?}");
         assert!(e.point.mean_reward >= 8.0 && e.point.mean_ep_length == e.point.mean_reward);
         // The same policy on the same seeds scores the same: not a new best.
         let again = cb
-            .after_rollout(&policy, "CartPole-v1", &MakeOptions::default(), (4, 8), 4)
+            .after_rollout(
+                &policy,
+                "CartPole-v1",
+                &MakeOptions::default(),
+                (4, 8),
+                4,
+                &CancelToken::new(),
+            )
             .unwrap()
             .unwrap();
         assert_eq!(again.point.mean_reward, e.point.mean_reward);
@@ -253,9 +283,25 @@ mod tests {
         assert_eq!(cb.evaluations.len(), 2);
         cb.settings.stop_at_reward = Some(e.point.mean_reward);
         let solved = cb
-            .after_rollout(&policy, "CartPole-v1", &MakeOptions::default(), (8, 12), 4)
+            .after_rollout(
+                &policy,
+                "CartPole-v1",
+                &MakeOptions::default(),
+                (8, 12),
+                4,
+                &CancelToken::new(),
+            )
             .unwrap()
             .unwrap();
         assert!(solved.solved, "reaching the threshold is enough: {solved:?}");
+        let cancelled = CancelToken::new();
+        cancelled.cancel();
+        let none = cb
+            .after_rollout(&policy, "CartPole-v1", &MakeOptions::default(), (12, 16), 4, &cancelled)
+            .unwrap();
+        assert!(
+            none.is_none() && cb.evaluations.len() == 3,
+            "a stop cuts the evaluation short"
+        );
     }
 }

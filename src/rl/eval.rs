@@ -9,6 +9,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::env::{make, Env, EnvError, MakeOptions};
+use super::logger::CancelToken;
 use super::ppo::policy::{ActorCritic, Workspace};
 use super::rng::{seeded, EnvRng};
 use super::space::{Action, OwnedAction, Space};
@@ -157,6 +158,35 @@ pub fn evaluate_episodes(
     starts: &[EpisodeStart],
     record: usize,
 ) -> Result<EvalResult, EnvError> {
+    let never = CancelToken::new();
+    let done = run_episodes(agent, env_id, options, starts, record, &never)?;
+    Ok(done.expect("not cancelled"))
+}
+
+/// [`evaluate_policy`] that gives up between two episodes once `cancel` is set (`None`): an
+/// evaluation during training must not hold up a stop.
+pub fn evaluate_policy_unless_cancelled(
+    agent: &mut dyn Agent,
+    env_id: &str,
+    options: &MakeOptions,
+    n_eval_episodes: usize,
+    seed: u64,
+    cancel: &CancelToken,
+) -> Result<Option<EvalResult>, EnvError> {
+    let starts: Vec<EpisodeStart> = (0..n_eval_episodes as u64)
+        .map(|k| seed.wrapping_add(k).into())
+        .collect();
+    run_episodes(agent, env_id, options, &starts, 0, cancel)
+}
+
+fn run_episodes(
+    agent: &mut dyn Agent,
+    env_id: &str,
+    options: &MakeOptions,
+    starts: &[EpisodeStart],
+    record: usize,
+    cancel: &CancelToken,
+) -> Result<Option<EvalResult>, EnvError> {
     let mut env = make(env_id, options)?;
     let obs_dim = env.observation_space().flat_dim();
     let act_dim = env.action_space().flat_dim();
@@ -167,6 +197,9 @@ pub fn evaluate_episodes(
     let (mut successes, mut collisions, mut paths) = (Vec::new(), Vec::new(), Vec::new());
     let mut trajectories = Vec::new();
     for (k, start) in starts.iter().enumerate() {
+        if cancel.is_cancelled() {
+            return Ok(None);
+        }
         let ep_seed = start.seed;
         env.reset_into(Some(ep_seed), start.options.as_ref(), &mut obs)?;
         let recording = k < record;
@@ -231,7 +264,7 @@ pub fn evaluate_episodes(
     let mean = rewards.iter().sum::<f64>() / n;
     let std = (rewards.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt();
     let rate = |v: &[bool]| (!v.is_empty()).then(|| v.iter().filter(|s| **s).count() as f64 / v.len() as f64);
-    Ok(EvalResult {
+    Ok(Some(EvalResult {
         mean_reward: mean,
         std_reward: std,
         success_rate: rate(&successes),
@@ -241,7 +274,7 @@ pub fn evaluate_episodes(
         episode_path_lengths: paths,
         episode_successes: successes,
         trajectories,
-    })
+    }))
 }
 
 #[cfg(test)]

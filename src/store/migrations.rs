@@ -415,6 +415,41 @@ mod tests {
     }
 
     #[test]
+    fn v6_keeps_the_files_of_a_v5_database_and_admits_best_models() {
+        let conn = Connection::open_in_memory().unwrap();
+        for sql in &MIGRATIONS[..5] {
+            conn.execute_batch(sql).unwrap();
+        }
+        conn.pragma_update(None, "user_version", 5).unwrap();
+        conn.execute_batch(
+            "INSERT INTO jobs (owner, env_id, hyperparameters, total_timesteps, seed, n_envs, created_ms)
+                 VALUES ('1', 'CartPole-v1', '{}', 10, 0, 1, 0);
+             INSERT INTO files (job_id, kind, path, num_timesteps, size_bytes, created_ms)
+                 VALUES (1, 'model', 'models/job-1.safetensors', 10, 5, 0);",
+        )
+        .unwrap();
+        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), 6);
+        let kept: (i64, String) = conn
+            .query_row("SELECT id, path FROM files", [], |r| Ok((r.get(0)?, r.get(1)?)))
+            .unwrap();
+        assert_eq!(kept, (1, "models/job-1.safetensors".into()));
+        conn.execute(
+            "INSERT INTO files (job_id, kind, path, num_timesteps, size_bytes, created_ms)
+                 VALUES (1, 'best_model', 'models/job-1-best.safetensors', 8, 5, 0)",
+            [],
+        )
+        .unwrap();
+        assert!(conn
+            .execute("UPDATE jobs SET stop_reason = 'bored' WHERE id = 1", [])
+            .is_err());
+        // Deleting the job still takes its files with it.
+        conn.execute_batch("PRAGMA foreign_keys = ON; DELETE FROM jobs;")
+            .unwrap();
+        let left: i64 = conn.query_row("SELECT count(*) FROM files", [], |r| r.get(0)).unwrap();
+        assert_eq!(left, 0);
+    }
+
+    #[test]
     fn refuses_a_newer_database() {
         let conn = Connection::open_in_memory().unwrap();
         conn.pragma_update(None, "user_version", SCHEMA_VERSION + 1).unwrap();

@@ -589,7 +589,12 @@ impl Modify for Ranges {
         range("CreateJob", "n_envs", 1, crate::rl::ppo::config::MAX_N_ENVS as u64);
         // `EvalCallbackRequest::settings`.
         range("CreateJob", "eval_freq", 1, u64::MAX);
-        range("CreateJob", "n_eval_episodes", 1, crate::rl::callbacks::MAX_N_EVAL_EPISODES as u64);
+        range(
+            "CreateJob",
+            "n_eval_episodes",
+            1,
+            crate::rl::callbacks::MAX_N_EVAL_EPISODES as u64,
+        );
         // `EvalRequest::validate`, which evaluating and comparing call.
         for schema in ["EvalRequest", "EvaluateBody", "CompareRequest"] {
             range(schema, "n_eval_episodes", 1, MAX_EVAL_EPISODES.into());

@@ -411,3 +411,114 @@ async fn a_job_whose_rollout_would_not_fit_in_memory_is_refused_naming_the_produ
     assert_eq!(s, 201, "{e}");
     app.shutdown().await;
 }
+
+/// SB3's `EvalCallback` with `StopTrainingOnRewardThreshold`, through the API: a `tuned` CartPole job
+/// asked to stop once 20 evaluation episodes all reach 500 ends `finished` well before its 100,000 steps,
+/// with the reason, the evaluations in its progress records, a `solved` message on its stream, a final
+/// evaluation of a solved agent, and its best model to download. Bad evaluation fields are refused by
+/// name, and a job without evaluations has no best model.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_job_asked_to_stop_when_solved_stops_with_its_reason_and_best_model() {
+    let app = spawn(1, None).await;
+    let body = json!({"env": "CartPole-v1", "preset": "tuned", "total_timesteps": 100_000,
+        "eval_freq": 500, "n_eval_episodes": 20, "stop_at_reward": 500.0});
+    let (status, job) = app.post("/api/jobs", body, "ana").await;
+    assert_eq!(status, 201, "{job}");
+    assert_eq!(job["evaluation"]["eval_freq"], 500);
+    assert_eq!(job["evaluation"]["n_eval_episodes"], 20);
+    assert_eq!(job["evaluation"]["stop_at_reward"], 500.0);
+    let id = job["id"].as_i64().unwrap();
+    let mut ws = app.ws(id).await;
+    let messages = common::read_all(&mut ws).await;
+    let solved = messages
+        .iter()
+        .find(|m| m["type"] == "solved")
+        .unwrap_or_else(|| panic!("a solved message: {:?}", messages.last()));
+    assert!(solved["mean_reward"].as_f64().unwrap() >= 500.0, "{solved}");
+    let best: Vec<f64> = messages
+        .iter()
+        .filter(|m| m["type"] == "best_model")
+        .map(|m| m["mean_reward"].as_f64().unwrap())
+        .collect();
+    assert!(!best.is_empty() && best.windows(2).all(|w| w[0] < w[1]), "{best:?}");
+
+    // The final evaluation is written after the status: poll for it.
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let done = loop {
+        let (_, j) = app.get(&format!("/api/jobs/{id}")).await;
+        if j["status"] == "finished" && j["final_evaluation_id"].is_i64() {
+            break j;
+        }
+        assert!(Instant::now() < deadline, "{j}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    assert_eq!(done["stop_reason"], "reward_threshold");
+    let steps = done["num_timesteps"].as_u64().unwrap();
+    assert!(
+        steps < 100_000 && steps == solved["num_timesteps"].as_u64().unwrap(),
+        "{done}"
+    );
+    assert_eq!(
+        steps % 4_000 / 256,
+        0,
+        "evaluated at the first rollout past a multiple of 500 × 8 steps"
+    );
+    let (_, m) = app.get(&format!("/api/jobs/{id}/metrics")).await;
+    let evals: Vec<f64> = m["progress"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|p| p["record"]["eval/mean_reward"].as_f64())
+        .collect();
+    assert_eq!(
+        evals.len() as u64,
+        steps / 4_000,
+        "one evaluation per 4,000 steps: {evals:?}"
+    );
+    assert_eq!(evals.last(), Some(&500.0));
+    let (_, e) = app.get(&format!("/api/jobs/{id}/evaluations")).await;
+    let final_reward = e["evaluations"][0]["result"]["mean_reward"].as_f64().unwrap();
+    assert!(
+        final_reward >= 475.0,
+        "the agent it stopped with is solved: {final_reward}"
+    );
+
+    let client = app.client_as("ana").await;
+    let resp = client
+        .get(format!("{}/api/jobs/{id}/model?best=true", app.url))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 200);
+    assert!(resp.headers()["content-disposition"]
+        .to_str()
+        .unwrap()
+        .contains(&format!("job-{id}-best-")));
+
+    // Refused by name; nothing is created.
+    for (field, body) in [
+        ("n_eval_episodes", json!({"env": "CartPole-v1", "n_eval_episodes": 0})),
+        ("n_eval_episodes", json!({"env": "CartPole-v1", "n_eval_episodes": 101})),
+        ("eval_freq", json!({"env": "CartPole-v1", "eval_freq": 0})),
+    ] {
+        let (s, err) = app.post("/api/jobs", body, "ana").await;
+        assert_eq!(
+            (s, err["error"]["code"].as_str()),
+            (422, Some("invalid_evaluation")),
+            "{err}"
+        );
+        assert_eq!(err["error"]["field"], field, "{err}");
+    }
+    let plain = app.create(small(512), "ana").await;
+    app.wait_status(plain, &["finished"]).await;
+    let (_, j) = app.get(&format!("/api/jobs/{plain}")).await;
+    assert!(j["evaluation"].is_null() && j["stop_reason"].is_null(), "{j}");
+    let resp = client
+        .get(format!("{}/api/jobs/{plain}/model?best=true", app.url))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 404);
+    assert_eq!(app.jobs("").await.len(), 2);
+    app.shutdown().await;
+}

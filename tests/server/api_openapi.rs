@@ -212,6 +212,16 @@ fn every_websocket_message_kind_fits_the_schema() {
             num_timesteps: 4096,
         },
         JobEvent::Resumed { num_timesteps: 2048 },
+        JobEvent::BestModel {
+            path: "models/job-1-best.safetensors".into(),
+            num_timesteps: 4096,
+            mean_reward: 500.0,
+        },
+        JobEvent::Solved {
+            num_timesteps: 4096,
+            mean_reward: 500.0,
+            stop_at_reward: 500.0,
+        },
         JobEvent::Evaluation {
             num_timesteps: 4096,
             is_final: true,
@@ -237,8 +247,8 @@ fn every_websocket_message_kind_fits_the_schema() {
     assert_eq!(documented, kinds);
     assert_eq!(
         kinds.len(),
-        8,
-        "status, progress, episode, frame, checkpoint, model, resumed, evaluation"
+        10,
+        "status, progress, episode, frame, checkpoint, model, resumed, best_model, solved, evaluation"
     );
 }
 

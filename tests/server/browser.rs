@@ -28,6 +28,12 @@ async fn a_student_trains_cartpole_from_a_lesson_and_stops_it() {
     .await;
     b.screenshot("lesson-before-training").await;
 
+    // This lesson wants a solved agent: "Parar quando resolver" starts ticked. This test stops the job
+    // itself, so it trains to the end instead.
+    let stop_box = format!("document.querySelector(\"{widget} input[name='stop_when_solved']\")");
+    assert_eq!(b.eval(&format!("{stop_box}.checked")).await, true);
+    b.eval(&format!("(() => {{ const c = {stop_box}; c.checked = false; c.dispatchEvent(new Event('change', {{bubbles: true}})); return true; }})()"))
+        .await;
     // Short rollouts so that the chart has points within a second or two.
     b.eval(&format!(
         "(() => {{ const i = document.querySelector(\"{widget} input[name='total_timesteps']\"); if (i) {{ i.value = 200000; i.dispatchEvent(new Event('input', {{bubbles: true}})); }} return true; }})()"
@@ -111,6 +117,62 @@ async fn a_student_trains_cartpole_from_a_lesson_and_stops_it() {
     let errors = phone.script_errors().await;
     assert!(errors.is_empty(), "script errors: {errors:?}");
     phone.close().await;
+    app.shutdown().await;
+}
+
+/// "Parar quando resolver", ticked as lesson 00 has it: the job the playground starts evaluates on the
+/// way, stops as `finished` when solved, and the widget says so with the step count, also after a reload.
+#[tokio::test(flavor = "multi_thread")]
+async fn the_playground_stops_a_cartpole_job_when_it_is_solved() {
+    let Some(b) = Browser::start(1280, 900).await else {
+        return;
+    };
+    let app = common::spawn(1, None).await;
+    b.sign_in(&app.url, &app.student("ana").await).await;
+    b.client.goto(&format!("{}{LESSON}", app.url)).await.unwrap();
+    let widget = ".playground[data-env='CartPole-v1']";
+    b.wait_for(
+        &format!("!!document.querySelector(\"{widget} .pg-train\")"),
+        "the widget to mount",
+    )
+    .await;
+    b.eval(&format!(
+        "(() => {{ const s = document.querySelector(\"{widget} select[name='preset']\"); if (s) {{ s.value = 'tuned'; s.dispatchEvent(new Event('change', {{bubbles: true}})); }} return true; }})()"
+    ))
+    .await;
+    b.click(&format!("{widget} .pg-train")).await;
+    // `?.`: after the reload below, the widget may not be mounted yet.
+    let status = format!("document.querySelector(\"{widget} .pg-status\")?.textContent");
+    b.wait_within(
+        &format!("!!{status}?.includes('Resolvido em')"),
+        "the solved message",
+        60,
+    )
+    .await;
+    let jobs = app.jobs("").await;
+    let job = &jobs[0];
+    assert_eq!(
+        (job["status"].as_str(), job["stop_reason"].as_str()),
+        (Some("finished"), Some("reward_threshold")),
+        "{job}"
+    );
+    let steps = job["num_timesteps"].as_u64().unwrap();
+    assert!(steps < job["total_timesteps"].as_u64().unwrap(), "{job}");
+    let text = b.eval(&status).await;
+    let shown = steps.to_string();
+    let grouped = format!("{}.{}", &shown[..shown.len() - 3], &shown[shown.len() - 3..]);
+    assert!(text.as_str().unwrap().contains(&grouped), "{text} names {steps} steps");
+    b.screenshot("lesson-solved").await;
+    b.client.refresh().await.unwrap();
+    b.wait_within(
+        &format!("!!{status}?.includes('Resolvido em')"),
+        "the solved message after a reload",
+        20,
+    )
+    .await;
+    let errors = b.script_errors().await;
+    assert!(errors.is_empty(), "script errors: {errors:?}");
+    b.close().await;
     app.shutdown().await;
 }
 

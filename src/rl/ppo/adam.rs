@@ -2,6 +2,7 @@
 //! optimiser for PPO (β₁ = 0.9, β₂ = 0.999, no weight decay). Equal, up to rounding, to candle's
 //! `AdamW` with `weight_decay = 0` (checked in the tests).
 
+use multiversion::multiversion;
 use serde::{Deserialize, Serialize};
 
 /// Adam's state: first and second moments and the step count.
@@ -36,30 +37,47 @@ impl Adam {
         let bc1 = 1.0 - (self.beta1 as f64).powi(t);
         let bc2_sqrt = (1.0 - (self.beta2 as f64).powi(t)).sqrt() as f32;
         let step_size = (lr / bc1) as f32;
-        let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
-        for (((p, g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(&mut self.exp_avg)
-            .zip(&mut self.exp_avg_sq)
-        {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step_size * *m / (v.sqrt() / bc2_sqrt + eps);
-        }
+        let coefs = [self.beta1, self.beta2, self.eps, step_size, bc2_sqrt];
+        adam_update(params, grads, &mut self.exp_avg, &mut self.exp_avg_sq, coefs);
+    }
+}
+
+/// The element-wise update of [`Adam::step`], compiled for AVX2/AVX-512 too (each operation is the
+/// same IEEE operation at any width, so the result does not depend on which runs).
+#[multiversion(targets = "simd")]
+fn adam_update(params: &mut [f32], grads: &[f32], exp_avg: &mut [f32], exp_avg_sq: &mut [f32], coefs: [f32; 5]) {
+    let [b1, b2, eps, step_size, bc2_sqrt] = coefs;
+    for (((p, g), m), v) in params.iter_mut().zip(grads).zip(exp_avg).zip(exp_avg_sq) {
+        *m = b1 * *m + (1.0 - b1) * g;
+        *v = b2 * *v + (1.0 - b2) * g * g;
+        *p -= step_size * *m / (v.sqrt() / bc2_sqrt + eps);
     }
 }
 
 /// Scales `grads` so that their global L2 norm is at most `max_norm`, as
 /// `torch.nn.utils.clip_grad_norm_`; returns the norm before clipping.
 pub fn clip_grad_norm(grads: &mut [f32], max_norm: f64) -> f64 {
-    let norm = grads.iter().map(|g| (*g as f64) * (*g as f64)).sum::<f64>().sqrt();
+    let norm = sum_of_squares(grads).sqrt();
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
         let coef = coef as f32;
         grads.iter_mut().for_each(|g| *g *= coef);
     }
     norm
+}
+
+/// `Σ g²` in `f64`, over 8 independent lanes so that the additions vectorise.
+#[multiversion(targets = "simd")]
+fn sum_of_squares(grads: &[f32]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = grads.chunks_exact(8);
+    let tail: f64 = chunks.remainder().iter().map(|g| (*g as f64) * (*g as f64)).sum();
+    for c in chunks {
+        for j in 0..8 {
+            acc[j] += (c[j] as f64) * (c[j] as f64);
+        }
+    }
+    acc.iter().sum::<f64>() + tail
 }
 
 #[cfg(test)]

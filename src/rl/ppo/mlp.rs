@@ -23,6 +23,15 @@ pub struct Dense {
     pub n_out: usize,
 }
 
+impl Dense {
+    /// Whether `batch` rows go through the `gemm` crate: a minibatch through a layer wide on both
+    /// sides (the 64 × 64 hidden layer). The first layer (one input per observation number) and the
+    /// heads (1 or 2 outputs) are too thin for its packing to pay; the loops take them.
+    fn through_gemm(&self, batch: usize) -> bool {
+        batch >= GEMM_BATCH && self.n_in >= NARROW && self.n_out >= NARROW
+    }
+}
+
 /// `Linear → tanh → … → Linear`: tanh after every layer but the last.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Mlp {
@@ -39,6 +48,8 @@ pub struct Tape {
     delta: Vec<f32>,
     delta_in: Vec<f32>,
     scratch: Vec<f32>,
+    /// Wᵀ of a minibatch's first layer.
+    wt: Vec<f32>,
 }
 
 impl Tape {
@@ -128,8 +139,9 @@ fn tanh_in_place(xs: &mut [f32]) {
 }
 
 /// Batches at least this large (minibatches) go through the `gemm` crate's packed, register-blocked
-/// kernels; smaller ones (a rollout's one observation per env) through the loops above, where
-/// packing the operands would cost more than it saves.
+/// kernels where a layer is wide on both sides ([`Dense::through_gemm`]); smaller ones (a rollout's
+/// one observation per env) through the loops above, where packing the operands would cost more
+/// than it saves.
 pub const GEMM_BATCH: usize = 32;
 
 /// A matrix inside a slice: element `(i, j)` is `data[i·rs + j·cs]`.
@@ -185,8 +197,16 @@ fn dense_forward_batch(x: &[f32], w: &[f32], b: &[f32], n_in: usize, n_out: usiz
     for row in out.chunks_exact_mut(n_out) {
         row.copy_from_slice(b);
     }
-    let x = View { data: x, rs: n_in, cs: 1 };
-    let wt = View { data: w, rs: 1, cs: n_in };
+    let x = View {
+        data: x,
+        rs: n_in,
+        cs: 1,
+    };
+    let wt = View {
+        data: w,
+        rs: 1,
+        cs: n_in,
+    };
     matmul(batch, n_out, n_in, out, true, x, wt);
     if tanh {
         tanh_in_place(out);
@@ -197,8 +217,24 @@ fn dense_forward_batch(x: &[f32], w: &[f32], b: &[f32], n_in: usize, n_out: usiz
 #[multiversion(targets = "simd")]
 fn dense_grad_params_batch(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, dw: &mut [f32], db: &mut [f32]) {
     let batch = x.len() / n_in;
-    let delta_t = View { data: delta, rs: 1, cs: n_out };
-    matmul(n_out, n_in, batch, dw, false, delta_t, View { data: x, rs: n_in, cs: 1 });
+    let delta_t = View {
+        data: delta,
+        rs: 1,
+        cs: n_out,
+    };
+    matmul(
+        n_out,
+        n_in,
+        batch,
+        dw,
+        false,
+        delta_t,
+        View {
+            data: x,
+            rs: n_in,
+            cs: 1,
+        },
+    );
     bias_grad(delta, db);
 }
 
@@ -206,8 +242,24 @@ fn dense_grad_params_batch(x: &[f32], delta: &[f32], n_in: usize, n_out: usize, 
 #[multiversion(targets = "simd")]
 fn dense_grad_input_batch(delta: &[f32], w: &[f32], h: &[f32], n_in: usize, n_out: usize, dx: &mut [f32]) {
     let batch = delta.len() / n_out;
-    let delta = View { data: delta, rs: n_out, cs: 1 };
-    matmul(batch, n_in, n_out, dx, false, delta, View { data: w, rs: n_in, cs: 1 });
+    let delta = View {
+        data: delta,
+        rs: n_out,
+        cs: 1,
+    };
+    matmul(
+        batch,
+        n_in,
+        n_out,
+        dx,
+        false,
+        delta,
+        View {
+            data: w,
+            rs: n_in,
+            cs: 1,
+        },
+    );
     times_tanh_derivative(dx, h);
 }
 
@@ -372,9 +424,9 @@ impl Mlp {
     }
 
     /// Writes Wᵀ of every layer [`dense_forward`] multiplies through it (those at least
-    /// [`NARROW`] wide) into `packed`, one after the other: what [`Mlp::forward`] reads. Done once
-    /// per parameter update, not per forward: a rollout's forward is of one observation per env,
-    /// where transposing the weights would cost as much as multiplying by them.
+    /// [`NARROW`] wide) into `packed`, one after the other: what [`Mlp::forward`] reads for a small
+    /// batch. Done once per parameter change, not per forward: a rollout's forward is of one
+    /// observation per env, where transposing the weights would cost as much as multiplying by them.
     pub fn pack(&self, params: &[f32], packed: &mut Vec<f32>) {
         packed.clear();
         for layer in self.layers.iter().filter(|l| l.n_out >= NARROW) {
@@ -386,8 +438,15 @@ impl Mlp {
     }
 
     /// Runs `x` (`[batch, n_in]`) through the network, keeping activations in `tape`. `packed` is
-    /// what [`Mlp::pack`] wrote for these `params`.
-    pub fn forward<'t>(&self, params: &[f32], packed: &[f32], x: &[f32], batch: usize, tape: &'t mut Tape) -> &'t [f32] {
+    /// what [`Mlp::pack`] wrote for these `params` (read only below [`GEMM_BATCH`] rows).
+    pub fn forward<'t>(
+        &self,
+        params: &[f32],
+        packed: &[f32],
+        x: &[f32],
+        batch: usize,
+        tape: &'t mut Tape,
+    ) -> &'t [f32] {
         debug_assert_eq!(x.len(), batch * self.n_in());
         tape.batch = batch;
         tape.outs.resize_with(self.layers.len(), Vec::new);
@@ -400,18 +459,23 @@ impl Mlp {
             out.resize(batch * layer.n_out, 0.0);
             let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
             let b = &params[layer.b..layer.b + layer.n_out];
-            let wt = if layer.n_out >= NARROW {
+            if layer.through_gemm(batch) {
+                dense_forward_batch(input, w, b, layer.n_in, layer.n_out, out, l != last);
+                continue;
+            }
+            let wt: &[f32] = if layer.n_out < NARROW {
+                &[]
+            } else if batch < GEMM_BATCH {
                 let (wt, others) = packed.split_at(layer.n_in * layer.n_out);
                 packed = others;
                 wt
             } else {
-                &[]
+                // A minibatch through a layer with few inputs (the first): Wᵀ is small, and made here.
+                tape.wt.resize(layer.n_in * layer.n_out, 0.0);
+                transpose(w, layer.n_out, layer.n_in, &mut tape.wt);
+                &tape.wt
             };
-            if batch >= GEMM_BATCH {
-                dense_forward_batch(input, w, b, layer.n_in, layer.n_out, out, l != last);
-            } else {
-                dense_forward(input, w, wt, b, layer.n_in, layer.n_out, out, l != last);
-            }
+            dense_forward(input, w, wt, b, layer.n_in, layer.n_out, out, l != last);
         }
         tape.output()
     }
@@ -429,7 +493,7 @@ impl Mlp {
             let (dw, rest) = grads[layer.w..].split_at_mut(layer.n_in * layer.n_out);
             debug_assert_eq!(layer.b, layer.w + layer.n_in * layer.n_out);
             let db = &mut rest[..layer.n_out];
-            if batch >= GEMM_BATCH {
+            if layer.through_gemm(batch) {
                 dense_grad_params_batch(input, &tape.delta, layer.n_in, layer.n_out, dw, db);
             } else {
                 dense_grad_params(input, &tape.delta, layer.n_in, layer.n_out, dw, db, &mut tape.scratch);
@@ -439,7 +503,7 @@ impl Mlp {
             }
             tape.delta_in.resize(batch * layer.n_in, 0.0);
             let w = &params[layer.w..layer.w + layer.n_in * layer.n_out];
-            if batch >= GEMM_BATCH {
+            if layer.through_gemm(batch) {
                 dense_grad_input_batch(&tape.delta, w, input, layer.n_in, layer.n_out, &mut tape.delta_in);
             } else {
                 dense_grad_input(&tape.delta, w, input, layer.n_in, layer.n_out, &mut tape.delta_in);

@@ -3,6 +3,7 @@
 pub mod adam;
 pub mod buffer;
 pub mod config;
+pub mod flops;
 pub mod mlp;
 pub mod policy;
 pub mod reference;

@@ -13,7 +13,9 @@ use nalgebra::DMatrix;
 use rand::Rng;
 use rand_distr::StandardNormal;
 
-use super::mlp::{Mlp, Tape};
+use std::sync::OnceLock;
+
+use super::mlp::{Mlp, Tape, GEMM_BATCH};
 use crate::rl::rng::EnvRng;
 use crate::rl::space::Space;
 
@@ -88,16 +90,23 @@ pub struct ActorCritic {
     /// Offset of `log_std` (Gaussian only).
     pub(crate) log_std: Option<usize>,
     /// Every parameter, in the order of [`ActorCritic::tensors`]; changed only through
-    /// [`ActorCritic::params_mut`], which keeps `pi_packed` and `vf_packed` in step.
+    /// [`ActorCritic::params_mut`], which drops `packed`.
     params: Vec<f32>,
-    /// [`Mlp::pack`] of `pi` and of `vf`.
-    pi_packed: Vec<f32>,
-    vf_packed: Vec<f32>,
+    /// [`Mlp::pack`] of `pi` and of `vf`, made at the first small-batch forward after a change:
+    /// once per rollout, not once per optimiser step (minibatches do not read it).
+    packed: OnceLock<Packed>,
     slots: Vec<TensorSlot>,
 }
 
-/// The parameters, open for writing; the weights the forward pass reads are packed again when
-/// this is dropped (once per optimiser step or load, not once per forward).
+/// The weights as a rollout's forward reads them.
+#[derive(Clone, Debug)]
+struct Packed {
+    pi: Vec<f32>,
+    vf: Vec<f32>,
+}
+
+/// The parameters, open for writing; the packed weights are dropped with it, to be packed again
+/// by the next forward that needs them.
 pub struct ParamsMut<'a>(&'a mut ActorCritic);
 
 impl std::ops::Deref for ParamsMut<'_> {
@@ -115,9 +124,7 @@ impl std::ops::DerefMut for ParamsMut<'_> {
 
 impl Drop for ParamsMut<'_> {
     fn drop(&mut self) {
-        let p = &mut *self.0;
-        p.pi.pack(&p.params, &mut p.pi_packed);
-        p.vf.pack(&p.params, &mut p.vf_packed);
+        self.0.packed.take();
     }
 }
 
@@ -257,19 +264,30 @@ impl ActorCritic {
                 offset,
             });
         }
-        let mut policy = ActorCritic {
+        ActorCritic {
             obs_dim,
             kind,
             pi,
             vf,
             log_std,
             params: vec![0.0; len],
-            pi_packed: Vec::new(),
-            vf_packed: Vec::new(),
+            packed: OnceLock::new(),
             slots,
-        };
-        policy.params_mut();
-        policy
+        }
+    }
+
+    /// The packed weights for a forward of `batch` rows: only the small-batch path reads them.
+    fn packed_for(&self, batch: usize) -> (&[f32], &[f32]) {
+        if batch >= GEMM_BATCH {
+            return (&[], &[]);
+        }
+        let p = self.packed.get_or_init(|| {
+            let (mut pi, mut vf) = (Vec::new(), Vec::new());
+            self.pi.pack(&self.params, &mut pi);
+            self.vf.pack(&self.params, &mut vf);
+            Packed { pi, vf }
+        });
+        (&p.pi, &p.vf)
     }
 
     /// Every parameter, in the order of [`ActorCritic::tensors`].
@@ -294,7 +312,9 @@ impl ActorCritic {
 
     /// The action head's output for one observation: logits, or the Gaussian's mean.
     pub fn head(&self, obs: &[f32]) -> Vec<f32> {
-        self.pi.forward(&self.params, &self.pi_packed, obs, 1, &mut Tape::default()).to_vec()
+        self.pi
+            .forward(&self.params, self.packed_for(1).0, obs, 1, &mut Tape::default())
+            .to_vec()
     }
 
     /// `log_std` of a Gaussian policy (empty for categorical).
@@ -316,7 +336,10 @@ impl ActorCritic {
     /// V(s) for a batch of observations.
     pub fn values(&self, obs: &[f32], tape: &mut Tape, out: &mut [f32]) {
         let batch = obs.len() / self.obs_dim;
-        out[..batch].copy_from_slice(self.vf.forward(&self.params, &self.vf_packed, obs, batch, tape));
+        out[..batch].copy_from_slice(
+            self.vf
+                .forward(&self.params, self.packed_for(batch).1, obs, batch, tape),
+        );
     }
 
     /// Chooses actions for a batch of observations (the rollout's `policy(obs)`): writes the
@@ -333,7 +356,9 @@ impl ActorCritic {
     ) {
         self.choose(obs, deterministic, rng, ws, actions);
         let batch = obs.len() / self.obs_dim;
-        let values = self.vf.forward(&self.params, &self.vf_packed, obs, batch, &mut ws.vf_tape);
+        let values = self
+            .vf
+            .forward(&self.params, self.packed_for(batch).1, obs, batch, &mut ws.vf_tape);
         for (i, o) in out.iter_mut().take(batch).enumerate() {
             *o = ActOutput {
                 value: values[i],
@@ -346,7 +371,9 @@ impl ActorCritic {
     /// `ws.log_probs`; the value net is not run.
     fn choose(&self, obs: &[f32], deterministic: bool, rng: &mut EnvRng, ws: &mut Workspace, actions: &mut [f32]) {
         let batch = obs.len() / self.obs_dim;
-        let head = self.pi.forward(&self.params, &self.pi_packed, obs, batch, &mut ws.pi_tape);
+        let head = self
+            .pi
+            .forward(&self.params, self.packed_for(batch).0, obs, batch, &mut ws.pi_tape);
         let h = self.kind.head_dim();
         ws.log_probs.clear();
         for i in 0..batch {
@@ -387,7 +414,9 @@ impl ActorCritic {
         let b = mb.len();
         let bf = b as f32;
         normalised_advantages(mb.advantages, c.normalize_advantage, &mut ws.adv);
-        let head = self.pi.forward(&self.params, &self.pi_packed, mb.obs, b, &mut ws.pi_tape);
+        let head = self
+            .pi
+            .forward(&self.params, self.packed_for(b).0, mb.obs, b, &mut ws.pi_tape);
         let h = self.kind.head_dim();
         ws.d_head.resize(b * h, 0.0);
         let mut stats = LossStats::default();
@@ -464,7 +493,9 @@ impl ActorCritic {
             grads[o..o + h].copy_from_slice(&d_log_std);
         }
 
-        let values = self.vf.forward(&self.params, &self.vf_packed, mb.obs, b, &mut ws.vf_tape);
+        let values = self
+            .vf
+            .forward(&self.params, self.packed_for(b).1, mb.obs, b, &mut ws.vf_tape);
         ws.d_value.resize(b, 0.0);
         for (i, (&v, &old)) in values.iter().zip(mb.old_values).enumerate() {
             let (pred, passes) = match c.clip_range_vf {
@@ -585,7 +616,6 @@ pub fn log_prob_and_entropy(policy: &ActorCritic, obs: &[f32], action: &[f32]) -
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::ppo::mlp::GEMM_BATCH;
     use crate::rl::ppo::reference::candle_loss;
     use crate::rl::rng::seeded;
 

@@ -211,7 +211,8 @@ impl Ppo {
             let mut solved = false;
             if let Some(cb) = eval.as_deref_mut() {
                 let span = (self.num_timesteps - rollout, self.num_timesteps);
-                let evaluated = cb.after_rollout(&self.policy, &self.env_id, &self.make_options, span, self.config.n_envs)?;
+                let (env_id, options, n_envs) = (&self.env_id, &self.make_options, self.config.n_envs);
+                let evaluated = cb.after_rollout(&self.policy, env_id, options, span, n_envs, cancel)?;
                 if let Some(e) = evaluated {
                     e.point.record_into(&mut record);
                     if e.new_best {
@@ -579,5 +580,58 @@ mod tests {
         assert_eq!(o3, LearnOutcome::Cancelled);
         assert_eq!(c.len(), 2);
         assert_eq!(steps, 2 * 256, "stopped at the first step of the third rollout");
+    }
+
+    #[test]
+    fn an_eval_callback_stops_at_its_threshold_and_its_best_survives_a_checkpoint() {
+        use crate::rl::callbacks::EvalSettings;
+        struct Seen {
+            evals: Vec<(u64, f64)>,
+            best: Vec<f64>,
+        }
+        impl Observer for Seen {
+            fn on_progress(&mut self, r: &ProgressRecord) {
+                if let Some(m) = r.get("eval/mean_reward") {
+                    assert!(r.get("eval/mean_ep_length").is_some());
+                    self.evals.push((r.total_timesteps(), m));
+                }
+            }
+            fn on_new_best(&mut self, _: &ActorCritic, e: &EvalPoint) {
+                self.best.push(e.mean_reward);
+            }
+        }
+        let config = super::super::preset(super::super::Preset::Tuned, "CartPole-v1");
+        let mut ppo = Ppo::new("CartPole-v1", MakeOptions::default(), config).unwrap();
+        let mut cb = EvalCallback::new(EvalSettings {
+            eval_freq: 500,
+            n_eval_episodes: 5,
+            stop_at_reward: Some(500.0),
+            ..EvalSettings::for_run(0)
+        });
+        let mut seen = Seen {
+            evals: Vec::new(),
+            best: Vec::new(),
+        };
+        let outcome = ppo
+            .learn(100_000, &mut seen, &CancelToken::new(), None, Some(&mut cb))
+            .unwrap();
+        assert_eq!(outcome, LearnOutcome::RewardThreshold);
+        assert!(ppo.num_timesteps < 100_000, "{}", ppo.num_timesteps);
+        // One evaluation at the first rollout (256 steps) at or past each multiple of 500 × 8.
+        let at: Vec<u64> = seen.evals.iter().map(|e| e.0).collect();
+        let expected: Vec<u64> = (1..=at.len() as u64).map(|k| (k * 4000).div_ceil(256) * 256).collect();
+        assert_eq!(at, expected);
+        assert_eq!(seen.evals.last().unwrap().1, 500.0);
+        assert!(seen.best.windows(2).all(|w| w[0] < w[1]), "{:?}", seen.best);
+        assert_eq!(cb.evaluations.len(), seen.evals.len());
+        assert_eq!(ppo.best_evaluation, cb.best);
+        let best_policy = cb.best_policy.as_ref().unwrap();
+        assert_eq!(best_policy.params(), ppo.policy.params(), "it stopped on its best");
+
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("ckpt.safetensors");
+        ppo.save_checkpoint(&path, 100_000).unwrap();
+        let (back, _) = Ppo::from_checkpoint(&path).unwrap();
+        assert_eq!(back.best_evaluation, ppo.best_evaluation);
     }
 }

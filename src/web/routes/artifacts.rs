@@ -83,7 +83,11 @@ async fn model(
                 job.status.as_str()
             )
         };
-        return Err(ApiError::new(axum::http::StatusCode::NOT_FOUND, "model_not_found", message));
+        return Err(ApiError::new(
+            axum::http::StatusCode::NOT_FOUND,
+            "model_not_found",
+            message,
+        ));
     };
     let bytes = tokio::fs::read(&path).await.map_err(ApiError::internal)?;
     let which = if best { "-best" } else { "" };
