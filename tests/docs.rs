@@ -1,11 +1,14 @@
 //! Numbers that prose quotes are the code's. Each quote below is written from the constant or
 //! setting it states and must appear, word for word (whitespace aside), in the document that
-//! quotes it: the README, the lessons, the OpenAPI document. A changed default or limit then
+//! quotes it: the README, the lessons, `docs/`, the OpenAPI document. A changed default or limit then
 //! fails here, naming the sentence to change, instead of leaving a page that says something else.
 //! The env descriptions are checked beside the registry (`rl::env::registry`), and the pages take
 //! every env's numbers from its served layout (`tests/browser_widgets.rs`), so neither is here.
 
 use reforco::jobs::{Limits, DEFAULT_TIMESTEPS};
+use reforco::rl::ppo::mlp::GEMM_BATCH;
+use reforco::rl::ppo::policy::{ActionKind, ActorCritic};
+use reforco::rl::ppo::{flops, preset, Preset};
 use reforco::web::experiments::MAX_PENDING_RUNS;
 use reforco::web::routes::envs::EnvCatalog;
 use serde_json::Value;
@@ -18,6 +21,19 @@ fn squash(text: &str) -> String {
 fn read(path: &str) -> String {
     let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
     squash(&std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{path}: {e}")))
+}
+
+/// A whole number as the English prose writes it: `1,074,130`.
+fn thousands(x: f64) -> String {
+    let digits = format!("{:.0}", x.round());
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// A number as the Portuguese prose writes it: `0,3`, `5`.
@@ -46,6 +62,9 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
     let steps = |e: &Value| e["max_episode_steps"].as_u64().unwrap();
     let rays = obstacles["observation_space"]["shape"][0].as_u64().unwrap() - 5;
     let openapi = squash(reforco::web::openapi::document());
+    let cartpole_policy = ActorCritic::zeros(4, ActionKind::Categorical { n: 2 });
+    let step_flops = |p: Preset| flops::per_env_step(&cartpole_policy, &preset(p, "CartPole-v1"));
+    let (course, tuned) = (step_flops(Preset::Course), step_flops(Preset::Tuned));
 
     let quotes: Vec<(&str, String)> = vec![
         // The README's settings and errors.
@@ -194,6 +213,29 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
         (
             "README.md",
             "| `GET` | `/api/jobs` | `{\"jobs\": [...], \"next_before\"}`: the caller's jobs (the instructor's: everyone's, or `student=<id>`), newest first".into(),
+        ),
+        // The performance note's counts.
+        (
+            "docs/performance.md",
+            format!(
+                "A forward pass of both networks costs {} flops per sample. - A backward pass costs {}. - Adam touches {} parameters, so one Adam step costs {} flops.",
+                thousands(flops::act(&cartpole_policy) as f64),
+                thousands(flops::minibatch_backward(&cartpole_policy) as f64),
+                thousands(cartpole_policy.params().len() as f64),
+                thousands(flops::adam_step(&cartpole_policy) as f64),
+            ),
+        ),
+        (
+            "docs/performance.md",
+            format!(
+                "| **total** | **{}** | **{}** |",
+                thousands(course.total()),
+                thousands(tuned.total())
+            ),
+        ),
+        (
+            "docs/performance.md",
+            format!("below `GEMM_BATCH` = {GEMM_BATCH} rows"),
         ),
         // The lessons.
         (
