@@ -32,6 +32,12 @@
 //!    on its own (`--phases class-stop`) when the class phase runs too: one address may join only
 //!    so many times at once.
 //!
+//! With `--engine N` the server trains on N `reforco worker` processes through a `nats-server -js`
+//! of the benchmark's own (Debian's `nats-server`), worker `i` pinned to core `i` with `taskset`,
+//! as machines of their own would be; the class tables then also give the web node's CPU while
+//! the workers train and the delay of the workers' messages to it (`bench/remote_class.sh` runs
+//! the class both ways).
+//!
 //! Latencies are of requests sent one after another every 50 ms per target (a user, not a load
 //! generator: the phases measure the server under their own load, not under the sampler's); p50,
 //! p99 and max are of the `200`s, the other answers are counted apart.
@@ -43,7 +49,8 @@
 //!
 //! Flags: `--phases slow,viewers,class` (all by default), `--slow N`, `--per-addr P`,
 //! `--flood-procs K` (at least K flood processes), `--viewers V`, `--rounds R`, `--hold SECONDS`,
-//! `--class C`, `--path /lessons/<slug>` (the page sampled). A quick check of the benchmark itself:
+//! `--class C`, `--path /lessons/<slug>` (the page sampled), `--engine N` (N workers; 0, this
+//! server's own pool of 2, by default). A quick check of the benchmark itself:
 //! `--slow 2000 --viewers 50 --rounds 2 --class 4`. Every client runs on the server's machine and
 //! takes its share of the cores: the latencies are an upper bound of what clients on other machines
 //! would see. Run it on a quiet machine.
@@ -102,6 +109,8 @@ struct Args {
     class: usize,
     path: String,
     phases: Vec<String>,
+    /// Worker processes on an engine; 0: the server's own pool.
+    engine: usize,
 }
 
 /// The phases, in the order they run.
@@ -112,7 +121,7 @@ const PHASES: [&str; 4] = ["slow", "viewers", "class", "class-stop"];
 const STOP_WHEN_SOLVED: (u64, u64, f64) = (500, 20, 500.0);
 
 const USAGE: &str = "flags: --phases slow,viewers,class,class-stop --slow N --per-addr P --flood-procs K --viewers V \
-                     --rounds R --hold SECONDS --class C --path /lessons/<slug>";
+                     --rounds R --hold SECONDS --class C --path /lessons/<slug> --engine N";
 
 fn parse_args() -> Args {
     let mut a = Args {
@@ -125,6 +134,7 @@ fn parse_args() -> Args {
         class: 30,
         path: "/lessons/00-playground".into(),
         phases: vec!["slow".into(), "viewers".into(), "class".into()],
+        engine: 0,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -139,6 +149,7 @@ fn parse_args() -> Args {
             "--hold" => a.hold = Duration::from_secs_f64(value.parse().expect("--hold: seconds")),
             "--class" => a.class = number(),
             "--path" => a.path = value,
+            "--engine" => a.engine = number(),
             "--phases" => a.phases = value.split(',').map(|p| p.trim().to_string()).collect(),
             _ => panic!("unknown flag {flag}; {USAGE}"),
         }
@@ -170,13 +181,25 @@ fn main() {
     }
     let args = parse_args();
     raise_nofile();
-    let server = start_server();
+    let server = start_server(args.engine);
     tokio::runtime::Runtime::new().unwrap().block_on(run(args, server));
 }
 
 async fn run(args: Args, mut server: Server) {
+    let training = match &server.engine {
+        None => format!("`reforco serve --workers {WORKERS}`"),
+        Some(engine) => {
+            let ids: Vec<String> = engine.workers.iter().map(|w| w.id.clone()).collect();
+            let instructor = common::bearer_client(common::INSTRUCTOR_TOKEN);
+            common::engine::wait_workers(&instructor, &server.url, "all connected", |w| w.len() == ids.len()).await;
+            format!(
+                "`reforco serve --engine` with {} `reforco worker`s, each pinned to one core",
+                ids.len()
+            )
+        }
+    };
     println!(
-        "# Reliability: `reforco serve --workers {WORKERS}`, {} cores, descriptor hard limit {}\n",
+        "# Reliability: {training}, {} cores, descriptor hard limit {}\n",
         std::thread::available_parallelism().map_or(0, |n| n.get()),
         nofile().1
     );
@@ -207,6 +230,13 @@ struct Server {
     url: String,
     pid: u32,
     _dir: tempfile::TempDir,
+    /// The engine and its workers, when the server trains on them (stopped after the server).
+    engine: Option<Engine>,
+}
+
+struct Engine {
+    workers: Vec<common::engine::Worker>,
+    _nats: common::engine::Nats,
 }
 
 impl Drop for Server {
@@ -234,22 +264,32 @@ impl Server {
     }
 }
 
-fn start_server() -> Server {
-    let exe = std::env::current_exe().unwrap();
-    // target/release/examples/reliability → target/release/reforco
-    let bin = exe.parent().unwrap().parent().unwrap().join("reforco");
-    assert!(
-        bin.exists(),
-        "{} is missing: cargo build --release first",
-        bin.display()
-    );
+fn start_server(engine_workers: usize) -> Server {
+    let bin = common::reforco_bin();
     let dir = tempfile::tempdir().unwrap();
-    let process = common::start_process(&bin, dir.path(), WORKERS);
+    let (process, engine) = if engine_workers == 0 {
+        (common::start_process(&bin, dir.path(), WORKERS), None)
+    } else {
+        let nats = common::engine::Nats::start().expect("the engine's benchmark needs Debian's nats-server");
+        let flags = [
+            "--engine",
+            nats.url.as_str(),
+            "--instructor-token",
+            common::INSTRUCTOR_TOKEN,
+        ];
+        let process = common::start_process_with(&bin, dir.path(), WORKERS, &flags);
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let workers = (0..engine_workers)
+            .map(|i| common::engine::Worker::pinned(&nats.url, &format!("w{}", i + 1), i % cores))
+            .collect();
+        (process, Some(Engine { workers, _nats: nats }))
+    };
     Server {
         url: process.url.clone(),
         pid: process.child.id(),
         process,
         _dir: dir,
+        engine,
     }
 }
 
@@ -922,14 +962,7 @@ async fn open_viewer(url: &str, id: i64, token: &str, from: IpAddr) -> Result<co
 }
 
 async fn job_json(client: &reqwest::Client, url: &str, id: i64) -> Value {
-    client
-        .get(format!("{url}/api/jobs/{id}"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap()
+    common::get_json(client, &format!("{url}/api/jobs/{id}")).await
 }
 
 async fn viewers_phase(args: &Args, server: &Server) {
@@ -1097,6 +1130,7 @@ async fn class_phase(args: &Args, server: &Server, stop: bool) {
     }
 
     let before = server.stats();
+    let cpu_before = ProcStats::cpu_seconds(server.pid).unwrap();
     let watch = ProcWatch::start(server.pid);
     let sampler = Sampler::start(vec![
         Target::kept(&format!("GET {}", args.path), format!("{url}{}", args.path), None),
@@ -1144,6 +1178,7 @@ async fn class_phase(args: &Args, server: &Server, stop: bool) {
         );
     }
     let wall = t0.elapsed();
+    let server_cpu = ProcStats::cpu_seconds(server.pid).unwrap() - cpu_before;
     let t1 = Instant::now();
     let peak = watch.peak();
     let samples = sampler.finish().await;
@@ -1180,7 +1215,11 @@ async fn class_phase(args: &Args, server: &Server, stop: bool) {
     } else {
         String::new()
     };
-    println!("\n## A class: {c} students start CartPole-v1 `tuned` ({steps} steps{how}) at once, {WORKERS} workers");
+    let on = match &server.engine {
+        None => format!("{WORKERS} workers"),
+        Some(engine) => format!("{} `reforco worker`s through the engine", engine.workers.len()),
+    };
+    println!("\n## A class: {c} students start CartPole-v1 `tuned` ({steps} steps{how}) at once, {on}");
     table(
         "Jobs",
         &["", "value"],
@@ -1205,8 +1244,30 @@ async fn class_phase(args: &Args, server: &Server, stop: bool) {
                 min_median_max(trained, 0),
             ],
             vec!["stopped when solved".into(), format!("{stopped} / {c}")],
+            vec![
+                "jobs per minute".into(),
+                format!("{:.1}", c as f64 * 60.0 / wall.as_secs_f64()),
+            ],
+            vec![
+                "web node CPU meanwhile, in cores (its CPU seconds / wall seconds)".into(),
+                format!("{:.3}", server_cpu / wall.as_secs_f64()),
+            ],
         ],
     );
+    if server.engine.is_some() {
+        let instructor = common::bearer_client(common::INSTRUCTOR_TOKEN);
+        let view = common::get_json(&instructor, &format!("{url}/api/instructor/workers")).await;
+        let delay = &view["event_delay"];
+        table(
+            "Worker → web node: each message's delay (worker's send time to the web node's arrival)",
+            &["messages", "mean ms", "max ms"],
+            &[vec![
+                delay["count"].to_string(),
+                format!("{:.2}", delay["mean_ms"].as_f64().unwrap_or(f64::NAN)),
+                delay["max_ms"].to_string(),
+            ]],
+        );
+    }
     table(
         "Server resources",
         &STATS_HEADER,

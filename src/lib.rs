@@ -1,5 +1,6 @@
 pub mod cli;
 pub mod course;
+pub mod engine;
 pub mod jobs;
 pub mod rl;
 pub mod store;

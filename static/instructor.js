@@ -1,6 +1,7 @@
 // /instrutor: the instructor's panel. Sign-in with the instructor token; then the classes and their
 // codes, every student's 11 items (the grader's statuses, with the instructor's overrides), one
-// student's work with the override and report-grading forms, the audit log and the certificates.
+// student's work with the override and report-grading forms, the audit log, the certificates and
+// the machines that train (this server's pool, or the engine's workers, refreshed every few seconds).
 // Every grade shown is the server's; a change goes through the API and is logged there.
 
 import { api } from './api.js';
@@ -31,6 +32,9 @@ function table(head, rows, className = '') {
     ),
   );
 }
+
+/** How often the machines' table is read again (the workers heartbeat every second). */
+const WORKERS_REFRESH_MS = 2000;
 
 /** Audit entries listed before "show all". */
 const AUDIT_SHOWN = 20;
@@ -98,6 +102,7 @@ class Panel {
     this.detail = el('section', { class: 'student-detail', id: 'aluno', 'aria-labelledby': 'aluno-title', hidden: true, tabindex: '-1' });
     this.auditBox = el('div');
     this.certificatesBox = el('div');
+    this.workersBox = el('div', { 'aria-live': 'off' });
     this.classSelect = el('select', { id: 'grades-class' });
     this.classSelect.addEventListener('change', () => {
       this.filter = this.classSelect.value;
@@ -125,6 +130,7 @@ class Panel {
           el('a', { href: '#notas', text: 'Notas' }),
           el('a', { href: '#registro', text: 'Registro' }),
           el('a', { href: '#certificados', text: 'Certificados' }),
+          el('a', { href: '#maquinas', text: 'Máquinas' }),
         ),
         out,
       ),
@@ -151,6 +157,12 @@ class Panel {
         el('h2', { id: 'certificados', text: 'Certificados' }),
         this.certificatesBox,
       ),
+      el(
+        'section',
+        { class: 'instructor-section', 'aria-labelledby': 'maquinas' },
+        el('h2', { id: 'maquinas', text: 'Máquinas de treino' }),
+        this.workersBox,
+      ),
     );
   }
 
@@ -158,7 +170,11 @@ class Panel {
     this.showClasses();
     // The grades first: the audit log and the certificates name students by them.
     await this.loadGrades();
-    await Promise.all([this.loadAudit(), this.loadCertificates()]);
+    await Promise.all([this.loadAudit(), this.loadCertificates(), this.loadWorkers()]);
+    this.workersTimer = setInterval(() => {
+      if (!document.hidden && root.contains(this.workersBox)) this.loadWorkers();
+      else if (!root.contains(this.workersBox)) clearInterval(this.workersTimer);
+    }, WORKERS_REFRESH_MS);
   }
 
   // -- Classes --
@@ -582,6 +598,41 @@ class Panel {
       this.auditBox.replaceChildren(this.auditTable(shown), more ?? '');
     } catch (error) {
       this.auditBox.replaceChildren(el('p', { class: 'form-error', role: 'alert' }, ...errorContent(error)));
+    }
+  }
+
+  // -- Machines --
+
+  async loadWorkers() {
+    try {
+      const view = await api('/api/instructor/workers');
+      const now = Date.now();
+      const summary = view.engine
+        ? `Treinos nas máquinas do motor distribuído ${view.engine}: ${view.workers.length} ${view.workers.length === 1 ? 'worker' : 'workers'}, ${view.capacity} ${view.capacity === 1 ? 'treino' : 'treinos'} por vez; os demais esperam na fila, em turnos entre os alunos.`
+        : `Treinos neste servidor: ${view.capacity} por vez. Para usar outras máquinas, inicie o servidor com --engine e rode reforco worker em cada uma (veja o README).`;
+      const delay = view.event_delay?.count
+        ? el('p', { class: 'muted workers-delay', text: `Atraso dos eventos worker → servidor: média ${fmt.num(view.event_delay.mean_ms)} ms, máximo ${fmt.int(view.event_delay.max_ms)} ms (${fmt.int(view.event_delay.count)} mensagens).` })
+        : null;
+      const rows = view.workers.map((w) =>
+        el(
+          'tr',
+          { dataset: { worker: w.id } },
+          el('td', {}, el('code', { text: w.id })),
+          el('td', { text: w.host }),
+          el('td', { class: 'num', text: fmt.int(w.slots) }),
+          el('td', {}, w.jobs.length ? w.jobs.flatMap((id, i) => [i ? ', ' : null, el('a', { href: `/jobs/${id}`, text: `#${id}` })]) : el('span', { class: 'muted', text: 'livre' })),
+          el('td', { class: 'num', text: view.engine ? `há ${fmt.num(Math.max(0, now - w.last_heartbeat_ms) / 1000, 2)} s` : '—' }),
+        ),
+      );
+      this.workersBox.replaceChildren(
+        el('p', { text: summary }),
+        delay,
+        rows.length
+          ? table(['Worker', 'Máquina', '#Vagas', 'Treinando agora', '#Último sinal'], rows, 'workers-table')
+          : emptyNote('Nenhum worker conectado: os treinos esperam na fila até um reforco worker se conectar ao motor.'),
+      );
+    } catch (error) {
+      this.workersBox.replaceChildren(el('p', { class: 'form-error', role: 'alert' }, ...errorContent(error)));
     }
   }
 

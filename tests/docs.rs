@@ -54,6 +54,7 @@ fn limit(env: &Value, name: &str) -> f64 {
 
 #[test]
 fn the_readme_lessons_and_api_docs_quote_the_code() {
+    use reforco::engine;
     use reforco::web::connections;
     let limits = Limits::default();
     let catalog = EnvCatalog::build().unwrap();
@@ -213,6 +214,29 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
         (
             "README.md",
             "| `GET` | `/api/jobs` | `{\"jobs\": [...], \"next_before\"}`: the caller's jobs (the instructor's: everyone's, or `student=<id>`), newest first".into(),
+        ),
+        // The scaling note's fault bounds.
+        (
+            "docs/scaling.md",
+            format!(
+                "| `ACK_WAIT` ({} s) + `TAKEOVER_GRACE` ({} s) |",
+                engine::ACK_WAIT.as_secs(),
+                engine::TAKEOVER_GRACE.as_secs_f64()
+            ),
+        ),
+        (
+            "docs/scaling.md",
+            format!("with no heartbeat through for `FENCE` ({} s)", engine::FENCE.as_secs()),
+        ),
+        (
+            "docs/scaling.md",
+            format!(
+                "It heartbeats every {}: \"in progress\"",
+                match engine::HEARTBEAT.as_secs() {
+                    1 => "second".to_string(),
+                    n => format!("{n} seconds"),
+                }
+            ),
         ),
         // The performance note's counts.
         (

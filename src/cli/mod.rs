@@ -5,6 +5,7 @@ mod eval;
 mod predict;
 mod replay;
 mod train;
+mod worker;
 
 use clap::{Parser, Subcommand};
 
@@ -13,6 +14,7 @@ pub use eval::EvalArgs;
 pub use predict::PredictArgs;
 pub use replay::ReplayArgs;
 pub use train::TrainArgs;
+pub use worker::WorkerArgs;
 
 /// Reforço: a playground for "Introdução a Aprendizado por Reforço" — Gymnasium-exact envs and
 /// SB3-faithful PPO, fast on a laptop CPU.
@@ -31,7 +33,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Start the playground server (the default command).
-    Serve(crate::web::ServeArgs),
+    Serve(Box<crate::web::ServeArgs>),
     /// Train PPO on an env and save the model.
     Train(Box<TrainArgs>),
     /// Evaluate a saved model (or a baseline policy) and print a JSON summary.
@@ -44,6 +46,8 @@ pub enum Command {
     Replay(ReplayArgs),
     /// Measure env stepping and training throughput.
     Bench(BenchArgs),
+    /// Train a web node's jobs on this machine, taken from its engine (--engine nats://…).
+    Worker(WorkerArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -65,13 +69,14 @@ pub type CliResult = Result<(), Box<dyn std::error::Error>>;
 pub fn run(cli: Cli) -> CliResult {
     match cli.command {
         None => serve(cli.serve),
-        Some(Command::Serve(a)) => serve(a),
+        Some(Command::Serve(a)) => serve(*a),
         Some(Command::Train(a)) => train::run(*a),
         Some(Command::Eval(a)) => eval::run(a),
         Some(Command::CheckEnv(a)) => check_env(a),
         Some(Command::Predict(a)) => predict::run(a),
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Worker(a)) => worker::run(a),
     }
 }
 
@@ -95,14 +100,7 @@ fn lower_thread_priority(increment: i32) {
 /// multi-threaded tokio runtime, and serves until Ctrl-C or SIGTERM.
 fn serve(args: crate::web::ServeArgs) -> CliResult {
     let settings = crate::web::Settings::from_env(&args)?;
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
-    // A second call (a test running commands in-process) keeps the first subscriber.
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .try_init();
+    init_logging();
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .on_thread_start(|| lower_thread_priority(WEB_THREAD_NICE))
@@ -117,6 +115,18 @@ fn serve(args: crate::web::ServeArgs) -> CliResult {
         println!("Reforço encerrado.");
         Ok(())
     })
+}
+
+/// Logs to stderr, at `info` unless `RUST_LOG` says otherwise.
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    // A second call (a test running commands in-process) keeps the first subscriber.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .try_init();
 }
 
 /// Parses `--kwargs` JSON into make options.

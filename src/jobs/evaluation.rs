@@ -80,7 +80,7 @@ impl EvalRequest {
 
 /// The policy's evaluation and the random baseline's on the same seeds, as JSON
 /// (`rl::eval::EvalResult`), ready for the store and the API.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
     pub request: EvalRequest,
     pub result: Value,

@@ -8,7 +8,7 @@
 use std::sync::{Arc, OnceLock};
 
 use bytes::Bytes;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::evaluation::EvalReport;
@@ -19,7 +19,7 @@ use crate::rl::vec_env::EpisodeRecord;
 pub use crate::store::JobStatus;
 
 /// One message to viewers, tagged by `"type"` in JSON.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum JobEvent {
     Status {

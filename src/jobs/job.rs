@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tokio::sync::broadcast;
 
 use super::events::{History, JobEvent, JobStatus, LiveEvent};
@@ -20,7 +20,7 @@ pub use crate::store::JobId;
 const CHANNEL_CAPACITY: usize = 1024;
 
 /// What to train.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JobSpec {
     pub owner: String,
     pub env_id: String,
@@ -36,7 +36,7 @@ pub struct JobSpec {
 }
 
 /// How a job starts.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub enum Start {
     /// A new run.
     #[default]

@@ -24,6 +24,9 @@ pub struct Limits {
     pub max_queued: usize,
 }
 
+/// How often a pool whose runner's capacity changes by itself looks at it again.
+const CAPACITY_POLL: std::time::Duration = std::time::Duration::from_millis(100);
+
 /// Active jobs per owner by default: an experiment of the course's Part 6 runs up to 4 at once.
 pub const DEFAULT_MAX_ACTIVE_PER_OWNER: usize = 4;
 
@@ -80,6 +83,10 @@ struct State {
 impl State {
     fn running_of(&self, owner: &str) -> usize {
         self.running.get(owner).copied().unwrap_or(0)
+    }
+
+    fn running_total(&self) -> usize {
+        self.running.values().sum()
     }
 
     /// Tells every waiting job its place.
@@ -188,6 +195,19 @@ impl Pool {
         Ok(job)
     }
 
+    /// The running jobs' ids, in order.
+    pub fn running(&self) -> Vec<JobId> {
+        let st = self.shared.state.lock().expect("pool lock");
+        let mut ids: Vec<JobId> = st
+            .active
+            .values()
+            .filter(|j| j.status() == JobStatus::Running)
+            .map(|j| j.id)
+            .collect();
+        ids.sort_unstable();
+        ids
+    }
+
     /// A queued or running job.
     pub fn get(&self, id: JobId) -> Option<Arc<Job>> {
         self.shared.state.lock().expect("pool lock").active.get(&id).cloned()
@@ -266,14 +286,21 @@ fn worker(shared: &Shared) {
                 if st.shutting_down {
                     return;
                 }
-                let State { queue, running, .. } = &mut *st;
-                let next = queue.pop(|o| running.get(o).copied().unwrap_or(0));
-                if let Some(job) = next {
-                    *st.running.entry(job.spec.owner.clone()).or_default() += 1;
-                    st.announce_positions();
-                    break job;
+                let capacity = shared.runner.capacity();
+                if capacity.is_none_or(|c| st.running_total() < c) {
+                    let State { queue, running, .. } = &mut *st;
+                    let next = queue.pop(|o| running.get(o).copied().unwrap_or(0));
+                    if let Some(job) = next {
+                        *st.running.entry(job.spec.owner.clone()).or_default() += 1;
+                        st.announce_positions();
+                        break job;
+                    }
                 }
-                st = shared.work.wait(st).expect("pool lock");
+                st = match capacity {
+                    None => shared.work.wait(st).expect("pool lock"),
+                    // Room comes with workers too, which say nothing to the pool: look again soon.
+                    Some(_) => shared.work.wait_timeout(st, CAPACITY_POLL).expect("pool lock").0,
+                };
             }
         };
         job.set_status(JobStatus::Running, None, None);

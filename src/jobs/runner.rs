@@ -31,6 +31,12 @@ pub enum RunOutcome {
 /// Runs one job to its end on the calling thread, reporting through `job.emit`.
 pub trait Runner: Send + Sync + 'static {
     fn run(&self, job: &Job) -> RunOutcome;
+
+    /// Jobs it can run at once now, when that is not the pool's thread count (a runner that hands
+    /// jobs to other machines has as many as they have free slots, which changes as they come and go).
+    fn capacity(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Trains in this process. Models go to `<data_dir>/models/job-<id>.safetensors`, checkpoints to

@@ -19,6 +19,7 @@
 //! | `connections.max_per_ip` | `--max-connections-per-ip` | `REFORCO_MAX_CONNECTIONS_PER_IP` | 512 from one address |
 //! | `connections.header_read_timeout` | `--header-read-timeout` | `REFORCO_HEADER_READ_TIMEOUT` | 10 s to send headers, or idle |
 //! | `retention.checkpoints_keep_last` | `--keep-checkpoints` | `REFORCO_KEEP_CHECKPOINTS` | the newest 3, plus milestones at 25/50/75 % |
+//! | `engine` | `--engine` | `REFORCO_ENGINE` | none: jobs train in this process; `nats://host:4222` hands them to `reforco worker`s |
 //!
 //! An environment variable that is set but empty counts as unset.
 
@@ -51,6 +52,7 @@ pub const ENV_MAX_CONNECTIONS: &str = "REFORCO_MAX_CONNECTIONS";
 pub const ENV_MAX_CONNECTIONS_PER_IP: &str = "REFORCO_MAX_CONNECTIONS_PER_IP";
 pub const ENV_HEADER_READ_TIMEOUT: &str = "REFORCO_HEADER_READ_TIMEOUT";
 pub const ENV_KEEP_CHECKPOINTS: &str = "REFORCO_KEEP_CHECKPOINTS";
+pub const ENV_ENGINE: &str = "REFORCO_ENGINE";
 
 /// The resolved settings of one server.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -82,6 +84,9 @@ pub struct Settings {
     pub disk: DiskSettings,
     /// How many checkpoints and evaluations each job keeps.
     pub retention: Retention,
+    /// The distributed engine (NATS JetStream) that hands jobs to worker machines; `None`: jobs
+    /// train in this process's pool of `workers` threads.
+    pub engine: Option<String>,
 }
 
 impl Default for Settings {
@@ -99,6 +104,7 @@ impl Default for Settings {
             rate_limits: RateLimitSettings::default(),
             disk: DiskSettings::default(),
             retention: Retention::default(),
+            engine: None,
         }
     }
 }
@@ -154,6 +160,9 @@ pub struct ServeArgs {
     /// Newest checkpoints kept per job, besides its milestones at 25/50/75 % [env: REFORCO_KEEP_CHECKPOINTS] [default: 3].
     #[arg(long, value_name = "N")]
     pub keep_checkpoints: Option<String>,
+    /// Train on worker machines through this NATS JetStream server, e.g. nats://10.0.0.5:4222 [env: REFORCO_ENGINE] [default: none, train here].
+    #[arg(long, value_name = "URL")]
+    pub engine: Option<String>,
 }
 
 /// A setting whose value could not be read, worded for the terminal.
@@ -291,6 +300,11 @@ impl Settings {
                 )?,
                 ..defaults.retention
             },
+            engine: match (&flags.engine, env(ENV_ENGINE)) {
+                (Some(v), _) => Some(parse_engine_url("--engine", v)?),
+                (None, Some(v)) => Some(parse_engine_url(ENV_ENGINE, &v)?),
+                (None, None) => None,
+            },
         })
     }
 }
@@ -329,6 +343,22 @@ fn parse_public_url(source_name: &str, value: &str) -> Result<String, Configurat
             source_name,
             value,
             "use o endereço que os alunos abrem, com http:// ou https://, por exemplo https://rl.escola.br",
+        )),
+    }
+}
+
+/// A NATS server's URL: `nats://host:port` (or `tls://` for an encrypted connection).
+pub fn parse_engine_url(source_name: &str, value: &str) -> Result<String, ConfigurationError> {
+    let v = value.trim();
+    let rest = v.strip_prefix("nats://").or_else(|| v.strip_prefix("tls://"));
+    match rest {
+        Some(host) if !host.is_empty() && !host.contains(char::is_whitespace) && !host.contains('/') => {
+            Ok(v.to_string())
+        }
+        _ => Err(invalid(
+            source_name,
+            value,
+            "use o endereço do servidor NATS com JetStream, por exemplo nats://10.0.0.5:4222",
         )),
     }
 }
@@ -467,6 +497,25 @@ mod tests {
         // IPv6 works too
         let s = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_ADDR, "[::1]:8081")])).unwrap();
         assert_eq!(s.addr, "[::1]:8081".parse().unwrap());
+    }
+
+    #[test]
+    fn the_engine_is_a_nats_url_from_the_flag_or_the_variable() {
+        assert_eq!(Settings::default().engine, None);
+        let env = lookup(&[(ENV_ENGINE, "nats://10.0.0.5:4222")]);
+        let s = Settings::from_sources(&ServeArgs::default(), &env).unwrap();
+        assert_eq!(s.engine.as_deref(), Some("nats://10.0.0.5:4222"));
+        let flags = ServeArgs {
+            engine: Some("tls://engine.escola.br:4222".into()),
+            ..Default::default()
+        };
+        let s = Settings::from_sources(&flags, &env).unwrap();
+        assert_eq!(s.engine.as_deref(), Some("tls://engine.escola.br:4222"));
+        for bad in ["10.0.0.5:4222", "http://10.0.0.5:4222", "nats://", "nats://a b"] {
+            let e = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_ENGINE, bad)])).unwrap_err();
+            assert_eq!(e.source_name, ENV_ENGINE, "{bad}");
+            assert!(e.to_string().contains("nats://"), "{e}");
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! thread, never on tokio's workers.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -11,6 +12,7 @@ use axum::http::StatusCode;
 use serde_json::{Map, Value};
 use tokio::sync::{watch, Semaphore, SemaphorePermit};
 
+use crate::engine::{DelayStats, Engine, RemoteRunner, WorkerView};
 use crate::jobs::Retention;
 pub use crate::jobs::DEFAULT_TIMESTEPS;
 use crate::jobs::{
@@ -101,7 +103,57 @@ pub struct JobsService {
     writer: Mutex<Option<JoinHandle<()>>>,
     /// The jobs a stop of the previous process interrupted: running ones first, then queued ones.
     pub interrupted_at_start: Vec<JobId>,
+    /// The engine's workers, when jobs train on them.
+    pub remote: Option<Remote>,
 }
+
+/// What the web node sees of training on worker machines.
+pub struct Remote {
+    pub url: String,
+    pub workers: Arc<WorkerView>,
+    pub delays: Arc<DelayStats>,
+}
+
+/// The machines that train, as the instructor's dashboard shows them.
+#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
+pub struct Workers {
+    /// The engine's URL; `null` when jobs train in this server's own pool.
+    pub engine: Option<String>,
+    /// Jobs that can train at once.
+    pub capacity: usize,
+    pub workers: Vec<WorkerInfo>,
+    /// How long the workers' messages took to reach this server since it started (the worker's
+    /// send time to this server's arrival, so it includes any clock difference between the two);
+    /// `null` for this server's own pool.
+    pub event_delay: Option<EventDelay>,
+}
+
+#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
+pub struct EventDelay {
+    /// Messages received.
+    pub count: u64,
+    pub mean_ms: f64,
+    pub max_ms: u64,
+}
+
+#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
+pub struct WorkerInfo {
+    pub id: String,
+    pub host: String,
+    pub slots: usize,
+    /// The jobs it trains now.
+    pub jobs: Vec<i64>,
+    /// When its last heartbeat arrived (Unix ms); now, for this server's own pool.
+    pub last_heartbeat_ms: u64,
+    /// When it started (Unix ms, its own clock); `null` for this server's own pool.
+    pub started_ms: Option<u64>,
+}
+
+/// Checkpoints a run writes, evenly spaced (the same on this node and on the workers).
+pub const CHECKPOINTS_PER_RUN: u64 = 10;
+
+/// Runs the web node follows at once on worker machines (a thread each, mostly asleep).
+const REMOTE_RUNS: usize = 256;
 
 impl JobsService {
     /// Opens the store in `data_dir`, recovers from a previous crash (jobs left `running` or `queued`
@@ -114,6 +166,7 @@ impl JobsService {
         limits: Limits,
         disk: DiskSettings,
         retention: Retention,
+        engine: Option<Engine>,
     ) -> Result<JobsService, StoreError> {
         let disk = Arc::new(Disk::new(data_dir, disk));
         let (store, interrupted) = match Store::open(data_dir).and_then(|s| recover(&s).map(|i| (s, i))) {
@@ -127,12 +180,27 @@ impl JobsService {
         };
         let (sink, rx) = mpsc::channel();
         let writer = spawn_store_writer(open_store(data_dir, &disk)?, disk.clone(), rx, retention.clone());
-        let runner = LocalRunner {
-            data_dir: data_dir.to_path_buf(),
-            checkpoints_per_run: 10,
-            disk: disk.clone(),
+        let (pool, remote) = match engine {
+            None => {
+                let runner = LocalRunner {
+                    data_dir: data_dir.to_path_buf(),
+                    checkpoints_per_run: CHECKPOINTS_PER_RUN,
+                    disk: disk.clone(),
+                };
+                (Pool::new(workers, limits, Arc::new(runner)), None)
+            }
+            Some(engine) => {
+                let runner = Arc::new(RemoteRunner::new(engine, data_dir, disk.clone()));
+                let remote = Remote {
+                    url: runner.url().to_string(),
+                    workers: runner.workers.clone(),
+                    delays: runner.delays.clone(),
+                };
+                // Each thread only follows a run; the workers' free slots decide how many start.
+                (Pool::new(REMOTE_RUNS, limits, runner), Some(remote))
+            }
         };
-        let pool = Arc::new(Pool::new(workers, limits, Arc::new(runner)));
+        let pool = Arc::new(pool);
         let failing = Arc::downgrade(&pool);
         disk.on_fault(move |fault, _| {
             if let Some(pool) = failing.upgrade() {
@@ -153,7 +221,55 @@ impl JobsService {
             sink: Mutex::new(Some(sink)),
             writer: Mutex::new(Some(writer)),
             interrupted_at_start: interrupted,
+            remote,
         })
+    }
+
+    /// The machines that train: the engine's live workers, or this server's pool of `threads`.
+    pub fn workers(&self, threads: usize) -> Workers {
+        match &self.remote {
+            Some(remote) => {
+                let mut workers: Vec<WorkerInfo> = remote
+                    .workers
+                    .live()
+                    .into_iter()
+                    .map(|(s, seen_ms)| WorkerInfo {
+                        id: s.id,
+                        host: s.host,
+                        slots: s.slots,
+                        jobs: s.jobs,
+                        last_heartbeat_ms: seen_ms,
+                        started_ms: Some(s.started_ms),
+                    })
+                    .collect();
+                workers.sort_by(|a, b| a.id.cmp(&b.id));
+                let count = remote.delays.count.load(Ordering::Relaxed);
+                let sum_ms = remote.delays.sum_ms.load(Ordering::Relaxed);
+                Workers {
+                    engine: Some(remote.url.clone()),
+                    capacity: workers.iter().map(|w| w.slots).sum(),
+                    workers,
+                    event_delay: Some(EventDelay {
+                        count,
+                        mean_ms: if count == 0 { 0.0 } else { sum_ms as f64 / count as f64 },
+                        max_ms: remote.delays.max_ms.load(Ordering::Relaxed),
+                    }),
+                }
+            }
+            None => Workers {
+                engine: None,
+                capacity: threads,
+                workers: vec![WorkerInfo {
+                    id: "local".into(),
+                    host: crate::engine::host_name(),
+                    slots: threads,
+                    jobs: self.pool.running(),
+                    last_heartbeat_ms: crate::engine::unix_ms(),
+                    started_ms: None,
+                }],
+                event_delay: None,
+            },
+        }
     }
 
     /// Another connection to the store (read-only after a read-only start).

@@ -137,6 +137,7 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         routes::instructor::audit_csv,
         routes::instructor::certificates,
         routes::instructor::revoke,
+        routes::workers::workers,
         routes::stream::upgrade,
         routes::health::healthz,
         openapi_json,

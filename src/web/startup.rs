@@ -31,7 +31,14 @@ pub enum StartupError {
     Store(#[from] crate::store::StoreError),
     #[error("lição com erro em {0}")]
     Course(#[from] crate::course::CourseError),
+    #[error("{0}")]
+    Engine(#[from] crate::engine::EngineError),
+    #[error("o motor distribuído em {url} não respondeu em {} s; ele está rodando (nats-server -js)? Sem --engine, os treinos rodam nesta máquina", ENGINE_CONNECT_TIMEOUT.as_secs())]
+    EngineTimeout { url: String },
 }
+
+/// How long the web node waits for the engine at start-up before it gives up with a message.
+const ENGINE_CONNECT_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(30);
 
 fn bind_hint(e: &io::Error) -> &'static str {
     match e.kind() {
@@ -74,7 +81,18 @@ impl Application {
         })?;
         let addr = settings.addr;
         settings.connections.max_total = super::connections::fit_to_descriptors(settings.connections.max_total);
-        let state = AppState::new(settings)?;
+        let engine = match settings.engine.clone() {
+            Some(url) => Some(
+                tokio::time::timeout(
+                    ENGINE_CONNECT_TIMEOUT,
+                    crate::engine::Engine::connect(&url, "reforco web"),
+                )
+                .await
+                .map_err(|_| StartupError::EngineTimeout { url })??,
+            ),
+            None => None,
+        };
+        let state = AppState::new(settings, engine)?;
         // Before any request can queue a new job, so that the interrupted ones keep their places.
         if state.settings.resume_on_start {
             state.jobs.resume_interrupted_at_start().await;

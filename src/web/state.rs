@@ -12,6 +12,7 @@ use super::rate_limit::RateLimits;
 use super::routes::envs::EnvCatalog;
 use super::sessions::{PolicyCache, Sessions};
 use crate::course::Course;
+use crate::engine::Engine;
 
 #[derive(Clone)]
 pub struct AppState {
@@ -38,9 +39,10 @@ pub struct AppState {
 
 impl AppState {
     /// The state for `settings`: loads the lessons, builds each env once to read its spaces, opens
-    /// the store (recovering from a crash), starts the worker pool and the experiments' service.
+    /// the store (recovering from a crash), starts the worker pool (handing jobs to `engine`'s
+    /// workers when there is one) and the experiments' service.
     /// Call from within the tokio runtime.
-    pub fn new(settings: Settings) -> Result<Self, super::startup::StartupError> {
+    pub fn new(settings: Settings, engine: Option<Engine>) -> Result<Self, super::startup::StartupError> {
         let course = Arc::new(Course::load()?);
         let envs = Arc::new(EnvCatalog::build()?);
         let jobs = Arc::new(JobsService::start(
@@ -49,6 +51,7 @@ impl AppState {
             settings.limits.clone(),
             settings.disk.clone(),
             settings.retention.clone(),
+            engine,
         )?);
         let store = jobs.open_store(&settings.data_dir)?;
         let (auth, made) = Secrets::load(&store, settings.instructor_token.as_deref())?;

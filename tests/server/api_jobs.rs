@@ -326,29 +326,7 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
     tokio::time::sleep(Duration::from_millis(300)).await;
     app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     let stopped = app.wait_status(id, &["stopped"]).await;
-    // The store writer records the stop's checkpoint a moment after the status.
-    let last = {
-        let start = Instant::now();
-        loop {
-            let (_, ckpts) = app.get(&format!("/api/jobs/{id}/checkpoints")).await;
-            let last = ckpts["checkpoints"].as_array().unwrap().last().cloned();
-            match last {
-                Some(c) if c["num_timesteps"].as_u64() >= stopped["num_timesteps"].as_u64() => break c,
-                _ => assert!(start.elapsed() < Duration::from_secs(10), "no stop checkpoint: {ckpts}"),
-            }
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-    };
-    // The job's `num_timesteps` is its last progress record; the checkpoint taken on stopping also
-    // counts the steps of the rollout it was collecting, as SB3's `num_timesteps` does.
-    let (at_stop, ckpt) = (
-        stopped["num_timesteps"].as_u64().unwrap(),
-        last["num_timesteps"].as_u64().unwrap(),
-    );
-    assert!(
-        (at_stop..=at_stop + 256).contains(&ckpt),
-        "stopping checkpoints where it stopped: {ckpt} vs {at_stop}"
-    );
+    let (at_stop, ckpt) = app.stop_checkpoint(id, &stopped).await;
 
     let (s, job) = app.post(&format!("/api/jobs/{id}/resume"), json!({}), "ana").await;
     assert_eq!(s, 200, "{job}");
@@ -356,39 +334,8 @@ async fn a_stopped_job_resumes_with_a_continuous_curve() {
     tokio::time::sleep(Duration::from_millis(600)).await;
     app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     app.wait_status(id, &["stopped", "finished"]).await;
-    // The store writer batches: the curve is complete once two reads a moment apart agree.
-    let steps = {
-        let mut seen = None;
-        loop {
-            let (_, m) = app.get(&format!("/api/jobs/{id}/metrics?limit=10000")).await;
-            let steps = common::progress_steps(m["progress"].as_array().unwrap());
-            if seen == Some(steps.len()) {
-                break steps;
-            }
-            seen = Some(steps.len());
-            tokio::time::sleep(Duration::from_millis(250)).await;
-        }
-    };
-    let (before, after): (Vec<u64>, Vec<u64>) = steps.iter().partition(|&&s| s <= ckpt);
-    // One record per update from the start; a stop that lands after a rollout is collected but
-    // before its update is recorded has one record fewer than `at_stop` rollouts.
-    assert_eq!(
-        before,
-        (1..=before.len() as u64).map(|i| 256 * i).collect::<Vec<_>>(),
-        "the first run's curve is kept"
-    );
-    assert!(
-        before.last().is_some_and(|&last| last + 256 >= at_stop),
-        "up to where it stopped: {before:?}, {at_stop}"
-    );
-    assert!(!after.is_empty(), "the resumed run adds to it: {steps:?}");
-    for (i, s) in after.iter().enumerate() {
-        assert_eq!(
-            *s,
-            ckpt + 256 * (i as u64 + 1),
-            "and goes on from the checkpoint, no gap, no fork: {steps:?}"
-        );
-    }
+    let steps = app.settled_curve(id).await;
+    common::assert_resumed_at(&steps, at_stop, ckpt);
     app.shutdown().await;
 }
 

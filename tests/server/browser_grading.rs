@@ -10,7 +10,6 @@ use crate::common;
 use std::time::Duration;
 
 use common::browser::Browser;
-use common::INSTRUCTOR_TOKEN;
 use reforco::course::Course;
 use serde_json::{json, Value};
 
@@ -203,14 +202,7 @@ async fn a_student_joins_answers_trains_and_the_instructor_grades_it() {
     let Some(t) = Browser::start(1400, 900).await else {
         return;
     };
-    t.client.goto(&format!("{}/instrutor", app.url)).await.unwrap();
-    t.wait_for("!!document.querySelector('#instructor-token')", "the sign-in form")
-        .await;
-    t.eval(&format!(
-        "(() => {{ const i = document.querySelector('#instructor-token'); i.value = '{INSTRUCTOR_TOKEN}'; return true; }})()"
-    ))
-    .await;
-    t.click(".instructor-sign-in button[type=submit]").await;
+    t.sign_in_instructor(&app.url).await;
     let row = format!("tr[data-student='{student}']");
     t.wait_for(
         &format!("!!document.querySelector(\"{row}\")"),

@@ -24,6 +24,7 @@ mod browser_scripts;
 mod browser_widgets;
 mod csrf;
 mod disk;
+mod engine;
 mod hardening;
 mod pages;
 mod restart;

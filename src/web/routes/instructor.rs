@@ -38,6 +38,7 @@ pub fn routes() -> Router<AppState> {
         .route("/instructor/audit.csv", get(audit_csv))
         .route("/instructor/certificates", get(certificates))
         .route("/instructor/certificates/{id}/revoke", post(revoke))
+        .route("/instructor/workers", get(super::workers::workers))
 }
 
 /// Longest comment of an override or a report's grade, in characters.

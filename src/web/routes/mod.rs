@@ -16,6 +16,7 @@ pub mod sessions;
 pub mod stream;
 pub mod students;
 pub mod uploads;
+pub mod workers;
 
 use serde::Deserialize;
 

@@ -97,6 +97,19 @@ impl Browser {
         assert_eq!(status, 200, "signing the browser in");
     }
 
+    /// Opens `/instrutor` and signs in there with the instructor's token, through its form.
+    pub async fn sign_in_instructor(&self, url: &str) {
+        self.client.goto(&format!("{url}/instrutor")).await.unwrap();
+        self.wait_for("!!document.querySelector('#instructor-token')", "the sign-in form")
+            .await;
+        self.eval(&format!(
+            "(() => {{ document.querySelector('#instructor-token').value = '{}'; return true; }})()",
+            super::INSTRUCTOR_TOKEN
+        ))
+        .await;
+        self.click(".instructor-sign-in button[type=submit]").await;
+    }
+
     /// Saves a screenshot of the whole page (the window grown to the page's height, at most
     /// 8000 px) as `target/browser-artifacts/<name>.png`.
     pub async fn screenshot(&self, name: &str) -> PathBuf {

@@ -3,6 +3,7 @@
 #![allow(dead_code)] // each test binary uses its own part of this module
 
 pub mod browser;
+pub mod engine;
 pub mod schema;
 
 use std::io::{BufRead, BufReader};
@@ -140,6 +141,42 @@ pub fn small(total: u64) -> Value {
 }
 
 impl App {
+    /// A stopped job's `num_timesteps` and the steps of the checkpoint its stop took (which also
+    /// counts the rollout it was collecting, as SB3's `num_timesteps` does). The store writer
+    /// records that checkpoint a moment after the status.
+    pub async fn stop_checkpoint(&self, id: i64, stopped: &Value) -> (u64, u64) {
+        let at_stop = stopped["num_timesteps"].as_u64().unwrap();
+        let start = Instant::now();
+        let ckpt = loop {
+            let (_, ckpts) = self.get(&format!("/api/jobs/{id}/checkpoints")).await;
+            let last = ckpts["checkpoints"].as_array().unwrap().last().cloned();
+            match last.and_then(|c| c["num_timesteps"].as_u64()) {
+                Some(steps) if steps >= at_stop => break steps,
+                _ => assert!(start.elapsed() < Duration::from_secs(10), "no stop checkpoint: {ckpts}"),
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        };
+        assert!(
+            (at_stop..=at_stop + 256).contains(&ckpt),
+            "stopping checkpoints where it stopped: {ckpt} vs {at_stop}"
+        );
+        (at_stop, ckpt)
+    }
+
+    /// Job `id`'s stored curve once it has settled (the store writer batches: two reads a moment
+    /// apart agree).
+    pub async fn settled_curve(&self, id: i64) -> Vec<u64> {
+        let mut seen = None;
+        loop {
+            let steps = stored_curve(&self.client, &self.url, id).await;
+            if seen.as_ref() == Some(&steps) {
+                return steps;
+            }
+            seen = Some(steps);
+            tokio::time::sleep(Duration::from_millis(250)).await;
+        }
+    }
+
     /// The API token of student `user` (joining the default class the first time).
     pub async fn token(&self, user: &str) -> String {
         self.student(user).await.token
@@ -277,18 +314,22 @@ impl App {
     }
 }
 
+/// `GET url`'s JSON body, whatever the status.
+pub async fn get_json(client: &reqwest::Client, url: &str) -> Value {
+    client.get(url).send().await.unwrap().json().await.unwrap()
+}
+
+/// Job `id`'s stored curve now: its progress records' step counts.
+pub async fn stored_curve(client: &reqwest::Client, url: &str, id: i64) -> Vec<u64> {
+    let m = get_json(client, &format!("{url}/api/jobs/{id}/metrics?limit=10000")).await;
+    progress_steps(m["progress"].as_array().unwrap())
+}
+
 /// Polls `GET /api/jobs/{id}` until its status is one of `want` (a minute at most).
 pub async fn wait_status(client: &reqwest::Client, url: &str, id: i64, want: &[&str]) -> Value {
     let start = Instant::now();
     loop {
-        let job: Value = client
-            .get(format!("{url}/api/jobs/{id}"))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+        let job = get_json(client, &format!("{url}/api/jobs/{id}")).await;
         if want.contains(&job["status"].as_str().unwrap_or("")) {
             return job;
         }
@@ -313,6 +354,31 @@ pub async fn read_all(ws: &mut Ws) -> Vec<Value> {
 }
 
 /// The step counts of the `progress` records of `messages` (or of a metrics page's `progress`).
+/// A curve stopped at `at_stop` (the job's `num_timesteps`), checkpointed at `ckpt` and resumed:
+/// one record per 256-step update up to the stop, then on from the checkpoint, no gap, no fork.
+pub fn assert_resumed_at(steps: &[u64], at_stop: u64, ckpt: u64) {
+    let (before, after): (Vec<u64>, Vec<u64>) = steps.iter().partition(|&&s| s <= ckpt);
+    // A stop that lands after a rollout is collected but before its update is recorded has one
+    // record fewer than `at_stop` rollouts.
+    assert_eq!(
+        before,
+        (1..=before.len() as u64).map(|i| 256 * i).collect::<Vec<_>>(),
+        "the first run's curve is kept"
+    );
+    assert!(
+        before.last().is_some_and(|&last| last + 256 >= at_stop),
+        "up to where it stopped: {before:?}, {at_stop}"
+    );
+    assert!(!after.is_empty(), "the resumed run adds to it: {steps:?}");
+    for (i, s) in after.iter().enumerate() {
+        assert_eq!(
+            *s,
+            ckpt + 256 * (i as u64 + 1),
+            "and goes on from the checkpoint, no gap, no fork: {steps:?}"
+        );
+    }
+}
+
 pub fn progress_steps(messages: &[Value]) -> Vec<u64> {
     messages
         .iter()
@@ -343,6 +409,29 @@ pub struct ServerProcess {
 
 /// Starts `bin serve` with `workers` workers on `data_dir` and reads its URL from its first line.
 pub fn start_process(bin: &Path, data_dir: &Path, workers: usize) -> ServerProcess {
+    start_process_with(bin, data_dir, workers, &[])
+}
+
+/// The `reforco` binary: Cargo's for a test; for a benchmark (an example, which Cargo tells
+/// nothing), the one beside the examples' directory (`target/release/reforco`).
+pub fn reforco_bin() -> std::path::PathBuf {
+    match option_env!("CARGO_BIN_EXE_reforco") {
+        Some(bin) => bin.into(),
+        None => {
+            let exe = std::env::current_exe().unwrap();
+            let bin = exe.parent().and_then(Path::parent).unwrap().join("reforco");
+            assert!(
+                bin.exists(),
+                "{} is missing: cargo build --release first",
+                bin.display()
+            );
+            bin
+        }
+    }
+}
+
+/// As [`start_process`], with more flags.
+pub fn start_process_with(bin: &Path, data_dir: &Path, workers: usize, flags: &[&str]) -> ServerProcess {
     let mut child = Command::new(bin)
         .args([
             "serve",
@@ -353,6 +442,7 @@ pub fn start_process(bin: &Path, data_dir: &Path, workers: usize) -> ServerProce
             "--data-dir",
         ])
         .arg(data_dir)
+        .args(flags)
         .env("RUST_LOG", "warn")
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
@@ -430,6 +520,23 @@ impl ProcStats {
             threads: field("Threads:"),
             fds: std::fs::read_dir(format!("/proc/{pid}/fd"))?.count() as u64,
         })
+    }
+
+    /// The CPU time process `pid` has used so far, user and system, in seconds.
+    pub fn cpu_seconds(pid: u32) -> std::io::Result<f64> {
+        let stat = std::fs::read_to_string(format!("/proc/{pid}/stat"))?;
+        // After the command name, which may hold spaces, in brackets: utime and stime are the
+        // 12th and 13th fields (the 14th and 15th of the line), in clock ticks.
+        let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+        let ticks: u64 = rest
+            .split_whitespace()
+            .skip(11)
+            .take(2)
+            .filter_map(|v| v.parse::<u64>().ok())
+            .sum();
+        // SAFETY: sysconf only reads a configuration value.
+        let per_second = unsafe { libc::sysconf(libc::_SC_CLK_TCK) }.max(1);
+        Ok(ticks as f64 / per_second as f64)
     }
 
     /// Each figure's larger of `self` and `other`.
