@@ -31,6 +31,8 @@ const RETRY: Duration = Duration::from_millis(200);
 #[derive(Default)]
 pub struct WorkerView {
     seen: Mutex<BTreeMap<String, (WorkerStatus, Instant, u64)>>,
+    /// Notified when the capacity grows: a worker joins, comes back, or offers more slots.
+    pub grew: tokio::sync::Notify,
 }
 
 impl WorkerView {
@@ -50,7 +52,13 @@ impl WorkerView {
         let mut seen = self.seen.lock().expect("workers lock");
         match serde_json::from_slice::<WorkerStatus>(&entry.value) {
             Ok(status) if entry.operation == kv::Operation::Put => {
+                let grew = seen
+                    .get(&entry.key)
+                    .is_none_or(|(old, at, _)| status.slots > old.slots || at.elapsed() >= WORKER_TTL);
                 seen.insert(entry.key, (status, Instant::now(), unix_ms()));
+                if grew {
+                    self.grew.notify_one();
+                }
             }
             _ => {
                 seen.remove(&entry.key);

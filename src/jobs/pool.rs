@@ -24,9 +24,6 @@ pub struct Limits {
     pub max_queued: usize,
 }
 
-/// How often a pool whose runner's capacity changes by itself looks at it again.
-const CAPACITY_POLL: std::time::Duration = std::time::Duration::from_millis(100);
-
 /// Active jobs per owner by default: an experiment of the course's Part 6 runs up to 4 at once.
 pub const DEFAULT_MAX_ACTIVE_PER_OWNER: usize = 4;
 
@@ -195,6 +192,14 @@ impl Pool {
         Ok(job)
     }
 
+    /// Looks at the runner's capacity again: a runner whose capacity grows by itself (machines
+    /// joining) calls this, as nothing else would wake the threads waiting for room.
+    pub fn wake(&self) {
+        // Under the lock: a thread between its look at the capacity and its wait cannot miss it.
+        let _st = self.shared.state.lock().expect("pool lock");
+        self.shared.work.notify_all();
+    }
+
     /// The running jobs' ids, in order.
     pub fn running(&self) -> Vec<JobId> {
         let st = self.shared.state.lock().expect("pool lock");
@@ -296,11 +301,7 @@ fn worker(shared: &Shared) {
                         break job;
                     }
                 }
-                st = match capacity {
-                    None => shared.work.wait(st).expect("pool lock"),
-                    // Room comes with workers too, which say nothing to the pool: look again soon.
-                    Some(_) => shared.work.wait_timeout(st, CAPACITY_POLL).expect("pool lock").0,
-                };
+                st = shared.work.wait(st).expect("pool lock");
             }
         };
         job.set_status(JobStatus::Running, None, None);

@@ -201,6 +201,19 @@ impl JobsService {
             }
         };
         let pool = Arc::new(pool);
+        if let Some(remote) = &remote {
+            // The pool's threads wait for room; a worker that joins makes some.
+            let (workers, pool) = (remote.workers.clone(), Arc::downgrade(&pool));
+            tokio::spawn(async move {
+                loop {
+                    workers.grew.notified().await;
+                    match pool.upgrade() {
+                        Some(pool) => pool.wake(),
+                        None => return,
+                    }
+                }
+            });
+        }
         let failing = Arc::downgrade(&pool);
         disk.on_fault(move |fault, _| {
             if let Some(pool) = failing.upgrade() {
