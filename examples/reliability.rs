@@ -977,18 +977,7 @@ async fn viewers_phase(args: &Args, server: &Server) {
         .unwrap();
     assert_eq!(r.status().as_u16(), 201);
     let id = r.json::<Value>().await.unwrap()["id"].as_i64().unwrap();
-    let start = Instant::now();
-    loop {
-        let job = job_json(&client, url, id).await;
-        if job["num_timesteps"].as_u64().unwrap_or(0) >= HISTORY_STEPS {
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(180),
-            "the job does not train: {job}"
-        );
-        tokio::time::sleep(Duration::from_millis(200)).await;
-    }
+    common::wait_steps(&client, url, id, HISTORY_STEPS).await;
 
     let (mut resources, mut latencies) = (Vec::new(), Vec::new());
     // Round 0 has no viewers: the figures of the job alone, to compare the others with.

@@ -132,22 +132,6 @@ fn assert_resumed_once(steps: &[u64], total: u64) {
     );
 }
 
-/// Polls until job `id` has trained at least `steps` steps.
-async fn wait_steps(client: &reqwest::Client, url: &str, id: i64, steps: u64) {
-    let start = Instant::now();
-    loop {
-        let job = common::get_json(client, &format!("{url}/api/jobs/{id}")).await;
-        if job["num_timesteps"].as_u64().unwrap_or(0) >= steps {
-            return;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "job {id} never reached {steps}: {job}"
-        );
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-}
-
 #[tokio::test(flavor = "multi_thread")]
 async fn twenty_jobs_of_four_students_finish_on_two_workers_in_fair_turns() {
     let _turn = ONE_AT_A_TIME.lock().await;
@@ -222,7 +206,7 @@ async fn a_worker_killed_mid_job_has_it_resumed_on_the_other_with_a_continuous_c
         return;
     };
     // Ten checkpoints over the run: past the second, kill the worker that has it.
-    wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5 + 256).await;
+    common::wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5 + 256).await;
     let (victim, survivor) = run.holder().await;
     run.workers[victim].kill();
     let killed = Instant::now();
@@ -243,7 +227,7 @@ async fn a_worker_shut_down_hands_its_job_to_the_other_at_once() {
         return;
     };
     let (leaving, other) = run.holder().await;
-    wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5).await;
+    common::wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5).await;
     run.workers[leaving].signal(libc::SIGTERM);
     let asked = Instant::now();
     let listed = run.wait_taken_over_by(&other).await;
@@ -265,7 +249,7 @@ async fn a_worker_frozen_past_its_lease_loses_the_job_and_stands_down_when_it_wa
     let Some(run) = OneJob::start(256 * 3000).await else {
         return;
     };
-    wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5 + 256).await;
+    common::wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5 + 256).await;
     let (frozen, other) = run.holder().await;
     let frozen_id = run.workers[frozen].id.clone();
     // SIGSTOP: the process keeps its connection but says nothing, as a machine whose network drops.
@@ -293,7 +277,7 @@ async fn the_engine_killed_and_restarted_mid_run_loses_nothing() {
     let Some(mut run) = OneJob::start(256 * 1200).await else {
         return;
     };
-    wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5).await;
+    common::wait_steps(&run.app.client, &run.app.url, run.id, run.total / 5).await;
     run.nats.restart();
     let job = run.app.wait_status(run.id, &["finished", "failed"]).await;
     assert_eq!(job["status"], "finished", "{job}");
@@ -318,7 +302,7 @@ async fn a_remote_job_stops_within_a_second_and_keeps_its_model() {
     let _worker = Worker::start(&nats.url, "w1");
     workers_of(&app.client, &app.url, &["w1"]).await;
     let id = app.create(common::small(2_000_000), "ana").await;
-    wait_steps(&app.client, &app.url, id, 20_000).await;
+    common::wait_steps(&app.client, &app.url, id, 20_000).await;
     let asked = Instant::now();
     let (status, _) = app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     assert_eq!(status, 200);
@@ -338,7 +322,7 @@ async fn a_remote_job_stops_within_a_second_and_keeps_its_model() {
     let (at_stop, ckpt) = app.stop_checkpoint(id, &job).await;
     let (status, _) = app.post(&format!("/api/jobs/{id}/resume"), json!({}), "ana").await;
     assert_eq!(status, 200);
-    wait_steps(&app.client, &app.url, id, at_stop + 2560).await;
+    common::wait_steps(&app.client, &app.url, id, at_stop + 2560).await;
     let (status, _) = app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     assert_eq!(status, 200);
     app.wait_status(id, &["stopped"]).await;
@@ -374,7 +358,7 @@ async fn the_web_node_killed_mid_run_follows_the_run_again_when_it_comes_back() 
         .await
         .unwrap();
     let id = created["id"].as_i64().unwrap();
-    wait_steps(&instructor, &web.url, id, total / 5).await;
+    common::wait_steps(&instructor, &web.url, id, total / 5).await;
     let mut child = web.child;
     child.kill().unwrap(); // SIGKILL: the web node says nothing to anyone
     child.wait().unwrap();

@@ -325,6 +325,22 @@ pub async fn stored_curve(client: &reqwest::Client, url: &str, id: i64) -> Vec<u
     progress_steps(m["progress"].as_array().unwrap())
 }
 
+/// Polls `GET /api/jobs/{id}` until the job has trained at least `steps` steps (a minute at most).
+pub async fn wait_steps(client: &reqwest::Client, url: &str, id: i64, steps: u64) {
+    let start = Instant::now();
+    loop {
+        let job = get_json(client, &format!("{url}/api/jobs/{id}")).await;
+        if job["num_timesteps"].as_u64().unwrap_or(0) >= steps {
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "job {id} never reached {steps}: {job}"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
 /// Polls `GET /api/jobs/{id}` until its status is one of `want` (a minute at most).
 pub async fn wait_status(client: &reqwest::Client, url: &str, id: i64, want: &[&str]) -> Value {
     let start = Instant::now();
