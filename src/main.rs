@@ -5,6 +5,11 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+/// The system's allocator; in a child that runs a student's code, an allocation that fails at the
+/// address-space limit first names the script function that asked for it.
+#[global_allocator]
+static ALLOCATOR: reforco::sandbox::child::ReportingAlloc = reforco::sandbox::child::ReportingAlloc;
+
 fn main() -> ExitCode {
     // candle (behind the reference checks and serialisation) re-reads the CPU topology on every
     // matmul unless rayon's pool size is fixed, and one job is meant to use one core. This must

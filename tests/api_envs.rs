@@ -26,6 +26,7 @@ impl TestApp {
             addr: "127.0.0.1:0".parse().unwrap(),
             data_dir: data_dir.clone(),
             workers: 2,
+            sandbox_program: Some(env!("CARGO_BIN_EXE_reforco").into()),
             ..Default::default()
         };
         let app = Application::build(settings).await.expect("server starts");
@@ -243,6 +244,7 @@ async fn a_taken_port_is_a_clear_error() {
         addr: format!("127.0.0.1:{port}").parse().unwrap(),
         data_dir: tmp.path().to_path_buf(),
         workers: 1,
+        sandbox_program: Some(env!("CARGO_BIN_EXE_reforco").into()),
         ..Default::default()
     };
     let err = Application::build(settings).await.err().expect("second bind fails");

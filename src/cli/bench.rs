@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use super::CliResult;
 use crate::course::scripts::{env_id, TEMPLATES};
+use crate::jobs::{run_in_child, Job, JobEvent, JobSpec, LocalRunner, RunOutcome, Start};
 use crate::rl::env::{make, MakeOptions};
 use crate::rl::logger::{CancelToken, NoObserver};
 use crate::rl::ppo::adam::{clip_grad_norm, Adam};
@@ -21,6 +22,7 @@ use crate::rl::ppo::{preset, Ppo, PpoConfig, Preset};
 use crate::rl::rng::seeded;
 use crate::rl::script::ScriptSource;
 use crate::rl::space::OwnedAction;
+use crate::store::{Disk, DiskSettings};
 
 /// The template whose env the script rows run: the module's 3.2 env, which mirrors ReachGoal-v0.
 const SCRIPT_TEMPLATE: &str = "robo_alcanca_objetivo";
@@ -153,6 +155,61 @@ fn training(s: &Subject, p: Preset, steps: u64) -> Result<Row, Box<dyn std::erro
         Preset::Tuned => "train tuned",
     };
     Ok(Row::new(name, &s.label, ppo.num_timesteps, seconds).with_flops(per_step))
+}
+
+/// Trains `p` on the script `s` as the server does, in a training child (`crate::sandbox`), and
+/// reads the child's own `time/fps` (SB3's: steps since the start of `learn` over its seconds), so
+/// the row is set beside [`training`]'s without the child's start-up and final evaluation.
+fn training_in_child(s: &Subject, p: Preset, steps: u64) -> Result<Row, Box<dyn std::error::Error>> {
+    let dir = std::env::temp_dir().join(format!("reforco-bench-{}", std::process::id()));
+    let spec = JobSpec {
+        owner: "bench".into(),
+        env_id: s.id.clone(),
+        make_options: s.options.clone(),
+        config: preset(p, &s.id),
+        total_timesteps: steps,
+        eval: None,
+        start: Start::New,
+    };
+    let (sink, events) = std::sync::mpsc::channel();
+    let job = Job::new(1, spec, Some(sink));
+    let runner = LocalRunner {
+        data_dir: dir.clone(),
+        checkpoints_per_run: 1,
+        disk: std::sync::Arc::new(Disk::new(
+            &dir,
+            DiskSettings {
+                min_free_bytes: 0,
+                reserve_bytes: 0,
+            },
+        )),
+    };
+    let outcome = run_in_child(&runner, &job);
+    drop(job);
+    let _ = std::fs::remove_dir_all(&dir);
+    if let RunOutcome::Failed(e) = outcome {
+        return Err(e.into());
+    }
+    let last = events
+        .into_iter()
+        .filter_map(|(_, e)| match &*e {
+            JobEvent::Progress { record } => Some(record.clone()),
+            _ => None,
+        })
+        .last()
+        .ok_or("the child reported no progress")?;
+    let fps = last.get("time/fps").ok_or("no time/fps")?;
+    let done = last.total_timesteps();
+    let name = match p {
+        Preset::Course => "train course",
+        Preset::Tuned => "train tuned",
+    };
+    Ok(Row::new(
+        name,
+        &format!("{} (processo filho)", s.label),
+        done,
+        done as f64 / fps,
+    ))
 }
 
 /// Rounds a kernel is timed in; its row is the fastest, so that a busy moment of the machine
@@ -377,9 +434,12 @@ pub fn run(a: BenchArgs) -> CliResult {
     rows.push(training(&cartpole, Preset::Tuned, a.timesteps)?);
     let native_course = training(&Subject::native(SCRIPT_NATIVE), Preset::Course, a.timesteps)?;
     let script_course = training(&script, Preset::Course, a.timesteps)?;
+    let child_course = training_in_child(&script, Preset::Course, a.timesteps)?;
     let slowdown = native_course.steps_per_second / script_course.steps_per_second;
+    let child_slowdown = native_course.steps_per_second / child_course.steps_per_second;
     rows.push(native_course);
     rows.push(script_course);
+    rows.push(child_course);
     // The kernels of both CartPole-v1 presets, alone: `act b1`, `fwd+bwd b64`, the optimizer step
     // and its parts (course), then `act b8`, `fwd+bwd b256` (tuned; same network, so the same
     // optimizer step).
@@ -416,7 +476,8 @@ pub fn run(a: BenchArgs) -> CliResult {
             );
         }
         println!(
-            "\nPPO course trains {slowdown:.2}× slower on {} than on {SCRIPT_NATIVE}.",
+            "\nPPO course trains {slowdown:.2}× slower on {} than on {SCRIPT_NATIVE} in this process, \
+             {child_slowdown:.2}× in a training child (as the server runs it).",
             script.label
         );
         println!(

@@ -48,6 +48,29 @@ pub enum Command {
     Bench(BenchArgs),
     /// Train a web node's jobs on this machine, taken from its engine (--engine nats://…).
     Worker(WorkerArgs),
+    /// Internal: the child process that runs a student's code (started by the server itself).
+    #[command(hide = true)]
+    Sandbox(SandboxArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct SandboxArgs {
+    /// `task`, `env` or `train`.
+    pub role: String,
+    /// The directories a training child may write.
+    pub writable: Vec<std::path::PathBuf>,
+}
+
+/// A child's role: its protocol on stdin and stdout.
+fn sandbox(a: SandboxArgs) -> CliResult {
+    use crate::sandbox::Role;
+    match Role::parse(&a.role) {
+        Some(Role::Env) => crate::sandbox::child::serve_env()?,
+        Some(Role::Task) => crate::web::scripts::serve_task()?,
+        Some(Role::Train) => crate::jobs::serve_training(&a.writable)?,
+        None => return Err(format!("papel desconhecido: {}", a.role).into()),
+    }
+    Ok(())
 }
 
 #[derive(clap::Args, Debug)]
@@ -77,6 +100,7 @@ pub fn run(cli: Cli) -> CliResult {
         Some(Command::Replay(a)) => replay::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Worker(a)) => worker::run(a),
+        Some(Command::Sandbox(a)) => sandbox(a),
     }
 }
 

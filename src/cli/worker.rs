@@ -37,6 +37,7 @@ pub fn run(a: WorkerArgs) -> CliResult {
             .into())
         }
     };
+    crate::sandbox::install(std::env::current_exe()?);
     let host = crate::engine::host_name();
     let scratch = match a.scratch_dir {
         Some(dir) => dir,

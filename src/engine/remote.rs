@@ -15,7 +15,6 @@ use async_nats::jetstream::message::PublishMessage;
 use futures_util::StreamExt;
 
 use super::wire::{object_name, to_bytes, unix_ms, Body, Command, Control, Dispatch, Ended, Envelope, WorkerStatus};
-use super::worker::file_of;
 use super::{events_subject, frames_subject, Engine, WORKER_TTL, WORK_SUBJECT};
 use crate::jobs::{Job, JobEvent, JobId, RunOutcome, Runner, Start};
 use crate::store::{Disk, DiskFault};
@@ -384,8 +383,8 @@ impl RemoteRunner {
     /// Emits a run's event into the job, as a local run would; the file it names is fetched first
     /// to the same path under this node's data dir. Returns that file's name in the engine.
     async fn apply(&self, job: &Job, claim: u64, event: JobEvent) -> Option<String> {
-        let object = file_of(&event).map(|name| object_name(&format!("c{claim}"), name));
-        if let (Some(name), Some(object)) = (file_of(&event), &object) {
+        let object = event.file().map(|name| object_name(&format!("c{claim}"), name));
+        if let (Some(name), Some(object)) = (event.file(), &object) {
             if let Err(e) = self.engine.fetch_file(object, &self.data_dir.join(name)).await {
                 if let Some(fault) = e.downcast_ref::<std::io::Error>().and_then(DiskFault::of_io) {
                     let detail = format!("gravando um arquivo do treino {}", job.id);

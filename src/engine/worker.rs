@@ -274,16 +274,6 @@ impl Outbox {
     }
 }
 
-/// The file an event names, if any (a data-dir path, which is also its files-bucket name).
-pub(super) fn file_of(event: &JobEvent) -> Option<&str> {
-    match event {
-        JobEvent::Checkpoint { path, .. } | JobEvent::Model { path, .. } | JobEvent::BestModel { path, .. } => {
-            Some(path)
-        }
-        _ => None,
-    }
-}
-
 impl Worker {
     async fn run_delivery(self: &Arc<Self>, message: async_nats::jetstream::Message) {
         let Ok(dispatch) = serde_json::from_slice::<Dispatch>(&message.payload) else {
@@ -562,7 +552,7 @@ async fn publish_events(events: mpsc::Receiver<(JobId, Arc<JobEvent>)>, outbox: 
             }
         }
         for event in &batch {
-            if let Some(name) = file_of(event) {
+            if let Some(name) = event.file() {
                 if !outbox.upload(scratch, name).await {
                     return;
                 }

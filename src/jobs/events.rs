@@ -87,6 +87,18 @@ pub struct LiveEvent {
     json: OnceLock<Bytes>,
 }
 
+impl JobEvent {
+    /// The file this event names, if any: a path relative to the data dir.
+    pub fn file(&self) -> Option<&str> {
+        match self {
+            JobEvent::Checkpoint { path, .. } | JobEvent::Model { path, .. } | JobEvent::BestModel { path, .. } => {
+                Some(path)
+            }
+            _ => None,
+        }
+    }
+}
+
 impl LiveEvent {
     pub fn new(event: Arc<JobEvent>) -> LiveEvent {
         LiveEvent {

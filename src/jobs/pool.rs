@@ -74,7 +74,20 @@ struct State {
     active: HashMap<JobId, Arc<Job>>,
     /// Running jobs per owner (owners with none are absent).
     running: HashMap<String, usize>,
+    /// Running jobs on students' script envs.
+    running_scripts: usize,
     shutting_down: bool,
+}
+
+/// Whether `job` trains a student's script env: those share at most [`script_slots`] of the pool.
+fn is_script(job: &Job) -> bool {
+    job.spec.make_options.script.is_some()
+}
+
+/// Jobs on script envs that may run at once in a pool of `slots`: half of it, at least one, so a
+/// few slow scripts never hold a class's training.
+pub fn script_slots(slots: usize) -> usize {
+    (slots / 2).max(1)
 }
 
 impl State {
@@ -99,6 +112,8 @@ struct Shared {
     work: Condvar,
     limits: Limits,
     runner: Arc<dyn Runner>,
+    /// Worker threads.
+    threads: usize,
     /// The id of each job that leaves the pool (finished, stopped, failed or interrupted): its
     /// owner has room for another one.
     ended: broadcast::Sender<JobId>,
@@ -124,6 +139,7 @@ impl Pool {
             work: Condvar::new(),
             limits,
             runner,
+            threads: workers.max(1),
             ended: broadcast::channel(256).0,
         });
         let handles = (0..workers.max(1))
@@ -255,14 +271,25 @@ impl Pool {
     }
 
     /// Ends every job: queued ones become `interrupted` at once; running ones are interrupted
-    /// (they checkpoint) and this waits for their threads.
-    pub fn shutdown(&self) {
+    /// (they checkpoint) and this waits for their threads. Returns the jobs it interrupted in the
+    /// order they would go on: the running ones by id, then the queue's in its order.
+    pub fn shutdown(&self) -> Vec<JobId> {
+        let mut order = Vec::new();
         {
             let mut st = self.shared.state.lock().expect("pool lock");
             st.shutting_down = true;
+            let mut running: Vec<JobId> = st
+                .active
+                .values()
+                .filter(|j| j.status() == JobStatus::Running)
+                .map(|j| j.id)
+                .collect();
+            running.sort_unstable();
+            order.extend(running);
             let State { queue, running, .. } = &mut *st;
             for job in queue.drain(|o| running.get(o).copied().unwrap_or(0)) {
                 job.set_status(JobStatus::Interrupted, None, None);
+                order.push(job.id);
             }
             for job in st.active.values() {
                 job.interrupt();
@@ -272,6 +299,7 @@ impl Pool {
         for handle in self.workers.lock().expect("workers lock").drain(..) {
             let _ = handle.join();
         }
+        order
     }
 }
 
@@ -293,10 +321,16 @@ fn worker(shared: &Shared) {
                 }
                 let capacity = shared.runner.capacity();
                 if capacity.is_none_or(|c| st.running_total() < c) {
+                    let scripts_may_start =
+                        st.running_scripts < script_slots(capacity.unwrap_or(shared.threads).min(shared.threads));
                     let State { queue, running, .. } = &mut *st;
-                    let next = queue.pop(|o| running.get(o).copied().unwrap_or(0));
+                    let next = queue.pop(
+                        |o| running.get(o).copied().unwrap_or(0),
+                        |job| scripts_may_start || !is_script(job),
+                    );
                     if let Some(job) = next {
                         *st.running.entry(job.spec.owner.clone()).or_default() += 1;
+                        st.running_scripts += usize::from(is_script(&job));
                         st.announce_positions();
                         break job;
                     }
@@ -322,6 +356,7 @@ fn worker(shared: &Shared) {
         {
             let mut st = shared.state.lock().expect("pool lock");
             st.active.remove(&job.id);
+            st.running_scripts -= usize::from(is_script(&job));
             let owner = &job.spec.owner;
             if let Some(n) = st.running.get_mut(owner) {
                 *n -= 1;

@@ -57,11 +57,13 @@ impl FairQueue {
         Some(job)
     }
 
-    /// The job a free worker starts now, given how many jobs each owner has running.
-    pub fn pop(&mut self, running: impl Fn(&str) -> usize) -> Option<Arc<Job>> {
+    /// The job a free worker starts now, given how many jobs each owner has running, among the
+    /// owners whose next job `may_start`.
+    pub fn pop(&mut self, running: impl Fn(&str) -> usize, may_start: impl Fn(&Job) -> bool) -> Option<Arc<Job>> {
         let owner = self
             .waiting
             .iter()
+            .filter(|(_, jobs)| may_start(&jobs[0].1))
             .min_by_key(|(owner, jobs)| self.priority(owner, running(owner), &self.last_served, jobs[0].0))?
             .0
             .clone();
@@ -149,7 +151,7 @@ mod tests {
         let none = |_: &str| 0;
         assert_eq!(ids(&q.order(none)), [1, 4, 5, 2, 6, 3]);
         let mut popped = Vec::new();
-        while let Some(j) = q.pop(none) {
+        while let Some(j) = q.pop(none, |_| true) {
             popped.push(j.id);
         }
         assert_eq!(popped, [1, 4, 5, 2, 6, 3], "the order announced is the order served");
@@ -164,7 +166,7 @@ mod tests {
         // Ana already trains two jobs, Bia none: Bia's starts first though Ana asked first.
         let running = |o: &str| if o == "ana" { 2 } else { 0 };
         assert_eq!(ids(&q.order(running)), [2, 1]);
-        assert_eq!(q.pop(running).unwrap().id, 2);
+        assert_eq!(q.pop(running, |_| true).unwrap().id, 2);
     }
 
     #[test]
@@ -185,10 +187,10 @@ mod tests {
         let mut q = FairQueue::default();
         q.push(job(1, "ana"));
         q.push(job(2, "ana"));
-        assert_eq!(q.pop(|_| 0).unwrap().id, 1);
+        assert_eq!(q.pop(|_| 0, |_| true).unwrap().id, 1);
         q.push(job(3, "bia"));
         // Ana's first job has already ended: both have none running, and Ana was served last.
         assert_eq!(ids(&q.order(|_| 0)), [3, 2]);
-        assert_eq!(q.pop(|_| 0).unwrap().id, 3);
+        assert_eq!(q.pop(|_| 0, |_| true).unwrap().id, 3);
     }
 }

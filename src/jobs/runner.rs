@@ -153,6 +153,11 @@ impl LocalRunner {
 
 impl Runner for LocalRunner {
     fn run(&self, job: &Job) -> RunOutcome {
+        // A student's code trains in a child of its own (see `crate::sandbox`); in that child,
+        // which installs no sandbox, it trains here.
+        if job.spec.make_options.script.is_some() && crate::sandbox::installed() {
+            return super::child::run_in_child(self, job);
+        }
         match self.train(job) {
             Ok(LearnOutcome::Finished | LearnOutcome::RewardThreshold) => RunOutcome::Finished,
             Ok(LearnOutcome::Cancelled) => RunOutcome::Cancelled,

@@ -72,7 +72,8 @@ fn tensors_of(policy: &ActorCritic) -> Result<Vec<(String, Tensor)>, TrainError>
         .collect()
 }
 
-fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// Writes `bytes` to `path` under a temporary name, fsyncs, then renames it into place.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }

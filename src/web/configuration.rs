@@ -87,6 +87,9 @@ pub struct Settings {
     /// The distributed engine (NATS JetStream) that hands jobs to worker machines; `None`: jobs
     /// train in this process's pool of `workers` threads.
     pub engine: Option<String>,
+    /// The program whose hidden `sandbox` command runs students' code in child processes: this
+    /// binary when `None` (a test that runs the server in its own process names `reforco`).
+    pub sandbox_program: Option<PathBuf>,
 }
 
 impl Default for Settings {
@@ -105,6 +108,7 @@ impl Default for Settings {
             disk: DiskSettings::default(),
             retention: Retention::default(),
             engine: None,
+            sandbox_program: None,
         }
     }
 }
@@ -289,6 +293,7 @@ impl Settings {
             connections,
             rate_limits: defaults.rate_limits,
             disk: defaults.disk,
+            sandbox_program: None,
             retention: Retention {
                 checkpoints_keep_last: resolve(
                     &flags.keep_checkpoints,

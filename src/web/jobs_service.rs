@@ -39,7 +39,28 @@ fn open_store(data_dir: &Path, disk: &Disk) -> Result<Store, StoreError> {
 
 /// Start-up recovery: reconciles files and rows, and turns the jobs a stop of the previous
 /// process left running or queued into `interrupted` ones, to resume; returns them, running first.
-fn recover(store: &Store) -> Result<Vec<JobId>, StoreError> {
+/// The jobs a clean stop interrupted, in the order they go back in the queue at the next start
+/// (a JSON list of ids in the data dir, read and removed at start-up).
+const RESUME_FILE: &str = "resume-at-start.json";
+
+/// Takes the list a clean stop left: its jobs that are still `interrupted`.
+fn take_resume_list(store: &Store, data_dir: &Path) -> Result<Vec<JobId>, StoreError> {
+    let path = data_dir.join(RESUME_FILE);
+    let Ok(bytes) = std::fs::read(&path) else {
+        return Ok(Vec::new());
+    };
+    let listed: Vec<JobId> = serde_json::from_slice(&bytes).unwrap_or_default();
+    let interrupted: std::collections::HashSet<JobId> = store
+        .jobs_with_status(JobStatus::Interrupted)?
+        .into_iter()
+        .map(|j| j.id)
+        .collect();
+    // Read once: a later crash must not resume them again.
+    let _ = std::fs::remove_file(&path);
+    Ok(listed.into_iter().filter(|id| interrupted.contains(id)).collect())
+}
+
+fn recover(store: &Store, data_dir: &Path) -> Result<Vec<JobId>, StoreError> {
     let orphans = store.reconcile()?;
     if !orphans.rows_without_file.is_empty() || !orphans.files_without_row.is_empty() {
         tracing::warn!(
@@ -48,7 +69,9 @@ fn recover(store: &Store) -> Result<Vec<JobId>, StoreError> {
             "reconciled files and rows left by a crash"
         );
     }
-    let mut interrupted = store.mark_running_as_interrupted()?;
+    // A clean stop's jobs first (it ran last and knew its order), then a crash's.
+    let mut interrupted = take_resume_list(store, data_dir)?;
+    interrupted.extend(store.mark_running_as_interrupted()?);
     // Jobs still waiting when the server stopped lost their place with the old process's queue.
     for job in store.jobs_with_status(JobStatus::Queued)? {
         store.set_status(job.id, JobStatus::Interrupted, None)?;
@@ -105,6 +128,7 @@ pub struct JobsService {
     pub interrupted_at_start: Vec<JobId>,
     /// The engine's workers, when jobs train on them.
     pub remote: Option<Remote>,
+    data_dir: PathBuf,
 }
 
 /// What the web node sees of training on worker machines.
@@ -169,7 +193,7 @@ impl JobsService {
         engine: Option<Engine>,
     ) -> Result<JobsService, StoreError> {
         let disk = Arc::new(Disk::new(data_dir, disk));
-        let (store, interrupted) = match Store::open(data_dir).and_then(|s| recover(&s).map(|i| (s, i))) {
+        let (store, interrupted) = match Store::open(data_dir).and_then(|s| recover(&s, data_dir).map(|i| (s, i))) {
             Ok(opened) => opened,
             Err(e) if e.disk_fault().is_some() => {
                 tracing::error!(error = %e, "the data dir cannot be written: starting read-only");
@@ -235,6 +259,7 @@ impl JobsService {
             writer: Mutex::new(Some(writer)),
             interrupted_at_start: interrupted,
             remote,
+            data_dir: data_dir.to_path_buf(),
         })
     }
 
@@ -552,11 +577,18 @@ impl JobsService {
     /// Interrupts running jobs (they checkpoint), then lets the writer store everything and end.
     /// Blocking: call it from a blocking thread.
     pub fn shutdown(&self) {
-        self.pool.shutdown();
+        let interrupted = self.pool.shutdown();
         self.sink.lock().expect("sink lock").take();
         self.pool.forget_jobs();
         if let Some(w) = self.writer.lock().expect("writer lock").take() {
             let _ = w.join();
+        }
+        // After the writer: their `interrupted` rows are stored. The next start resumes them.
+        if !interrupted.is_empty() {
+            let list = serde_json::to_vec(&interrupted).expect("ids serialise");
+            if let Err(e) = crate::rl::checkpoint::write_atomically(&self.data_dir.join(RESUME_FILE), &list) {
+                tracing::error!("cannot keep the interrupted jobs for the next start: {e}");
+            }
         }
     }
 }

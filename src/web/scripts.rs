@@ -2,9 +2,9 @@
 //! resolving an env id to what builds it, and running the env checker on a version.
 
 use std::collections::HashSet;
-use std::sync::Arc;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use super::error::ApiError;
 use super::jobs_service::JobsService;
@@ -12,7 +12,8 @@ use super::routes::envs::{CheckView, EnvInfo, ScriptRef};
 use crate::course::scripts::{env_id, parse_env_id};
 use crate::rl::env::check::check_env;
 use crate::rl::env::{self, MakeOptions};
-use crate::rl::script::{self, Program, ScriptError, ScriptKind, ScriptSource};
+use crate::rl::script::{self, ScriptError, ScriptKind, ScriptSource};
+use crate::sandbox::{self, Role};
 use crate::store::{JobFilter, ScriptVersion};
 
 /// Longest script name.
@@ -67,7 +68,7 @@ pub async fn make_options(jobs: &JobsService, owner: &str, env_id: &str) -> Resu
 }
 
 /// The env a script builds, as `GET /api/envs` shows it. Blocking: compiles the script and runs
-/// its `__init__`.
+/// its `__init__`, in an env child.
 fn info_of(source: ScriptSource) -> Result<EnvInfo, env::EnvError> {
     let (name, version) = parse_env_id(&source.env_id).ok_or_else(|| env::spec(&source.env_id).unwrap_err())?;
     let script = ScriptRef {
@@ -75,9 +76,8 @@ fn info_of(source: ScriptSource) -> Result<EnvInfo, env::EnvError> {
         version,
         kind: source.kind,
     };
-    let program = Arc::new(Program::compile(&source).map_err(env::EnvError::Script)?);
-    let steps = program.max_episode_steps();
-    let env = script::build(program)?;
+    let env = env::make(&source.env_id, &MakeOptions::script(source.clone()))?;
+    let steps = env.max_episode_steps().unwrap_or(script::DEFAULT_MAX_EPISODE_STEPS);
     let what = match source.kind.base_env() {
         None => "um ambiente inteiro".to_string(),
         Some(base) => format!("a sua observação e recompensa sobre o robô do {base}"),
@@ -147,8 +147,72 @@ pub struct ScriptCheck {
     pub prints: Vec<String>,
 }
 
-/// Builds the env of `source` and runs the checker on it (blocking: call from a worker thread).
-pub fn check(source: &ScriptSource) -> ScriptCheck {
+/// What a task child does: one of these, then it ends.
+#[derive(Serialize, Deserialize)]
+enum Task {
+    Check(ScriptSource),
+    Export(ScriptSource),
+}
+
+#[derive(Serialize, Deserialize)]
+enum TaskReply {
+    /// A [`ScriptCheck`], and whether it passed.
+    Checked {
+        ok: bool,
+        report: Value,
+    },
+    Exported(Result<(String, String), ScriptError>),
+}
+
+/// `check_env` on `source`, in a task child: whether it passed, and the [`ScriptCheck`]. A child
+/// that passed a limit is the check's `script_error`. Blocking: call from a worker thread.
+pub fn check(source: &ScriptSource) -> (bool, Value) {
+    let failed = |e: ScriptError| {
+        let report = serde_json::to_value(failed_check(source, e)).expect("a check serialises");
+        (false, report)
+    };
+    match sandbox::one_shot(Role::Task, &Task::Check(source.clone())) {
+        Ok(TaskReply::Checked { ok, report }) => (ok, report),
+        Ok(TaskReply::Exported(_)) => failed(ScriptError::new("internal", "resposta trocada do processo do código")),
+        Err(died) => failed(died.into()),
+    }
+}
+
+/// "Baixar como Python", in a task child (compiling runs the script's top level). Blocking.
+pub fn export(source: &ScriptSource) -> Result<(String, String), ScriptError> {
+    match sandbox::one_shot(Role::Task, &Task::Export(source.clone())) {
+        Ok(TaskReply::Exported(result)) => result,
+        Ok(TaskReply::Checked { .. }) => Err(ScriptError::new("internal", "resposta trocada do processo do código")),
+        Err(died) => Err(died.into()),
+    }
+}
+
+/// A task child: reads its one task, answers, ends.
+pub fn serve_task() -> std::io::Result<()> {
+    sandbox::child::enter(&[]);
+    let mut line = String::new();
+    std::io::stdin().read_line(&mut line)?;
+    let Ok(task) = serde_json::from_str::<Task>(&line) else {
+        return Ok(());
+    };
+    let reply = match task {
+        Task::Check(source) => {
+            let c = check_here(&source);
+            TaskReply::Checked {
+                ok: c.ok,
+                report: serde_json::to_value(c).map_err(std::io::Error::other)?,
+            }
+        }
+        Task::Export(source) => TaskReply::Exported(script::export::export(&source)),
+    };
+    let mut out = std::io::stdout().lock();
+    serde_json::to_writer(&mut out, &reply)?;
+    std::io::Write::write_all(&mut out, b"\n")?;
+    std::io::Write::flush(&mut out)
+}
+
+/// Builds the env of `source` and runs the checker on it, in this process (a task child's).
+fn check_here(source: &ScriptSource) -> ScriptCheck {
     match script::make_env(source) {
         Ok(mut e) => {
             let report = check_env(e.as_mut());
@@ -159,27 +223,32 @@ pub fn check(source: &ScriptSource) -> ScriptCheck {
                 prints: e.prints(),
             }
         }
-        Err(err) => {
-            let script_error = match err {
+        Err(err) => failed_check(
+            source,
+            match err {
                 env::EnvError::Script(s) => s,
                 other => ScriptError::new("state", other.to_string()),
-            };
-            ScriptCheck {
-                ok: false,
-                report: CheckView {
-                    env_id: source.env_id.clone(),
-                    errors: Vec::new(),
-                    warnings: Vec::new(),
-                    passed: Vec::new(),
-                    text: format!(
-                        "Verificação do ambiente {} (check_env)\n❌ {}",
-                        source.env_id,
-                        script_error.text()
-                    ),
-                },
-                script_error: Some(script_error),
-                prints: Vec::new(),
-            }
-        }
+            },
+        ),
+    }
+}
+
+/// The check of an env that could not be built: `script_error` says why.
+fn failed_check(source: &ScriptSource, script_error: ScriptError) -> ScriptCheck {
+    ScriptCheck {
+        ok: false,
+        report: CheckView {
+            env_id: source.env_id.clone(),
+            errors: Vec::new(),
+            warnings: Vec::new(),
+            passed: Vec::new(),
+            text: format!(
+                "Verificação do ambiente {} (check_env)\n❌ {}",
+                source.env_id,
+                script_error.text()
+            ),
+        },
+        script_error: Some(script_error),
+        prints: Vec::new(),
     }
 }

@@ -80,6 +80,14 @@ impl Application {
             source,
         })?;
         let addr = settings.addr;
+        let program = match settings.sandbox_program.clone() {
+            Some(p) => p,
+            None => std::env::current_exe().map_err(|source| StartupError::DataDir {
+                path: PathBuf::from("reforco"),
+                source,
+            })?,
+        };
+        crate::sandbox::install(program);
         settings.connections.max_total = super::connections::fit_to_descriptors(settings.connections.max_total);
         let engine = match settings.engine.clone() {
             Some(url) => Some(

@@ -323,6 +323,7 @@ async fn the_old_header_is_ignored_unless_the_development_flag_is_on() {
         dev_user_header: true,
         public_url: Some("https://rl.escola.example".into()),
         instructor_token: Some(INSTRUCTOR_TOKEN.into()),
+        sandbox_program: Some(common::reforco_bin()),
         ..Default::default()
     };
     let server = Application::build(settings).await.unwrap();

@@ -28,3 +28,4 @@ mod engine;
 mod hardening;
 mod pages;
 mod restart;
+mod sandbox;

@@ -20,7 +20,11 @@ struct Server {
 /// Starts the server on `data_dir`, signed in as the student whose API token is `token` (joining the open
 /// class the first time: the token survives the restart, as the student's work does).
 async fn start(data_dir: &Path, token: &mut Option<String>) -> Server {
-    let p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), data_dir, 1);
+    start_with(data_dir, token, 1).await
+}
+
+async fn start_with(data_dir: &Path, token: &mut Option<String>, workers: usize) -> Server {
+    let p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), data_dir, workers);
     if token.is_none() {
         *token = Some(common::join(&p.url, "ana").await.token);
     }
@@ -53,6 +57,66 @@ impl Server {
         self.child.kill().unwrap(); // SIGKILL: no shutdown, no last checkpoint
         self.child.wait().unwrap();
     }
+    /// SIGTERM, as a service manager stops it: a clean shutdown.
+    fn terminate(mut self) {
+        // SAFETY: a signal to our own child.
+        unsafe { libc::kill(self.child.id() as i32, libc::SIGTERM) };
+        assert!(self.child.wait().unwrap().success(), "a clean exit");
+    }
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn after_a_clean_stop_the_running_and_queued_jobs_come_back_and_finish() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut token = None;
+    let server = start_with(dir.path(), &mut token, 2).await;
+    let total = 300_000;
+    let mut running = Vec::new();
+    for _ in 0..2 {
+        let (_, job) = server.post("/api/jobs", common::small(total)).await;
+        running.push(job["id"].as_i64().unwrap());
+    }
+    let (_, queued) = server.post("/api/jobs", common::small(4096)).await;
+    let queued = queued["id"].as_i64().unwrap();
+    for id in &running {
+        common::wait_steps(&server.client, &server.url, *id, 20_000).await;
+    }
+    assert_eq!(server.get(&format!("/api/jobs/{queued}")).await["status"], "queued");
+    server.terminate();
+
+    let server = start_with(dir.path(), &mut token, 2).await;
+    for id in &running {
+        let job = server.get(&format!("/api/jobs/{id}")).await;
+        assert!(
+            ["queued", "running"].contains(&job["status"].as_str().unwrap()),
+            "back by itself: {job}"
+        );
+    }
+    let behind = server.get(&format!("/api/jobs/{queued}")).await;
+    assert_eq!(
+        (behind["status"].as_str(), behind["queue_position"].as_u64()),
+        (Some("queued"), Some(0)),
+        "the queued job keeps its place behind the two: {behind}"
+    );
+    for id in running.iter().chain([&queued]) {
+        let job = server
+            .wait_status(*id, &["finished", "failed", "stopped", "interrupted"])
+            .await;
+        assert_eq!(job["status"], "finished", "{job}");
+        // Settled: the store writer batches.
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        let steps = common::stored_curve(&server.client, &server.url, *id).await;
+        for (i, s) in steps.iter().enumerate() {
+            assert_eq!(*s, 256 * (i as u64 + 1), "a continuous curve for job {id}: {steps:?}");
+        }
+        assert!(
+            steps
+                .last()
+                .is_some_and(|&s| s >= job["total_timesteps"].as_u64().unwrap()),
+            "{steps:?}"
+        );
+    }
+    server.kill();
 }
 
 #[tokio::test(flavor = "multi_thread")]

@@ -19,17 +19,17 @@ pub use cartpole::CartPole;
 pub use layout::EnvLayout;
 pub use obstacle_avoid::{lidar_scan, Obstacle, ObstacleAvoid};
 pub use reach_goal::{proportional_action, wrap_angle, Pose, ReachGoalV0, ReachGoalV1, DT, MAX_ANGULAR, MAX_LINEAR};
-pub use registry::{make, registry, spec, EnvSpec, MakeOptions};
+pub use registry::{make, registry, set_script_host, spec, EnvSpec, MakeOptions};
 pub use time_limit::TimeLimit;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::space::{Action, Space};
 
 /// What `reset` and `step` report beside the observation (Gymnasium's `info` dict), with the keys
 /// our envs use typed. Every field is optional: an env reports what it knows.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Info {
     /// Whether the episode reached its goal (SB3's `info["is_success"]`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -67,7 +67,7 @@ pub struct Step {
 }
 
 /// Errors from envs, worded for a student.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 pub enum EnvError {
     #[error("ação inválida para o ambiente {env}: {action}; o espaço de ações é {space}")]
     InvalidAction { env: String, action: String, space: String },
@@ -117,6 +117,11 @@ pub trait Env: Send {
     /// What a script env printed (its last lines); nothing for the native envs.
     fn prints(&self) -> Vec<String> {
         Vec::new()
+    }
+
+    /// The `TimeLimit` this env is wrapped in, when it is.
+    fn max_episode_steps(&self) -> Option<u32> {
+        None
     }
 
     /// Where, in a script env's code, the observation that `call` (`reset` or `step`) returns
@@ -173,6 +178,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn prints(&self) -> Vec<String> {
         (**self).prints()
+    }
+    fn max_episode_steps(&self) -> Option<u32> {
+        (**self).max_episode_steps()
     }
     fn observation_source(&self, call: &str) -> Option<crate::rl::script::Location> {
         (**self).observation_source(call)

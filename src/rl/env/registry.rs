@@ -106,6 +106,17 @@ pub fn spec(id: &str) -> Result<&'static EnvSpec, EnvError> {
     })
 }
 
+/// Builds a student's script env somewhere other than this process (see `crate::sandbox`).
+type ScriptHost = fn(&str, &ScriptSource) -> Result<Box<dyn Env>, EnvError>;
+
+static SCRIPT_HOST: std::sync::OnceLock<ScriptHost> = std::sync::OnceLock::new();
+
+/// From now on, [`make`] builds script envs with `host` instead of in this process. The first
+/// call wins.
+pub fn set_script_host(host: ScriptHost) {
+    let _ = SCRIPT_HOST.set(host);
+}
+
 /// Builds the env `id` inside a [`TimeLimit`] of its registered length (or the override).
 pub fn make(id: &str, options: &MakeOptions) -> Result<Box<dyn Env>, EnvError> {
     if let Some(source) = &options.script {
@@ -115,7 +126,10 @@ pub fn make(id: &str, options: &MakeOptions) -> Result<Box<dyn Env>, EnvError> {
                 message: format!("o código enviado é do ambiente {}", source.env_id),
             });
         }
-        return script::make_env(source);
+        return match SCRIPT_HOST.get() {
+            Some(host) => host(id, source),
+            None => script::make_env(source),
+        };
     }
     let spec = spec(id)?;
     let inner = (spec.build)(&options.kwargs)?;

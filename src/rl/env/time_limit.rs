@@ -65,6 +65,9 @@ impl<E: Env> Env for TimeLimit<E> {
         self.inner.render_state()
     }
 
+    fn max_episode_steps(&self) -> Option<u32> {
+        Some(self.max_episode_steps)
+    }
     fn layout(&self) -> super::EnvLayout {
         self.inner.layout()
     }

@@ -61,6 +61,7 @@ mod owned;
 mod program;
 mod whole;
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
@@ -70,7 +71,8 @@ pub use hooks::{HookEnv, RobotBase};
 pub use program::Program;
 pub use whole::ScriptEnv;
 
-use super::env::{Env, EnvError, TimeLimit};
+use super::env::{Env, EnvError, EnvLayout, MakeOptions, TimeLimit};
+use super::space::Space;
 
 /// Episode length of a whole-env script that does not set `max_episode_steps`.
 pub const DEFAULT_MAX_EPISODE_STEPS: u32 = 1000;
@@ -139,10 +141,25 @@ pub struct Limits {
     pub heap_bytes: usize,
     /// Nested calls.
     pub call_depth: usize,
-    /// Wall clock per call, in seconds.
+    /// Wall clock of a call of `__init__` (and of the module's top level), in seconds.
     pub call_seconds: f64,
+    /// Wall clock of a call of any other function (`reset`, `step`, `observation`, `reward`,
+    /// `terminated`), in seconds: the course's envs take microseconds.
+    pub step_seconds: f64,
     /// Wall clock in all the calls of one env instance (a job's env, a session), in seconds.
     pub total_seconds: f64,
+}
+
+impl Limits {
+    /// The wall clock one call of `function` may take, in seconds: [`Limits::step_seconds`] for
+    /// the functions called every step, [`Limits::call_seconds`] for the others.
+    pub fn seconds_of(&self, function: &str) -> f64 {
+        if matches!(function, "reset" | "step" | "observation" | "reward" | "terminated") {
+            self.step_seconds
+        } else {
+            self.call_seconds
+        }
+    }
 }
 
 impl Default for Limits {
@@ -152,8 +169,62 @@ impl Default for Limits {
             heap_bytes: 64 << 20,
             call_depth: 64,
             call_seconds: 2.0,
+            step_seconds: 0.25,
             total_seconds: 1800.0,
         }
+    }
+}
+
+static FORBIDDEN: AtomicBool = AtomicBool::new(false);
+
+/// From now on no script compiles in this process (the server's: scripts run in its children,
+/// see `crate::sandbox`): [`Program::compile`] refuses.
+pub fn forbid_in_process() {
+    FORBIDDEN.store(true, Ordering::SeqCst);
+}
+
+fn in_process_forbidden() -> bool {
+    FORBIDDEN.load(Ordering::SeqCst)
+}
+
+/// The script functions the host calls, and the module's top level: [`current_call`] names one.
+const CALLS: [&str; 7] = [
+    "(módulo)",
+    "__init__",
+    "reset",
+    "step",
+    "observation",
+    "reward",
+    "terminated",
+];
+
+static CURRENT_CALL: AtomicUsize = AtomicUsize::new(0);
+
+fn set_current_call(function: &str) {
+    CURRENT_CALL.store(
+        CALLS.iter().position(|c| *c == function).unwrap_or(0),
+        Ordering::Relaxed,
+    );
+}
+
+/// The script function this process called last (read when an allocation fails: no allocation).
+pub fn current_call() -> &'static str {
+    CALLS[CURRENT_CALL.load(Ordering::Relaxed) % CALLS.len()]
+}
+
+/// How pages show a script env of `kind` with these spaces: a whole env's numbers as they are;
+/// over a built-in robot, its picture and limits with the script's observation.
+pub fn layout_of(kind: ScriptKind, observation: &Space, action: &Space) -> EnvLayout {
+    let generic = crate::rl::env::layout::generic(observation, action);
+    match kind
+        .base_env()
+        .map(|base| crate::rl::env::make(base, &MakeOptions::default()))
+    {
+        Some(Ok(robot)) => EnvLayout {
+            observation: generic.observation,
+            ..robot.layout()
+        },
+        _ => generic,
     }
 }
 

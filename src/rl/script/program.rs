@@ -113,9 +113,19 @@ fn hint_for(line: &str) -> Option<&'static str> {
     }
 }
 
+/// How messages name the module's top level.
+const TOP_LEVEL: &str = "o código de primeiro nível";
+
 impl Program {
     /// Parses, checks and evaluates `source`; the error points at the line to fix.
     pub fn compile(source: &ScriptSource) -> Result<Program, ScriptError> {
+        if super::in_process_forbidden() {
+            return Err(ScriptError::new(
+                "internal",
+                "erro interno: o código de um aluno só roda num processo à parte, não no servidor",
+            ));
+        }
+        super::set_current_call("(módulo)");
         let text = &source.source;
         if text.len() > MAX_SOURCE_BYTES {
             return Err(ScriptError::new(
@@ -137,14 +147,11 @@ impl Program {
         let module = Module::with_temp_heap(|module| {
             let printer = Printer(&host);
             let mut eval = Evaluator::new(&module);
-            set_limits(
-                &mut eval,
-                &limits,
-                Instant::now() + Duration::from_secs_f64(limits.call_seconds),
-            );
+            let deadline = Instant::now() + Duration::from_secs_f64(limits.call_seconds);
+            set_limits(&mut eval, &limits, deadline);
             eval.set_print_handler(&printer);
             eval.eval_module(ast, globals())
-                .map_err(|e| Self::error_of(text, e, "exception", None))?;
+                .map_err(|e| Self::error_of(text, e, "exception", Some((TOP_LEVEL, deadline, &limits))))?;
             drop(eval);
             module
                 .freeze()
@@ -319,7 +326,8 @@ impl Program {
             ));
         }
         let started = Instant::now();
-        let deadline = started + left.min(Duration::from_secs_f64(limits.call_seconds));
+        let deadline = started + left.min(Duration::from_secs_f64(limits.seconds_of(function)));
+        super::set_current_call(function);
         let source = &self.source.source;
         let result = Module::with_temp_heap(|module| {
             let heap = module.heap();
@@ -386,7 +394,7 @@ impl Program {
                 line: p.line as u32 + 1,
                 column: p.column as u32 + 1,
             });
-        let function = call.map(|c| c.0).unwrap_or("o código de primeiro nível");
+        let function = call.map(|c| c.0).unwrap_or(TOP_LEVEL);
         let (code, message) = match e.kind() {
             ErrorKind::Parser(_) => {
                 let line = location
@@ -424,7 +432,7 @@ impl Program {
                 )
             }
             _ if detail.contains("Evaluation cancelled") => {
-                let secs = call.map(|c| c.2.call_seconds).unwrap_or(Limits::default().call_seconds);
+                let secs = call.map_or(Limits::default().call_seconds, |c| c.2.seconds_of(c.0));
                 let late = call.is_some_and(|c| Instant::now() >= c.1);
                 (
                     "time",

@@ -10,7 +10,6 @@ use axum::Router;
 use serde::{Deserialize, Serialize};
 
 use crate::course::scripts::{env_id, Template, TEMPLATES};
-use crate::rl::script::export::export;
 use crate::rl::script::{ScriptKind, MAX_SOURCE_BYTES};
 use crate::store::ScriptVersion;
 use crate::web::auth::Student;
@@ -196,15 +195,14 @@ async fn check(
     State(state): State<AppState>,
     student: Student,
     Path((name, version)): Path<(String, u32)>,
-) -> Result<axum::Json<ScriptCheck>, ApiError> {
+) -> Result<axum::Json<serde_json::Value>, ApiError> {
     let v = find(&state, &student.owner, &name, version).await?;
     let source = scripts::source_of(&v)?;
     let _slot = state.jobs.evaluation_slot().await;
-    let report = tokio::task::spawn_blocking(move || scripts::check(&source))
+    let (ok, report) = tokio::task::spawn_blocking(move || scripts::check(&source))
         .await
         .map_err(ApiError::internal)?;
-    let json = serde_json::to_string(&report).map_err(ApiError::internal)?;
-    let (id, ok) = (v.id, report.ok);
+    let (id, json) = (v.id, report.to_string());
     state
         .jobs
         .with_store(move |s| s.set_script_check(id, ok, &json))
@@ -233,8 +231,9 @@ async fn python(
 ) -> Result<Response, ApiError> {
     let v = find(&state, &student.owner, &name, version).await?;
     let source = scripts::source_of(&v)?;
-    // Compiling runs the script's top level, within its budget: off tokio's workers.
-    let (file, file_name) = tokio::task::spawn_blocking(move || export(&source))
+    // Compiling runs the script's top level, in a task child: off tokio's workers.
+    let _slot = state.jobs.evaluation_slot().await;
+    let (file, file_name) = tokio::task::spawn_blocking(move || scripts::export(&source))
         .await
         .map_err(ApiError::internal)??;
     Ok((

@@ -114,6 +114,7 @@ pub async fn spawn_with(workers: usize, dir: Option<tempfile::TempDir>, adjust: 
         data_dir: dir.path().to_path_buf(),
         workers,
         instructor_token: Some(INSTRUCTOR_TOKEN.to_string()),
+        sandbox_program: Some(reforco_bin()),
         ..Default::default()
     };
     // Each test server has its own data dir: a small reserve spares the disk 16 MiB per test.
