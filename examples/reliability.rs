@@ -114,13 +114,14 @@ struct Args {
 }
 
 /// The phases, in the order they run.
-const PHASES: [&str; 4] = ["slow", "viewers", "class", "class-stop"];
+const PHASES: [&str; 5] = ["slow", "viewers", "class", "class-stop", "hostile"];
 
 /// What the lessons' "Parar quando resolver" sends with a CartPole job (`lessons/00-playground.md`):
 /// an evaluation every 500 steps of the 8 envs, on 20 episodes, and a stop once all 20 reach 500.
 const STOP_WHEN_SOLVED: (u64, u64, f64) = (500, 20, 500.0);
 
-const USAGE: &str = "flags: --phases slow,viewers,class,class-stop --slow N --per-addr P --flood-procs K --viewers V \
+const USAGE: &str =
+    "flags: --phases slow,viewers,class,class-stop,hostile --slow N --per-addr P --flood-procs K --viewers V \
                      --rounds R --hold SECONDS --class C --path /lessons/<slug> --engine N";
 
 fn parse_args() -> Args {
@@ -215,6 +216,7 @@ async fn run(args: Args, mut server: Server) {
             "slow" => slow_phase(&args, &server).await,
             "viewers" => viewers_phase(&args, &server).await,
             "class" => class_phase(&args, &server, false).await,
+            "hostile" => hostile_phase(&args, &server).await,
             _ => class_phase(&args, &server, true).await,
         }
         server.check_alive();
@@ -268,7 +270,8 @@ fn start_server(engine_workers: usize) -> Server {
     let bin = common::reforco_bin();
     let dir = tempfile::tempdir().unwrap();
     let (process, engine) = if engine_workers == 0 {
-        (common::start_process(&bin, dir.path(), WORKERS), None)
+        let flags = ["--instructor-token", common::INSTRUCTOR_TOKEN];
+        (common::start_process_with(&bin, dir.path(), WORKERS, &flags), None)
     } else {
         let nats = common::engine::Nats::start().expect("the engine's benchmark needs Debian's nats-server");
         let flags = [
@@ -1103,17 +1106,31 @@ fn min_median_max(mut v: Vec<f64>, digits: usize) -> String {
     )
 }
 
+/// Each phase's students join a class of their own, as a school's classes do (a class takes only
+/// so many joins at once); an API client for each.
+async fn join_new_class(url: &str, class: &str, names: &[String]) -> Vec<reqwest::Client> {
+    let r = common::bearer_client(common::INSTRUCTOR_TOKEN)
+        .post(format!("{url}/api/instructor/classes"))
+        .json(&json!({ "name": class }))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status().as_u16(), 201, "creating the class {class}");
+    let code = r.json::<Value>().await.unwrap()["code"].as_str().unwrap().to_string();
+    let joins = names.iter().map(|name| common::join_from(url, None, name, &code));
+    futures_util::future::join_all(joins)
+        .await
+        .into_iter()
+        .map(|j| common::bearer_client(&j.unwrap_or_else(|e| panic!("joining: {e:?}")).token))
+        .collect()
+}
+
 async fn class_phase(args: &Args, server: &Server, stop: bool) {
     let url = &server.url;
     let c = args.class;
     let prefix = if stop { "resolve" } else { "aluno" };
     let names: Vec<String> = (1..=c).map(|i| format!("{prefix}-{i:02}")).collect();
-    let joins = names.iter().map(|name| common::join(url, name));
-    let students: Vec<reqwest::Client> = futures_util::future::join_all(joins)
-        .await
-        .iter()
-        .map(|j| common::bearer_client(&j.token))
-        .collect();
+    let students = join_new_class(url, prefix, &names).await;
     if students.is_empty() {
         return;
     }
@@ -1268,4 +1285,105 @@ async fn class_phase(args: &Args, server: &Server, stop: bool) {
     );
     let rows: Vec<Vec<String>> = samples.iter().map(|(label, s)| latency_row(label, s, t0..t1)).collect();
     table("Latency while the class trains", &LATENCY_HEADER, &rows);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hostile scripts beside a class
+
+/// Classmates who train CartPole and read lessons while the hostile students send their scripts.
+const CLASSMATES: usize = 20;
+
+/// Ten students each send one of `common::hostile`'s scripts through the check, the env list, the
+/// stepper, the export and training, all at once, while twenty classmates train CartPole-v1
+/// `tuned` and the sampler reads a lesson and the env list.
+async fn hostile_phase(args: &Args, server: &Server) {
+    let url = &server.url;
+    let names: Vec<String> = (0..CLASSMATES)
+        .map(|i| format!("colega-{i:02}"))
+        .chain((0..common::hostile::HOSTILE.len()).map(|i| format!("hostil-{i:02}")))
+        .collect();
+    let clients = join_new_class(url, "hostil", &names).await;
+    let (classmates, hostile) = clients.split_at(CLASSMATES);
+
+    let before = server.stats();
+    let watch = ProcWatch::start(server.pid);
+    let sampler = Sampler::start(vec![
+        Target::kept(&format!("GET {}", args.path), format!("{url}{}", args.path), None),
+        Target::kept("GET /api/envs", format!("{url}/api/envs"), Some(&classmates[0])),
+    ]);
+    let t0 = Instant::now();
+    let creates = classmates.iter().enumerate().map(|(i, client)| async move {
+        let body = json!({"env": "CartPole-v1", "preset": "tuned", "seed": i + 1, "total_timesteps": 50_000});
+        let r = client.post(format!("{url}/api/jobs")).json(&body).send().await.unwrap();
+        assert_eq!(r.status().as_u16(), 201);
+        r.json::<Value>().await.unwrap()["id"].as_i64().unwrap()
+    });
+    let attacks = hostile
+        .iter()
+        .enumerate()
+        .map(|(i, client)| async move { (common::hostile::attack(client, url, i).await, client) });
+    let (ids, attacks) = tokio::join!(
+        futures_util::future::join_all(creates),
+        futures_util::future::join_all(attacks)
+    );
+    let hostile_done = t0.elapsed();
+    let mut refused = 0;
+    let mut uses = 0;
+    let mut wrong = Vec::new();
+    for (a, client) in &attacks {
+        let mut outcomes: Vec<(&str, Result<(), String>)> = a.uses.clone();
+        if let Some(id) = a.job {
+            outcomes.push(("job", common::hostile::job_failed_with_a_limit(client, url, id).await));
+        }
+        for (what, outcome) in outcomes {
+            uses += 1;
+            match outcome {
+                Ok(()) => refused += 1,
+                Err(e) => wrong.push(format!("{} through {what}: {e}", a.name)),
+            }
+        }
+    }
+    let mut finished = 0;
+    for (client, id) in classmates.iter().zip(&ids) {
+        let job = common::wait_status(client, url, *id, &["finished", "failed", "stopped", "interrupted"]).await;
+        finished += usize::from(job["status"] == "finished");
+    }
+    let wall = t0.elapsed();
+    let t1 = Instant::now();
+    let peak = watch.peak();
+    let samples = sampler.finish().await;
+    let (settled, after) = settle(server, before).await;
+
+    println!(
+        "\n## Hostile scripts: {} students each send one through the check, the env list, the stepper, \
+         the export and training, while {CLASSMATES} classmates train CartPole-v1 `tuned` (50,000 steps)",
+        hostile.len()
+    );
+    table(
+        "Outcomes",
+        &["", "value"],
+        &[
+            vec![
+                "hostile uses that failed alone, naming the limit".into(),
+                format!("{refused} / {uses}"),
+            ],
+            vec!["s until every hostile round was answered".into(), secs(hostile_done)],
+            vec!["classmates' jobs finished".into(), format!("{finished} / {CLASSMATES}")],
+            vec!["s from the first job to the last classmate's end".into(), secs(wall)],
+        ],
+    );
+    for w in &wrong {
+        println!("- not as expected: {w}");
+    }
+    table(
+        "Server resources",
+        &STATS_HEADER,
+        &[
+            stats_row("before", before),
+            stats_row("peak", peak),
+            stats_row(&settled_label(settled), after),
+        ],
+    );
+    let rows: Vec<Vec<String>> = samples.iter().map(|(label, s)| latency_row(label, s, t0..t1)).collect();
+    table("Latency meanwhile", &LATENCY_HEADER, &rows);
 }

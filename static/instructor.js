@@ -620,7 +620,9 @@ class Panel {
           el('td', {}, el('code', { text: w.id })),
           el('td', { text: w.host }),
           el('td', { class: 'num', text: fmt.int(w.slots) }),
-          el('td', {}, w.jobs.length ? w.jobs.flatMap((id, i) => [i ? ', ' : null, el('a', { href: `/jobs/${id}`, text: `#${id}` })]) : el('span', { class: 'muted', text: 'livre' })),
+          el('td', {}, w.refused
+            ? el('span', { class: 'refused', text: `bloqueado: ${w.refused}` })
+            : w.jobs.length ? w.jobs.flatMap((id, i) => [i ? ', ' : null, el('a', { href: `/jobs/${id}`, text: `#${id}` })]) : el('span', { class: 'muted', text: 'livre' })),
           el('td', { class: 'num', text: view.engine ? `há ${fmt.num(Math.max(0, now - w.last_heartbeat_ms) / 1000, 2)} s` : '—' }),
         ),
       );

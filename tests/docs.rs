@@ -90,6 +90,29 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
         (
             "README.md",
             format!(
+                "| `--max-queued-per-class` | `REFORCO_MAX_QUEUED_PER_CLASS` | `{}` |",
+                limits.max_queued_per_class
+            ),
+        ),
+        // The engine's bounds.
+        (
+            "README.md",
+            format!("refuse one under {} KiB", reforco::engine::MIN_MAX_PAYLOAD >> 10),
+        ),
+        (
+            "README.md",
+            format!("(files up to {} MiB)", reforco::engine::MAX_FILE_BYTES >> 20),
+        ),
+        (
+            "README.md",
+            format!(
+                "cannot deliver a message within {} s gives the job back",
+                reforco::engine::DELIVERY_BOUND.as_secs()
+            ),
+        ),
+        (
+            "README.md",
+            format!(
                 "| `--max-connections` | `REFORCO_MAX_CONNECTIONS` | `{}` |",
                 connections::DEFAULT_MAX_CONNECTIONS
             ),
@@ -188,7 +211,10 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
         ),
         (
             "README.md",
-            format!("`queue_full` | {} jobs are already waiting", limits.max_queued),
+            format!(
+                "`queue_full` | {} jobs are already waiting (`--max-queued`), or {} of your class's",
+                limits.max_queued, limits.max_queued_per_class
+            ),
         ),
         (
             "README.md",

@@ -16,6 +16,7 @@ fn spec(owner: &str, total: u64) -> JobSpec {
     config.n_epochs = 2;
     JobSpec {
         owner: owner.into(),
+        class: None,
         make_options: Default::default(),
         env_id: "CartPole-v1".into(),
         config,
@@ -153,7 +154,7 @@ fn limits_are_clear_errors() {
     let limits = Limits {
         max_timesteps: 100_000,
         max_active_per_owner: 2,
-        max_queued: 10,
+        ..Limits::default()
     };
     let pool = pool(dir.path(), 1, limits);
     let e = pool.submit(Job::new(1, spec("ana", 200_000), None)).unwrap_err();
@@ -165,6 +166,76 @@ fn limits_are_clear_errors() {
     assert_eq!(e.code(), "limit_owner_jobs");
     pool.submit(Job::new(5, spec("bia", 1000), None))
         .expect("another owner may still submit");
+    pool.shutdown();
+}
+
+#[test]
+fn a_flooded_class_fills_its_own_share_and_a_student_with_nothing_queued_still_gets_in() {
+    let dir = tempfile::tempdir().unwrap();
+    let limits = Limits {
+        max_queued_per_class: 6,
+        max_queued: 12,
+        ..Limits::default()
+    };
+    let pool = pool(dir.path(), 1, limits);
+    let of = |id, owner: &str, class| {
+        let mut spec = spec(owner, 1_000_000);
+        spec.class = Some(class);
+        Job::new(id, spec, None)
+    };
+    // The one worker trains a made-up student's job, so everything below waits.
+    let long = pool.submit(of(1, "f0", 1)).unwrap();
+    wait_for(&long, |s| s == JobStatus::Running);
+    // Three made-up students of class 1 queue two jobs each: the class's share.
+    let mut id = 10;
+    for owner in ["f1", "f2", "f3"] {
+        for _ in 0..2 {
+            id += 1;
+            pool.submit(of(id, owner, 1)).unwrap();
+        }
+    }
+    let e = pool.submit(of(20, "f1", 1)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            PoolError::QueueFull {
+                class: true,
+                queued: 6,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(e.code(), "queue_full");
+    assert!(e.to_string().contains("da sua turma"), "{e}");
+    // A student of class 1 with nothing queued or running still queues one job, not two.
+    pool.submit(of(21, "real", 1)).unwrap();
+    assert!(matches!(
+        pool.submit(of(22, "real", 1)),
+        Err(PoolError::QueueFull { class: true, .. })
+    ));
+    // Another class is untouched, and, as class 1 has a job running and it none, its student goes
+    // first in the queue.
+    let other = pool.submit(of(30, "colega", 2)).unwrap();
+    assert_eq!(pool.queue_position(other.id), Some(0));
+    pool.submit(of(31, "colega", 2)).unwrap();
+    // The whole queue's bound holds for everyone: 12 waiting now.
+    for (i, owner) in ["n1", "n2", "n3"].into_iter().enumerate() {
+        pool.submit(of(40 + i as i64, owner, 3)).unwrap();
+    }
+    let e = pool.submit(of(50, "n4", 3)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            PoolError::QueueFull {
+                class: false,
+                queued: 12,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("do servidor"), "{e}");
     pool.shutdown();
 }
 

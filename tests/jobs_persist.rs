@@ -41,6 +41,7 @@ fn a_finished_job_is_in_the_store_with_all_its_records_and_files() {
     );
     let spec = JobSpec {
         owner: "ana".into(),
+        class: None,
         make_options: Default::default(),
         env_id: "CartPole-v1".into(),
         config,

@@ -164,6 +164,7 @@ fn training_in_child(s: &Subject, p: Preset, steps: u64) -> Result<Row, Box<dyn 
     let dir = std::env::temp_dir().join(format!("reforco-bench-{}", std::process::id()));
     let spec = JobSpec {
         owner: "bench".into(),
+        class: None,
         env_id: s.id.clone(),
         make_options: s.options.clone(),
         config: preset(p, &s.id),

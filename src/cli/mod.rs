@@ -136,9 +136,16 @@ fn serve(args: crate::web::ServeArgs) -> CliResult {
             println!("(aceitando conexões de outras máquinas em {})", app.local_addr());
         }
         app.run_until_stopped(crate::web::shutdown_signal()).await?;
-        println!("Reforço encerrado.");
+        farewell("Reforço encerrado.");
         Ok(())
     })
+}
+
+/// Prints the last line of a clean stop. Whoever read stdout may have gone (a pipe closed, a
+/// terminal shut): the stop is still clean, so a failed write is not an error.
+fn farewell(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stdout(), "{line}");
 }
 
 /// Logs to stderr, at `info` unless `RUST_LOG` says otherwise.

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use super::CliResult;
 use crate::engine::{run_worker, WorkerSettings};
-use crate::web::configuration::{parse_engine_url, ENV_ENGINE};
+use crate::web::configuration::{engine_of, parse_engine_url, ENV_ENGINE};
 use crate::web::jobs_service::CHECKPOINTS_PER_RUN;
 
 #[derive(clap::Args, Debug)]
@@ -21,6 +21,8 @@ pub struct WorkerArgs {
     /// Where runs keep their files until they are sent [default: a new temporary directory].
     #[arg(long, value_name = "DIR")]
     pub scratch_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub engine_auth: crate::engine::EngineAuthArgs,
 }
 
 pub fn run(a: WorkerArgs) -> CliResult {
@@ -43,8 +45,10 @@ pub fn run(a: WorkerArgs) -> CliResult {
         Some(dir) => dir,
         None => std::env::temp_dir().join(format!("reforco-worker-{}", std::process::id())),
     };
+    let (engine, engine_auth) = engine_of(&a.engine_auth, engine, |name| std::env::var(name).ok())?;
     let settings = WorkerSettings {
         engine_url: engine,
+        engine_auth,
         id: a.id.unwrap_or_else(|| format!("{host}-{}", std::process::id())),
         host,
         slots: usize::from(a.slots),
@@ -57,6 +61,6 @@ pub fn run(a: WorkerArgs) -> CliResult {
     let done = runtime.block_on(run_worker(settings, crate::web::shutdown_signal()));
     let _ = std::fs::remove_dir_all(&scratch);
     done?;
-    println!("worker encerrado.");
+    super::farewell("worker encerrado.");
     Ok(())
 }

@@ -39,6 +39,7 @@
 //!   last message it read (a worker's unacknowledged messages are retried under the same message
 //!   id, so the engine stores each once).
 
+mod auth;
 mod remote;
 mod wire;
 mod worker;
@@ -47,8 +48,11 @@ use std::time::Duration;
 
 use async_nats::jetstream::{self, kv, object_store, stream};
 
+pub use auth::{EngineAuth, EngineAuthArgs, ENV_ENGINE_PASSWORD, ENV_ENGINE_TOKEN, ENV_ENGINE_USER};
 pub use remote::{DelayStats, RemoteRunner, WorkerView};
-pub use wire::{unix_ms, Body, Command, Control, Dispatch, Ended, Envelope, RunRecord, WorkerStatus};
+pub use wire::{
+    digest, seal, unix_ms, Body, Command, Control, Dispatch, Ended, Envelope, RunRecord, WorkerStatus, PROTOCOL,
+};
 pub use worker::{run_worker, WorkerSettings};
 
 /// How often a worker tells the engine it is alive and still holds its runs.
@@ -61,6 +65,12 @@ pub const ACK_WAIT: Duration = Duration::from_secs(10);
 pub const TAKEOVER_GRACE: Duration = Duration::from_millis(1500);
 /// How long a worker's status stays listed after its last heartbeat.
 pub const WORKER_TTL: Duration = Duration::from_secs(5);
+/// How long a worker tries to deliver one message or file of a run; past it, it gives the run
+/// up (its slot is free, and the run goes back to the queue from its last checkpoint).
+pub const DELIVERY_BOUND: Duration = Duration::from_secs(30);
+/// Largest file the web node fetches from the engine (a checkpoint, a model, stored events), in
+/// bytes: the size of what a training child may write.
+pub const MAX_FILE_BYTES: usize = 256 << 20;
 
 const WORK_STREAM: &str = "REFORCO_WORK";
 const WORK_SUBJECT: &str = "reforco.work";
@@ -92,6 +102,10 @@ pub struct EngineError {
     pub source: async_nats::Error,
 }
 
+/// The smallest `max_payload` the engine may have: every message stays under it (a larger event
+/// travels through the files bucket), and below this even a batch of one progress record would not fit.
+pub const MIN_MAX_PAYLOAD: usize = 64 << 10;
+
 /// A connection to the engine, with its streams and buckets made (they are created on first use,
 /// by whichever side connects first, with the same settings).
 #[derive(Clone)]
@@ -109,37 +123,77 @@ pub struct Engine {
     /// memory and a restart loses them; the client notices only after missed heartbeats (half a
     /// minute), so each follower makes its own again as soon as this changes.
     connections: tokio::sync::watch::Receiver<u64>,
+    /// The engine's `max_payload`: the largest message it takes, in bytes.
+    pub max_payload: usize,
 }
 
 impl Engine {
     /// Connects to `url` (`nats://host:port`), retrying for as long as the engine is down, and
     /// makes the streams and buckets. `name` shows in the engine's connection list.
-    pub async fn connect(url: &str, name: &str) -> Result<Engine, EngineError> {
+    pub async fn connect(url: &str, auth: &EngineAuth, name: &str) -> Result<Engine, EngineError> {
         let fail = |what: &'static str| {
             let url = url.to_string();
             move |e: async_nats::Error| EngineError { url, what, source: e }
         };
         let (connected, connections) = tokio::sync::watch::channel(0u64);
-        let connected = std::sync::Arc::new(connected);
-        let client = async_nats::ConnectOptions::new()
-            .name(name)
-            .event_callback(move |event| {
-                let connected = connected.clone();
-                async move {
-                    if matches!(event, async_nats::Event::Connected) {
-                        connected.send_modify(|n| *n += 1);
+        let (refused_tx, mut refused) = tokio::sync::watch::channel(false);
+        let (connected, refused_tx) = (std::sync::Arc::new(connected), std::sync::Arc::new(refused_tx));
+        let options = || async {
+            let (connected, refused_tx) = (connected.clone(), refused_tx.clone());
+            let options = async_nats::ConnectOptions::new()
+                .name(name)
+                .event_callback(move |event| {
+                    let (connected, refused) = (connected.clone(), refused_tx.clone());
+                    async move {
+                        match event {
+                            async_nats::Event::Connected => connected.send_modify(|n| *n += 1),
+                            async_nats::Event::ServerError(async_nats::ServerError::AuthorizationViolation) => {
+                                refused.send_replace(true);
+                            }
+                            _ => {}
+                        }
                     }
-                }
-            })
-            .retry_on_initial_connect()
-            .max_reconnects(None)
-            // Back on within a fraction of a second of the engine's return (the default backs off to seconds).
-            .reconnect_delay_callback(|attempts| Duration::from_millis((attempts as u64 * 100).min(500)))
-            .connection_timeout(Duration::from_secs(2))
-            .request_timeout(Some(Duration::from_secs(2)))
-            .connect(url)
-            .await
-            .map_err(|e| fail("conexão")(e.into()))?;
+                })
+                .max_reconnects(None)
+                // Back on within a fraction of a second of the engine's return (the default backs off to seconds).
+                .reconnect_delay_callback(|attempts| Duration::from_millis((attempts as u64 * 100).min(500)))
+                .connection_timeout(Duration::from_secs(2))
+                .request_timeout(Some(Duration::from_secs(2)));
+            auth.apply(options).await.map_err(|e| fail("credenciais")(e.into()))
+        };
+        let refusal = || {
+            fail("autorização")(
+                "o motor recusou as credenciais (usuário e senha, token, NKey ou .creds): confira-as".into(),
+            )
+        };
+        // One attempt first, so that credentials the engine refuses are said at once; an engine
+        // that is down (or not yet up) is then waited for.
+        let client = match options().await?.connect(url).await {
+            Ok(client) => client,
+            Err(e) if e.kind() == async_nats::ConnectErrorKind::AuthorizationViolation => return Err(refusal()),
+            Err(_) => options()
+                .await?
+                .retry_on_initial_connect()
+                .connect(url)
+                .await
+                .map_err(|e| fail("conexão")(e.into()))?,
+        };
+        // Connected, or refused (an engine that came up with other credentials than expected).
+        let mut up = connections.clone();
+        tokio::select! {
+            _ = up.wait_for(|n| *n > 0) => {}
+            _ = refused.wait_for(|r| *r) => return Err(refusal()),
+        }
+        let max_payload = client.server_info().max_payload;
+        if max_payload < MIN_MAX_PAYLOAD {
+            return Err(fail("max_payload")(
+                format!(
+                    "o motor aceita mensagens de até {max_payload} bytes; o Reforço precisa de pelo menos {MIN_MAX_PAYLOAD} \
+                     (max_payload na configuração do nats-server)"
+                )
+                .into(),
+            ));
+        }
         let js = jetstream::new(client.clone());
         let work = js
             .get_or_create_stream(stream::Config {
@@ -202,6 +256,7 @@ impl Engine {
             workers,
             files,
             connections,
+            max_payload,
         })
     }
 

@@ -14,9 +14,12 @@ use async_nats::jetstream::kv;
 use async_nats::jetstream::message::PublishMessage;
 use futures_util::StreamExt;
 
-use super::wire::{object_name, to_bytes, unix_ms, Body, Command, Control, Dispatch, Ended, Envelope, WorkerStatus};
+use super::wire::{
+    digest, hex, object_name, to_bytes, unix_ms, unseal, Body, Command, Control, Dispatch, Ended, Envelope,
+    WorkerStatus, PROTOCOL,
+};
 use super::{events_subject, frames_subject, Engine, WORKER_TTL, WORK_SUBJECT};
-use crate::jobs::{Job, JobEvent, JobId, RunOutcome, Runner, Start};
+use crate::jobs::{is_job_file, Job, JobEvent, JobId, RunOutcome, Runner, Start};
 use crate::store::{Disk, DiskFault};
 
 /// How often a followed run checks its job for a stop and for viewers.
@@ -30,11 +33,40 @@ const RETRY: Duration = Duration::from_millis(200);
 #[derive(Default)]
 pub struct WorkerView {
     seen: Mutex<BTreeMap<String, (WorkerStatus, Instant, u64)>>,
+    /// Workers that sent something invalid, and what: they get no more work and their messages
+    /// are ignored (the instructor sees why; removing their credentials locks them out).
+    blocked: Mutex<BTreeMap<String, String>>,
     /// Notified when the capacity grows: a worker joins, comes back, or offers more slots.
     pub grew: tokio::sync::Notify,
 }
 
 impl WorkerView {
+    /// Why `worker` gets no work, if it does not: it sent something invalid, or speaks another protocol.
+    pub fn refused(&self, status: &WorkerStatus) -> Option<String> {
+        if let Some(why) = self.blocked.lock().expect("blocked lock").get(&status.id) {
+            return Some(why.clone());
+        }
+        (status.protocol != PROTOCOL).then(|| {
+            format!(
+                "fala o protocolo {} e este servidor o {PROTOCOL}: atualize o reforco dessa máquina",
+                status.protocol
+            )
+        })
+    }
+
+    /// `worker` sent something invalid: no more work for it, and its messages are ignored.
+    pub fn block(&self, worker: &str, why: String) {
+        tracing::error!(worker, "worker blocked: {why}");
+        self.blocked
+            .lock()
+            .expect("blocked lock")
+            .insert(worker.to_string(), why);
+    }
+
+    fn is_blocked(&self, worker: &str) -> bool {
+        self.blocked.lock().expect("blocked lock").contains_key(worker)
+    }
+
     /// Each live worker, with the time of its last heartbeat (Unix ms, this node's clock).
     pub fn live(&self) -> Vec<(WorkerStatus, u64)> {
         let mut seen = self.seen.lock().expect("workers lock");
@@ -42,9 +74,13 @@ impl WorkerView {
         seen.values().map(|(s, _, ms)| (s.clone(), *ms)).collect()
     }
 
-    /// Jobs the live workers can train at once.
+    /// Jobs the live workers that may train can train at once.
     pub fn capacity(&self) -> usize {
-        self.live().iter().map(|(s, _)| s.slots).sum()
+        self.live()
+            .iter()
+            .filter(|(s, _)| self.refused(s).is_none())
+            .map(|(s, _)| s.slots)
+            .sum()
     }
 
     fn update(&self, entry: kv::Entry) {
@@ -76,6 +112,8 @@ pub struct DelayStats {
 
 pub struct RemoteRunner {
     engine: Engine,
+    /// The web node's own key (`engine.key` in its data dir): each run's secret is made from it.
+    key: [u8; 32],
     runtime: tokio::runtime::Handle,
     data_dir: PathBuf,
     disk: Arc<Disk>,
@@ -107,6 +145,7 @@ impl RemoteRunner {
             }
         });
         RemoteRunner {
+            key: node_key(data_dir),
             engine,
             runtime: tokio::runtime::Handle::current(),
             data_dir: data_dir.to_path_buf(),
@@ -121,7 +160,20 @@ impl RemoteRunner {
     pub fn url(&self) -> &str {
         &self.engine.url
     }
+
+    /// The secret of run `generation` of job `id`: only this node (which has the key) and the
+    /// worker its dispatch reached know it.
+    fn secret(&self, id: JobId, generation: u64) -> String {
+        use hmac::Mac;
+        let mut mac = hmac::Hmac::<sha2::Sha256>::new_from_slice(&self.key).expect("any key length");
+        mac.update(format!("{id}-{generation}").as_bytes());
+        hex(&mac.finalize().into_bytes())
+    }
 }
+
+/// What [`RemoteRunner::events_of`] reads from a message: its events, their files' digests by name, and
+/// the files-bucket object that held them, if any.
+type StoredEvents = (Vec<JobEvent>, BTreeMap<String, String>, Option<String>);
 
 impl Runner for RemoteRunner {
     fn run(&self, job: &Job) -> RunOutcome {
@@ -131,6 +183,25 @@ impl Runner for RemoteRunner {
     fn capacity(&self) -> Option<usize> {
         Some(self.workers.capacity())
     }
+}
+
+/// The file that holds the web node's key for the runs' secrets.
+const KEY_FILE: &str = "engine.key";
+
+/// The web node's key, made at its first start with the engine (a crash or a restart keeps it,
+/// so that runs it dispatched before still open).
+fn node_key(data_dir: &Path) -> [u8; 32] {
+    let path = data_dir.join(KEY_FILE);
+    if let Ok(bytes) = std::fs::read(&path) {
+        if let Ok(key) = <[u8; 32]>::try_from(bytes.as_slice()) {
+            return key;
+        }
+    }
+    let key: [u8; 32] = rand::random();
+    if let Err(e) = crate::rl::checkpoint::write_atomically(&path, &key) {
+        tracing::error!("cannot keep the engine key in {}: {e}", path.display());
+    }
+    key
 }
 
 /// A new run's generation: unique for the job, and later than any before it.
@@ -201,6 +272,7 @@ impl RemoteRunner {
         let Some(mut messages) = self.retry(job, "eventos", || self.messages(id, read)).await else {
             return RunOutcome::Cancelled;
         };
+        let secret = self.secret(id, generation);
         let mut frames = self.engine.client.subscribe(frames_subject(id)).await.ok();
         let mut viewers = job.has_viewers();
         let mut sent: Option<(Command, Instant)> = None;
@@ -225,9 +297,14 @@ impl RemoteRunner {
                         Ok(_) => continue,
                         Err(_) => {}
                     }
-                    let Ok(envelope) = serde_json::from_slice::<Envelope>(&message.payload) else {
-                        tracing::error!(job = id, "a run message that does not parse: skipped");
-                        continue;
+                    let envelope = match unseal(&secret, &message.payload) {
+                        Ok(e) if !self.workers.is_blocked(&e.worker) => e,
+                        Ok(_) => continue,
+                        Err((why, sender)) => {
+                            let sender = sender.unwrap_or_else(|| "(sem nome)".into());
+                            self.workers.block(&sender, format!("mandou uma mensagem com {why} para o treino {id}"));
+                            continue;
+                        }
                     };
                     // Another run's, or a holder's that has since lost the run to a newer claim.
                     let claimed = matches!(envelope.body, Body::Claimed { .. });
@@ -241,13 +318,23 @@ impl RemoteRunner {
                             holder = Some(envelope.claim);
                             tracing::info!(job = id, generation, worker = %envelope.worker, %host, "run claimed");
                         }
-                        Body::Events { events } => {
+                        Body::Events { .. } | Body::Stored { .. } => {
+                            let (events, digests) = match self.events_of(&secret, &envelope).await {
+                                Ok((events, digests, stored)) => {
+                                    objects.extend(stored);
+                                    (events, digests)
+                                }
+                                Err(why) => return self.refuse(job, generation, &objects, &envelope.worker, why).await,
+                            };
                             // Followed again from its start: drop what the store holds of this run first.
                             if std::mem::take(&mut first_events) && !matches!(events.first(), Some(JobEvent::Resumed { .. })) {
                                 job.emit(JobEvent::Resumed { num_timesteps: 0 });
                             }
                             for event in events {
-                                objects.extend(self.apply(job, envelope.claim, event).await);
+                                match self.apply(job, envelope.claim, event, &digests).await {
+                                    Ok(object) => objects.extend(object),
+                                    Err(why) => return self.refuse(job, generation, &objects, &envelope.worker, why).await,
+                                }
                             }
                         }
                         Body::Ended { outcome } => {
@@ -345,6 +432,8 @@ impl RemoteRunner {
             job_id: id,
             generation,
             spec,
+            secret: self.secret(id, generation),
+            protocol: PROTOCOL,
         });
         let msg_id = format!("{id}-{generation}");
         let ack = self
@@ -380,24 +469,118 @@ impl RemoteRunner {
         self.engine.control.put(id.to_string(), to_bytes(control)).await.is_ok()
     }
 
-    /// Emits a run's event into the job, as a local run would; the file it names is fetched first
-    /// to the same path under this node's data dir. Returns that file's name in the engine.
-    async fn apply(&self, job: &Job, claim: u64, event: JobEvent) -> Option<String> {
-        let object = event.file().map(|name| object_name(&format!("c{claim}"), name));
-        if let (Some(name), Some(object)) = (event.file(), &object) {
-            if let Err(e) = self.engine.fetch_file(object, &self.data_dir.join(name)).await {
-                if let Some(fault) = e.downcast_ref::<std::io::Error>().and_then(DiskFault::of_io) {
-                    let detail = format!("gravando um arquivo do treino {}", job.id);
-                    self.disk.report(fault, &detail);
-                    job.fail(&format!("{fault} ({}): {detail}: {e}", fault.code()));
-                } else {
-                    tracing::error!(job = job.id, name, "cannot fetch the run's file: {e}; event skipped");
+    /// The events a message carries with their files' digests: its own, or those it stored in the
+    /// files bucket (whose name it also returns, to be deleted with the run). `Err`: what was wrong.
+    async fn events_of(&self, secret: &str, envelope: &Envelope) -> Result<StoredEvents, String> {
+        match &envelope.body {
+            Body::Events { events, digests } => Ok((events.clone(), digests.clone(), None)),
+            Body::Stored { object } => {
+                if !object.starts_with(&format!("c{}/events/", envelope.claim)) {
+                    return Err(format!("guardou eventos fora do seu lugar ({object})"));
                 }
-                return None;
+                let bytes = self
+                    .engine
+                    .read_file(object)
+                    .await
+                    .map_err(|e| format!("eventos guardados ilegíveis ({object}): {e}"))?;
+                match unseal(secret, &bytes) {
+                    Ok(Envelope {
+                        body: Body::Events { events, digests },
+                        generation,
+                        claim,
+                        ..
+                    }) if generation == envelope.generation && claim == envelope.claim => {
+                        Ok((events, digests, Some(object.clone())))
+                    }
+                    Ok(_) => Err(format!("guardou em {object} outra coisa que os eventos do treino")),
+                    Err((why, _)) => Err(format!("guardou eventos com {why} ({object})")),
+                }
             }
+            _ => Ok((Vec::new(), BTreeMap::new(), None)),
+        }
+    }
+
+    /// A holder sent something invalid: it is blocked, told to stop, and the job fails with why.
+    async fn refuse(
+        &self,
+        job: &Job,
+        generation: u64,
+        objects: &BTreeSet<String>,
+        worker: &str,
+        why: String,
+    ) -> RunOutcome {
+        self.workers.block(worker, why.clone());
+        let stop = Control {
+            generation,
+            command: Command::Stop,
+            viewers: false,
+        };
+        let _ = self.put_control(job.id, &stop).await;
+        self.clean_up(job, generation, objects).await;
+        RunOutcome::Failed(format!(
+            "a máquina de treino {worker} {why}; nada do que ela mandou foi guardado e ela não recebe mais treinos"
+        ))
+    }
+
+    /// Emits a run's event into the job, as a local run would; the file it names, which must be
+    /// one of this job's, is fetched first to the same path under this node's data dir, and must
+    /// have the digest the sealed message gave it and hold a model of the job's env. Returns that
+    /// file's name in the engine; `Err`: what was wrong.
+    async fn apply(
+        &self,
+        job: &Job,
+        claim: u64,
+        event: JobEvent,
+        digests: &BTreeMap<String, String>,
+    ) -> Result<Option<String>, String> {
+        let Some(name) = event.file().map(str::to_string) else {
+            job.emit(event);
+            return Ok(None);
+        };
+        if !is_job_file(job.id, &name) {
+            return Err(format!("mandou um arquivo fora do lugar ({name})"));
+        }
+        let Some(sealed_digest) = digests.get(&name).cloned() else {
+            return Err(format!("mandou um arquivo sem o seu resumo SHA-256 ({name})"));
+        };
+        let object = object_name(&format!("c{claim}"), &name);
+        let path = self.data_dir.join(&name);
+        if let Err(e) = self.engine.fetch_file(&object, &path).await {
+            if let Some(fault) = e.downcast_ref::<std::io::Error>().and_then(DiskFault::of_io) {
+                let detail = format!("gravando um arquivo do treino {}", job.id);
+                self.disk.report(fault, &detail);
+                job.fail(&format!("{fault} ({}): {detail}: {e}", fault.code()));
+            } else {
+                tracing::error!(job = job.id, name, "cannot fetch the run's file: {e}; event skipped");
+            }
+            return Ok(None);
+        }
+        let env_id = job.spec.env_id.clone();
+        let checked = tokio::task::spawn_blocking({
+            let path = path.clone();
+            move || match std::fs::read(&path).map(|bytes| digest(&bytes)) {
+                Ok(d) if d != sealed_digest => Err(format!(
+                    "mandou um arquivo ({name}) diferente do que anunciou: SHA-256 {d}, não {sealed_digest}"
+                )),
+                Err(e) => Err(format!("mandou um arquivo ilegível ({name}): {e}")),
+                Ok(_) => match crate::rl::checkpoint::load_model(&path) {
+                    Ok((_, meta)) if meta.env_id == env_id => Ok(()),
+                    Ok((_, meta)) => Err(format!(
+                        "mandou um modelo de {} para um treino de {env_id}",
+                        meta.env_id
+                    )),
+                    Err(e) => Err(format!("mandou um arquivo que não é um modelo ({name}): {e}")),
+                },
+            }
+        })
+        .await
+        .unwrap_or_else(|e| Err(e.to_string()));
+        if let Err(why) = checked {
+            let _ = std::fs::remove_file(&path);
+            return Err(why);
         }
         job.emit(event);
-        object
+        Ok(Some(object))
     }
 
     /// Once the run's end is stored: its keys, messages and `objects` leave the engine. (A file a

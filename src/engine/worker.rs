@@ -18,14 +18,19 @@ use tokio::sync::Semaphore;
 use tokio::task::JoinSet;
 
 use super::wire::{
-    object_name, path_of, to_bytes, unix_ms, Body, Command, Control, Dispatch, Ended, Envelope, RunRecord, WorkerStatus,
+    digest, object_name, path_of, seal, to_bytes, unix_ms, Body, Command, Control, Dispatch, Ended, Envelope,
+    RunRecord, WorkerStatus, PROTOCOL,
 };
 use super::{
-    events_subject, frames_subject, Engine, EngineError, ACK_WAIT, FENCE, HEARTBEAT, TAKEOVER_GRACE, WORK_CONSUMER,
-    WORK_SUBJECT,
+    events_subject, frames_subject, Engine, EngineError, ACK_WAIT, DELIVERY_BOUND, FENCE, HEARTBEAT, MAX_FILE_BYTES,
+    TAKEOVER_GRACE, WORK_CONSUMER, WORK_SUBJECT,
 };
 use crate::jobs::{Job, JobEvent, JobId, LocalRunner, RunOutcome, Runner, Start};
 use crate::store::{Disk, DiskSettings};
+
+/// How long a run this worker could not deliver waits before the engine offers it again (to any
+/// worker): a worker that cannot reach the engine now likely cannot a moment later either.
+const HAND_BACK_DELAY: Duration = Duration::from_secs(5);
 
 /// Events sent in one message at most (a message stays well under the engine's 1 MB limit).
 const MAX_BATCH: usize = 500;
@@ -34,6 +39,8 @@ const MAX_BATCH: usize = 500;
 #[derive(Clone, Debug)]
 pub struct WorkerSettings {
     pub engine_url: String,
+    /// Who this worker is to the engine, and the engine's CA.
+    pub engine_auth: super::EngineAuth,
     /// Unique among the school's workers; shown on the instructor's dashboard.
     pub id: String,
     pub host: String,
@@ -64,7 +71,12 @@ pub async fn run_worker(settings: WorkerSettings, shutdown: impl Future<Output =
         what: "diretório de trabalho",
         source: e.into(),
     })?;
-    let engine = Engine::connect(&settings.engine_url, &format!("reforco worker {}", settings.id)).await?;
+    let engine = Engine::connect(
+        &settings.engine_url,
+        &settings.engine_auth,
+        &format!("reforco worker {}", settings.id),
+    )
+    .await?;
     let consumer: PullConsumer = engine
         .work
         .get_or_create_consumer(
@@ -157,6 +169,7 @@ async fn report_status(worker: Arc<Worker>) {
             slots: worker.settings.slots,
             jobs: worker.running.lock().expect("running lock").keys().copied().collect(),
             started_ms: worker.started_ms,
+            protocol: PROTOCOL,
         };
         let value = serde_json::to_vec(&status).expect("a status is plain data");
         let _ = worker.engine.workers.put(&worker.settings.id, value.into()).await;
@@ -176,6 +189,10 @@ struct Outbox {
     seq: AtomicU64,
     /// The run is no longer this worker's (superseded, taken over, or its lease lost): send nothing more.
     fenced: AtomicBool,
+    /// A message could not be delivered within [`DELIVERY_BOUND`]: the run goes back to the queue.
+    undeliverable: AtomicBool,
+    /// The run's secret, from its dispatch: every message is sealed with it.
+    secret: String,
     /// The run's record as last written, and its revision (the compare-and-set's expectation).
     lease: tokio::sync::Mutex<(u64, RunRecord)>,
 }
@@ -184,12 +201,14 @@ struct Outbox {
 struct Lost;
 
 impl Outbox {
-    /// Sends `body`, retrying while the engine is away (a retried message is stored once); gives up
-    /// only when the run is fenced.
+    /// Sends `body`, sealed, retrying while the engine is away (a retried message is stored once);
+    /// a body too large for one message goes to the files bucket and a pointer to it through the
+    /// stream. Gives up when the run is fenced, or after [`DELIVERY_BOUND`] (then the run goes
+    /// back to the queue).
     async fn send(&self, body: Body) -> bool {
         let seq = self.seq.fetch_add(1, Ordering::SeqCst);
         let claim = self.claim.load(Ordering::SeqCst);
-        let envelope = Envelope {
+        let envelope = |body| Envelope {
             generation: self.generation,
             worker: self.worker.clone(),
             claim,
@@ -197,7 +216,26 @@ impl Outbox {
             sent_ms: unix_ms(),
             body,
         };
-        let payload: bytes::Bytes = serde_json::to_vec(&envelope).expect("an envelope is plain data").into();
+        let mut payload = seal(&self.secret, &envelope(body));
+        let started = Instant::now();
+        // Room for the message's headers (its id, the stream's reply).
+        if payload.len() + 1024 > self.engine.max_payload {
+            let object = object_name(&format!("c{claim}"), &format!("events/{}-{seq}.json", self.job_id));
+            while self
+                .engine
+                .files
+                .put(object.as_str(), &mut payload.as_slice())
+                .await
+                .is_err()
+            {
+                if !self.may_retry(started) {
+                    return false;
+                }
+                tokio::time::sleep(Duration::from_millis(200)).await;
+            }
+            payload = seal(&self.secret, &envelope(Body::Stored { object }));
+        }
+        let payload = bytes::Bytes::from(payload);
         let id = format!("{}-{}-{claim}-{seq}", self.job_id, self.generation);
         loop {
             if self.fenced.load(Ordering::SeqCst) {
@@ -209,8 +247,30 @@ impl Outbox {
                     return true;
                 }
             }
+            if !self.may_retry(started) {
+                return false;
+            }
             tokio::time::sleep(Duration::from_millis(200)).await;
         }
+    }
+
+    /// Whether a delivery begun at `started` may try again: not once the run is fenced, nor after
+    /// [`DELIVERY_BOUND`], when the run is given up (its slot freed, the run back in the queue).
+    fn may_retry(&self, started: Instant) -> bool {
+        if self.fenced.load(Ordering::SeqCst) {
+            return false;
+        }
+        if started.elapsed() < DELIVERY_BOUND {
+            return true;
+        }
+        tracing::error!(
+            job = self.job_id,
+            "the engine took no message of this run for {} s: the run goes back to the queue",
+            DELIVERY_BOUND.as_secs()
+        );
+        self.undeliverable.store(true, Ordering::SeqCst);
+        self.fenced.store(true, Ordering::SeqCst);
+        false
     }
 
     /// The files-bucket name of a file this claim wrote.
@@ -218,23 +278,30 @@ impl Outbox {
         object_name(&format!("c{}", self.claim.load(Ordering::SeqCst)), path)
     }
 
-    /// Uploads the file an event names, retrying while the engine is away; false if fenced.
-    async fn upload(&self, scratch: &Path, name: &str) -> bool {
+    /// Uploads the file an event names, retrying while the engine is away; its digest, or `None`
+    /// if fenced. (A file that has gone has no digest: the web node refuses the event.)
+    async fn upload(&self, scratch: &Path, name: &str) -> Option<String> {
         let object = self.object(name);
-        loop {
-            if self.fenced.load(Ordering::SeqCst) {
-                return false;
+        let bytes = match tokio::fs::read(scratch.join(name)).await {
+            Ok(bytes) => bytes,
+            Err(e) => {
+                tracing::error!(job = self.job_id, name, "the run's file is missing: {e}");
+                return Some(String::new());
             }
-            match tokio::fs::File::open(scratch.join(name)).await {
-                Ok(mut file) => {
-                    if self.engine.files.put(object.as_str(), &mut file).await.is_ok() {
-                        return true;
-                    }
-                }
-                Err(e) => {
-                    tracing::error!(job = self.job_id, name, "the run's file is missing: {e}");
-                    return true;
-                }
+        };
+        let started = Instant::now();
+        loop {
+            if !self.may_retry(started) {
+                return None;
+            }
+            if self
+                .engine
+                .files
+                .put(object.as_str(), &mut bytes.as_slice())
+                .await
+                .is_ok()
+            {
+                return Some(digest(&bytes));
             }
             tokio::time::sleep(Duration::from_millis(200)).await;
         }
@@ -276,6 +343,17 @@ impl Outbox {
 
 impl Worker {
     async fn run_delivery(self: &Arc<Self>, message: async_nats::jetstream::Message) {
+        let protocol = serde_json::from_slice::<serde_json::Value>(&message.payload)
+            .ok()
+            .map(|v| v["protocol"].as_u64().unwrap_or(0));
+        if protocol.is_some_and(|p| p != u64::from(PROTOCOL)) {
+            tracing::error!(
+                "a dispatch of protocol {} (this worker speaks {PROTOCOL}): left for a worker that speaks it",
+                protocol.unwrap_or(0)
+            );
+            let _ = message.ack_with(AckKind::Nak(Some(Duration::from_secs(5)))).await;
+            return;
+        }
         let Ok(dispatch) = serde_json::from_slice::<Dispatch>(&message.payload) else {
             tracing::error!("a dispatch that does not parse: dropped");
             let _ = message.ack_with(AckKind::Term).await;
@@ -290,6 +368,8 @@ impl Worker {
             claim: AtomicU64::new(0),
             seq: AtomicU64::new(0),
             fenced: AtomicBool::new(false),
+            undeliverable: AtomicBool::new(false),
+            secret: dispatch.secret.clone(),
             // Not held yet: written by the claim below.
             lease: tokio::sync::Mutex::new((0, self.record(generation, None, 0))),
         });
@@ -343,19 +423,24 @@ impl Worker {
             None if takeover => spec.start = Start::Resume { checkpoint: None },
             None => {}
         }
+        // Listed as this worker's from the claim on: the dashboard shows the slot taken.
+        let (sink, events) = mpsc::channel();
+        let job = Arc::new(Job::new(id, spec, Some(sink)));
+        self.running.lock().expect("running lock").insert(id, job.clone());
         if !outbox
             .send(Body::Claimed {
                 host: self.settings.host.clone(),
             })
             .await
         {
+            self.running.lock().expect("running lock").remove(&id);
+            if outbox.undeliverable.load(Ordering::SeqCst) {
+                let _ = message.ack_with(AckKind::Nak(Some(HAND_BACK_DELAY))).await;
+            }
             return;
         }
         tracing::info!(job = id, generation, takeover, "run claimed");
 
-        let (sink, events) = mpsc::channel();
-        let job = Arc::new(Job::new(id, spec, Some(sink)));
-        self.running.lock().expect("running lock").insert(id, job.clone());
         if self.closing.load(Ordering::SeqCst) {
             job.interrupt();
         }
@@ -386,7 +471,10 @@ impl Worker {
         let _ = tokio::task::spawn_blocking(move || publisher.join()).await;
         heartbeat.abort();
         let fenced = outbox.fenced.load(Ordering::SeqCst);
-        if fenced {
+        if outbox.undeliverable.load(Ordering::SeqCst) {
+            // This worker cannot reach the engine: another may, from the run's last checkpoint.
+            let _ = message.ack_with(AckKind::Nak(Some(HAND_BACK_DELAY))).await;
+        } else if fenced {
             // Someone else has this run now, or will: leave the dispatch to them.
         } else if self.closing.load(Ordering::SeqCst) && outcome == RunOutcome::Cancelled {
             // Given back: its last checkpoint is in the run's record; the next worker goes on from it at once.
@@ -461,6 +549,10 @@ async fn heartbeat(outbox: Arc<Outbox>, job: Weak<Job>, message: Arc<async_nats:
     let mut last_ok = Instant::now();
     loop {
         tokio::time::sleep(HEARTBEAT).await;
+        if outbox.undeliverable.load(Ordering::SeqCst) {
+            outbox.fence(&job, "its messages could not be delivered");
+            return;
+        }
         let progress = message.double_ack_with(AckKind::Progress).await.is_ok();
         match outbox.renew(|_| {}).await {
             Ok(true) if progress => last_ok = Instant::now(),
@@ -551,11 +643,13 @@ async fn publish_events(events: mpsc::Receiver<(JobId, Arc<JobEvent>)>, outbox: 
                 Err(_) => break,
             }
         }
+        let mut digests = BTreeMap::new();
         for event in &batch {
             if let Some(name) = event.file() {
-                if !outbox.upload(scratch, name).await {
+                let Some(digest) = outbox.upload(scratch, name).await else {
                     return;
-                }
+                };
+                digests.insert(name.to_string(), digest);
                 // Recorded before the web node hears of it: a worker taking the run over goes on
                 // from the newest checkpoint the web node may have stored.
                 if let JobEvent::Checkpoint { path, num_timesteps } = &**event {
@@ -572,7 +666,7 @@ async fn publish_events(events: mpsc::Receiver<(JobId, Arc<JobEvent>)>, outbox: 
             }
         }
         let events = batch.iter().map(|e| (**e).clone()).collect();
-        if !outbox.send(Body::Events { events }).await {
+        if !outbox.send(Body::Events { events, digests }).await {
             return;
         }
     }
@@ -588,12 +682,22 @@ impl Engine {
             .and_then(|v| serde_json::from_slice(&v).ok()))
     }
 
+    /// A file of the files bucket, if it is no larger than [`MAX_FILE_BYTES`] (checked before it is read).
+    pub(super) async fn read_file(&self, name: &str) -> Result<Vec<u8>, async_nats::Error> {
+        use tokio::io::AsyncReadExt;
+        let size = self.files.info(name).await?.size;
+        if size > MAX_FILE_BYTES {
+            return Err(format!("{size} bytes, mais que {MAX_FILE_BYTES}").into());
+        }
+        let object = self.files.get(name).await?;
+        let mut bytes = Vec::new();
+        object.take(MAX_FILE_BYTES as u64).read_to_end(&mut bytes).await?;
+        Ok(bytes)
+    }
+
     /// Writes a file of the files bucket to `path`.
     pub(super) async fn fetch_file(&self, name: &str, path: &Path) -> Result<(), async_nats::Error> {
-        use tokio::io::AsyncReadExt;
-        let mut object = self.files.get(name).await?;
-        let mut bytes = Vec::new();
-        object.read_to_end(&mut bytes).await?;
+        let bytes = self.read_file(name).await?;
         if let Some(dir) = path.parent() {
             tokio::fs::create_dir_all(dir).await?;
         }

@@ -8,7 +8,7 @@
 //! the child is killed and the job fails.
 
 use std::io::Write;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use serde::{Deserialize, Serialize};
 
 use super::events::JobEvent;
-use super::job::{Job, JobId, JobSpec};
+use super::job::{is_job_file, Job, JobId, JobSpec};
 use super::runner::{LocalRunner, RunOutcome, Runner};
 use crate::sandbox::{Child, Died, Role};
 use crate::store::{Disk, DiskSettings};
@@ -96,7 +96,7 @@ pub fn run_in_child(runner: &LocalRunner, job: &Job) -> RunOutcome {
             Ok(None) => {}
             Ok(Some(TrainMessage::Event(event))) => {
                 if let Some(path) = event.file() {
-                    if !owns(job.id, path) {
+                    if !is_job_file(job.id, path) {
                         child.kill();
                         return RunOutcome::Failed(format!(
                             "o processo do treino mandou um arquivo fora do lugar ({path}); o treino foi encerrado"
@@ -126,19 +126,6 @@ fn died_message(died: Died) -> String {
 /// The directories a training child may write: models and checkpoints.
 fn writable_dirs(data_dir: &Path) -> [PathBuf; 2] {
     [data_dir.join("models"), data_dir.join("checkpoints")]
-}
-
-/// Whether `path` (relative to the data dir) is one of job `id`'s files.
-pub(crate) fn owns(id: JobId, path: &str) -> bool {
-    let p = Path::new(path);
-    let normal = p.components().all(|c| matches!(c, Component::Normal(_)));
-    let model = format!("job-{id}.safetensors");
-    let best = format!("job-{id}-best.safetensors");
-    let checkpoints = Path::new("checkpoints").join(format!("job-{id}"));
-    normal
-        && (p == Path::new("models").join(&model)
-            || p == Path::new("models").join(&best)
-            || (p.starts_with(&checkpoints) && p.components().count() == 3))
 }
 
 /// The child's side: reads the request, trains with [`LocalRunner`], writes the events and the end.
@@ -235,28 +222,4 @@ pub fn serve_training(writable: &[PathBuf]) -> std::io::Result<()> {
     let _ = out_tx.send(TrainMessage::Ended(ended));
     drop(out_tx);
     writer.join().unwrap_or(Ok(()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::owns;
-
-    #[test]
-    fn a_child_owns_only_its_jobs_files() {
-        assert!(owns(7, "models/job-7.safetensors"));
-        assert!(owns(7, "models/job-7-best.safetensors"));
-        assert!(owns(7, "checkpoints/job-7/ppo_model_2048_steps.safetensors"));
-        for other in [
-            "models/job-8.safetensors",
-            "checkpoints/job-8/ppo_model_2048_steps.safetensors",
-            "checkpoints/job-7/../job-8/x.safetensors",
-            "/etc/passwd",
-            "../reforco.db",
-            "checkpoints/job-7",
-            "checkpoints/job-7/a/b.safetensors",
-            "reforco.db",
-        ] {
-            assert!(!owns(7, other), "{other}");
-        }
-    }
 }

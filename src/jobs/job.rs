@@ -1,7 +1,7 @@
 //! One training job as the server holds it while it is queued or running: what to train, its
 //! status, its cancel token, and the fan-out of its events.
 
-use std::path::PathBuf;
+use std::path::{Component, Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 
@@ -23,6 +23,10 @@ const CHANNEL_CAPACITY: usize = 1024;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct JobSpec {
     pub owner: String,
+    /// The owner's class: the queue is fair between classes before it is between owners, and each
+    /// class has its own share of the queue ([`super::pool::Limits::max_queued_per_class`]).
+    #[serde(default)]
+    pub class: Option<i64>,
     pub env_id: String,
     /// What builds `env_id` (a student's script rides here, so the job and its checkpoints replay
     /// exactly the version it was started with).
@@ -163,8 +167,57 @@ impl Job {
         self.cancel.cancel();
     }
 
+    /// Seconds until the job reaches its `total_timesteps` at the speed of its latest progress
+    /// record (`time/fps`); `None` before its first one.
+    pub fn seconds_left(&self) -> Option<f64> {
+        let history = self.history.lock().expect("history lock");
+        let JobEvent::Progress { record } = &*history.progress.last()?.event else {
+            return None;
+        };
+        let fps = record.get("time/fps").filter(|f| *f > 0.0)?;
+        let left = self.spec.total_timesteps.saturating_sub(record.total_timesteps());
+        Some(left as f64 / fps)
+    }
+
     /// Why [`Job::fail`] was called, if it was.
     pub fn failure(&self) -> Option<String> {
         self.failure.lock().expect("failure lock").clone()
+    }
+}
+
+/// Whether `path` (relative to the data dir) is one of job `id`'s files.
+pub fn is_job_file(id: JobId, path: &str) -> bool {
+    let p = Path::new(path);
+    let normal = p.components().all(|c| matches!(c, Component::Normal(_)));
+    let model = format!("job-{id}.safetensors");
+    let best = format!("job-{id}-best.safetensors");
+    let checkpoints = Path::new("checkpoints").join(format!("job-{id}"));
+    normal
+        && (p == Path::new("models").join(&model)
+            || p == Path::new("models").join(&best)
+            || (p.starts_with(&checkpoints) && p.components().count() == 3))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_job_file;
+
+    #[test]
+    fn a_child_owns_only_its_jobs_files() {
+        assert!(is_job_file(7, "models/job-7.safetensors"));
+        assert!(is_job_file(7, "models/job-7-best.safetensors"));
+        assert!(is_job_file(7, "checkpoints/job-7/ppo_model_2048_steps.safetensors"));
+        for other in [
+            "models/job-8.safetensors",
+            "checkpoints/job-8/ppo_model_2048_steps.safetensors",
+            "checkpoints/job-7/../job-8/x.safetensors",
+            "/etc/passwd",
+            "../reforco.db",
+            "checkpoints/job-7",
+            "checkpoints/job-7/a/b.safetensors",
+            "reforco.db",
+        ] {
+            assert!(!is_job_file(7, other), "{other}");
+        }
     }
 }

@@ -18,7 +18,7 @@ pub const DEFAULT_TIMESTEPS: u64 = 100_000;
 pub use child::{run_in_child, serve_training};
 pub use evaluation::{evaluate_with_baseline, EvalReport, EvalRequest};
 pub use events::{JobEvent, JobStatus, LiveEvent};
-pub use job::{Job, JobId, JobSpec, PersistSink, Start};
+pub use job::{is_job_file, Job, JobId, JobSpec, PersistSink, Start};
 pub use persist::{spawn_store_writer, stored_history};
 pub use pool::{Limits, Pool, PoolError};
 pub use retention::Retention;

@@ -10,7 +10,7 @@ use tokio::sync::broadcast;
 
 use super::events::JobStatus;
 use super::job::{Job, JobId};
-use super::queue::FairQueue;
+use super::queue::{ClassKey, FairQueue, Running};
 use super::runner::{RunOutcome, Runner};
 
 /// Limits that keep one student from filling the machine. All configurable.
@@ -20,8 +20,13 @@ pub struct Limits {
     pub max_timesteps: u64,
     /// Jobs one owner may have queued or running at once.
     pub max_active_per_owner: usize,
-    /// Jobs waiting in the queue, over all owners.
+    /// Jobs waiting in the queue, over all classes: the bound on the queue's memory.
     pub max_queued: usize,
+    /// Jobs one class may have waiting before its owners who already have one queued or running
+    /// may add no more: a class flooded with made-up students fills its own share, never the
+    /// others'. An owner with nothing queued or running may always queue one job (up to
+    /// `max_queued`), so a student who waits for nothing is never locked out by a flood.
+    pub max_queued_per_class: usize,
 }
 
 /// Active jobs per owner by default: an experiment of the course's Part 6 runs up to 4 at once.
@@ -32,7 +37,8 @@ impl Default for Limits {
         Limits {
             max_timesteps: 2_000_000,
             max_active_per_owner: DEFAULT_MAX_ACTIVE_PER_OWNER,
-            max_queued: 200,
+            max_queued: 400,
+            max_queued_per_class: 100,
         }
     }
 }
@@ -44,8 +50,15 @@ pub enum PoolError {
     TooManyTimesteps { asked: u64, limit: u64 },
     #[error("{owner} já tem {active} treinos na fila ou rodando; o limite é {limit}. Espere um terminar, ou pare um (na página Treinos), e tente de novo")]
     OwnerLimit { owner: String, active: usize, limit: usize },
-    #[error("a fila está cheia ({0} treinos esperando); tente de novo daqui a pouco")]
-    QueueFull(usize),
+    #[error("{}", queue_full_message(*.class, *.queued, *.room_in_seconds))]
+    QueueFull {
+        /// Whether it is the class's share that is full, not the whole queue.
+        class: bool,
+        queued: usize,
+        /// When a running job should end, at its latest speed, so that a waiting one starts and
+        /// makes room; `None` when no running job has reported its speed yet.
+        room_in_seconds: Option<u64>,
+    },
     #[error("o treino {0} não está na fila nem rodando")]
     NotActive(JobId),
     #[error("o servidor está desligando e não aceita novos treinos")]
@@ -59,7 +72,7 @@ impl PoolError {
         match self {
             PoolError::TooManyTimesteps { .. } => "limit_timesteps",
             PoolError::OwnerLimit { .. } => "limit_owner_jobs",
-            PoolError::QueueFull(_) => "queue_full",
+            PoolError::QueueFull { .. } => "queue_full",
             PoolError::NotActive(_) => "job_not_active",
             PoolError::ShuttingDown => "shutting_down",
             PoolError::AlreadyActive(_) => "job_active",
@@ -67,13 +80,22 @@ impl PoolError {
     }
 }
 
+fn queue_full_message(class: bool, queued: usize, room_in_seconds: Option<u64>) -> String {
+    let which = if class { "da sua turma" } else { "do servidor" };
+    let when = match room_in_seconds {
+        Some(s) => format!("deve abrir lugar em cerca de {s} s, quando um treino em andamento terminar"),
+        None => "abre lugar quando um treino em andamento terminar".into(),
+    };
+    format!("a fila {which} está cheia ({queued} treinos esperando); {when}")
+}
+
 #[derive(Default)]
 struct State {
     queue: FairQueue,
     /// Queued and running jobs.
     active: HashMap<JobId, Arc<Job>>,
-    /// Running jobs per owner (owners with none are absent).
-    running: HashMap<String, usize>,
+    /// Running jobs per owner and per class.
+    running: Running,
     /// Running jobs on students' script envs.
     running_scripts: usize,
     shutting_down: bool,
@@ -91,19 +113,32 @@ pub fn script_slots(slots: usize) -> usize {
 }
 
 impl State {
-    fn running_of(&self, owner: &str) -> usize {
-        self.running.get(owner).copied().unwrap_or(0)
-    }
-
-    fn running_total(&self) -> usize {
-        self.running.values().sum()
-    }
-
     /// Tells every waiting job its place.
     fn announce_positions(&self) {
-        for (i, job) in self.queue.order(|o| self.running_of(o)).iter().enumerate() {
+        for (i, job) in self.queue.order(&self.running).iter().enumerate() {
             job.set_status(JobStatus::Queued, Some(i), None);
         }
+    }
+
+    /// Why the queue has no room for one more job of `class` from an owner with `active` jobs,
+    /// if it has none.
+    fn no_room(&self, limits: &Limits, class: ClassKey, active: usize) -> Option<PoolError> {
+        let in_class = self.queue.len_of_class(class);
+        let class_full = active > 0 && in_class >= limits.max_queued_per_class;
+        if !class_full && self.queue.len() < limits.max_queued {
+            return None;
+        }
+        let room_in_seconds = self
+            .active
+            .values()
+            .filter_map(|j| j.seconds_left())
+            .min_by(f64::total_cmp)
+            .map(|s| s.ceil() as u64);
+        Some(PoolError::QueueFull {
+            class: class_full,
+            queued: if class_full { in_class } else { self.queue.len() },
+            room_in_seconds,
+        })
     }
 }
 
@@ -196,8 +231,8 @@ impl Pool {
                 limit: limits.max_active_per_owner,
             });
         }
-        if st.queue.len() >= limits.max_queued {
-            return Err(PoolError::QueueFull(st.queue.len()));
+        if let Some(full) = st.no_room(limits, job.spec.class, active) {
+            return Err(full);
         }
         let job = Arc::new(job);
         st.active.insert(job.id, job.clone());
@@ -237,7 +272,7 @@ impl Pool {
     /// 0-based place in the queue, if queued.
     pub fn queue_position(&self, id: JobId) -> Option<usize> {
         let st = self.shared.state.lock().expect("pool lock");
-        st.queue.order(|o| st.running_of(o)).iter().position(|j| j.id == id)
+        st.queue.order(&st.running).iter().position(|j| j.id == id)
     }
 
     /// Stops a job: a queued one leaves the queue at once (`stopped`); a running one is cancelled
@@ -287,7 +322,7 @@ impl Pool {
             running.sort_unstable();
             order.extend(running);
             let State { queue, running, .. } = &mut *st;
-            for job in queue.drain(|o| running.get(o).copied().unwrap_or(0)) {
+            for job in queue.drain(running) {
                 job.set_status(JobStatus::Interrupted, None, None);
                 order.push(job.id);
             }
@@ -320,16 +355,13 @@ fn worker(shared: &Shared) {
                     return;
                 }
                 let capacity = shared.runner.capacity();
-                if capacity.is_none_or(|c| st.running_total() < c) {
+                if capacity.is_none_or(|c| st.running.total() < c) {
                     let scripts_may_start =
                         st.running_scripts < script_slots(capacity.unwrap_or(shared.threads).min(shared.threads));
                     let State { queue, running, .. } = &mut *st;
-                    let next = queue.pop(
-                        |o| running.get(o).copied().unwrap_or(0),
-                        |job| scripts_may_start || !is_script(job),
-                    );
+                    let next = queue.pop(running, |job| scripts_may_start || !is_script(job));
                     if let Some(job) = next {
-                        *st.running.entry(job.spec.owner.clone()).or_default() += 1;
+                        st.running.start(&job);
                         st.running_scripts += usize::from(is_script(&job));
                         st.announce_positions();
                         break job;
@@ -357,13 +389,7 @@ fn worker(shared: &Shared) {
             let mut st = shared.state.lock().expect("pool lock");
             st.active.remove(&job.id);
             st.running_scripts -= usize::from(is_script(&job));
-            let owner = &job.spec.owner;
-            if let Some(n) = st.running.get_mut(owner) {
-                *n -= 1;
-                if *n == 0 {
-                    st.running.remove(owner);
-                }
-            }
+            st.running.end(&job);
             // Whose turn comes next may have changed.
             st.announce_positions();
         }

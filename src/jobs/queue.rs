@@ -1,15 +1,61 @@
-//! The waiting jobs and the order they start in: fair between owners, first come first served
-//! within one owner's jobs.
+//! The waiting jobs and the order they start in: fair between classes, then between the owners of a
+//! class, first come first served within one owner's jobs.
 //!
-//! A free worker takes the oldest waiting job of the owner who has the fewest jobs running; among
-//! owners with equally few, the one served least recently (or never). So one student
-//! who queues four jobs gets one worker while a classmate who queues one is still waiting, and a
-//! class shares the workers one job per student at a time, in turn, whatever order they asked in.
+//! A free worker takes a job of the class that has the fewest jobs running (among classes with
+//! equally few, the one served least recently, or never); within that class, the oldest waiting job
+//! of the owner who has the fewest jobs running, and among owners with equally few, the one served
+//! least recently (or never). So one student who queues four jobs gets one worker while a classmate
+//! who queues one is still waiting; a class shares the workers one job per student at a time, in
+//! turn, whatever order they asked in; and a class flooded with made-up students takes no more of
+//! the workers than any other class that has jobs waiting.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
 
 use super::job::{Job, JobId};
+
+/// The class a job's owner belongs to (`None`: an owner of no class, such as the CLI's).
+pub type ClassKey = Option<i64>;
+
+/// Jobs running now, per owner and per class (those with none are absent).
+#[derive(Default)]
+pub struct Running {
+    owners: HashMap<String, usize>,
+    classes: HashMap<ClassKey, usize>,
+}
+
+impl Running {
+    pub fn of_owner(&self, owner: &str) -> usize {
+        self.owners.get(owner).copied().unwrap_or(0)
+    }
+
+    pub fn of_class(&self, class: ClassKey) -> usize {
+        self.classes.get(&class).copied().unwrap_or(0)
+    }
+
+    pub fn total(&self) -> usize {
+        self.owners.values().sum()
+    }
+
+    pub fn start(&mut self, job: &Job) {
+        *self.owners.entry(job.spec.owner.clone()).or_default() += 1;
+        *self.classes.entry(job.spec.class).or_default() += 1;
+    }
+
+    pub fn end(&mut self, job: &Job) {
+        decrement(&mut self.owners, &job.spec.owner);
+        decrement(&mut self.classes, &job.spec.class);
+    }
+}
+
+fn decrement<K: std::hash::Hash + Eq + Clone>(counts: &mut HashMap<K, usize>, key: &K) {
+    if let Some(n) = counts.get_mut(key) {
+        *n -= 1;
+        if *n == 0 {
+            counts.remove(key);
+        }
+    }
+}
 
 #[derive(Default)]
 pub struct FairQueue {
@@ -17,13 +63,27 @@ pub struct FairQueue {
     waiting: HashMap<String, VecDeque<(u64, Arc<Job>)>>,
     /// The tick each owner last had a job started at (owners never served are absent).
     last_served: HashMap<String, u64>,
+    /// The tick each class last had a job started at (classes never served are absent).
+    class_served: HashMap<ClassKey, u64>,
+    /// Waiting jobs per class (classes with none are absent).
+    class_len: HashMap<ClassKey, usize>,
     /// Counts pushes and starts: it orders who came and who was served when.
     clock: u64,
     len: usize,
 }
 
-/// Who goes first: fewest running, then served least recently (never is earliest), then queued earliest.
-type Priority = (usize, u64, u64);
+/// Who goes first: the class with fewest running, then the class served least recently (never is
+/// earliest), then the owner with fewest running, then the owner served least recently, then the
+/// job queued earliest.
+type Priority = (usize, u64, usize, u64, u64);
+
+/// What [`FairQueue::order`] plays forward: counts and ticks as if the jobs ahead had started.
+struct Turns<'a> {
+    owners: HashMap<&'a str, usize>,
+    classes: HashMap<ClassKey, usize>,
+    owner_served: HashMap<String, u64>,
+    class_served: HashMap<ClassKey, u64>,
+}
 
 impl FairQueue {
     pub fn len(&self) -> usize {
@@ -34,10 +94,16 @@ impl FairQueue {
         self.len == 0
     }
 
+    /// Waiting jobs of `class`.
+    pub fn len_of_class(&self, class: ClassKey) -> usize {
+        self.class_len.get(&class).copied().unwrap_or(0)
+    }
+
     /// Adds `job` behind its owner's other waiting jobs.
     pub fn push(&mut self, job: Arc<Job>) {
         self.clock += 1;
         let owner = job.spec.owner.clone();
+        *self.class_len.entry(job.spec.class).or_default() += 1;
         self.waiting.entry(owner).or_default().push_back((self.clock, job));
         self.len += 1;
     }
@@ -54,17 +120,25 @@ impl FairQueue {
             self.waiting.remove(&owner);
         }
         self.len -= 1;
+        decrement(&mut self.class_len, &job.spec.class);
         Some(job)
     }
 
-    /// The job a free worker starts now, given how many jobs each owner has running, among the
-    /// owners whose next job `may_start`.
-    pub fn pop(&mut self, running: impl Fn(&str) -> usize, may_start: impl Fn(&Job) -> bool) -> Option<Arc<Job>> {
+    /// The job a free worker starts now, given the jobs `running`, among the owners whose next
+    /// job `may_start`.
+    pub fn pop(&mut self, running: &Running, may_start: impl Fn(&Job) -> bool) -> Option<Arc<Job>> {
         let owner = self
             .waiting
             .iter()
             .filter(|(_, jobs)| may_start(&jobs[0].1))
-            .min_by_key(|(owner, jobs)| self.priority(owner, running(owner), &self.last_served, jobs[0].0))?
+            .min_by_key(|(owner, jobs)| {
+                let class = jobs[0].1.spec.class;
+                priority(
+                    (running.of_class(class), self.class_served.get(&class)),
+                    (running.of_owner(owner), self.last_served.get(owner.as_str())),
+                    jobs[0].0,
+                )
+            })?
             .0
             .clone();
         let jobs = self.waiting.get_mut(&owner)?;
@@ -73,16 +147,22 @@ impl FairQueue {
             self.waiting.remove(&owner);
         }
         self.len -= 1;
+        decrement(&mut self.class_len, &job.spec.class);
         self.clock += 1;
         self.last_served.insert(owner, self.clock);
+        self.class_served.insert(job.spec.class, self.clock);
         Some(job)
     }
 
     /// Every waiting job in the order it would start if no running job ended meanwhile: the place
     /// each is told it has in the queue.
-    pub fn order(&self, running: impl Fn(&str) -> usize) -> Vec<Arc<Job>> {
-        let mut counts: HashMap<&str, usize> = self.waiting.keys().map(|o| (o.as_str(), running(o))).collect();
-        let mut served = self.last_served.clone();
+    pub fn order(&self, running: &Running) -> Vec<Arc<Job>> {
+        let mut turns = Turns {
+            owners: self.waiting.keys().map(|o| (o.as_str(), running.of_owner(o))).collect(),
+            classes: self.class_len.keys().map(|c| (*c, running.of_class(*c))).collect(),
+            owner_served: self.last_served.clone(),
+            class_served: self.class_served.clone(),
+        };
         let mut next: HashMap<&str, usize> = self.waiting.keys().map(|o| (o.as_str(), 0)).collect();
         let mut clock = self.clock;
         let mut order = Vec::with_capacity(self.len);
@@ -93,30 +173,43 @@ impl FairQueue {
                 .filter(|(owner, jobs)| next[owner.as_str()] < jobs.len())
                 .min_by_key(|(owner, jobs)| {
                     let o = owner.as_str();
-                    self.priority(o, counts[o], &served, jobs[next[o]].0)
+                    let (queued_at, job) = &jobs[next[o]];
+                    let class = job.spec.class;
+                    priority(
+                        (turns.classes[&class], turns.class_served.get(&class)),
+                        (turns.owners[o], turns.owner_served.get(o)),
+                        *queued_at,
+                    )
                 });
             let Some((owner, jobs)) = best else { break };
             let o = owner.as_str();
-            order.push(jobs[next[o]].1.clone());
+            let job = &jobs[next[o]].1;
+            order.push(job.clone());
             *next.get_mut(o).expect("every owner has a cursor") += 1;
-            *counts.get_mut(o).expect("every owner has a count") += 1;
+            *turns.owners.get_mut(o).expect("every owner has a count") += 1;
+            *turns.classes.get_mut(&job.spec.class).expect("every class has a count") += 1;
             clock += 1;
-            served.insert(owner.clone(), clock);
+            turns.owner_served.insert(owner.clone(), clock);
+            turns.class_served.insert(job.spec.class, clock);
         }
         order
     }
 
     /// Empties the queue, in start order.
-    pub fn drain(&mut self, running: impl Fn(&str) -> usize) -> Vec<Arc<Job>> {
+    pub fn drain(&mut self, running: &Running) -> Vec<Arc<Job>> {
         let order = self.order(running);
         self.waiting.clear();
+        self.class_len.clear();
         self.len = 0;
         order
     }
+}
 
-    fn priority(&self, owner: &str, running: usize, served: &HashMap<String, u64>, queued_at: u64) -> Priority {
-        (running, served.get(owner).copied().unwrap_or(0), queued_at)
-    }
+/// The priority of a job from its class's and its owner's `(running, last served)` and the tick it
+/// was queued at.
+fn priority(class: (usize, Option<&u64>), owner: (usize, Option<&u64>), queued_at: u64) -> Priority {
+    let served = |s: Option<&u64>| s.copied().unwrap_or(0);
+    (class.0, served(class.1), owner.0, served(owner.1), queued_at)
 }
 
 #[cfg(test)]
@@ -125,9 +218,10 @@ mod tests {
     use crate::jobs::JobSpec;
     use crate::rl::ppo::PpoConfig;
 
-    fn job(id: JobId, owner: &str) -> Arc<Job> {
+    fn job_of(id: JobId, owner: &str, class: ClassKey) -> Arc<Job> {
         let spec = JobSpec {
             owner: owner.into(),
+            class,
             env_id: "CartPole-v1".into(),
             make_options: Default::default(),
             config: PpoConfig::default(),
@@ -138,8 +232,18 @@ mod tests {
         Arc::new(Job::new(id, spec, None))
     }
 
+    fn job(id: JobId, owner: &str) -> Arc<Job> {
+        job_of(id, owner, None)
+    }
+
     fn ids(jobs: &[Arc<Job>]) -> Vec<JobId> {
         jobs.iter().map(|j| j.id).collect()
+    }
+
+    fn running(jobs: &[Arc<Job>]) -> Running {
+        let mut r = Running::default();
+        jobs.iter().for_each(|j| r.start(j));
+        r
     }
 
     #[test]
@@ -148,10 +252,10 @@ mod tests {
         for (id, owner) in [(1, "ana"), (2, "ana"), (3, "ana"), (4, "bia"), (5, "caio"), (6, "bia")] {
             q.push(job(id, owner));
         }
-        let none = |_: &str| 0;
-        assert_eq!(ids(&q.order(none)), [1, 4, 5, 2, 6, 3]);
+        let none = Running::default();
+        assert_eq!(ids(&q.order(&none)), [1, 4, 5, 2, 6, 3]);
         let mut popped = Vec::new();
-        while let Some(j) = q.pop(none, |_| true) {
+        while let Some(j) = q.pop(&none, |_| true) {
             popped.push(j.id);
         }
         assert_eq!(popped, [1, 4, 5, 2, 6, 3], "the order announced is the order served");
@@ -164,9 +268,27 @@ mod tests {
         q.push(job(1, "ana"));
         q.push(job(2, "bia"));
         // Ana already trains two jobs, Bia none: Bia's starts first though Ana asked first.
-        let running = |o: &str| if o == "ana" { 2 } else { 0 };
-        assert_eq!(ids(&q.order(running)), [2, 1]);
-        assert_eq!(q.pop(running, |_| true).unwrap().id, 2);
+        let r = running(&[job(10, "ana"), job(11, "ana")]);
+        assert_eq!(ids(&q.order(&r)), [2, 1]);
+        assert_eq!(q.pop(&r, |_| true).unwrap().id, 2);
+    }
+
+    #[test]
+    fn a_class_with_jobs_running_waits_for_a_class_with_none() {
+        let mut q = FairQueue::default();
+        // A flooded class: a hundred made-up students, one job each, all before the real one.
+        for id in 1..=100 {
+            q.push(job_of(id, &format!("falso{id}"), Some(1)));
+        }
+        q.push(job_of(200, "real", Some(2)));
+        q.push(job_of(201, "colega", Some(2)));
+        let r = running(&[job_of(300, "falso300", Some(1)), job_of(301, "falso301", Some(1))]);
+        let order = ids(&q.order(&r));
+        // Class 2 has none running and class 1 two: both of class 2's go first, then the flood's.
+        assert_eq!(order[..3], [200, 201, 1]);
+        assert_eq!(q.len_of_class(Some(1)), 100);
+        assert_eq!(q.pop(&r, |_| true).unwrap().id, 200);
+        assert_eq!(q.len_of_class(Some(2)), 1);
     }
 
     #[test]
@@ -178,8 +300,9 @@ mod tests {
         assert_eq!(q.remove(2).unwrap().id, 2);
         assert!(q.remove(2).is_none());
         assert_eq!(q.len(), 2);
-        assert_eq!(ids(&q.drain(|_| 0)), [1, 3]);
-        assert!(q.is_empty() && q.waiting.is_empty());
+        assert_eq!(q.len_of_class(None), 2);
+        assert_eq!(ids(&q.drain(&Running::default())), [1, 3]);
+        assert!(q.is_empty() && q.waiting.is_empty() && q.class_len.is_empty());
     }
 
     #[test]
@@ -187,10 +310,11 @@ mod tests {
         let mut q = FairQueue::default();
         q.push(job(1, "ana"));
         q.push(job(2, "ana"));
-        assert_eq!(q.pop(|_| 0, |_| true).unwrap().id, 1);
+        let none = Running::default();
+        assert_eq!(q.pop(&none, |_| true).unwrap().id, 1);
         q.push(job(3, "bia"));
         // Ana's first job has already ended: both have none running, and Ana was served last.
-        assert_eq!(ids(&q.order(|_| 0)), [3, 2]);
-        assert_eq!(q.pop(|_| 0, |_| true).unwrap().id, 3);
+        assert_eq!(ids(&q.order(&none)), [3, 2]);
+        assert_eq!(q.pop(&none, |_| true).unwrap().id, 3);
     }
 }

@@ -10,11 +10,12 @@
 //! | `workers`  | `--workers`  | `REFORCO_WORKERS`  | the number of cores             |
 //! | `limits.max_timesteps` | `--max-timesteps` | `REFORCO_MAX_TIMESTEPS` | 2,000,000 steps per job |
 //! | `limits.max_active_per_owner` | `--max-jobs-per-owner` | `REFORCO_MAX_JOBS_PER_OWNER` | 4 queued or running (an experiment of Part 6 runs 4) |
-//! | `limits.max_queued` | `--max-queued` | `REFORCO_MAX_QUEUED` | 200 waiting, over all owners |
+//! | `limits.max_queued` | `--max-queued` | `REFORCO_MAX_QUEUED` | 400 waiting, over all classes |
+//! | `limits.max_queued_per_class` | `--max-queued-per-class` | `REFORCO_MAX_QUEUED_PER_CLASS` | 100 waiting per class, past which only a student with nothing queued or running may queue (one job) |
 //! | `public_url` | `--public-url` | `REFORCO_PUBLIC_URL` | none: links use the request's `Host` |
 //! | `instructor_token` | `--instructor-token` | `REFORCO_INSTRUCTOR_TOKEN` | none: one is made at the first start and printed once |
 //! | `dev_user_header` | `--dev-user-header` | `REFORCO_DEV_USER_HEADER` | off: `X-Reforco-User` is ignored |
-//! | `resume_on_start` | `--no-resume-on-start` | `REFORCO_NO_RESUME_ON_START` | on: jobs a crash interrupted resume by themselves |
+//! | `resume_on_start` | `--no-resume-on-start` | `REFORCO_NO_RESUME_ON_START` | on: jobs a crash or a clean stop interrupted resume by themselves, in their old order |
 //! | `connections.max_total` | `--max-connections` | `REFORCO_MAX_CONNECTIONS` | 4096 open connections (fewer if the descriptor limit is lower) |
 //! | `connections.max_per_ip` | `--max-connections-per-ip` | `REFORCO_MAX_CONNECTIONS_PER_IP` | 512 from one address |
 //! | `connections.header_read_timeout` | `--header-read-timeout` | `REFORCO_HEADER_READ_TIMEOUT` | 10 s to send headers, or idle |
@@ -44,6 +45,7 @@ pub const ENV_WORKERS: &str = "REFORCO_WORKERS";
 pub const ENV_MAX_TIMESTEPS: &str = "REFORCO_MAX_TIMESTEPS";
 pub const ENV_MAX_JOBS_PER_OWNER: &str = "REFORCO_MAX_JOBS_PER_OWNER";
 pub const ENV_MAX_QUEUED: &str = "REFORCO_MAX_QUEUED";
+pub const ENV_MAX_QUEUED_PER_CLASS: &str = "REFORCO_MAX_QUEUED_PER_CLASS";
 pub const ENV_PUBLIC_URL: &str = "REFORCO_PUBLIC_URL";
 pub const ENV_INSTRUCTOR_TOKEN: &str = "REFORCO_INSTRUCTOR_TOKEN";
 pub const ENV_DEV_USER_HEADER: &str = "REFORCO_DEV_USER_HEADER";
@@ -87,6 +89,8 @@ pub struct Settings {
     /// The distributed engine (NATS JetStream) that hands jobs to worker machines; `None`: jobs
     /// train in this process's pool of `workers` threads.
     pub engine: Option<String>,
+    /// Who the web node is to the engine, and the engine's CA.
+    pub engine_auth: crate::engine::EngineAuth,
     /// The program whose hidden `sandbox` command runs students' code in child processes: this
     /// binary when `None` (a test that runs the server in its own process names `reforco`).
     pub sandbox_program: Option<PathBuf>,
@@ -108,6 +112,7 @@ impl Default for Settings {
             disk: DiskSettings::default(),
             retention: Retention::default(),
             engine: None,
+            engine_auth: Default::default(),
             sandbox_program: None,
         }
     }
@@ -137,9 +142,13 @@ pub struct ServeArgs {
     /// Jobs one owner may have queued or running [env: REFORCO_MAX_JOBS_PER_OWNER] [default: 4].
     #[arg(long, value_name = "N")]
     pub max_jobs_per_owner: Option<String>,
-    /// Jobs waiting in the queue, over all owners [env: REFORCO_MAX_QUEUED] [default: 200].
+    /// Jobs waiting in the queue, over all classes [env: REFORCO_MAX_QUEUED] [default: 400].
     #[arg(long, value_name = "N")]
     pub max_queued: Option<String>,
+    /// Jobs one class may have waiting; past it only a student with nothing queued or running may
+    /// queue one [env: REFORCO_MAX_QUEUED_PER_CLASS] [default: 100].
+    #[arg(long, value_name = "N")]
+    pub max_queued_per_class: Option<String>,
     /// The URL students open, e.g. https://rl.escola.br; https makes cookies Secure [env: REFORCO_PUBLIC_URL].
     #[arg(long, value_name = "URL")]
     pub public_url: Option<String>,
@@ -167,6 +176,8 @@ pub struct ServeArgs {
     /// Train on worker machines through this NATS JetStream server, e.g. nats://10.0.0.5:4222 [env: REFORCO_ENGINE] [default: none, train here].
     #[arg(long, value_name = "URL")]
     pub engine: Option<String>,
+    #[command(flatten)]
+    pub engine_auth: crate::engine::EngineAuthArgs,
 }
 
 /// A setting whose value could not be read, worded for the terminal.
@@ -232,7 +243,15 @@ impl Settings {
                 env,
                 ENV_MAX_QUEUED,
                 defaults.limits.max_queued,
-                |src, v| parse_count(src, v, "treinos esperando na fila, por exemplo 200"),
+                |src, v| parse_count(src, v, "treinos esperando na fila, por exemplo 400"),
+            )?,
+            max_queued_per_class: resolve(
+                &flags.max_queued_per_class,
+                "--max-queued-per-class",
+                env,
+                ENV_MAX_QUEUED_PER_CLASS,
+                defaults.limits.max_queued_per_class,
+                |src, v| parse_count(src, v, "treinos esperando na fila de uma turma, por exemplo 100"),
             )?,
         };
         let public_url = match (&flags.public_url, env(ENV_PUBLIC_URL)) {
@@ -281,6 +300,12 @@ impl Settings {
                 |src, v| parse_count(src, v, "segundos, por exemplo 10").map(Duration::from_secs),
             )?,
         };
+        let (engine, engine_auth) = match (&flags.engine, env(ENV_ENGINE)) {
+            (Some(v), _) => Some(engine_of(&flags.engine_auth, parse_engine_url("--engine", v)?, &env)?),
+            (None, Some(v)) => Some(engine_of(&flags.engine_auth, parse_engine_url(ENV_ENGINE, &v)?, &env)?),
+            (None, None) => None,
+        }
+        .map_or((None, Default::default()), |(url, auth)| (Some(url), auth));
         Ok(Self {
             addr,
             data_dir,
@@ -305,11 +330,8 @@ impl Settings {
                 )?,
                 ..defaults.retention
             },
-            engine: match (&flags.engine, env(ENV_ENGINE)) {
-                (Some(v), _) => Some(parse_engine_url("--engine", v)?),
-                (None, Some(v)) => Some(parse_engine_url(ENV_ENGINE, &v)?),
-                (None, None) => None,
-            },
+            engine,
+            engine_auth,
         })
     }
 }
@@ -350,6 +372,15 @@ fn parse_public_url(source_name: &str, value: &str) -> Result<String, Configurat
             "use o endereço que os alunos abrem, com http:// ou https://, por exemplo https://rl.escola.br",
         )),
     }
+}
+
+/// The engine's URL without its `user:password@`, and who this process is to it.
+pub fn engine_of(
+    args: &crate::engine::EngineAuthArgs,
+    url: String,
+    env: impl Fn(&str) -> Option<String>,
+) -> Result<(String, crate::engine::EngineAuth), ConfigurationError> {
+    crate::engine::EngineAuth::resolve(args, &url, env).map_err(|expected| invalid("--engine", "(oculto)", &expected))
 }
 
 /// A NATS server's URL: `nats://host:port` (or `tls://` for an encrypted connection).
@@ -493,7 +524,7 @@ mod tests {
             Limits {
                 max_timesteps: 5000,
                 max_active_per_owner: 1,
-                max_queued: 200
+                ..Limits::default()
             }
         );
         // an empty variable counts as unset

@@ -416,14 +416,17 @@ impl From<crate::jobs::PoolError> for ApiError {
         let status = match e {
             P::TooManyTimesteps { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             P::OwnerLimit { .. } => StatusCode::TOO_MANY_REQUESTS,
-            P::QueueFull(_) | P::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
+            P::QueueFull { .. } | P::ShuttingDown => StatusCode::SERVICE_UNAVAILABLE,
             P::NotActive(_) | P::AlreadyActive(_) => StatusCode::CONFLICT,
         };
         let err = Self::new(status, e.code(), e.to_string());
         match e {
             P::TooManyTimesteps { .. } => err.with_field("total_timesteps"),
             // Room comes back as jobs end; a class's CartPole job takes seconds.
-            P::OwnerLimit { .. } | P::QueueFull(_) => err.with_retry_after(std::time::Duration::from_secs(10)),
+            P::OwnerLimit { .. } => err.with_retry_after(std::time::Duration::from_secs(10)),
+            P::QueueFull { room_in_seconds, .. } => {
+                err.with_retry_after(std::time::Duration::from_secs(room_in_seconds.unwrap_or(10).max(1)))
+            }
             _ => err,
         }
     }

@@ -171,6 +171,9 @@ pub struct WorkerInfo {
     pub last_heartbeat_ms: u64,
     /// When it started (Unix ms, its own clock); `null` for this server's own pool.
     pub started_ms: Option<u64>,
+    /// Why it gets no work, when it does not: it sent something invalid (it stays out until the
+    /// server restarts; remove its credentials to lock it out), or speaks another protocol.
+    pub refused: Option<String>,
 }
 
 /// Checkpoints a run writes, evenly spaced (the same on this node and on the workers).
@@ -272,6 +275,7 @@ impl JobsService {
                     .live()
                     .into_iter()
                     .map(|(s, seen_ms)| WorkerInfo {
+                        refused: remote.workers.refused(&s),
                         id: s.id,
                         host: s.host,
                         slots: s.slots,
@@ -285,7 +289,7 @@ impl JobsService {
                 let sum_ms = remote.delays.sum_ms.load(Ordering::Relaxed);
                 Workers {
                     engine: Some(remote.url.clone()),
-                    capacity: workers.iter().map(|w| w.slots).sum(),
+                    capacity: workers.iter().filter(|w| w.refused.is_none()).map(|w| w.slots).sum(),
                     workers,
                     event_delay: Some(EventDelay {
                         count,
@@ -304,6 +308,7 @@ impl JobsService {
                     jobs: self.pool.running(),
                     last_heartbeat_ms: crate::engine::unix_ms(),
                     started_ms: None,
+                    refused: None,
                 }],
                 event_delay: None,
             },
@@ -369,13 +374,14 @@ impl JobsService {
     /// with its curve up to that checkpoint; 409 `job_not_resumable` for any other status.
     pub async fn resume(&self, id: JobId) -> Result<(), ApiError> {
         self.disk_room()?;
-        let (job, checkpoint, earlier) = self
+        let (job, class, checkpoint, earlier) = self
             .with_store(move |s| {
                 let job = s.get_job(id)?;
+                let class = s.student_of_owner(&job.owner)?.map(|st| st.class_id);
                 let checkpoint = s.latest_checkpoint(id)?.map(|c| (c.num_timesteps, s.absolute(&c.path)));
                 let mut earlier = stored_history(s, id)?;
                 earlier.truncate_after(checkpoint.as_ref().map_or(0, |c| c.0));
-                Ok((job, checkpoint, earlier))
+                Ok((job, class, checkpoint, earlier))
             })
             .await?;
         if !job.status.can_become(JobStatus::Queued) {
@@ -391,6 +397,7 @@ impl JobsService {
         let make_options = crate::web::scripts::make_options(self, &job.owner, &job.env_id).await?;
         let spec = JobSpec {
             owner: job.owner,
+            class,
             env_id: job.env_id,
             make_options,
             config: job.hyperparameters,
@@ -451,9 +458,15 @@ impl JobsService {
             widget: request.widget,
             evaluation: eval.clone(),
         };
-        let row = self.with_store(move |s| s.create_job(&new)).await?;
+        let (row, class) = self
+            .with_store(move |s| {
+                let class = s.student_of_owner(&new.owner)?.map(|st| st.class_id);
+                Ok((s.create_job(&new)?, class))
+            })
+            .await?;
         let spec = JobSpec {
             owner: request.owner,
+            class,
             env_id: request.env,
             make_options,
             config,

@@ -1,5 +1,6 @@
 //! Rate limits on what costs the server most or invites guessing: joining a class (and signing in
-//! with a resume code) per client address, and per student creating jobs, evaluating and grading.
+//! with a resume code) per client address, joining a class as a whole (made-up students from many
+//! addresses), and per student creating jobs, evaluating and grading.
 //! Each is a token bucket (`governor`'s GCRA): a burst at once, then a steady rate; past it the
 //! request is answered `429 rate_limited` with `Retry-After`, and nothing else happens.
 //!
@@ -23,6 +24,8 @@ use super::error::ApiError;
 pub enum Action {
     /// Joining a class, or signing in with a resume code; per client address.
     Join,
+    /// Joining one class, from all addresses together.
+    JoinClass,
     /// Creating a job, an experiment or a comparison; per student.
     CreateJob,
     /// Evaluating a model; per student.
@@ -58,6 +61,9 @@ impl Rate {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RateLimitSettings {
     pub join: Rate,
+    /// Joins of one class: two real classes at once fit the burst; a flood of made-up students
+    /// then gets one more every `per / burst`.
+    pub join_class: Rate,
     pub create_job: Rate,
     pub evaluate: Rate,
     pub grade: Rate,
@@ -67,6 +73,10 @@ impl Default for RateLimitSettings {
     fn default() -> Self {
         RateLimitSettings {
             join: Rate::per_minute(60),
+            join_class: Rate {
+                burst: 60,
+                per: Duration::from_secs(600),
+            },
             create_job: Rate::per_minute(30),
             evaluate: Rate::per_minute(30),
             grade: Rate::per_minute(60),
@@ -82,6 +92,7 @@ const FORGET_AFTER: usize = 10_000;
 
 pub struct RateLimits {
     join: DefaultKeyedRateLimiter<IpAddr>,
+    join_class: DefaultKeyedRateLimiter<i64>,
     create_job: DefaultKeyedRateLimiter<String>,
     evaluate: DefaultKeyedRateLimiter<String>,
     grade: DefaultKeyedRateLimiter<String>,
@@ -91,6 +102,7 @@ impl RateLimits {
     pub fn new(settings: &RateLimitSettings) -> RateLimits {
         RateLimits {
             join: DefaultKeyedRateLimiter::keyed(settings.join.quota()),
+            join_class: DefaultKeyedRateLimiter::keyed(settings.join_class.quota()),
             create_job: DefaultKeyedRateLimiter::keyed(settings.create_job.quota()),
             evaluate: DefaultKeyedRateLimiter::keyed(settings.evaluate.quota()),
             grade: DefaultKeyedRateLimiter::keyed(settings.grade.quota()),
@@ -102,10 +114,17 @@ impl RateLimits {
         check(&self.join, &ip, Action::Join)
     }
 
+    /// One join of class `class` (from anywhere), or 429.
+    pub fn join_class(&self, class: i64) -> Result<(), ApiError> {
+        check(&self.join_class, &class, Action::JoinClass)
+    }
+
     /// One `action` by `who` (a student's `owner`, or [`INSTRUCTOR`]), or 429.
     pub fn check(&self, action: Action, who: &str) -> Result<(), ApiError> {
         let limiter = match action {
-            Action::Join => unreachable!("joining is limited per address: use RateLimits::join"),
+            Action::Join | Action::JoinClass => {
+                unreachable!("joining is limited per address and per class: use RateLimits::join and join_class")
+            }
             Action::CreateJob => &self.create_job,
             Action::Evaluate => &self.evaluate,
             Action::Grade => &self.grade,
@@ -125,6 +144,7 @@ fn check<K: Hash + Eq + Clone>(limiter: &DefaultKeyedRateLimiter<K>, key: &K, ac
     let seconds = wait.as_secs() + u64::from(wait.subsec_nanos() > 0);
     let what = match action {
         Action::Join => "entradas numa turma a partir deste endereço",
+        Action::JoinClass => "entradas nesta turma",
         Action::CreateJob => "treinos novos",
         Action::Evaluate => "avaliações",
         Action::Grade => "consultas de notas",

@@ -93,7 +93,7 @@ impl Application {
             Some(url) => Some(
                 tokio::time::timeout(
                     ENGINE_CONNECT_TIMEOUT,
-                    crate::engine::Engine::connect(&url, "reforco web"),
+                    crate::engine::Engine::connect(&url, &settings.engine_auth, "reforco web"),
                 )
                 .await
                 .map_err(|_| StartupError::EngineTimeout { url })??,

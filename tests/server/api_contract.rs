@@ -796,6 +796,7 @@ fn generous() -> RateLimitSettings {
     };
     RateLimitSettings {
         join: lots,
+        join_class: lots,
         create_job: lots,
         evaluate: lots,
         grade: lots,

@@ -6,7 +6,7 @@ use crate::common;
 
 use std::time::{Duration, Instant};
 
-use common::{small, spawn};
+use common::{small, spawn, spawn_with};
 use serde_json::json;
 
 #[tokio::test(flavor = "multi_thread")]
@@ -139,7 +139,7 @@ async fn jobs_queue_past_the_pool_stop_and_respect_owner_limits() {
 }
 
 #[tokio::test(flavor = "multi_thread")]
-async fn shutdown_leaves_running_jobs_interrupted_and_a_restart_keeps_them() {
+async fn with_no_resume_on_start_a_clean_stop_leaves_its_jobs_interrupted() {
     let app = spawn(1, None).await;
     let (_, a) = app.post("/api/jobs", small(1_000_000), "ana").await;
     let (_, queued) = app.post("/api/jobs", small(1_000_000), "ana").await;
@@ -147,7 +147,8 @@ async fn shutdown_leaves_running_jobs_interrupted_and_a_restart_keeps_them() {
     app.wait_status(id, &["running"]).await;
     tokio::time::sleep(Duration::from_millis(300)).await;
     let dir = app.shutdown().await;
-    let again = spawn(1, Some(dir)).await;
+    // The opt-out: the stop's jobs wait to be resumed by hand.
+    let again = spawn_with(1, Some(dir), |s| s.resume_on_start = false).await;
     let (_, job) = again.get(&format!("/api/jobs/{id}")).await;
     assert_eq!(job["status"], "interrupted", "{job}");
     assert!(job["num_timesteps"].as_u64().unwrap() > 0);

@@ -14,7 +14,7 @@ use reforco::engine;
 use serde_json::{json, Value};
 
 use crate::common::browser::Browser;
-use crate::common::engine::{holder, wait_workers, Nats, Worker};
+use crate::common::engine::{holder, wait_workers, Nats, Worker, WEB_PASSWORD, WORKER_PASSWORD};
 use crate::common::{self, App};
 
 /// The engine's tests share two cores with everything else: one at a time, so that their timings
@@ -421,5 +421,316 @@ async fn the_instructors_dashboard_shows_each_worker_and_its_job() {
     let (status, _) = app.post(&format!("/api/jobs/{id}/stop"), json!({}), "ana").await;
     assert_eq!(status, 200);
     app.wait_status(id, &["stopped"]).await;
+    app.shutdown().await;
+}
+
+/// A web node signed in to a locked engine as `web`.
+async fn locked_web_node(nats: &Nats) -> App {
+    web_node(nats, |s| {
+        s.engine_auth = engine::EngineAuth {
+            user: Some("web".into()),
+            password: Some(WEB_PASSWORD.into()),
+            ..Default::default()
+        }
+    })
+    .await
+}
+
+/// A client of the engine with a worker's credentials, as a stolen laptop would have them.
+async fn intruder(nats: &Nats) -> async_nats::Client {
+    async_nats::ConnectOptions::new()
+        .user_and_password("worker".into(), WORKER_PASSWORD.into())
+        .connect(&nats.url)
+        .await
+        .expect("a worker's credentials connect")
+}
+
+/// Lists `id` on the dashboard as a worker with `slots` free slots, as a heartbeat would.
+async fn pose_as_worker(client: &async_nats::Client, id: &str, slots: usize) {
+    let js = async_nats::jetstream::new(client.clone());
+    let workers = js.get_key_value("reforco_workers").await.unwrap();
+    let status = engine::WorkerStatus {
+        id: id.into(),
+        host: "laptop".into(),
+        slots,
+        jobs: vec![],
+        started_ms: engine::unix_ms(),
+        protocol: engine::PROTOCOL,
+    };
+    workers
+        .put(id, serde_json::to_vec(&status).unwrap().into())
+        .await
+        .unwrap();
+}
+
+/// The dashboard's row of `worker` once it says why the worker gets no work.
+async fn refused(app: &App, worker: &str) -> String {
+    let rows = wait_workers(&app.client, &app.url, &format!("refusing {worker}"), |w| {
+        w.iter().any(|w| w["id"] == worker && w["refused"].is_string())
+    })
+    .await;
+    rows.iter().find(|w| w["id"] == worker).unwrap()["refused"]
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+/// Takes job `id`'s dispatch off the work stream as a worker would: the message (to ack) and the dispatch.
+async fn take_dispatch(
+    js: &async_nats::jetstream::Context,
+    id: i64,
+) -> (async_nats::jetstream::Message, engine::Dispatch) {
+    use futures_util::StreamExt;
+    let work = js.get_stream("REFORCO_WORK").await.unwrap();
+    let consumer: async_nats::jetstream::consumer::PullConsumer = work.get_consumer("workers").await.unwrap();
+    let mut batch = consumer
+        .fetch()
+        .max_messages(1)
+        .expires(Duration::from_secs(20))
+        .messages()
+        .await
+        .unwrap();
+    let message = batch.next().await.expect("a dispatch").unwrap();
+    let dispatch: engine::Dispatch = serde_json::from_slice(&message.payload).unwrap();
+    assert_eq!(dispatch.job_id, id);
+    (message, dispatch)
+}
+
+/// `events` of the run `dispatch` gave, sealed with its secret as `worker` (which never claimed it).
+fn events_as(
+    worker: &str,
+    dispatch: &engine::Dispatch,
+    events: Vec<reforco::jobs::JobEvent>,
+    digests: &[(&str, &[u8])],
+) -> Vec<u8> {
+    engine::seal(
+        &dispatch.secret,
+        &engine::Envelope {
+            generation: dispatch.generation,
+            worker: worker.into(),
+            claim: 0,
+            seq: 0,
+            sent_ms: engine::unix_ms(),
+            body: engine::Body::Events {
+                events,
+                digests: digests
+                    .iter()
+                    .map(|(name, bytes)| (name.to_string(), engine::digest(bytes)))
+                    .collect(),
+            },
+        },
+    )
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_locked_engine_refuses_strangers_and_forged_messages_change_nothing() {
+    let _turn = ONE_AT_A_TIME.lock().await;
+    // 128 KiB messages at most: a final evaluation with its trajectories goes through the files bucket.
+    let Some(nats) = Nats::start_locked("max_payload: 131072") else {
+        return;
+    };
+
+    // No credentials: refused at once, with a message that says so.
+    let started = Instant::now();
+    let dir = tempfile::tempdir().unwrap();
+    let settings = reforco::web::Settings {
+        addr: "127.0.0.1:0".parse().unwrap(),
+        data_dir: dir.path().to_path_buf(),
+        engine: Some(nats.url.clone()),
+        sandbox_program: Some(common::reforco_bin()),
+        ..Default::default()
+    };
+    let refused_start = reforco::web::Application::build(settings).await.err().expect("refused");
+    assert!(refused_start.to_string().contains("credenciais"), "{refused_start}");
+    assert!(started.elapsed() < Duration::from_secs(10), "said at once");
+
+    let app = locked_web_node(&nats).await;
+    let worker = Worker::start_as(&nats.url, "w1", "worker", WORKER_PASSWORD);
+    workers_of(&app.client, &app.url, &["w1"]).await;
+
+    // The mini-project's env, with its final evaluation and trajectories, through small messages.
+    let oa = app
+        .create(
+            json!({"env": "ObstacleAvoid-v0", "hyperparameters": {"n_steps": 256}, "total_timesteps": 2048}),
+            "ana",
+        )
+        .await;
+    let done = app.wait_status(oa, &["finished", "failed"]).await;
+    assert_eq!(done["status"], "finished", "{done}");
+    assert!(
+        done["final_evaluation_id"].is_i64(),
+        "its final evaluation arrived: {done}"
+    );
+    let evaluations = app
+        .client
+        .get(format!("{}/api/jobs/{oa}/evaluations", app.url))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    assert!(
+        evaluations.len() > 131_072,
+        "the evaluation ({} bytes, trajectories included) is larger than one message",
+        evaluations.len()
+    );
+
+    // A message sealed without the run's secret: ignored, and its sender refused work.
+    let id = app.create(common::small(60_000), "bia").await;
+    common::wait_steps(&app.client, &app.url, id, 2048).await;
+    let stranger = intruder(&nats).await;
+    pose_as_worker(&stranger, "falso", 64).await;
+    let forged = engine::seal(
+        "um segredo inventado",
+        &engine::Envelope {
+            generation: 1,
+            worker: "falso".into(),
+            claim: 0,
+            seq: 0,
+            sent_ms: engine::unix_ms(),
+            body: engine::Body::Ended {
+                outcome: engine::Ended::Finished,
+            },
+        },
+    );
+    let js = async_nats::jetstream::new(stranger.clone());
+    js.publish(format!("reforco.events.{id}"), forged.into())
+        .await
+        .unwrap()
+        .await
+        .unwrap();
+    assert!(refused(&app, "falso").await.contains("selo inválido"));
+    let done = app.wait_status(id, &["finished", "failed"]).await;
+    assert_eq!(done["status"], "finished", "{done}");
+    assert!(
+        done["num_timesteps"].as_u64().unwrap() >= 60_000,
+        "trained to its end: {done}"
+    );
+
+    // A worker that took a run and names a file outside the job's: nothing is written, the job
+    // fails saying why, and the worker gets no more work.
+    drop(worker);
+    pose_as_worker(&stranger, "ladrao", 1).await;
+    let id = app.create(common::small(4096), "caio").await;
+    let (message, dispatch) = take_dispatch(&js, id).await;
+    let escape = events_as(
+        "ladrao",
+        &dispatch,
+        vec![reforco::jobs::JobEvent::Checkpoint {
+            path: "../fora.safetensors".into(),
+            num_timesteps: 256,
+        }],
+        &[("../fora.safetensors", b"")],
+    );
+    js.publish(format!("reforco.events.{id}"), escape.into())
+        .await
+        .unwrap()
+        .await
+        .unwrap();
+    let failed = app.wait_status(id, &["finished", "failed"]).await;
+    assert_eq!(failed["status"], "failed", "{failed}");
+    assert!(failed["error"].as_str().unwrap().contains("fora do lugar"), "{failed}");
+    assert!(!app.dir.path().join("../fora.safetensors").exists());
+    assert!(refused(&app, "ladrao").await.contains("fora do lugar"));
+    let _ = message.ack().await;
+
+    // A forged `claimed` for a classmate's run, sealed without its secret: ignored, its sender refused.
+    pose_as_worker(&stranger, "ladrao2", 1).await;
+    let id = app.create(common::small(4096), "dani").await;
+    let (message, dispatch) = take_dispatch(&js, id).await;
+    let claimed = engine::seal(
+        "outro segredo inventado",
+        &engine::Envelope {
+            generation: dispatch.generation,
+            worker: "ladrao3".into(),
+            claim: 99,
+            seq: 0,
+            sent_ms: engine::unix_ms(),
+            body: engine::Body::Claimed { host: "laptop".into() },
+        },
+    );
+    // Listed (and so shown to the instructor), with no slot to take work.
+    pose_as_worker(&stranger, "ladrao3", 0).await;
+    js.publish(format!("reforco.events.{id}"), claimed.into())
+        .await
+        .unwrap()
+        .await
+        .unwrap();
+    assert!(refused(&app, "ladrao3").await.contains("selo inválido"));
+
+    // The run's holder announces a model, and the bucket holds other bytes under its name (its own,
+    // or someone's who overwrote them): nothing is kept, the job fails, the holder is refused.
+    let path = format!("models/job-{id}.safetensors");
+    let files = js.get_object_store("reforco_files").await.unwrap();
+    files
+        .put(format!("c0/{path}").as_str(), &mut &b"um modelo forjado"[..])
+        .await
+        .unwrap();
+    let model = events_as(
+        "ladrao2",
+        &dispatch,
+        vec![reforco::jobs::JobEvent::Model {
+            path: path.clone(),
+            num_timesteps: 4096,
+        }],
+        &[(&path, b"o modelo que o treino salvou")],
+    );
+    js.publish(format!("reforco.events.{id}"), model.into())
+        .await
+        .unwrap()
+        .await
+        .unwrap();
+    let failed = app.wait_status(id, &["finished", "failed"]).await;
+    assert_eq!(failed["status"], "failed", "{failed}");
+    assert!(
+        failed["error"].as_str().unwrap().contains("diferente do que anunciou"),
+        "{failed}"
+    );
+    assert!(!app.dir.path().join(&path).exists(), "the forged model is not kept");
+    let model = app
+        .client
+        .get(format!("{}/api/jobs/{id}/model", app.url))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(model.status().as_u16(), 404, "no model to download");
+    assert!(refused(&app, "ladrao2").await.contains("diferente do que anunciou"));
+    let _ = message.ack().await;
+    app.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_worker_whose_messages_cannot_be_delivered_frees_its_slot_in_bound() {
+    let _turn = ONE_AT_A_TIME.lock().await;
+    // `mudo` is a worker that may not publish its runs' events.
+    let mute = r#"authorization { users = [ { user: mudo, password: mudo, permissions: { publish: { deny: ["reforco.events.>"] } } } ] }"#;
+    let Some(nats) = Nats::start_with_config(mute) else {
+        return;
+    };
+    let app = web_node(&nats, |s| {
+        s.engine_auth = engine::EngineAuth {
+            user: Some("mudo".into()),
+            password: Some("mudo".into()),
+            ..Default::default()
+        }
+    })
+    .await;
+    let worker = Worker::start_as(&nats.url, "w1", "mudo", "mudo");
+    workers_of(&app.client, &app.url, &["w1"]).await;
+    let id = app.create(common::small(100_000), "ana").await;
+    worker_of(&app, id).await;
+    let took = Instant::now();
+    wait_workers(&app.client, &app.url, "freeing the slot", |w| {
+        w.iter()
+            .any(|w| w["id"] == "w1" && w["jobs"].as_array().is_some_and(|j| j.is_empty()))
+    })
+    .await;
+    let freed = took.elapsed();
+    assert!(
+        freed < engine::DELIVERY_BOUND + Duration::from_secs(10),
+        "freed after {freed:?}"
+    );
+    assert!(worker.log().contains("goes back to the queue"), "{}", worker.log());
     app.shutdown().await;
 }

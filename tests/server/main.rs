@@ -25,6 +25,7 @@ mod browser_widgets;
 mod csrf;
 mod disk;
 mod engine;
+mod flood;
 mod hardening;
 mod pages;
 mod restart;

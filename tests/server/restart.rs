@@ -106,8 +106,13 @@ async fn after_a_clean_stop_the_running_and_queued_jobs_come_back_and_finish() {
         // Settled: the store writer batches.
         tokio::time::sleep(Duration::from_millis(300)).await;
         let steps = common::stored_curve(&server.client, &server.url, *id).await;
-        for (i, s) in steps.iter().enumerate() {
-            assert_eq!(*s, 256 * (i as u64 + 1), "a continuous curve for job {id}: {steps:?}");
+        // The stop's checkpoint may fall inside a rollout: the resumed run's records go on from it.
+        match steps.windows(2).find(|w| w[1] - w[0] != 256) {
+            Some(w) => common::assert_resumed_at(&steps, w[1] - 256, w[1] - 256),
+            None => assert!(
+                steps.iter().enumerate().all(|(i, s)| *s == 256 * (i as u64 + 1)),
+                "a continuous curve for job {id}: {steps:?}"
+            ),
         }
         assert!(
             steps

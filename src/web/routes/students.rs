@@ -100,8 +100,9 @@ async fn signed_in(
         (status = 404, description = "`class_not_found`: no class has this code (`field`: `class_code`).",
             body = ErrorBody),
         (status = 422, description = "`invalid_name` (`field`: `display_name`).", body = ErrorBody),
-        (status = 429, description = "`rate_limited`: more joins and resumes from this address in a short time \
-            than the server takes (`Retry-After` says when to try again).", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more joins and resumes from this address, or more joins \
+            of this class, in a short time than the server takes (`Retry-After` says when to try again).",
+            body = ErrorBody),
     )
 )]
 async fn join(
@@ -115,6 +116,7 @@ async fn join(
     let code = normalize_code(&req.class_code);
     let resume_code = random_code(RESUME_GROUPS);
     let resume_hash = state.auth.resume_hash(&resume_code);
+    let limits = state.rate_limits.clone();
     let student = state
         .jobs
         .with_store(move |s| {
@@ -135,6 +137,9 @@ async fn join(
                     ),
                 )
                 .with_field("class_code")));
+            }
+            if let Err(e) = limits.join_class(class.id) {
+                return Ok(Err(e));
             }
             s.create_student(class.id, &name, &resume_hash).map(Ok)
         })

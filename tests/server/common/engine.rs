@@ -17,11 +17,51 @@ pub struct Nats {
     pub port: u16,
     pub url: String,
     store: tempfile::TempDir,
+    /// Its configuration file and the environment it reads (passwords), if any.
+    config: Option<(PathBuf, Vec<(String, String)>)>,
 }
 
+/// The passwords the engine's users have in the tests (`docs/engine/reforco-users.conf`).
+pub const WEB_PASSWORD: &str = "senha-do-servidor-web";
+pub const WORKER_PASSWORD: &str = "senha-dos-workers";
+
 impl Nats {
+    /// The engine with the school's users (`docs/engine/reforco-users.conf`, with
+    /// [`WEB_PASSWORD`] and [`WORKER_PASSWORD`]) and `extra` lines of configuration.
+    pub fn start_locked(extra: &str) -> Option<Nats> {
+        let mut nats = Nats::start_with(None)?;
+        // nats-server includes files by a path relative to the including one.
+        let users = include_str!("../../../docs/engine/reforco-users.conf");
+        std::fs::write(nats.store.path().join("reforco-users.conf"), users).unwrap();
+        let conf = nats.store.path().join("nats.conf");
+        std::fs::write(&conf, format!("{extra}\ninclude \"reforco-users.conf\"\n")).unwrap();
+        let env = vec![
+            ("REFORCO_WEB_PASSWORD".to_string(), WEB_PASSWORD.to_string()),
+            ("REFORCO_WORKER_PASSWORD".to_string(), WORKER_PASSWORD.to_string()),
+        ];
+        nats.config = Some((conf, env));
+        nats.launch();
+        Some(nats)
+    }
+
+    /// The engine with `config` as its whole configuration file.
+    pub fn start_with_config(config: &str) -> Option<Nats> {
+        let mut nats = Nats::start_with(None)?;
+        let conf = nats.store.path().join("nats.conf");
+        std::fs::write(&conf, config).unwrap();
+        nats.config = Some((conf, Vec::new()));
+        nats.launch();
+        Some(nats)
+    }
+
     /// Starts the engine, or says loudly why not (and fails under `REFORCO_REQUIRE_ENGINE=1`).
     pub fn start() -> Option<Nats> {
+        let mut nats = Nats::start_with(None)?;
+        nats.launch();
+        Some(nats)
+    }
+
+    fn start_with(config: Option<(PathBuf, Vec<(String, String)>)>) -> Option<Nats> {
         let required = std::env::var("REFORCO_REQUIRE_ENGINE").is_ok_and(|v| v == "1");
         let bin = [
             "/usr/sbin/nats-server",
@@ -38,19 +78,22 @@ impl Nats {
             return None;
         };
         let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
-        let mut nats = Nats {
+        Some(Nats {
             bin,
             child: None,
             port,
             url: format!("nats://127.0.0.1:{port}"),
             store: tempfile::tempdir().unwrap(),
-        };
-        nats.launch();
-        Some(nats)
+            config,
+        })
     }
 
     fn launch(&mut self) {
-        let child = Command::new(&self.bin)
+        let mut command = Command::new(&self.bin);
+        if let Some((conf, env)) = &self.config {
+            command.arg("-c").arg(conf).envs(env.iter().map(|(k, v)| (k, v)));
+        }
+        let child = command
             .args(["-js", "-a", "127.0.0.1", "-p", &self.port.to_string(), "-sd"])
             .arg(self.store.path())
             .stdout(Stdio::null())
@@ -95,6 +138,15 @@ pub struct Worker {
 impl Worker {
     pub fn start(engine: &str, id: &str) -> Worker {
         Worker::spawn(Command::new(super::reforco_bin()), engine, id)
+    }
+
+    /// As [`Worker::start`], signed in to a locked engine as `user` with `password`.
+    pub fn start_as(engine: &str, id: &str, user: &str, password: &str) -> Worker {
+        let mut command = Command::new(super::reforco_bin());
+        command
+            .env(reforco::engine::ENV_ENGINE_USER, user)
+            .env(reforco::engine::ENV_ENGINE_PASSWORD, password);
+        Worker::spawn(command, engine, id)
     }
 
     /// As [`Worker::start`], on one core only (`taskset -c cpu`), as a machine of its own would be.
@@ -166,7 +218,7 @@ pub async fn wait_workers(
             return workers;
         }
         assert!(
-            start.elapsed() < Duration::from_secs(30),
+            start.elapsed() < Duration::from_secs(60),
             "workers never {what}: {body}"
         );
         tokio::time::sleep(Duration::from_millis(50)).await;

@@ -4,6 +4,7 @@
 
 pub mod browser;
 pub mod engine;
+pub mod hostile;
 pub mod schema;
 
 use std::io::{BufRead, BufReader};
@@ -46,14 +47,30 @@ pub struct Joined {
 
 /// Joins the default class as `name` and creates an API token.
 pub async fn join(url: &str, name: &str) -> Joined {
-    let client = reqwest::Client::new();
+    match join_from(url, None, name, "ABERTA").await {
+        Ok(joined) => joined,
+        Err((status, body)) => panic!("joining as {name}: {status} {body}"),
+    }
+}
+
+/// Joins class `class_code` as `name` from the local address `from` (any of 127.0.0.0/8; the
+/// default one when `None`) and creates an API token; the status and body of a refused join.
+pub async fn join_from(
+    url: &str,
+    from: Option<std::net::IpAddr>,
+    name: &str,
+    class_code: &str,
+) -> Result<Joined, (u16, Value)> {
+    let client = reqwest::Client::builder().local_address(from).build().unwrap();
     let r = client
         .post(format!("{url}/api/students"))
-        .json(&json!({"display_name": name, "class_code": "ABERTA"}))
+        .json(&json!({"display_name": name, "class_code": class_code}))
         .send()
         .await
         .unwrap();
-    assert_eq!(r.status().as_u16(), 201, "joining as {name}");
+    if r.status().as_u16() != 201 {
+        return Err((r.status().as_u16(), r.json().await.unwrap()));
+    }
     let cookies: Vec<String> = r
         .headers()
         .get_all("set-cookie")
@@ -77,7 +94,7 @@ pub async fn join(url: &str, name: &str) -> Joined {
         .unwrap();
     assert_eq!(r.status().as_u16(), 201);
     let body: Value = r.json().await.unwrap();
-    Joined {
+    Ok(Joined {
         token: body["token"].as_str().unwrap().to_string(),
         resume_code: joined["resume_code"].as_str().unwrap().to_string(),
         id,
@@ -86,7 +103,7 @@ pub async fn join(url: &str, name: &str) -> Joined {
             .filter_map(|c| c.split_once('='))
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect(),
-    }
+    })
 }
 
 /// A client that sends `Authorization: Bearer <token>` with every request.
