@@ -177,15 +177,13 @@ class QuizWidget {
       if (!q) continue;
       q.fieldset.classList.add(g.right ? 'right' : 'wrong');
       q.fieldset.querySelector('legend').prepend(el('span', { class: `quiz-mark ${g.right ? 'good' : 'bad'}`, text: g.right ? '✓ Certa' : '✗ Errada' }));
+      // Only the chosen option is marked: the sheet is not a key to the next attempt, the lesson's
+      // explanation is what to read.
       q.options.forEach((o, k) => {
         o.input.disabled = true;
-        if (k === g.answer) {
-          o.label.classList.add('answer');
-          o.label.append(el('span', { class: 'quiz-tag good', text: k === g.chosen ? 'sua resposta: certa' : 'resposta certa' }));
-        } else if (k === g.chosen) {
-          o.label.classList.add('chosen-wrong');
-          o.label.append(el('span', { class: 'quiz-tag bad', text: 'sua resposta' }));
-        }
+        if (k !== g.chosen) return;
+        o.label.classList.add(g.right ? 'answer' : 'chosen-wrong');
+        o.label.append(el('span', { class: `quiz-tag ${g.right ? 'good' : 'bad'}`, text: g.right ? 'sua resposta: certa' : 'sua resposta: errada' }));
       });
       q.why.replaceChildren(el('p', {}, el('strong', { text: 'Por quê: ' }), inlineMarkdown(g.why)));
       q.why.hidden = false;

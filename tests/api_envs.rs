@@ -83,9 +83,11 @@ async fn healthz_and_data_dir() {
     assert!(app.data_dir.is_dir(), "the data dir was created");
     let (status, body) = app.get("/healthz").await;
     assert_eq!(status, 200);
-    assert_eq!(body["status"], "ok", "{body}");
-    assert_eq!(body["disk"]["status"], "ok", "{body}");
-    assert!(body["disk"]["free_bytes"].as_u64().is_some_and(|b| b > 0), "{body}");
+    assert_eq!(
+        body,
+        serde_json::json!({"status": "ok"}),
+        "the public check tells nothing about the machine (the instructor's /api/instructor/health does)"
+    );
     app.stop().await;
 }
 

@@ -248,3 +248,32 @@ fn train_stops_when_its_evaluations_reach_the_threshold() {
     ]);
     assert!(!ok && err.contains("n_eval_episodes"), "{err}");
 }
+
+#[test]
+fn a_weak_instructor_token_stops_the_server_before_it_listens() {
+    use reforco::web::configuration::{MIN_INSTRUCTOR_TOKEN_CHARS, MIN_INSTRUCTOR_TOKEN_DISTINCT};
+    let dir = tempfile::tempdir().unwrap();
+    for weak in ["curto", "abababababababababab"] {
+        let (ok, _, err) = reforco(&[
+            "serve",
+            "--addr",
+            "127.0.0.1:0",
+            "--data-dir",
+            p(dir.path()),
+            "--instructor-token",
+            weak,
+        ]);
+        assert!(!ok, "{weak}: {err}");
+        assert!(
+            err.contains(&format!("{MIN_INSTRUCTOR_TOKEN_CHARS} caracteres"))
+                && err.contains(&format!("{MIN_INSTRUCTOR_TOKEN_DISTINCT} caracteres diferentes")),
+            "{weak}: {err}"
+        );
+        assert!(!err.contains(weak), "a refused secret is not printed: {err}");
+    }
+    assert!(
+        !dir.path().join("reforco.sqlite3").exists(),
+        "nothing started: {:?}",
+        std::fs::read_dir(dir.path()).unwrap().collect::<Vec<_>>()
+    );
+}

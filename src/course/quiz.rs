@@ -3,7 +3,8 @@
 //! Each attempt draws `ask` questions from the pool, in a random order, each with its options in
 //! a random order ([`Quiz::draw`]). The browser gets the drawn questions without knowing which
 //! option is right ([`Quiz::public`]); the server grades the answers against the drawing it kept
-//! ([`Quiz::grade`]) and only then shows, for each question, the right option and why.
+//! ([`Quiz::grade`]) and only then shows, for each question, whether the answer was right and the
+//! lesson's explanation (never which option is right: that would be a key to the next attempt).
 
 use rand::seq::SliceRandom;
 use rand::Rng;
@@ -80,9 +81,10 @@ pub struct GradedQuestion {
     pub id: String,
     /// The option chosen (an index into the shown options), if any.
     pub chosen: Option<usize>,
-    /// The right option's index in the shown order.
-    pub answer: usize,
+    /// Whether the chosen option was right. Which option is right is never said: the sheet would be a
+    /// key for the next attempt, which draws from the same pool; `why` sends the student back to the lesson.
     pub right: bool,
+    /// The lesson's explanation of the question.
     pub why: String,
 }
 
@@ -221,7 +223,6 @@ impl Quiz {
                 Some(GradedQuestion {
                     id: d.id.clone(),
                     chosen,
-                    answer,
                     right: chosen == Some(answer),
                     why: q.why.clone(),
                 })
@@ -289,7 +290,17 @@ mod tests {
         let mut two_wrong = one_wrong;
         let second = drawn.questions[1].id.clone();
         *two_wrong.get_mut(&second).unwrap() = (right[&second] + 1) % 3;
-        assert!(!q.grade(&drawn, &two_wrong).passed, "3 of 5 is 60 %");
+        let graded = q.grade(&drawn, &two_wrong);
+        assert!(!graded.passed, "3 of 5 is 60 %");
+        // The sheet says which answers were wrong and why, never which option was right.
+        let sheet = serde_json::to_value(&graded).unwrap();
+        for g in sheet["questions"].as_array().unwrap() {
+            let mut keys: Vec<&str> = g.as_object().unwrap().keys().map(String::as_str).collect();
+            keys.sort_unstable();
+            assert_eq!(keys, ["chosen", "id", "right", "why"], "{g}");
+        }
+        assert_eq!(sheet["questions"][0]["right"], false);
+        assert_eq!(sheet["questions"][0]["why"], "porque");
         assert_eq!(q.grade(&drawn, &HashMap::new()).correct, 0, "no answers, no points");
     }
 

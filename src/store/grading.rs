@@ -36,6 +36,15 @@ pub struct Upload {
     pub sb3_version: Option<String>,
     pub size_bytes: u64,
     pub created_ms: i64,
+    /// The zip's SHA-256, as hex (`null` for uploads kept before it was recorded).
+    pub sha256: Option<String>,
+}
+
+/// One file that several students uploaded: its digest, and each upload of it, oldest first.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, utoipa::ToSchema)]
+pub struct SharedUpload {
+    pub sha256: String,
+    pub uploads: Vec<Upload>,
 }
 
 /// A held-out evaluation to record: of a job's model or of an upload.
@@ -130,6 +139,9 @@ pub struct Certificate {
     pub issued_ms: i64,
     pub revoked_ms: Option<i64>,
     pub revoked_reason: Option<String>,
+    /// When the instructor allowed the student a new certificate after this one was revoked; until
+    /// then the student cannot have another.
+    pub reissue_allowed_ms: Option<i64>,
 }
 
 const ATTEMPT_COLUMNS: &str = "id, owner, quiz, drawn, answers, correct, total, passed, created_ms, submitted_ms";
@@ -150,7 +162,7 @@ fn attempt_from_row(r: &Row<'_>) -> rusqlite::Result<QuizAttempt> {
     })
 }
 
-const UPLOAD_COLUMNS: &str = "id, owner, env_id, file_name, sb3_version, size_bytes, created_ms";
+const UPLOAD_COLUMNS: &str = "id, owner, env_id, file_name, sb3_version, size_bytes, created_ms, sha256";
 
 fn upload_from_row(r: &Row<'_>) -> rusqlite::Result<Upload> {
     Ok(Upload {
@@ -161,6 +173,7 @@ fn upload_from_row(r: &Row<'_>) -> rusqlite::Result<Upload> {
         sb3_version: r.get(4)?,
         size_bytes: super::get_u64(r, 5)?,
         created_ms: r.get(6)?,
+        sha256: r.get(7)?,
     })
 }
 
@@ -195,7 +208,8 @@ fn report_from_row(r: &Row<'_>) -> rusqlite::Result<Report> {
     })
 }
 
-const CERTIFICATE_COLUMNS: &str = "id, owner, display_name, class_name, issued_ms, revoked_ms, revoked_reason";
+const CERTIFICATE_COLUMNS: &str =
+    "id, owner, display_name, class_name, issued_ms, revoked_ms, revoked_reason, reissue_allowed_ms";
 
 fn certificate_from_row(r: &Row<'_>) -> rusqlite::Result<Certificate> {
     Ok(Certificate {
@@ -206,6 +220,7 @@ fn certificate_from_row(r: &Row<'_>) -> rusqlite::Result<Certificate> {
         issued_ms: r.get(4)?,
         revoked_ms: r.get(5)?,
         revoked_reason: r.get(6)?,
+        reissue_allowed_ms: r.get(7)?,
     })
 }
 
@@ -269,7 +284,7 @@ impl Store {
         Ok(rows)
     }
 
-    /// Keeps an uploaded SB3 zip.
+    /// Keeps an uploaded SB3 zip, with its SHA-256 (`sha256`, hex).
     pub fn insert_upload(
         &self,
         owner: &str,
@@ -277,11 +292,12 @@ impl Store {
         file_name: &str,
         sb3_version: Option<&str>,
         zip: &[u8],
+        sha256: &str,
     ) -> Result<Upload> {
         self.conn.execute(
-            "INSERT INTO uploads (owner, env_id, file_name, sb3_version, size_bytes, zip, created_ms)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
-            params![owner, env_id, file_name, sb3_version, zip.len() as i64, zip, now_ms()],
+            "INSERT INTO uploads (owner, env_id, file_name, sb3_version, size_bytes, zip, created_ms, sha256)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
+            params![owner, env_id, file_name, sb3_version, zip.len() as i64, zip, now_ms(), sha256],
         )?;
         let id = self.conn.last_insert_rowid();
         Ok(self.conn.query_row(
@@ -300,6 +316,40 @@ impl Store {
             .query_map([owner], upload_from_row)?
             .collect::<rusqlite::Result<_>>()?;
         Ok(rows)
+    }
+
+    /// The bytes `owner`'s uploads take, all together.
+    pub fn upload_bytes(&self, owner: &str) -> Result<u64> {
+        Ok(self.conn.query_row(
+            "SELECT coalesce(sum(size_bytes), 0) FROM uploads WHERE owner = ?1",
+            [owner],
+            |r| super::get_u64(r, 0),
+        )?)
+    }
+
+    /// The files that more than one student uploaded, the most recently shared first.
+    pub fn shared_uploads(&self) -> Result<Vec<SharedUpload>> {
+        let mut stmt = self.conn.prepare(&format!(
+            "SELECT {UPLOAD_COLUMNS} FROM uploads WHERE sha256 IN
+                 (SELECT sha256 FROM uploads WHERE sha256 IS NOT NULL GROUP BY sha256 HAVING count(DISTINCT owner) > 1)
+             ORDER BY id"
+        ))?;
+        let rows: Vec<Upload> = stmt
+            .query_map([], upload_from_row)?
+            .collect::<rusqlite::Result<_>>()?;
+        let mut shared: Vec<SharedUpload> = Vec::new();
+        for upload in rows {
+            let digest = upload.sha256.clone().expect("selected by digest");
+            match shared.iter_mut().find(|s| s.sha256 == digest) {
+                Some(s) => s.uploads.push(upload),
+                None => shared.push(SharedUpload {
+                    sha256: digest,
+                    uploads: vec![upload],
+                }),
+            }
+        }
+        shared.sort_by_key(|s| std::cmp::Reverse(s.uploads.last().map(|u| u.id)));
+        Ok(shared)
     }
 
     /// The bytes of upload `id`.
@@ -365,6 +415,15 @@ impl Store {
     }
 
     /// Keeps a mini-project report of `owner`.
+    /// How many reports `owner` has submitted.
+    pub fn count_reports(&self, owner: &str) -> Result<u64> {
+        Ok(self
+            .conn
+            .query_row("SELECT count(*) FROM reports WHERE owner = ?1", [owner], |r| {
+                super::get_u64(r, 0)
+            })?)
+    }
+
     pub fn insert_report(&self, owner: &str, body: &str) -> Result<Report> {
         self.conn.execute(
             "INSERT INTO reports (owner, body, submitted_ms) VALUES (?1, ?2, ?3)",
@@ -553,6 +612,46 @@ impl Store {
             .optional()?)
     }
 
+    /// `owner`'s newest certificate, valid or revoked.
+    pub fn latest_certificate(&self, owner: &str) -> Result<Option<Certificate>> {
+        Ok(self
+            .conn
+            .query_row(
+                &format!(
+                    "SELECT {CERTIFICATE_COLUMNS} FROM certificates WHERE owner = ?1 ORDER BY issued_ms DESC LIMIT 1"
+                ),
+                [owner],
+                certificate_from_row,
+            )
+            .optional()?)
+    }
+
+    /// Lets the student of revoked certificate `id` have a new one, with its audit entry; `None`
+    /// when the certificate is not revoked (there is nothing to allow).
+    pub fn allow_reissue(&self, id: &str, comment: &str, actor: &str) -> Result<Option<Certificate>> {
+        let tx = self.write_tx()?;
+        let before = self.get_certificate(id)?;
+        if before.revoked_ms.is_none() {
+            return Ok(None);
+        }
+        tx.execute(
+            "UPDATE certificates SET reissue_allowed_ms = COALESCE(reissue_allowed_ms, ?2) WHERE id = ?1",
+            params![id, now_ms()],
+        )?;
+        insert_audit(
+            &tx,
+            actor,
+            &before.owner,
+            "certificado",
+            "revogado",
+            "nova emissão permitida",
+            comment,
+        )?;
+        let after = self.get_certificate(id)?;
+        tx.commit()?;
+        Ok(Some(after))
+    }
+
     /// Every certificate, newest first.
     pub fn list_certificates(&self) -> Result<Vec<Certificate>> {
         let mut stmt = self.conn.prepare(&format!(
@@ -576,6 +675,15 @@ impl Store {
         let after = self.get_certificate(id)?;
         tx.commit()?;
         Ok(after)
+    }
+
+    /// Records in the audit log something the instructor did that is not a grade (stopping or deleting
+    /// a student's job).
+    pub fn record_audit(&self, actor: &str, owner: &str, item: &str, old: &str, new: &str, comment: &str) -> Result<()> {
+        let tx = self.write_tx()?;
+        insert_audit(&tx, actor, owner, item, old, new, comment)?;
+        tx.commit()?;
+        Ok(())
     }
 }
 

@@ -446,6 +446,16 @@ impl Store {
         Ok(())
     }
 
+    /// `(queued, running)`: the jobs waiting in the queue and training, over everyone.
+    pub fn count_active(&self) -> Result<(u64, u64)> {
+        Ok(self.conn.query_row(
+            "SELECT count(*) FILTER (WHERE status = 'queued'), count(*) FILTER (WHERE status = 'running') FROM jobs
+             WHERE status IN ('queued', 'running')",
+            [],
+            |r| Ok((super::get_u64(r, 0)?, super::get_u64(r, 1)?)),
+        )?)
+    }
+
     /// The owner's queued and running jobs, for the per-owner limits.
     pub fn count_active_by_owner(&self, owner: &str) -> Result<u64> {
         let n: i64 = self.conn.query_row(

@@ -356,8 +356,21 @@ ALTER TABLE files_v6 RENAME TO files;
 CREATE INDEX files_job ON files (job_id, kind, num_timesteps);
 "#;
 
+/// V7: a revoked certificate stays revoked: the student gets a new one only once the instructor
+/// allows it (when, kept on the revoked one; the audit log says who and why). And each upload's
+/// SHA-256, so that the instructor sees one file handed in by several students (NULL for the
+/// uploads of before, which SQLite cannot hash). And the browser session that made each API token
+/// (its token's hash), so that ending that session for cause (a new resume code) ends the tokens it
+/// made; NULL for the tokens of before.
+const V7: &str = r#"
+ALTER TABLE certificates ADD COLUMN reissue_allowed_ms INTEGER;
+ALTER TABLE api_tokens ADD COLUMN made_by_session TEXT;
+ALTER TABLE uploads ADD COLUMN sha256 TEXT;
+CREATE INDEX uploads_sha256 ON uploads (sha256);
+"#;
+
 /// The migrations, in order.
-const MIGRATIONS: &[&str] = &[V1, V2, V3, V4, V5, V6];
+const MIGRATIONS: &[&str] = &[V1, V2, V3, V4, V5, V6, V7];
 
 /// The schema version this build writes and reads.
 pub const SCHEMA_VERSION: u32 = MIGRATIONS.len() as u32;
@@ -447,6 +460,27 @@ mod tests {
             .unwrap();
         let left: i64 = conn.query_row("SELECT count(*) FROM files", [], |r| r.get(0)).unwrap();
         assert_eq!(left, 0);
+    }
+
+    #[test]
+    fn v7_keeps_the_certificates_of_a_v6_database_none_of_them_open_to_reissue() {
+        let conn = Connection::open_in_memory().unwrap();
+        for sql in &MIGRATIONS[..6] {
+            conn.execute_batch(sql).unwrap();
+        }
+        conn.pragma_update(None, "user_version", 6).unwrap();
+        conn.execute_batch(
+            "INSERT INTO certificates (id, owner, display_name, class_name, issued_ms, revoked_ms, revoked_reason)
+                 VALUES ('AAAA-BBBB-CCCC-DDDD', '1', 'Ana', 'Turma aberta', 5, 9, 'engano');",
+        )
+        .unwrap();
+        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), 7);
+        let kept: (String, i64, Option<i64>) = conn
+            .query_row("SELECT id, revoked_ms, reissue_allowed_ms FROM certificates", [], |r| {
+                Ok((r.get(0)?, r.get(1)?, r.get(2)?))
+            })
+            .unwrap();
+        assert_eq!(kept, ("AAAA-BBBB-CCCC-DDDD".into(), 9, None));
     }
 
     #[test]

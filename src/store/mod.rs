@@ -66,13 +66,17 @@ pub use error::{Result, StoreError};
 pub use evaluations::{Evaluation, NewEvaluation};
 pub use experiments::{Experiment, ExperimentRun, NewExperiment, RunState};
 pub use files::{FileKind, FileRow, OrphanFile, Orphans};
-pub use grading::{AuditEntry, Certificate, HeldoutEvaluation, NewHeldout, Override, QuizAttempt, Report, Upload};
+pub use grading::{
+    AuditEntry, Certificate, HeldoutEvaluation, NewHeldout, Override, QuizAttempt, Report, SharedUpload, Upload,
+};
 pub use jobs::{Job, JobFilter, JobId, JobStatus, NewJob, UnknownStatus, STOP_REWARD_THRESHOLD};
 pub use metrics::{Episode, EpisodeRow, NewProgress, ProgressRow, Truncated};
 pub use migrations::SCHEMA_VERSION;
 pub use progress::{Visit, WidgetEvidence};
 pub use scripts::{ScriptSummary, ScriptVersion};
-pub use students::{owner_key, ApiToken, AuthSession, Class, Student};
+pub use students::{
+    owner_key, ApiToken, AuthSession, Class, Student, SESSION_IDLE_DAYS, SESSION_MAX_AGE_DAYS, SESSION_TOUCH_MS,
+};
 
 /// The data dir used when none is given.
 pub const DEFAULT_DATA_DIR: &str = "data";

@@ -52,6 +52,16 @@ fn version_row(r: &Row) -> rusqlite::Result<ScriptVersion> {
 }
 
 impl Store {
+    /// The bytes of source every version of `owner`'s scripts holds, all together.
+    pub fn script_bytes(&self, owner: &str) -> Result<u64> {
+        Ok(self.conn.query_row(
+            "SELECT coalesce(sum(length(CAST(v.source AS BLOB))), 0) FROM script_versions v
+             JOIN scripts s ON s.id = v.script_id WHERE s.owner = ?1",
+            [owner],
+            |r| super::get_u64(r, 0),
+        )?)
+    }
+
     /// Saves `source` as the next version of `owner`'s script `name` (created if new), and says
     /// whether a version was added: when the newest version already has this kind and source,
     /// returns it instead of a copy.

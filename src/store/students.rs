@@ -44,6 +44,13 @@ impl Student {
     }
 }
 
+/// A cookie session ends this many days after it started, however much it is used (a school term).
+pub const SESSION_MAX_AGE_DAYS: i64 = 180;
+/// A cookie session ends after this many days unused (a shared machine left signed in).
+pub const SESSION_IDLE_DAYS: i64 = 30;
+/// A session's last use is written at most this often, in milliseconds: not a write per request.
+pub const SESSION_TOUCH_MS: i64 = 60_000;
+
 /// A cookie session: a student's, or the instructor's when `student_id` is `None`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct AuthSession {
@@ -269,21 +276,68 @@ impl Store {
         Ok(())
     }
 
-    /// The session whose token hashes to `token_hash`.
+    /// The session whose token hashes to `token_hash`, while it lasts: at most
+    /// [`SESSION_MAX_AGE_DAYS`] after it started and [`SESSION_IDLE_DAYS`] after it was last used.
+    /// An ended one is deleted; a live one notes the use (at most every [`SESSION_TOUCH_MS`]).
     pub fn auth_session(&self, token_hash: &str) -> Result<Option<AuthSession>> {
-        Ok(self
+        let found = self
             .conn
             .query_row(
-                "SELECT student_id, csrf FROM auth_sessions WHERE token_hash = ?1",
+                "SELECT student_id, csrf, created_ms, last_ms FROM auth_sessions WHERE token_hash = ?1",
                 [token_hash],
                 |r| {
-                    Ok(AuthSession {
+                    let session = AuthSession {
                         student_id: r.get(0)?,
                         csrf: r.get(1)?,
-                    })
+                    };
+                    Ok((session, r.get::<_, i64>(2)?, r.get::<_, i64>(3)?))
                 },
             )
-            .optional()?)
+            .optional()?;
+        let Some((session, created_ms, last_ms)) = found else {
+            return Ok(None);
+        };
+        let now = now_ms();
+        let day_ms: i64 = 24 * 3600 * 1000;
+        let write = if now - created_ms > SESSION_MAX_AGE_DAYS * day_ms || now - last_ms > SESSION_IDLE_DAYS * day_ms {
+            self.conn
+                .execute("DELETE FROM auth_sessions WHERE token_hash = ?1", [token_hash])
+                .map(|_| None)
+        } else if now - last_ms > SESSION_TOUCH_MS {
+            self.conn
+                .execute(
+                    "UPDATE auth_sessions SET last_ms = ?2 WHERE token_hash = ?1",
+                    params![token_hash, now],
+                )
+                .map(|_| Some(session.clone()))
+        } else {
+            Ok(Some(session.clone()))
+        };
+        match write {
+            Ok(found) => Ok(found),
+            // After a read-only start nothing can be written: sessions still sign in, their clocks stand still.
+            Err(e) if super::DiskFault::of_sqlite(&e).is_some() => Ok(Some(session)),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Ends every cookie session of `student_id` but the one whose token hashes to `keep`, and revokes
+    /// the API tokens made in any other session (ended now or before): whoever signed in with the old
+    /// resume code (a lost device, a classmate) keeps nothing it made. Tokens made before sessions were
+    /// recorded stay. Returns how many tokens were revoked.
+    pub fn end_other_sessions(&self, student_id: i64, keep: &str) -> Result<usize> {
+        let tx = self.write_tx()?;
+        let revoked = tx.execute(
+            "UPDATE api_tokens SET revoked_ms = ?3
+             WHERE student_id = ?1 AND revoked_ms IS NULL AND made_by_session IS NOT NULL AND made_by_session <> ?2",
+            params![student_id, keep, now_ms()],
+        )?;
+        tx.execute(
+            "DELETE FROM auth_sessions WHERE student_id = ?1 AND token_hash <> ?2",
+            params![student_id, keep],
+        )?;
+        tx.commit()?;
+        Ok(revoked)
     }
 
     /// Ends a session (signing out).
@@ -293,11 +347,27 @@ impl Store {
         Ok(())
     }
 
+    /// Ends every instructor session (the instructor's token changed).
+    pub fn end_instructor_sessions(&self) -> Result<()> {
+        self.conn
+            .execute("DELETE FROM auth_sessions WHERE student_id IS NULL", [])?;
+        Ok(())
+    }
+
     /// Records a new API token of `student_id`.
-    pub fn create_api_token(&self, student_id: i64, token_hash: &str, label: &str) -> Result<ApiToken> {
+    /// `made_by_session` is the hash of the browser session's token that asks for it: ending that session
+    /// for cause ([`Store::end_other_sessions`]) revokes it too.
+    pub fn create_api_token(
+        &self,
+        student_id: i64,
+        token_hash: &str,
+        label: &str,
+        made_by_session: &str,
+    ) -> Result<ApiToken> {
         self.conn.execute(
-            "INSERT INTO api_tokens (student_id, token_hash, label, created_ms) VALUES (?1, ?2, ?3, ?4)",
-            params![student_id, token_hash, label, now_ms()],
+            "INSERT INTO api_tokens (student_id, token_hash, label, created_ms, made_by_session)
+             VALUES (?1, ?2, ?3, ?4, ?5)",
+            params![student_id, token_hash, label, now_ms(), made_by_session],
         )?;
         let id = self.conn.last_insert_rowid();
         Ok(self
@@ -319,6 +389,15 @@ impl Store {
             )
             .optional()?;
         Ok(student)
+    }
+
+    /// How many unrevoked tokens `student_id` holds.
+    pub fn active_api_tokens(&self, student_id: i64) -> Result<u64> {
+        Ok(self.conn.query_row(
+            "SELECT count(*) FROM api_tokens WHERE student_id = ?1 AND revoked_ms IS NULL",
+            [student_id],
+            |r| super::get_u64(r, 0),
+        )?)
     }
 
     /// `student_id`'s tokens, newest first, revoked ones included.

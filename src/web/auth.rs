@@ -29,8 +29,10 @@ pub const INSTRUCTOR_COOKIE: &str = "reforco_instructor";
 pub const CSRF_COOKIE: &str = "reforco_csrf";
 /// The header a cookie-authenticated, state-changing request echoes the CSRF value in.
 pub const CSRF_HEADER: &str = "x-csrf-token";
-/// How long a sign-in lasts in the browser.
-pub const SESSION_DAYS: u64 = 180;
+/// Development only (`--dev-user-header`): the header that names a student with no sign-in.
+pub const DEV_USER_HEADER: &str = "x-reforco-user";
+/// How long a sign-in lasts in the browser: as long as the server keeps the session at most.
+pub const SESSION_DAYS: u64 = store::SESSION_MAX_AGE_DAYS as u64;
 
 /// Longest display name, in characters.
 pub const MAX_NAME_CHARS: usize = 64;
@@ -64,6 +66,11 @@ impl Secrets {
         let instructor_hash = match instructor_token {
             Some(token) => {
                 let hash = sha256_hex(token);
+                if store.stored_secret(SECRET_INSTRUCTOR)?.is_some_and(|old| old != hash) {
+                    // A new token is the instructor taking the class back: whoever signed in with the old one
+                    // is signed out, on this start and every later one.
+                    store.end_instructor_sessions()?;
+                }
                 store.set_secret(SECRET_INSTRUCTOR, &hash)?;
                 hash
             }
@@ -110,9 +117,9 @@ impl Secrets {
     }
 }
 
-/// SHA-256 of `text`, as lower-case hex.
-pub fn sha256_hex(text: &str) -> String {
-    hex(&Sha256::digest(text.as_bytes()))
+/// SHA-256 of `data`, as lower-case hex.
+pub fn sha256_hex(data: impl AsRef<[u8]>) -> String {
+    hex(&Sha256::digest(data.as_ref()))
 }
 
 fn hmac_hex(key: &[u8], message: &[u8]) -> String {
@@ -270,8 +277,10 @@ pub fn clear_cookie(name: &str) -> (axum::http::HeaderName, HeaderValue) {
     )
 }
 
-/// Starts a cookie session (`student_id` `None`: the instructor's). Reuses the browser's CSRF
-/// value when it has one, so a student's and the instructor's sessions in one browser agree.
+/// Starts a cookie session (`student_id` `None`: the instructor's). The CSRF value is always one
+/// the server made: a `reforco_csrf` cookie the client sends is never adopted (a page of another
+/// site may have planted it), but a live session of this browser (the student's beside the
+/// instructor's) lends its own, so that both sessions keep working with the one cookie.
 /// Returns the session token and the CSRF value, to be set as cookies.
 pub async fn start_session(
     state: &AppState,
@@ -279,15 +288,39 @@ pub async fn start_session(
     student_id: Option<i64>,
 ) -> Result<(String, String), ApiError> {
     let token = format!("rs_{}", random_hex(32));
-    let csrf = cookie(headers, CSRF_COOKIE)
-        .filter(|c| c.len() == 32 && c.bytes().all(|b| b.is_ascii_hexdigit()))
-        .unwrap_or_else(|| random_hex(16));
-    let (hash, value) = (sha256_hex(&token), csrf.clone());
-    state
+    let hash = sha256_hex(&token);
+    let live: Vec<String> = [STUDENT_COOKIE, INSTRUCTOR_COOKIE]
+        .iter()
+        .filter_map(|name| cookie(headers, name))
+        .map(|t| sha256_hex(&t))
+        .collect();
+    let csrf = state
         .jobs
-        .with_store(move |s| s.create_auth_session(&hash, student_id, &value))
+        .with_store(move |s| {
+            let mut lent = None;
+            for other in &live {
+                if let Some(session) = s.auth_session(other)? {
+                    lent = Some(session.csrf);
+                    break;
+                }
+            }
+            let csrf = lent.unwrap_or_else(|| random_hex(16));
+            s.create_auth_session(&hash, student_id, &csrf)?;
+            Ok(csrf)
+        })
         .await?;
     Ok((token, csrf))
+}
+
+/// How a student's request proved who they are.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SignedInBy {
+    /// The browser's session cookie (the session's token, hashed).
+    Session { token_hash: String },
+    /// An API token, for scripts.
+    ApiToken,
+    /// The development header, with no sign-in.
+    DevHeader,
 }
 
 /// A signed-in student: the owner of what the request reads or changes.
@@ -296,11 +329,26 @@ pub struct Student {
     pub student: store::Student,
     /// The `owner` value of their rows.
     pub owner: String,
+    pub signed_in_by: SignedInBy,
 }
 
 impl Student {
     pub fn id(&self) -> i64 {
         self.student.id
+    }
+
+    /// The hash of this request's session token, or 403 `session_required`: what makes new credentials
+    /// (an API token, a resume code) needs the student at their browser, not a script's token, so that a
+    /// leaked token cannot outlive its revocation.
+    pub fn browser_session(&self, what: &str) -> Result<&str, ApiError> {
+        match &self.signed_in_by {
+            SignedInBy::Session { token_hash } => Ok(token_hash),
+            _ => Err(ApiError::new(
+                StatusCode::FORBIDDEN,
+                "session_required",
+                format!("{what} só na sessão do navegador, em /entrar; um token de API não faz isso"),
+            )),
+        }
     }
 }
 
@@ -334,9 +382,10 @@ impl FromRequestParts<AppState> for MaybeStudent {
 }
 
 async fn find_student(parts: &Parts, state: &AppState) -> Result<Option<Student>, ApiError> {
-    let as_student = |s: store::Student| Student {
+    let as_student = |s: store::Student, signed_in_by| Student {
         owner: s.owner(),
         student: s,
+        signed_in_by,
     };
     if let Some(token) = bearer(&parts.headers) {
         if state.auth.is_instructor_token(token) {
@@ -351,7 +400,7 @@ async fn find_student(parts: &Parts, state: &AppState) -> Result<Option<Student>
             })
             .await?;
         return match found {
-            Some(s) => Ok(Some(as_student(s))),
+            Some(s) => Ok(Some(as_student(s, SignedInBy::ApiToken))),
             None => Err(ApiError::new(
                 StatusCode::UNAUTHORIZED,
                 "invalid_token",
@@ -360,7 +409,8 @@ async fn find_student(parts: &Parts, state: &AppState) -> Result<Option<Student>
         };
     }
     if let Some(token) = cookie(&parts.headers, STUDENT_COOKIE) {
-        let hash = sha256_hex(&token);
+        let token_hash = sha256_hex(&token);
+        let hash = token_hash.clone();
         let found = state
             .jobs
             .with_store(move |s| match s.auth_session(&hash)? {
@@ -373,11 +423,11 @@ async fn find_student(parts: &Parts, state: &AppState) -> Result<Option<Student>
             .await?;
         if let Some((session, student)) = found {
             check_csrf(parts, &session)?;
-            return Ok(Some(as_student(student)));
+            return Ok(Some(as_student(student, SignedInBy::Session { token_hash })));
         }
     }
     if state.settings.dev_user_header {
-        if let Some(value) = parts.headers.get("x-reforco-user") {
+        if let Some(value) = parts.headers.get(DEV_USER_HEADER) {
             let decoded = percent_encoding::percent_decode(value.as_bytes()).decode_utf8_lossy();
             let name = display_name(&decoded, "X-Reforco-User")?;
             let student = state
@@ -390,7 +440,7 @@ async fn find_student(parts: &Parts, state: &AppState) -> Result<Option<Student>
                     }
                 })
                 .await?;
-            return Ok(Some(as_student(student)));
+            return Ok(Some(as_student(student, SignedInBy::DevHeader)));
         }
     }
     Ok(None)

@@ -370,15 +370,23 @@ pub fn parse_engine_url(source_name: &str, value: &str) -> Result<String, Config
 
 /// Shortest instructor token accepted from configuration.
 pub const MIN_INSTRUCTOR_TOKEN_CHARS: usize = 16;
+/// Fewest different characters in it: `aaaaaaaaaaaaaaaa` and `1234123412341234` are not secrets.
+pub const MIN_INSTRUCTOR_TOKEN_DISTINCT: usize = 10;
 
 fn parse_token(source_name: &str, value: &str) -> Result<String, ConfigurationError> {
     let v = value.trim();
-    if v.chars().count() < MIN_INSTRUCTOR_TOKEN_CHARS || v.chars().any(|c| c.is_whitespace() || c.is_control()) {
+    let distinct = v.chars().collect::<std::collections::BTreeSet<_>>().len();
+    if v.chars().count() < MIN_INSTRUCTOR_TOKEN_CHARS
+        || distinct < MIN_INSTRUCTOR_TOKEN_DISTINCT
+        || v.chars().any(|c| c.is_whitespace() || c.is_control())
+    {
         return Err(invalid(
             source_name,
             "(oculto)",
             &format!(
-                "use pelo menos {MIN_INSTRUCTOR_TOKEN_CHARS} caracteres sem espaços (um segredo, não uma senha curta)"
+                "use pelo menos {MIN_INSTRUCTOR_TOKEN_CHARS} caracteres sem espaços, com pelo menos \
+                 {MIN_INSTRUCTOR_TOKEN_DISTINCT} caracteres diferentes (um segredo, não uma senha curta; por exemplo \
+                 a saída de openssl rand -hex 16)"
             ),
         ));
     }
@@ -520,6 +528,25 @@ mod tests {
             let e = Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_ENGINE, bad)])).unwrap_err();
             assert_eq!(e.source_name, ENV_ENGINE, "{bad}");
             assert!(e.to_string().contains("nats://"), "{e}");
+        }
+    }
+
+    #[test]
+    fn an_instructor_token_must_be_long_and_varied() {
+        let token = |t: &str| {
+            Settings::from_sources(&ServeArgs::default(), lookup(&[(ENV_INSTRUCTOR_TOKEN, t)]))
+                .map(|s| s.instructor_token.unwrap())
+        };
+        assert_eq!(token(" 3f9c1a7e5b2d8046 ").unwrap(), "3f9c1a7e5b2d8046");
+        for weak in ["curto", "aaaaaaaaaaaaaaaaaaaa", "1234123412341234", "abcdefghi abcdefghi"] {
+            let e = token(weak).unwrap_err();
+            assert_eq!(e.source_name, ENV_INSTRUCTOR_TOKEN, "{weak}");
+            assert_eq!(e.value, "(oculto)", "a refused secret is not printed");
+            assert!(
+                e.to_string()
+                    .contains(&format!("{MIN_INSTRUCTOR_TOKEN_DISTINCT} caracteres diferentes")),
+                "{e}"
+            );
         }
     }
 

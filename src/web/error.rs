@@ -43,14 +43,15 @@ pub(crate) struct ErrorFields<'a> {
     /// - 400: `invalid_json`, `invalid_path`, `invalid_query`, `invalid_body`, `invalid_step`,
     ///   `websocket_required`;
     /// - 401: `sign_in_required`, `invalid_token`, `instructor_required`;
-    /// - 403: `csrf`, `forbidden`, `class_closed`, `origin_refused`;
+    /// - 403: `csrf`, `forbidden`, `class_closed`, `origin_refused`, `session_required`;
     /// - 404: `not_found`, `unknown_env`, `job_not_found`, `model_not_found`, `experiment_not_found`,
     ///   `evaluation_not_found`, `session_not_found`, `class_not_found`, `student_not_found`,
     ///   `resume_code_not_found`, `token_not_found`, `lesson_not_found`, `quiz_not_found`, `attempt_not_found`,
     ///   `report_not_found`, `certificate_not_found`, `script_not_found`, `unknown_item`, `upload_unknown_env`;
     /// - 405: `method_not_allowed`;
     /// - 409: `job_active`, `job_not_active`, `job_not_resumable`, `invalid_transition`, `episode_over`,
-    ///   `attempt_answered`, `checklist_incomplete`, `class_code_taken`;
+    ///   `attempt_answered`, `checklist_incomplete`, `certificate_revoked`, `certificate_not_revoked`,
+    ///   `class_code_taken`, `limit_tokens`, `limit_reports`;
     /// - 413: `payload_too_large`, `upload_too_large`;
     /// - 422: `invalid_hyperparameter`, `invalid_total_timesteps`, `limit_timesteps`, `job_too_large`,
     ///   `invalid_evaluation`, `invalid_env_option`, `invalid_action`, `invalid_widget`, `invalid_experiment`,
@@ -61,8 +62,8 @@ pub(crate) struct ErrorFields<'a> {
     /// - 426: `websocket_required`;
     /// - 429: `rate_limited`, `limit_owner_jobs`, `limit_pending_runs` (with `Retry-After`, but the last);
     /// - 500: `internal`;
-    /// - 503: `queue_full`, `shutting_down`, `sessions_full`, `read_only`, `disk_error`;
-    /// - 507: `disk_full`.
+    /// - 503: `queue_full`, `shutting_down`, `sessions_full`, `read_only`, `disk_error`, `public_url_required`;
+    /// - 507: `disk_full`, `upload_quota`, `script_quota`.
     #[schema(example = "job_not_found")]
     code: &'a str,
     /// What was wrong and what is allowed, in Portuguese, for the student.

@@ -137,9 +137,12 @@ use crate::store::{Episode, Evaluation, JobStatus, ProgressRow};
         routes::instructor::audit_csv,
         routes::instructor::certificates,
         routes::instructor::revoke,
+        routes::instructor::allow_reissue,
+        routes::instructor::shared_uploads,
         routes::workers::workers,
         routes::stream::upgrade,
         routes::health::healthz,
+        routes::health::detail,
         openapi_json,
     ),
     components(schemas(
@@ -327,13 +330,13 @@ pub enum ActionValue {
 #[allow(dead_code)] // only a schema
 pub struct ZipFile(Vec<u8>);
 
-/// `GET /healthz`'s body.
+/// `GET /healthz`'s body: whether the server can do its work, and nothing about the machine it runs on.
 #[derive(Serialize, ToSchema)]
 pub struct Health {
-    /// `ok`, or `degraded` while the disk is full or read-only (the server still answers).
+    /// `ok`, or `degraded` while the disk is full or read-only or nothing can train (the server still
+    /// answers); the instructor's `GET /api/instructor/health` says why.
     #[schema(example = "ok")]
     pub status: &'static str,
-    pub disk: crate::store::DiskHealth,
 }
 
 /// `GET /api/jobs/{id}/metrics`'s body: one page of each list, oldest first.

@@ -1,5 +1,7 @@
 //! Rate limits on what costs the server most or invites guessing: joining a class (and signing in
-//! with a resume code) per client address, and per student creating jobs, evaluating and grading.
+//! with a resume code) and the instructor's sign-in per client address, and per student creating
+//! jobs, evaluating, grading, uploading models, submitting reports, saving scripts and starting
+//! quiz attempts (per quiz: a window of tries, so that the quiz is learnt, not brute-forced).
 //! Each is a token bucket (`governor`'s GCRA): a burst at once, then a steady rate; past it the
 //! request is answered `429 rate_limited` with `Retry-After`, and nothing else happens.
 //!
@@ -23,12 +25,22 @@ use super::error::ApiError;
 pub enum Action {
     /// Joining a class, or signing in with a resume code; per client address.
     Join,
+    /// Signing in as the instructor (guessing their token); per client address.
+    InstructorSignIn,
     /// Creating a job, an experiment or a comparison; per student.
     CreateJob,
     /// Evaluating a model; per student.
     Evaluate,
     /// Grading: the checklist, the certificate, the instructor's grades; per student (or the instructor).
     Grade,
+    /// Uploading an SB3 model (kept whole, and evaluated); per student.
+    Upload,
+    /// Submitting the mini-project's report; per student.
+    Report,
+    /// Saving a script version; per student.
+    SaveScript,
+    /// Starting a quiz attempt; per student and quiz.
+    QuizAttempt,
 }
 
 /// One limit: `burst` at once, and one more every `per / burst`.
@@ -46,6 +58,13 @@ impl Rate {
         }
     }
 
+    const fn per_hour(burst: u32) -> Rate {
+        Rate {
+            burst,
+            per: Duration::from_secs(3600),
+        }
+    }
+
     fn quota(self) -> Quota {
         let burst = NonZeroU32::new(self.burst.max(1)).expect("at least 1");
         Quota::with_period(self.per / burst.get())
@@ -58,18 +77,33 @@ impl Rate {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RateLimitSettings {
     pub join: Rate,
+    pub instructor_sign_in: Rate,
     pub create_job: Rate,
     pub evaluate: Rate,
     pub grade: Rate,
+    pub upload: Rate,
+    pub report: Rate,
+    pub save_script: Rate,
+    pub quiz_attempt: Rate,
 }
 
 impl Default for RateLimitSettings {
     fn default() -> Self {
         RateLimitSettings {
             join: Rate::per_minute(60),
+            // One instructor, who types their token a few times at most.
+            instructor_sign_in: Rate::per_minute(10),
             create_job: Rate::per_minute(30),
             evaluate: Rate::per_minute(30),
             grade: Rate::per_minute(60),
+            // A student uploads the model of Part 2 once or twice, fixing a mistake or two.
+            upload: Rate::per_minute(10),
+            // A report is written, read again and fixed: a few submissions in an hour.
+            report: Rate::per_hour(10),
+            // The editor saves on each check and each train, a few a minute while working.
+            save_script: Rate::per_minute(30),
+            // Five tries of a quiz at once, then one more every 12 minutes: time to reread the lesson.
+            quiz_attempt: Rate::per_hour(5),
         }
     }
 }
@@ -82,18 +116,28 @@ const FORGET_AFTER: usize = 10_000;
 
 pub struct RateLimits {
     join: DefaultKeyedRateLimiter<IpAddr>,
+    instructor_sign_in: DefaultKeyedRateLimiter<IpAddr>,
     create_job: DefaultKeyedRateLimiter<String>,
     evaluate: DefaultKeyedRateLimiter<String>,
     grade: DefaultKeyedRateLimiter<String>,
+    upload: DefaultKeyedRateLimiter<String>,
+    report: DefaultKeyedRateLimiter<String>,
+    save_script: DefaultKeyedRateLimiter<String>,
+    quiz_attempt: DefaultKeyedRateLimiter<String>,
 }
 
 impl RateLimits {
     pub fn new(settings: &RateLimitSettings) -> RateLimits {
         RateLimits {
             join: DefaultKeyedRateLimiter::keyed(settings.join.quota()),
+            instructor_sign_in: DefaultKeyedRateLimiter::keyed(settings.instructor_sign_in.quota()),
             create_job: DefaultKeyedRateLimiter::keyed(settings.create_job.quota()),
             evaluate: DefaultKeyedRateLimiter::keyed(settings.evaluate.quota()),
             grade: DefaultKeyedRateLimiter::keyed(settings.grade.quota()),
+            upload: DefaultKeyedRateLimiter::keyed(settings.upload.quota()),
+            report: DefaultKeyedRateLimiter::keyed(settings.report.quota()),
+            save_script: DefaultKeyedRateLimiter::keyed(settings.save_script.quota()),
+            quiz_attempt: DefaultKeyedRateLimiter::keyed(settings.quiz_attempt.quota()),
         }
     }
 
@@ -102,15 +146,31 @@ impl RateLimits {
         check(&self.join, &ip, Action::Join)
     }
 
+    /// One instructor sign-in attempt from `ip`, or 429.
+    pub fn instructor_sign_in(&self, ip: IpAddr) -> Result<(), ApiError> {
+        check(&self.instructor_sign_in, &ip, Action::InstructorSignIn)
+    }
+
     /// One `action` by `who` (a student's `owner`, or [`INSTRUCTOR`]), or 429.
     pub fn check(&self, action: Action, who: &str) -> Result<(), ApiError> {
         let limiter = match action {
-            Action::Join => unreachable!("joining is limited per address: use RateLimits::join"),
+            Action::Join | Action::InstructorSignIn => {
+                unreachable!("sign-ins are limited per address: use RateLimits::join or ::instructor_sign_in")
+            }
             Action::CreateJob => &self.create_job,
             Action::Evaluate => &self.evaluate,
             Action::Grade => &self.grade,
+            Action::Upload => &self.upload,
+            Action::Report => &self.report,
+            Action::SaveScript => &self.save_script,
+            Action::QuizAttempt => unreachable!("quiz attempts are limited per quiz: use RateLimits::quiz_attempt"),
         };
         check(limiter, &who.to_string(), action)
+    }
+
+    /// One attempt of quiz `quiz` by `owner`, or 429.
+    pub fn quiz_attempt(&self, owner: &str, quiz: &str) -> Result<(), ApiError> {
+        check(&self.quiz_attempt, &format!("{owner}\n{quiz}"), Action::QuizAttempt)
     }
 }
 
@@ -125,9 +185,14 @@ fn check<K: Hash + Eq + Clone>(limiter: &DefaultKeyedRateLimiter<K>, key: &K, ac
     let seconds = wait.as_secs() + u64::from(wait.subsec_nanos() > 0);
     let what = match action {
         Action::Join => "entradas numa turma a partir deste endereço",
+        Action::InstructorSignIn => "tentativas de entrar como instrutor a partir deste endereço",
         Action::CreateJob => "treinos novos",
         Action::Evaluate => "avaliações",
         Action::Grade => "consultas de notas",
+        Action::Upload => "modelos enviados",
+        Action::Report => "relatórios enviados",
+        Action::SaveScript => "versões de código salvas",
+        Action::QuizAttempt => "tentativas deste quiz (releia a lição antes de tentar de novo)",
     };
     Err(ApiError::new(
         StatusCode::TOO_MANY_REQUESTS,

@@ -5,7 +5,10 @@
 //! Styles are the stylesheet's and those set through the CSSOM (`element.style`), which CSP does
 //! not govern; no `style` attribute is written. No page may frame ours (`frame-ancestors 'none'`).
 
+use axum::extract::Request;
 use axum::http::{header, HeaderMap, HeaderName, HeaderValue};
+use axum::middleware::Next;
+use axum::response::Response;
 use tower_http::set_header::SetResponseHeaderLayer;
 
 /// The Content-Security-Policy of every response.
@@ -24,6 +27,24 @@ pub fn header_layers() -> [SetResponseHeaderLayer<HeaderValue>; 4] {
         fixed(header::X_FRAME_OPTIONS, "DENY"),
         fixed(header::REFERRER_POLICY, "same-origin"),
     ]
+}
+
+/// `Cache-Control: no-store` on every API answer to a request that says who is asking (a cookie,
+/// a bearer token, the development header): such an answer may hold one student's work or the
+/// instructor's view of the class, which no browser cache or proxy on a school's shared machines
+/// may keep. An anonymous request's answer is the same for everyone, and left cacheable.
+pub async fn no_store_when_personal(request: Request, next: Next) -> Response {
+    let headers = request.headers();
+    let personal = headers.contains_key(header::AUTHORIZATION)
+        || headers.contains_key(header::COOKIE)
+        || headers.contains_key(super::auth::DEV_USER_HEADER);
+    let mut response = next.run(request).await;
+    if personal {
+        response
+            .headers_mut()
+            .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+    }
+    response
 }
 
 /// Whether a websocket request may be upgraded: a browser sends its page's `Origin`, which must

@@ -100,15 +100,16 @@ impl Application {
             ),
             None => None,
         };
-        let state = AppState::new(settings, engine)?;
-        // Before any request can queue a new job, so that the interrupted ones keep their places.
-        if state.settings.resume_on_start {
-            state.jobs.resume_interrupted_at_start().await;
-        }
+        // Bound first: the links the server writes (certificates, badges) name the port it really has.
         let listener = listen(addr).map_err(|source| StartupError::Bind { addr, source })?;
         let local_addr = listener
             .local_addr()
             .map_err(|source| StartupError::Bind { addr, source })?;
+        let state = AppState::new(settings, engine, local_addr)?;
+        // Before any request can queue a new job, so that the interrupted ones keep their places.
+        if state.settings.resume_on_start {
+            state.jobs.resume_interrupted_at_start().await;
+        }
         Ok(Self {
             listener,
             local_addr,
@@ -179,7 +180,8 @@ pub fn router(state: AppState) -> Router {
         .merge(routes::uploads::routes())
         .merge(super::openapi::routes())
         .fallback(api_not_found)
-        .method_not_allowed_fallback(api_method_not_allowed);
+        .method_not_allowed_fallback(api_method_not_allowed)
+        .layer(axum::middleware::from_fn(super::security::no_store_when_personal));
     let router = Router::new()
         .route("/healthz", get(routes::health::healthz))
         .nest("/api", api)

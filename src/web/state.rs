@@ -35,6 +35,13 @@ pub struct AppState {
     pub grader: Arc<Grader>,
     /// Joining, job creation, evaluation and grading, each at most so often.
     pub rate_limits: Arc<RateLimits>,
+    /// The URL every link to this server that leaves it starts with (certificates, Open Badges):
+    /// `--public-url`, else the address the server listens on when it names one interface; `None`
+    /// when it listens on every interface without `--public-url`, where no address is known to be
+    /// the one students reach. Never the request's `Host`, which the client writes.
+    pub public_url: Option<Arc<str>>,
+    /// The stored runs of ended jobs being sent to viewers now, one copy per job.
+    pub replays: Arc<super::routes::stream::StoredReplays>,
 }
 
 impl AppState {
@@ -42,7 +49,11 @@ impl AppState {
     /// the store (recovering from a crash), starts the worker pool (handing jobs to `engine`'s
     /// workers when there is one) and the experiments' service.
     /// Call from within the tokio runtime.
-    pub fn new(settings: Settings, engine: Option<Engine>) -> Result<Self, super::startup::StartupError> {
+    pub fn new(
+        settings: Settings,
+        engine: Option<Engine>,
+        local_addr: std::net::SocketAddr,
+    ) -> Result<Self, super::startup::StartupError> {
         let course = Arc::new(Course::load()?);
         let envs = Arc::new(EnvCatalog::build()?);
         let jobs = Arc::new(JobsService::start(
@@ -63,7 +74,19 @@ impl AppState {
             );
         }
         let auth = Arc::new(auth);
+        let public_url = match &settings.public_url {
+            Some(url) => Some(url.as_str().into()),
+            None if local_addr.ip().is_unspecified() => {
+                eprintln!(
+                    "\nAviso: o servidor escuta em todas as interfaces ({local_addr}) sem --public-url; os certificados \
+                     só serão emitidos quando ele for iniciado com --public-url <o endereço que os alunos abrem>.\n"
+                );
+                None
+            }
+            None => Some(format!("http://{local_addr}").into()),
+        };
         Ok(Self {
+            public_url,
             grader: Grader::start(jobs.clone(), auth.clone()),
             rate_limits: Arc::new(RateLimits::new(&settings.rate_limits)),
             auth,
@@ -74,6 +97,7 @@ impl AppState {
             course,
             sessions: Arc::default(),
             policies: Arc::default(),
+            replays: Arc::default(),
         })
     }
 }

@@ -796,9 +796,14 @@ fn generous() -> RateLimitSettings {
     };
     RateLimitSettings {
         join: lots,
+        instructor_sign_in: lots,
         create_job: lots,
         evaluate: lots,
         grade: lots,
+        upload: lots,
+        report: lots,
+        save_script: lots,
+        quiz_attempt: lots,
     }
 }
 

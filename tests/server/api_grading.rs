@@ -96,6 +96,11 @@ async fn quizzes_are_graded_on_the_server_and_show_why_only_after_answering() {
             (Some(false), Some(0))
         );
         assert!(wrong["questions"][0]["why"].as_str().unwrap().len() > 20, "{wrong}");
+        // The sheet says which answers were wrong and why, never which option is right.
+        for q in wrong["questions"].as_array().unwrap() {
+            assert_eq!(q["right"], false, "{q}");
+            assert!(q.get("answer").is_none(), "no key to the next attempt: {q}");
+        }
         let i = item(&app, "ana", item_id).await;
         assert_eq!(i["status"], "em_andamento", "{i}");
         let right = answer(&app, "ana", quiz, true).await;
@@ -294,7 +299,7 @@ async fn reach_goal_needs_a_v1_that_reaches_the_goal_and_a_v0_seen_to_fail() {
 }
 
 /// The CSV's rows as Python's `csv` module reads them.
-fn python_csv(bytes: &[u8]) -> Vec<Vec<String>> {
+pub(crate) fn python_csv(bytes: &[u8]) -> Vec<Vec<String>> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("notas.csv");
     std::fs::write(&path, bytes).unwrap();

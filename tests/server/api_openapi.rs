@@ -289,10 +289,23 @@ async fn probe(
     } else {
         app.token("openapi").await
     };
-    let mut req = app
-        .client
-        .request(method.to_uppercase().parse().unwrap(), format!("{}{url_path}", app.url))
-        .bearer_auth(token);
+    // What only a browser session may do (making credentials), with the student's cookies and CSRF value.
+    let schemes = op["security"].as_array().cloned().unwrap_or_default();
+    let session_only = schemes.iter().any(|r| r.get("session").is_some()) && !schemes.iter().any(|r| r.get("bearer").is_some());
+    let method = method.to_uppercase().parse().unwrap();
+    let mut req = if session_only {
+        let student = app.student("openapi").await;
+        let cookies: Vec<String> = student.cookies.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let csrf = &student.cookies.iter().find(|(k, _)| k == "reforco_csrf").unwrap().1;
+        reqwest::Client::new()
+            .request(method, format!("{}{url_path}", app.url))
+            .header("cookie", cookies.join("; "))
+            .header("x-csrf-token", csrf)
+    } else {
+        app.client
+            .request(method, format!("{}{url_path}", app.url))
+            .bearer_auth(token)
+    };
     match id {
         "join_class" => req = req.json(&json!({"display_name": "sonda", "class_code": "ABERTA"})),
         "resume_student" => req = req.json(&json!({"resume_code": "AAAA-BBBB-CCCC"})),
@@ -301,6 +314,7 @@ async fn probe(
         "override_item" => req = req.json(&json!({"item": "conceitos", "status": "concluido", "comment": "sonda"})),
         "grade_report" => req = req.json(&json!({"verdict": "aprovado", "comment": "sonda"})),
         "revoke_certificate" => req = req.json(&json!({"reason": "sonda"})),
+        "allow_certificate_reissue" => req = req.json(&json!({"comment": "sonda"})),
         "answer_quiz_attempt" => req = req.json(&json!({"answers": {}})),
         "submit_report" => req = req.json(&json!({"body": "relatório da sonda ".repeat(20)})),
         "upload_model" => {

@@ -138,3 +138,72 @@ async fn anything_but_an_sb3_ppo_model_of_a_hosted_env_is_refused_with_a_clear_m
     assert_eq!(c["items"][1]["status"], "nao_iniciado", "{c}");
     app.shutdown().await;
 }
+
+/// Uploads are rate limited per student and refused while the disk is full; one student's uploads take at
+/// most `MAX_UPLOAD_BYTES_PER_STUDENT`; a file several students upload is shown to the instructor.
+#[tokio::test(flavor = "multi_thread")]
+async fn uploads_are_limited_per_student_and_a_shared_file_is_flagged() {
+    use reforco::web::rate_limit::Rate;
+    use reforco::web::routes::uploads::MAX_UPLOAD_BYTES_PER_STUDENT;
+    let app = common::spawn_with(1, None, |s| {
+        s.rate_limits.upload = Rate {
+            burst: 2,
+            per: std::time::Duration::from_secs(600),
+        }
+    })
+    .await;
+    let zip = fixture("ppo_cartpole.zip");
+    for _ in 0..2 {
+        let (s, body) = upload(&app, "ana", "", zip.clone()).await;
+        assert_eq!(s, 201, "{body}");
+    }
+    let (s, e) = upload(&app, "ana", "", zip.clone()).await;
+    assert_eq!((s, e["error"]["code"].as_str()), (429, Some("rate_limited")), "{e}");
+    let (_, shared) = app
+        .instructor(reqwest::Method::GET, "/api/instructor/shared-uploads", None)
+        .await;
+    let shared: Value = serde_json::from_str(&shared).unwrap();
+    assert_eq!(shared["shared"], serde_json::json!([]), "one student's own file twice is not shared");
+
+    // Bia hands in Ana's very file.
+    let (s, bia) = upload(&app, "bia", "?name=meu_modelo.zip", zip.clone()).await;
+    assert_eq!(s, 201, "{bia}");
+    let (s, shared) = app
+        .instructor(reqwest::Method::GET, "/api/instructor/shared-uploads", None)
+        .await;
+    assert_eq!(s, 200, "{shared}");
+    let shared: Value = serde_json::from_str(&shared).unwrap();
+    let files = shared["shared"].as_array().unwrap();
+    assert_eq!(files.len(), 1, "{shared}");
+    let owners: Vec<String> = files[0]["uploads"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|u| u["owner"].as_str().unwrap().to_string())
+        .collect();
+    let (ana, bia_id) = (app.student_id("ana").await.to_string(), app.student_id("bia").await.to_string());
+    assert_eq!(owners, [ana.clone(), ana, bia_id], "{shared}");
+    assert_eq!(files[0]["sha256"], bia["upload"]["sha256"]);
+    assert_eq!(files[0]["sha256"].as_str().unwrap().len(), 64);
+
+    // Caio's uploads already take all but a little of his share: the next is refused, and not kept.
+    let caio = app.student_id("caio").await;
+    let db = rusqlite::Connection::open(app.dir.path().join("reforco.sqlite3")).unwrap();
+    db.busy_timeout(std::time::Duration::from_secs(10)).unwrap();
+    db.execute(
+        "INSERT INTO uploads (owner, env_id, file_name, size_bytes, zip, created_ms) VALUES (?1, 'CartPole-v1', 'x.zip', ?2, x'00', 0)",
+        rusqlite::params![caio.to_string(), (MAX_UPLOAD_BYTES_PER_STUDENT - 1000) as i64],
+    )
+    .unwrap();
+    let (s, e) = upload(&app, "caio", "", zip.clone()).await;
+    assert_eq!((s, e["error"]["code"].as_str()), (507, Some("upload_quota")), "{e}");
+    let (_, listed) = app.get_as("/api/uploads", "caio").await;
+    assert_eq!(listed["uploads"].as_array().unwrap().len(), 1, "{listed}");
+    app.shutdown().await;
+
+    // A full disk keeps no upload.
+    let app = common::spawn_with(1, None, |s| s.disk.min_free_bytes = 1 << 60).await;
+    let (s, e) = upload(&app, "ana", "", zip).await;
+    assert_eq!((s, e["error"]["code"].as_str()), (507, Some("disk_full")), "{e}");
+    app.shutdown().await;
+}

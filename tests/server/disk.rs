@@ -1,7 +1,7 @@
 //! The server on a disk that fills up, on a small tmpfs (mounting needs root: without it the test says so
 //! loudly and skips, unless `REFORCO_REQUIRE_TMPFS=1`). A job that trains while the disk fills fails with
 //! `disk_full`, its status and checkpoints' rows written (nothing left `running`, no file without its row);
-//! `/healthz` says `degraded` and why; new jobs get `507 disk_full`; the failed job can be deleted; once
+//! `/healthz` says `degraded` (and the instructor's `/api/instructor/health` why); new jobs get `507 disk_full`; the failed job can be deleted; once
 //! there is room again everything works. On a read-only disk the server starts read-only, serving lessons
 //! and finished jobs and refusing new ones with `503 read_only`.
 
@@ -92,7 +92,7 @@ async fn a_full_disk_fails_the_job_cleanly_and_a_read_only_one_still_serves() {
         s.disk.reserve_bytes = 1 << 20;
     })
     .await;
-    let (_, h) = app.get("/healthz").await;
+    let (_, h) = app.get("/api/instructor/health").await;
     assert_eq!(h["status"], "ok", "{h}");
     let token = app.token("ana").await;
     let done = app.create(common::small(2048), "ana").await;
@@ -116,7 +116,7 @@ async fn a_full_disk_fails_the_job_cleanly_and_a_read_only_one_still_serves() {
         "{error}"
     );
 
-    let (_, h) = app.get("/healthz").await;
+    let (_, h) = app.get("/api/instructor/health").await;
     assert_eq!(
         (h["status"].as_str(), h["disk"]["code"].as_str()),
         (Some("degraded"), Some("disk_full")),
@@ -167,7 +167,7 @@ async fn a_full_disk_fails_the_job_cleanly_and_a_read_only_one_still_serves() {
         s.disk.reserve_bytes = 1 << 20;
     })
     .await;
-    let (_, h) = app.get("/healthz").await;
+    let (_, h) = app.get("/api/instructor/health").await;
     assert_eq!(
         (h["status"].as_str(), h["disk"]["code"].as_str()),
         (Some("degraded"), Some("read_only")),

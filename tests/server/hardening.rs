@@ -275,6 +275,74 @@ async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
     common::wait_status(&client, &url, id, &["stopped"]).await;
 }
 
+/// 500 viewers of a finished job open its websocket at once, read their first message and leave. They
+/// share one reading of the stored run (each once read and held its own copy, and the memory stayed with
+/// the process after they left): memory stays within tens of MiB, and goes back down when they leave.
+#[tokio::test(flavor = "multi_thread")]
+async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
+    const VIEWERS: usize = 500;
+    let dir = tempfile::tempdir().unwrap();
+    let p = common::start_process(Path::new(env!("CARGO_BIN_EXE_reforco")), dir.path(), 1);
+    let pid = p.child.id();
+    let url = p.url.clone();
+    let _server = KillOnDrop(p.child);
+    let token = common::join(&url, "ana").await.token;
+    let client = common::bearer_client(&token);
+    let job: serde_json::Value = client
+        .post(format!("{}/api/jobs", url))
+        .json(&json!({"env": "CartPole-v1", "total_timesteps": 40_000, "seed": 1}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let id = job["id"].as_i64().unwrap();
+    common::wait_status(&client, &url, id, &["finished"]).await;
+    let ws_url = format!("{}/api/jobs/{id}/ws", url.replacen("http", "ws", 1));
+    let open = |ws_url: String, token: String| async move {
+        use tokio_tungstenite::tungstenite::client::IntoClientRequest;
+        let mut request = ws_url.into_client_request().unwrap();
+        request
+            .headers_mut()
+            .insert("authorization", format!("Bearer {token}").parse().unwrap());
+        let (mut ws, _) = tokio_tungstenite::connect_async(request).await.unwrap();
+        let first = ws.next().await.unwrap().unwrap();
+        (ws, first)
+    };
+    // One viewer first: the run is worth copying (hundreds of episodes), and the server has warmed up.
+    let (mut ws, _) = open(ws_url.clone(), token.clone()).await;
+    let mut episodes = 0;
+    while let Some(Ok(m)) = ws.next().await {
+        if m.to_text().is_ok_and(|t| t.contains("\"type\":\"episode\"")) {
+            episodes += 1;
+        }
+    }
+    assert!(episodes >= 300, "a run worth copying: {episodes} episodes");
+    let (_, rss_before) = threads_and_rss_mib(pid);
+
+    let viewers =
+        futures_util::future::join_all((0..VIEWERS).map(|_| open(ws_url.clone(), token.clone()))).await;
+    assert!(viewers.iter().all(|(_, first)| first.to_text().unwrap().contains("\"status\"")));
+    let mut peak = threads_and_rss_mib(pid).1;
+    for _ in 0..10 {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        peak = peak.max(threads_and_rss_mib(pid).1);
+    }
+    drop(viewers);
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let after = loop {
+        let now = threads_and_rss_mib(pid).1;
+        if now <= rss_before + 40 || Instant::now() > deadline {
+            break now;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    eprintln!("{VIEWERS} viewers of a finished job ({episodes} episodes): RSS {rss_before} → {peak} → {after} MiB");
+    assert!(peak <= rss_before + 150, "RSS: {rss_before} → {peak} MiB");
+    assert!(after <= rss_before + 40, "RSS after the viewers left: {rss_before} → {after} MiB");
+}
+
 /// One worker, and Ana queues three jobs before Bia queues one: Bia's starts second, not fourth, and the
 /// queue positions the API reports say so before it happens.
 #[tokio::test(flavor = "multi_thread")]
@@ -310,7 +378,8 @@ async fn a_student_with_many_jobs_does_not_starve_a_classmate() {
     app.shutdown().await;
 }
 
-/// Joining (per address), creating jobs, evaluating and grading (per student) each allow a burst, then
+/// Joining and the instructor's sign-in (per address), creating jobs, evaluating and grading (per student)
+/// each allow a burst, then
 /// answer `429 rate_limited` with `Retry-After`; a refused job leaves no row, and another student is not
 /// held back by the first one's limit.
 #[tokio::test(flavor = "multi_thread")]
@@ -328,6 +397,7 @@ async fn bursts_past_the_rate_limits_get_429_with_retry_after() {
         s.rate_limits.create_job = two;
         s.rate_limits.evaluate = two;
         s.rate_limits.grade = two;
+        s.rate_limits.instructor_sign_in = two;
     })
     .await;
     let ana = app.client_as("ana").await;
@@ -364,6 +434,18 @@ async fn bursts_past_the_rate_limits_get_429_with_retry_after() {
         .await
         .unwrap();
     limited(resume).await;
+
+    // Guessing the instructor's token: two tries from this address, then 429 even for the right one.
+    let sign_in = |token: &str| {
+        reqwest::Client::new()
+            .post(format!("{}/api/instructor/session", app.url))
+            .json(&json!({ "token": token }))
+            .send()
+    };
+    for guess in ["palpite-errado-0123456789", "outro-palpite-0123456789"] {
+        assert_eq!(sign_in(guess).await.unwrap().status().as_u16(), 401);
+    }
+    limited(sign_in(common::INSTRUCTOR_TOKEN).await.unwrap()).await;
 
     // Creating jobs.
     let create = |c: &reqwest::Client| c.post(format!("{}/api/jobs", app.url)).json(&common::small(512)).send();

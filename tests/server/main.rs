@@ -13,6 +13,7 @@ mod api_grading;
 mod api_jobs;
 mod api_openapi;
 mod api_scripts;
+mod api_security;
 mod api_stream;
 mod api_students;
 mod api_uploads;

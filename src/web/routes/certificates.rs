@@ -5,7 +5,7 @@
 //! says so (`revoked`), as Open Badges 2.0 asks of a hosted assertion.
 
 use axum::extract::State;
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
@@ -33,17 +33,18 @@ pub const CERTIFICATE_NAME: &str = "Criador em Robótica Humanoide";
 /// The issuer, as the module names it.
 pub const ISSUER_NAME: &str = "Comunidade FTH — Reforço";
 
-/// The URL the server is reached at: `--public-url`, else the request's `Host` (http).
-pub fn base_url(state: &AppState, headers: &HeaderMap) -> String {
-    if let Some(url) = &state.settings.public_url {
-        return url.clone();
-    }
-    let host = headers
-        .get(header::HOST)
-        .and_then(|h| h.to_str().ok())
-        .filter(|h| !h.is_empty() && h.chars().all(|c| c.is_ascii_alphanumeric() || ".-:[]".contains(c)))
-        .unwrap_or("127.0.0.1:8080");
-    format!("http://{host}")
+/// The URL links to this server start with ([`AppState::public_url`]), or 503
+/// `public_url_required` when the server cannot tell it.
+pub fn base_url(state: &AppState) -> Result<&str, ApiError> {
+    state.public_url.as_deref().ok_or_else(|| {
+        ApiError::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "public_url_required",
+            "o servidor escuta em todas as interfaces sem --public-url, e um certificado precisa de um endereço fixo \
+             para ser verificado; avise o instrutor para iniciar o servidor com --public-url <o endereço que os alunos \
+             abrem>",
+        )
+    })
 }
 
 /// Where anyone checks certificate `id`.
@@ -54,7 +55,8 @@ pub fn verification_url(base: &str, id: &str) -> String {
 /// Issue the certificate
 ///
 /// When every item of the checklist passes, issues the student's certificate (once; asking again answers the
-/// same one). Its `id` and the verification URL `/certificados/{id}` are what LinkedIn asks for.
+/// same one). A revoked certificate stays revoked: a new one is issued only after the instructor allows it
+/// (`POST /api/instructor/certificates/{id}/allow-reissue`). Its `id` and the verification URL `/certificados/{id}` are what LinkedIn asks for.
 #[utoipa::path(
     post,
     path = "/api/certificate",
@@ -66,17 +68,33 @@ pub fn verification_url(base: &str, id: &str) -> String {
         (status = 200, description = "Already issued: the same certificate.", body = Certificate),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
         (status = 403, description = "`csrf`.", body = ErrorBody),
-        (status = 409, description = "`checklist_incomplete`: the message lists the items still missing.",
+        (status = 409, description = "`checklist_incomplete`: the message lists the items still missing; \
+            `certificate_revoked`: the student's certificate was revoked and the instructor has not allowed a new one.",
             body = ErrorBody),
         (status = 429, description = "`rate_limited`: more grade requests in a short time than the server \
             takes from one student (`Retry-After` says when to try again).", body = ErrorBody),
+        (status = 503, description = "`public_url_required`: the server listens on every interface without \
+            `--public-url`, so no link to it can be written.", body = ErrorBody),
     )
 )]
 async fn issue(State(state): State<AppState>, student: Student) -> Result<Response, ApiError> {
     state.rate_limits.check(Action::Grade, &student.owner)?;
+    // A certificate that nobody can verify is not issued.
+    base_url(&state)?;
     let owner = student.owner.clone();
-    if let Some(c) = state.jobs.with_store(move |s| s.valid_certificate(&owner)).await? {
-        return Ok(axum::Json(c).into_response());
+    match state.jobs.with_store(move |s| s.latest_certificate(&owner)).await? {
+        Some(c) if c.revoked_ms.is_none() => return Ok(axum::Json(c).into_response()),
+        Some(c) if c.reissue_allowed_ms.is_none() => {
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                "certificate_revoked",
+                format!(
+                    "o seu certificado {} foi revogado pelo instrutor; um novo só pode ser emitido quando ele permitir",
+                    c.id
+                ),
+            ))
+        }
+        _ => {}
     }
     let grades = state.grader.grades(&student.owner).await?;
     if !grading::all_done(&grades) {
@@ -135,9 +153,35 @@ pub async fn find(state: &AppState, id: &str) -> Result<Certificate, ApiError> {
     state.jobs.with_store(move |s| s.get_certificate(&id)).await
 }
 
+/// A certificate as anyone with its ID sees it: what it says, never the server's id of the student.
+#[derive(Debug, serde::Serialize, utoipa::ToSchema)]
+pub struct PublicCertificate {
+    /// The public verification ID.
+    pub id: String,
+    pub display_name: String,
+    pub class_name: String,
+    pub issued_ms: i64,
+    pub revoked_ms: Option<i64>,
+    pub revoked_reason: Option<String>,
+}
+
+impl From<Certificate> for PublicCertificate {
+    fn from(c: Certificate) -> Self {
+        PublicCertificate {
+            id: c.id,
+            display_name: c.display_name,
+            class_name: c.class_name,
+            issued_ms: c.issued_ms,
+            revoked_ms: c.revoked_ms,
+            revoked_reason: c.revoked_reason,
+        }
+    }
+}
+
 /// Verify a certificate
 ///
-/// Public: anyone with the ID can check it.
+/// Public: anyone with the ID can check it. It names the student as the certificate does, by the name they
+/// chose, and holds no internal id.
 #[utoipa::path(
     get,
     path = "/api/certificates/{id}",
@@ -145,12 +189,12 @@ pub async fn find(state: &AppState, id: &str) -> Result<Certificate, ApiError> {
     operation_id = "verify_certificate",
     params(("id" = String, Path, description = "The certificate's ID.")),
     responses(
-        (status = 200, description = "The certificate; `revoked_ms` is set when revoked.", body = Certificate),
+        (status = 200, description = "The certificate; `revoked_ms` is set when revoked.", body = PublicCertificate),
         (status = 404, description = "`certificate_not_found`.", body = ErrorBody),
     )
 )]
 async fn public(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
-    Ok(axum::Json(find(&state, &id).await?).into_response())
+    Ok(axum::Json(PublicCertificate::from(find(&state, &id).await?)).into_response())
 }
 
 fn ob_json(value: Value) -> Response {
@@ -243,15 +287,13 @@ pub fn issuer_json(base: &str) -> Value {
         (status = 200, description = "The assertion; a revoked one has `revoked: true` and its reason.",
             content_type = "application/ld+json", body = Object),
         (status = 404, description = "`certificate_not_found`.", body = ErrorBody),
+        (status = 503, description = "`public_url_required`: the server listens on every interface without \
+            `--public-url`, so no link to it can be written.", body = ErrorBody),
     )
 )]
-async fn assertion(
-    State(state): State<AppState>,
-    headers: HeaderMap,
-    Path(id): Path<String>,
-) -> Result<Response, ApiError> {
+async fn assertion(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
     let c = find(&state, &id).await?;
-    Ok(ob_json(assertion_json(&base_url(&state, &headers), &c)))
+    Ok(ob_json(assertion_json(base_url(&state)?, &c)))
 }
 
 /// Open Badges 2.0 BadgeClass
@@ -260,10 +302,14 @@ async fn assertion(
     path = "/api/badges/badge",
     tag = "certificates",
     operation_id = "badge_class",
-    responses((status = 200, description = "The BadgeClass.", content_type = "application/ld+json", body = Object))
+    responses(
+        (status = 200, description = "The BadgeClass.", content_type = "application/ld+json", body = Object),
+        (status = 503, description = "`public_url_required`: the server listens on every interface without \
+            `--public-url`, so no link to it can be written.", body = ErrorBody),
+    )
 )]
-async fn badge_class(State(state): State<AppState>, headers: HeaderMap) -> Response {
-    ob_json(badge_class_json(&base_url(&state, &headers)))
+async fn badge_class(State(state): State<AppState>) -> Result<Response, ApiError> {
+    Ok(ob_json(badge_class_json(base_url(&state)?)))
 }
 
 /// Open Badges 2.0 issuer
@@ -272,10 +318,14 @@ async fn badge_class(State(state): State<AppState>, headers: HeaderMap) -> Respo
     path = "/api/badges/issuer",
     tag = "certificates",
     operation_id = "badge_issuer",
-    responses((status = 200, description = "The issuer Profile.", content_type = "application/ld+json", body = Object))
+    responses(
+        (status = 200, description = "The issuer Profile.", content_type = "application/ld+json", body = Object),
+        (status = 503, description = "`public_url_required`: the server listens on every interface without \
+            `--public-url`, so no link to it can be written.", body = ErrorBody),
+    )
 )]
-async fn issuer(State(state): State<AppState>, headers: HeaderMap) -> Response {
-    ob_json(issuer_json(&base_url(&state, &headers)))
+async fn issuer(State(state): State<AppState>) -> Result<Response, ApiError> {
+    Ok(ob_json(issuer_json(base_url(&state)?)))
 }
 
 /// Unix milliseconds as ISO 8601 UTC (`2026-12-17T19:07:08Z`).

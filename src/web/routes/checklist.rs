@@ -34,6 +34,8 @@ pub fn routes() -> Router<AppState> {
 pub const MAX_REPORT_CHARS: usize = 20_000;
 /// Shortest report worth an instructor's time, in characters.
 pub const MIN_REPORT_CHARS: usize = 200;
+/// Reports one student may submit in all: each is kept, and the instructor reads the newest.
+pub const MAX_REPORTS_PER_STUDENT: u64 = 30;
 
 /// `GET /api/checklist`'s body.
 #[derive(Debug, Serialize, utoipa::ToSchema)]
@@ -171,6 +173,7 @@ pub struct NewAttempt {
 ///
 /// Draws the attempt's questions from the quiz's pool, in a random order with their options shuffled, and
 /// keeps the drawing: the answers are checked against it, and no answer reaches the browser before then.
+/// A few attempts of one quiz at once, then one more every few minutes: time to reread the lesson.
 #[utoipa::path(
     post,
     path = "/api/quizzes/{id}/attempts",
@@ -183,6 +186,8 @@ pub struct NewAttempt {
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
         (status = 403, description = "`csrf`.", body = ErrorBody),
         (status = 404, description = "`quiz_not_found`.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more attempts of this quiz in a short time than the server \
+            takes (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn new_attempt(
@@ -191,6 +196,7 @@ async fn new_attempt(
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
     let quiz = quiz_of(&state, &id)?;
+    state.rate_limits.quiz_attempt(&student.owner, &quiz.id)?;
     let drawn = quiz.draw(&mut rand::rng());
     let questions = quiz.public(&drawn);
     let (owner, qid, total) = (student.owner, quiz.id.clone(), drawn.questions.len() as u32);
@@ -217,8 +223,9 @@ pub struct Answers {
 
 /// Answer a quiz attempt
 ///
-/// Grades the answers against the attempt's drawing, once: each question comes back with the right option
-/// and why. An attempt already answered is refused (start another).
+/// Grades the answers against the attempt's drawing, once: each question comes back with whether it was
+/// answered right and the lesson's explanation, never with which option is right (the next attempt draws
+/// from the same pool). An attempt already answered is refused (start another).
 #[utoipa::path(
     post,
     path = "/api/quiz-attempts/{id}/answers",
@@ -275,7 +282,8 @@ pub struct NewReport {
 
 /// Submit the mini-project's report
 ///
-/// Each submission is kept; the instructor grades the newest (`aprovado` or `revisar`, with a comment).
+/// Each submission is kept, up to a few dozen per student; the instructor grades the newest (`aprovado` or
+/// `revisar`, with a comment).
 #[utoipa::path(
     post,
     path = "/api/reports",
@@ -287,7 +295,11 @@ pub struct NewReport {
         (status = 201, description = "Submitted.", body = store::Report),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
         (status = 403, description = "`csrf`.", body = ErrorBody),
+        (status = 409, description = "`limit_reports`: the student has submitted as many reports as the server \
+            keeps.", body = ErrorBody),
         (status = 422, description = "`invalid_report` (`field`: `body`): too short or too long.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more reports in a short time than the server takes from one \
+            student (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn submit_report(
@@ -307,8 +319,27 @@ async fn submit_report(
         )
         .with_field("body"));
     }
+    state.rate_limits.check(Action::Report, &student.owner)?;
     let owner = student.owner;
-    let stored = state.jobs.with_store(move |s| s.insert_report(&owner, &body)).await?;
+    let stored = state
+        .jobs
+        .with_store(move |s| {
+            if s.count_reports(&owner)? >= MAX_REPORTS_PER_STUDENT {
+                return Ok(None);
+            }
+            s.insert_report(&owner, &body).map(Some)
+        })
+        .await?
+        .ok_or_else(|| {
+            ApiError::new(
+                StatusCode::CONFLICT,
+                "limit_reports",
+                format!(
+                    "você já enviou {MAX_REPORTS_PER_STUDENT} relatórios, o que o servidor guarda por aluno; fale com \
+                     o instrutor"
+                ),
+            )
+        })?;
     Ok((StatusCode::CREATED, axum::Json(stored)).into_response())
 }
 

@@ -17,7 +17,7 @@ use crate::web::auth::{
     clear_cookie, cookie, random_code, session_cookies, sha256_hex, start_session, Instructor, INSTRUCTOR_COOKIE,
 };
 use crate::web::error::{ApiError, ErrorBody};
-use crate::web::extract::{Json, Path, Query};
+use crate::web::extract::{ClientIp, Json, Path, Query};
 use crate::web::grader::unknown_item;
 use crate::web::rate_limit::{Action, INSTRUCTOR};
 use crate::web::state::AppState;
@@ -38,7 +38,10 @@ pub fn routes() -> Router<AppState> {
         .route("/instructor/audit.csv", get(audit_csv))
         .route("/instructor/certificates", get(certificates))
         .route("/instructor/certificates/{id}/revoke", post(revoke))
+        .route("/instructor/certificates/{id}/allow-reissue", post(allow_reissue))
         .route("/instructor/workers", get(super::workers::workers))
+        .route("/instructor/health", get(super::health::detail))
+        .route("/instructor/shared-uploads", get(shared_uploads))
 }
 
 /// Longest comment of an override or a report's grade, in characters.
@@ -66,13 +69,17 @@ pub struct SignIn {
     responses(
         (status = 204, description = "Signed in."),
         (status = 401, description = "`instructor_required`: wrong token.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more sign-in attempts from this address in a short time \
+            than the server takes (`Retry-After` says when to try again).", body = ErrorBody),
     )
 )]
 async fn sign_in(
     State(state): State<AppState>,
+    ClientIp(ip): ClientIp,
     headers: HeaderMap,
     Json(body): Json<SignIn>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.instructor_sign_in(ip)?;
     if !state.auth.is_instructor_token(body.token.trim()) {
         return Err(ApiError::new(
             StatusCode::UNAUTHORIZED,
@@ -341,7 +348,9 @@ fn csv_response(file_name: &str, rows: Vec<Vec<String>>) -> Result<Response, Api
         .delimiter(b';')
         .from_writer(vec![0xEF, 0xBB, 0xBF]);
     for row in rows {
-        writer.write_record(&row).map_err(ApiError::internal)?;
+        writer
+            .write_record(row.iter().map(|cell| spreadsheet_safe(cell).into_owned()))
+            .map_err(ApiError::internal)?;
     }
     let body = writer.into_inner().map_err(ApiError::internal)?;
     Ok((
@@ -355,6 +364,19 @@ fn csv_response(file_name: &str, rows: Vec<Vec<String>>) -> Result<Response, Api
         body,
     )
         .into_response())
+}
+
+/// The first characters with which a spreadsheet reads a cell as a formula (OWASP's "CSV injection").
+const FORMULA_STARTS: [char; 6] = ['=', '+', '-', '@', '\t', '\r'];
+
+/// `cell` as a spreadsheet shows it and never runs it: what a student typed (a name, a comment) that
+/// starts like a formula gets a leading `'`, which Excel and LibreOffice hide and read as "text".
+fn spreadsheet_safe(cell: &str) -> std::borrow::Cow<'_, str> {
+    if cell.starts_with(FORMULA_STARTS) {
+        format!("'{cell}").into()
+    } else {
+        cell.into()
+    }
 }
 
 /// Every student's grades, as CSV
@@ -742,4 +764,99 @@ async fn revoke(
         .with_store(move |s| s.revoke_certificate(&id, &reason, Instructor::ACTOR))
         .await?;
     Ok(axum::Json(c).into_response())
+}
+
+/// `POST /api/instructor/certificates/{id}/allow-reissue`'s body.
+#[derive(Debug, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AllowReissue {
+    /// Why, for the audit log.
+    pub comment: String,
+}
+
+/// Allow a new certificate after a revoked one
+///
+/// A revoked certificate stays revoked, and until this its student cannot have another (`POST /api/certificate`
+/// answers 409 `certificate_revoked`). From now on they can, once every item passes again; the audit log records
+/// who, when and why.
+#[utoipa::path(
+    post,
+    path = "/api/instructor/certificates/{id}/allow-reissue",
+    tag = "instructor",
+    operation_id = "allow_certificate_reissue",
+    security(("instructor" = []), ("instructor_session" = [])),
+    params(("id" = String, Path, description = "The revoked certificate's ID.")),
+    request_body(content = AllowReissue, content_type = "application/json"),
+    responses(
+        (status = 200, description = "The revoked certificate, with `reissue_allowed_ms`.", body = store::Certificate),
+        (status = 401, description = "`instructor_required`.", body = ErrorBody),
+        (status = 403, description = "`csrf`.", body = ErrorBody),
+        (status = 404, description = "`certificate_not_found`.", body = ErrorBody),
+        (status = 409, description = "`certificate_not_revoked`: the certificate still holds.", body = ErrorBody),
+        (status = 422, description = "`invalid_comment`.", body = ErrorBody),
+    )
+)]
+async fn allow_reissue(
+    State(state): State<AppState>,
+    _: Instructor,
+    Path(id): Path<String>,
+    Json(body): Json<AllowReissue>,
+) -> Result<Response, ApiError> {
+    let comment = comment(&body.comment)?;
+    let id = id.to_ascii_uppercase();
+    let shown = id.clone();
+    match state
+        .jobs
+        .with_store(move |s| s.allow_reissue(&id, &comment, Instructor::ACTOR))
+        .await?
+    {
+        Some(c) => Ok(axum::Json(c).into_response()),
+        None => Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "certificate_not_revoked",
+            format!("o certificado {shown} não foi revogado: ele continua valendo, e não há o que permitir"),
+        )),
+    }
+}
+
+/// `GET /api/instructor/shared-uploads`'s body.
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+pub struct SharedUploads {
+    /// The most recently shared first.
+    pub shared: Vec<store::SharedUpload>,
+}
+
+/// Models uploaded by more than one student
+///
+/// Each file (by its SHA-256) that two or more students uploaded, with every upload of it: the same model
+/// handed in by several students is worth a conversation.
+#[utoipa::path(
+    get,
+    path = "/api/instructor/shared-uploads",
+    tag = "instructor",
+    operation_id = "instructor_shared_uploads",
+    security(("instructor" = []), ("instructor_session" = [])),
+    responses(
+        (status = 200, description = "The shared files.", body = SharedUploads),
+        (status = 401, description = "`instructor_required`.", body = ErrorBody),
+    )
+)]
+async fn shared_uploads(State(state): State<AppState>, _: Instructor) -> Result<axum::Json<SharedUploads>, ApiError> {
+    let shared = state.jobs.with_store(|s| s.shared_uploads()).await?;
+    Ok(axum::Json(SharedUploads { shared }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_that_start_like_a_formula_are_quoted_as_text() {
+        for cell in ["=HYPERLINK(\"http://x\")", "+cmd|' /C calc'!A0", "-2+3", "@SUM(A1)", "\tx", "\rx"] {
+            assert_eq!(spreadsheet_safe(cell), format!("'{cell}"), "{cell:?}");
+        }
+        for cell in ["Ana", "11 de 11", "2026-12-15T19:07:08Z", "", "a=b", "'já citado"] {
+            assert_eq!(spreadsheet_safe(cell), cell, "{cell:?}");
+        }
+    }
 }

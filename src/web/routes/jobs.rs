@@ -12,7 +12,7 @@ use super::{owned_job, readable_job};
 use crate::rl::callbacks::EvalCallbackRequest;
 use crate::rl::env;
 use crate::store::{self, JobFilter, JobStatus};
-use crate::web::auth::{Reader, Student};
+use crate::web::auth::{Instructor, Reader, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path, Query};
 use crate::web::jobs_service::JobRequest;
@@ -302,13 +302,14 @@ async fn read(
 ///
 /// A queued job leaves the queue at once (`stopped`). A running one is cancelled: it checkpoints, saves its
 /// model and becomes `stopped` within one env step or gradient step, so the answer may still say `running`;
-/// watch `GET /api/jobs/{id}` or the websocket. A stopped job can be resumed.
+/// watch `GET /api/jobs/{id}` or the websocket. A stopped job can be resumed. The instructor may stop any
+/// student's job; the audit log records it.
 #[utoipa::path(
     post,
     path = "/api/jobs/{id}/stop",
     tag = "jobs",
     operation_id = "stop_job",
-    security(("session" = []), ("bearer" = [])),
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 200, description = "The job, as it stands just after the request.", body = JobView),
@@ -320,10 +321,10 @@ async fn read(
 )]
 async fn stop(
     State(state): State<AppState>,
-    student: Student,
+    actor: Reader,
     Path(id): Path<i64>,
 ) -> Result<axum::Json<JobView>, ApiError> {
-    let job = owned_job(&state, &student, id).await?;
+    let job = readable_job(&state, &actor, id).await?;
     if !job.status.is_active() {
         return Err(ApiError::new(
             StatusCode::CONFLICT,
@@ -335,7 +336,21 @@ async fn stop(
         ));
     }
     state.jobs.pool.stop(id)?;
+    audit_instructor(&state, &actor, &job, "parado").await?;
     Ok(axum::Json(view(&state, id).await?))
+}
+
+/// When the instructor acts on a student's job, the audit log says so (a student acting on their own
+/// job is not audited: it is their work).
+async fn audit_instructor(state: &AppState, actor: &Reader, job: &store::Job, new: &'static str) -> Result<(), ApiError> {
+    if !matches!(actor, Reader::Instructor) {
+        return Ok(());
+    }
+    let (owner, item, old) = (job.owner.clone(), format!("treino {}", job.id), job.status.as_str());
+    state
+        .jobs
+        .with_store(move |s| s.record_audit(Instructor::ACTOR, &owner, &item, old, new, ""))
+        .await
 }
 
 /// Resume a stopped or interrupted job
@@ -380,13 +395,14 @@ async fn resume(
 
 /// Delete a job
 ///
-/// `DELETE /api/jobs/{id}`: the job, its metrics, evaluations and files. An active job is refused.
+/// `DELETE /api/jobs/{id}`: the job, its metrics, evaluations and files. An active job is refused. The
+/// instructor may delete any student's job; the audit log records it.
 #[utoipa::path(
     delete,
     path = "/api/jobs/{id}",
     tag = "jobs",
     operation_id = "delete_job",
-    security(("session" = []), ("bearer" = [])),
+    security(("session" = []), ("bearer" = []), ("instructor" = []), ("instructor_session" = [])),
     params(("id" = i64, Path, description = "The job's id.")),
     responses(
         (status = 204, description = "Deleted, with its files; the id is never reused."),
@@ -396,8 +412,8 @@ async fn resume(
         (status = 500, description = "`internal`.", body = ErrorBody),
     )
 )]
-async fn delete(State(state): State<AppState>, student: Student, Path(id): Path<i64>) -> Result<StatusCode, ApiError> {
-    owned_job(&state, &student, id).await?;
+async fn delete(State(state): State<AppState>, actor: Reader, Path(id): Path<i64>) -> Result<StatusCode, ApiError> {
+    let job = readable_job(&state, &actor, id).await?;
     state
         .jobs
         .with_store(move |s| {
@@ -406,6 +422,7 @@ async fn delete(State(state): State<AppState>, student: Student, Path(id): Path<
         })
         .await?;
     state.policies.forget(id);
+    audit_instructor(&state, &actor, &job, "apagado").await?;
     Ok(StatusCode::NO_CONTENT)
 }
 

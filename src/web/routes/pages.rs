@@ -225,14 +225,15 @@ async fn instructor() -> Response {
     render(StatusCode::OK, &InstructorPage { nav: Nav::None })
 }
 
-fn certificate_page(state: &AppState, headers: &HeaderMap, c: store::Certificate, owner_view: bool) -> Response {
-    let base = base_url(state, headers);
+fn certificate_page(state: &AppState, c: store::Certificate, owner_view: bool) -> Response {
+    // Without a known public URL the page's links stay relative to wherever it was opened.
+    let base = base_url(state).unwrap_or_default();
     render(
         StatusCode::OK,
         &CertificatePage {
             nav: Nav::Progress,
             issued: certificates::date_br(c.issued_ms),
-            verify_url: verification_url(&base, &c.id),
+            verify_url: verification_url(base, &c.id),
             assertion_url: format!("{base}/api/badges/assertions/{}", c.id),
             certificate_name: certificates::CERTIFICATE_NAME,
             issuer_name: certificates::ISSUER_NAME,
@@ -243,7 +244,7 @@ fn certificate_page(state: &AppState, headers: &HeaderMap, c: store::Certificate
 }
 
 /// The signed-in student's certificate, printable.
-async fn my_certificate(State(state): State<AppState>, headers: HeaderMap, student: MaybeStudent) -> Response {
+async fn my_certificate(State(state): State<AppState>, student: MaybeStudent) -> Response {
     let Some(student) = student.0 else {
         return render(
             StatusCode::UNAUTHORIZED,
@@ -255,7 +256,7 @@ async fn my_certificate(State(state): State<AppState>, headers: HeaderMap, stude
     };
     let owner = student.owner;
     match state.jobs.with_store(move |s| s.valid_certificate(&owner)).await {
-        Ok(Some(c)) => certificate_page(&state, &headers, c, true),
+        Ok(Some(c)) => certificate_page(&state, c, true),
         Ok(None) => render(
             StatusCode::NOT_FOUND,
             &NoCertificatePage {
@@ -270,9 +271,9 @@ async fn my_certificate(State(state): State<AppState>, headers: HeaderMap, stude
 }
 
 /// The public verification page of a certificate: anyone with the link may open it.
-async fn public_certificate(State(state): State<AppState>, headers: HeaderMap, Path(id): Path<String>) -> Response {
+async fn public_certificate(State(state): State<AppState>, Path(id): Path<String>) -> Response {
     match certificates::find(&state, &id).await {
-        Ok(c) => certificate_page(&state, &headers, c, false),
+        Ok(c) => certificate_page(&state, c, false),
         Err(e) if e.status == StatusCode::NOT_FOUND => not_found_page(format!(
             "Não há certificado com o ID “{id}” neste servidor. Confira o ID com quem o compartilhou."
         )),

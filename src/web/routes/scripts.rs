@@ -15,8 +15,13 @@ use crate::store::ScriptVersion;
 use crate::web::auth::Student;
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::{Json, Path};
+use crate::web::rate_limit::Action;
 use crate::web::scripts::{self, ScriptCheck};
 use crate::web::state::AppState;
+
+/// The bytes of source one student's script versions may hold together: hundreds of versions of the
+/// course's scripts (a few KB each), dozens of the largest a version may be.
+pub const MAX_SCRIPT_BYTES_PER_STUDENT: u64 = 32 * MAX_SOURCE_BYTES as u64;
 
 pub fn routes() -> Router<AppState> {
     Router::new()
@@ -92,13 +97,18 @@ async fn list(State(state): State<AppState>, student: Student) -> Result<axum::J
 ///
 /// Saves `source` as the next version of the student's script `name` (created when new); the same
 /// source as the newest version returns that version (200) instead of a copy (201). The code is
-/// kept even when it does not compile, so no work is lost; `check` says what is wrong.
+/// kept even when it does not compile, so no work is lost; `check` says what is wrong. A student's versions
+/// together hold at most what the server keeps per student.
 #[utoipa::path(post, path = "/api/scripts", tag = "scripts", operation_id = "save_script",
     security(("session" = []), ("bearer" = [])),
     request_body = SaveScript,
     responses((status = 201, body = ScriptVersionView), (status = 200, body = ScriptVersionView),
         (status = 401, body = ErrorBody), (status = 403, body = ErrorBody),
-        (status = 422, description = "`invalid_script_name`, `script_too_large`.", body = ErrorBody)))]
+        (status = 422, description = "`invalid_script_name`, `script_too_large`.", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more saves in a short time than the server takes from one \
+            student (`Retry-After` says when to try again).", body = ErrorBody),
+        (status = 507, description = "`script_quota`: the student's versions already hold what the server keeps \
+            per student.", body = ErrorBody)))]
 async fn save(
     State(state): State<AppState>,
     student: Student,
@@ -112,12 +122,29 @@ async fn save(
         )
         .with_field("source"));
     }
+    state.rate_limits.check(Action::SaveScript, &student.owner)?;
     let owner = student.owner.clone();
     let kind = req.kind.as_str();
     let (saved, added) = state
         .jobs
-        .with_store(move |s| s.save_script(&owner, &req.name, kind, &req.source))
-        .await?;
+        .with_store(move |s| {
+            if s.script_bytes(&owner)? + req.source.len() as u64 > MAX_SCRIPT_BYTES_PER_STUDENT {
+                return Ok(None);
+            }
+            s.save_script(&owner, &req.name, kind, &req.source).map(Some)
+        })
+        .await?
+        .ok_or_else(|| {
+            ApiError::new(
+                StatusCode::INSUFFICIENT_STORAGE,
+                "script_quota",
+                format!(
+                    "as versões dos seus códigos já somam quase {} KB, o que o servidor guarda por aluno; fale com o \
+                     instrutor",
+                    MAX_SCRIPT_BYTES_PER_STUDENT / 1024
+                ),
+            )
+        })?;
     let status = if added { StatusCode::CREATED } else { StatusCode::OK };
     Ok((status, axum::Json(ScriptVersionView::of(saved)?)).into_response())
 }

@@ -219,20 +219,127 @@ async fn feed(socket: &mut WebSocket, state: &AppState, id: JobId) -> Result<(),
 }
 
 /// A job no worker holds: its stored history. A job that has just ended may still show as active
-/// in the store for a moment (the store writer batches); wait for it to settle.
+/// in the store for a moment (the store writer batches); wait for it to settle. An ended job's
+/// replay is shared by every viewer it has at once ([`StoredReplays`]).
 async fn feed_stored(socket: &mut WebSocket, state: &AppState, id: JobId) -> Result<(), axum::Error> {
     let deadline = tokio::time::Instant::now() + SETTLE_TIMEOUT;
-    let history = loop {
-        let history = match state.jobs.with_store(move |s| stored_history(s, id)).await {
-            Ok(h) => h,
+    let job = loop {
+        let job = match state.jobs.with_store(move |s| s.get_job(id)).await {
+            Ok(j) => j,
             // Deleted meanwhile, or the store failed (logged): nothing to show.
             Err(_) => return Ok(()),
         };
-        let settled = history.status.as_ref().is_some_and(|e| ends_stream(&e.event));
-        if settled || tokio::time::Instant::now() >= deadline || state.jobs.pool.get(id).is_some() {
-            break history;
+        if !job.status.is_active() || tokio::time::Instant::now() >= deadline || state.jobs.pool.get(id).is_some() {
+            break job;
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
     };
-    write_all(socket, texts(&history.replay())).await
+    let replay = if job.status.is_active() {
+        // Not settled: this viewer's own reading, shared with nobody.
+        match state.jobs.with_store(move |s| stored_history(s, id)).await {
+            Ok(h) => Arc::new(Replay::ready(h.replay())),
+            Err(_) => return Ok(()),
+        }
+    } else {
+        let replay = state.replays.entry(&job);
+        let events = replay
+            .events
+            .get_or_try_init(|| async {
+                state
+                    .jobs
+                    .with_store(move |s| stored_history(s, id))
+                    .await
+                    .map(|h| h.replay())
+            })
+            .await;
+        if events.is_err() {
+            return Ok(());
+        }
+        replay
+    };
+    let sent = write_all(socket, texts(replay.events.get().expect("loaded above"))).await;
+    state.replays.leave(replay);
+    sent
+}
+
+/// One ended job's replay as its viewers share it.
+pub struct Replay {
+    /// What identifies this ending of the job: a job resumed and ended again is another replay.
+    stamp: (JobId, &'static str, Option<i64>, u64, Option<i64>),
+    events: tokio::sync::OnceCell<Vec<Arc<LiveEvent>>>,
+}
+
+impl Replay {
+    fn ready(events: Vec<Arc<LiveEvent>>) -> Replay {
+        Replay {
+            stamp: (0, "", None, 0, None),
+            events: tokio::sync::OnceCell::new_with(Some(events)),
+        }
+    }
+}
+
+fn stamp(job: &crate::store::Job) -> (JobId, &'static str, Option<i64>, u64, Option<i64>) {
+    (
+        job.id,
+        job.status.as_str(),
+        job.finished_ms,
+        job.num_timesteps,
+        job.final_evaluation_id,
+    )
+}
+
+/// The replays of ended jobs that viewers are being sent now, one per job however many viewers
+/// ask for it at once (they once each read and held their own copy: 500 viewers of a finished
+/// job, 500 copies). The map holds them weakly: a replay lives while a viewer holds it, and when
+/// the last one leaves it is dropped and the memory given back to the system.
+#[derive(Default)]
+pub struct StoredReplays {
+    live: std::sync::Mutex<std::collections::HashMap<JobId, std::sync::Weak<Replay>>>,
+}
+
+impl StoredReplays {
+    /// `job`'s replay, shared with its other viewers now; loaded by the first one that needs it.
+    fn entry(&self, job: &crate::store::Job) -> Arc<Replay> {
+        let stamp = stamp(job);
+        let mut live = self.live.lock().expect("replays lock");
+        if let Some(replay) = live.get(&job.id).and_then(std::sync::Weak::upgrade) {
+            if replay.stamp == stamp {
+                return replay;
+            }
+        }
+        live.retain(|_, r| r.strong_count() > 0);
+        let replay = Arc::new(Replay {
+            stamp,
+            events: tokio::sync::OnceCell::new(),
+        });
+        live.insert(job.id, Arc::downgrade(&replay));
+        replay
+    }
+
+    /// A viewer is done with `replay`. The last one out drops it and asks the allocator to give the
+    /// pages back to the system (otherwise a burst of viewers leaves the process that much larger).
+    fn leave(&self, replay: Arc<Replay>) {
+        let id = replay.stamp.0;
+        let last = {
+            let mut live = self.live.lock().expect("replays lock");
+            let last = Arc::strong_count(&replay) == 1;
+            if last && live.get(&id).is_some_and(|w| w.as_ptr() == Arc::as_ptr(&replay)) {
+                live.remove(&id);
+            }
+            drop(replay);
+            last
+        };
+        if last {
+            give_back_memory();
+        }
+    }
+}
+
+/// Returns the allocator's free pages to the system (glibc keeps them otherwise).
+fn give_back_memory() {
+    // SAFETY: malloc_trim only releases free memory; it is thread-safe.
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    unsafe {
+        libc::malloc_trim(0);
+    }
 }

@@ -31,6 +31,8 @@ pub fn routes() -> Router<AppState> {
 const RESUME_GROUPS: usize = 3;
 /// Longest label of an API token, in characters.
 const MAX_LABEL_CHARS: usize = 64;
+/// Unrevoked API tokens one student may hold: a few scripts and notebooks, not a token per request.
+pub const MAX_TOKENS_PER_STUDENT: u64 = 20;
 
 /// `POST /api/students`'s body.
 #[derive(Debug, Deserialize, utoipa::ToSchema)]
@@ -240,27 +242,38 @@ pub struct NewResumeCode {
 
 /// Make a new resume code
 ///
-/// For a student who lost theirs while still signed in somewhere: the old code stops working.
+/// For a student who lost theirs while still signed in somewhere: the old code stops working, every other
+/// browser signed in as the student is signed out, and the API tokens made in other browser sessions are
+/// revoked. Only in a browser session: an API token cannot.
 #[utoipa::path(
     post,
     path = "/api/me/resume-code",
     tag = "students",
     operation_id = "new_resume_code",
-    security(("session" = []), ("bearer" = [])),
+    security(("session" = [])),
     responses(
         (status = 200, description = "The new code.", body = NewResumeCode),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
-        (status = 403, description = "`csrf`.", body = ErrorBody),
+        (status = 403, description = "`csrf`; `session_required`: asked with an API token.", body = ErrorBody),
     )
 )]
 async fn new_resume_code(
     State(state): State<AppState>,
     student: Student,
 ) -> Result<axum::Json<NewResumeCode>, ApiError> {
+    let keep = student.browser_session("um código de retomada novo se faz")?.to_string();
     let resume_code = random_code(RESUME_GROUPS);
     let hash = state.auth.resume_hash(&resume_code);
     let id = student.id();
-    state.jobs.with_store(move |s| s.set_resume_hash(id, &hash)).await?;
+    state
+        .jobs
+        .with_store(move |s| {
+            s.set_resume_hash(id, &hash)?;
+            // Whoever signed in with the old code (a lost one, a classmate who saw it) is signed out, and the
+            // tokens they made stop working.
+            s.end_other_sessions(id, &keep).map(|_| ())
+        })
+        .await?;
     Ok(axum::Json(NewResumeCode { resume_code }))
 }
 
@@ -285,18 +298,21 @@ pub struct CreatedToken {
 /// Create an API token
 ///
 /// A bearer token for the student's own scripts (`requests.get(url, headers={"Authorization": "Bearer …"})`):
-/// it acts as the student on every route, needs no CSRF value, and works until revoked.
+/// it acts as the student on every route but this one and `POST /api/me/resume-code` (which need the browser
+/// session), needs no CSRF value, and works until revoked. A student holds a few unrevoked tokens at most.
 #[utoipa::path(
     post,
     path = "/api/me/tokens",
     tag = "students",
     operation_id = "create_token",
-    security(("session" = []), ("bearer" = [])),
+    security(("session" = [])),
     request_body(content = Option<NewToken>, content_type = "application/json"),
     responses(
         (status = 201, description = "The token, shown this once.", body = CreatedToken),
         (status = 401, description = "`sign_in_required`.", body = ErrorBody),
-        (status = 403, description = "`csrf`.", body = ErrorBody),
+        (status = 403, description = "`csrf`; `session_required`: asked with an API token.", body = ErrorBody),
+        (status = 409, description = "`limit_tokens`: the student already holds as many unrevoked tokens as the \
+            server allows; revoke one first.", body = ErrorBody),
         (status = 422, description = "`invalid_label`.", body = ErrorBody),
     )
 )]
@@ -305,6 +321,7 @@ async fn create_token(
     student: Student,
     body: Option<Json<NewToken>>,
 ) -> Result<Response, ApiError> {
+    let session = student.browser_session("um token de API novo se cria")?.to_string();
     let label = body
         .and_then(|Json(b)| b.label)
         .map(|l| l.trim().to_string())
@@ -321,8 +338,23 @@ async fn create_token(
     let id = student.id();
     let info = state
         .jobs
-        .with_store(move |s| s.create_api_token(id, &hash, &label))
-        .await?;
+        .with_store(move |s| {
+            if s.active_api_tokens(id)? >= MAX_TOKENS_PER_STUDENT {
+                return Ok(None);
+            }
+            s.create_api_token(id, &hash, &label, &session).map(Some)
+        })
+        .await?
+        .ok_or_else(|| {
+            ApiError::new(
+                StatusCode::CONFLICT,
+                "limit_tokens",
+                format!(
+                    "você já tem {MAX_TOKENS_PER_STUDENT} tokens de API valendo; revogue um que não usa mais antes de \
+                     criar outro"
+                ),
+            )
+        })?;
     Ok((StatusCode::CREATED, axum::Json(CreatedToken { info, token })).into_response())
 }
 

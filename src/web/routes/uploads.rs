@@ -14,10 +14,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::rl::sb3::{self, Sb3Error, MAX_UPLOAD_BYTES};
 use crate::store::{self, HeldoutEvaluation};
-use crate::web::auth::Student;
+use crate::web::auth::{sha256_hex, Student};
 use crate::web::error::{ApiError, ErrorBody};
 use crate::web::extract::Query;
+use crate::web::rate_limit::Action;
 use crate::web::state::AppState;
+
+/// The bytes one student's uploads may take together: a handful of full-size zips (an SB3 PPO model is
+/// about 150 KB, so hundreds of real ones).
+pub const MAX_UPLOAD_BYTES_PER_STUDENT: u64 = 8 * MAX_UPLOAD_BYTES;
 
 pub fn routes() -> Router<AppState> {
     Router::new()
@@ -63,7 +68,9 @@ pub struct Uploaded {
 /// The body is the `.zip` that SB3 2.x's `model.save()` wrote (`Content-Type: application/zip`). The server
 /// reads `data` (JSON) and `policy.pth` (the tensors, without running pickle code), checks it is a PPO
 /// `MlpPolicy` whose spaces match an env we host, keeps it, and evaluates it on the student's held-out seeds
-/// with our env (20 episodes of CartPole-v1, 50 of the others).
+/// with our env (20 episodes of CartPole-v1, 50 of the others). A student's uploads together take at most what
+/// the server keeps per student; the instructor sees a file that several students uploaded
+/// (`GET /api/instructor/shared-uploads`).
 #[utoipa::path(
     post,
     path = "/api/uploads",
@@ -83,6 +90,11 @@ pub struct Uploaded {
             `upload_not_sb3` (not an SB3 zip), `upload_not_ppo` (another algorithm), `upload_unsupported` (a policy \
             we cannot run), `upload_bad_tensor`, `upload_spaces` (spaces of no env we host, or not of `env`), \
             `upload_ambiguous_env` (choose `env`).", body = ErrorBody),
+        (status = 429, description = "`rate_limited`: more uploads in a short time than the server takes from one \
+            student (`Retry-After` says when to try again).", body = ErrorBody),
+        (status = 503, description = "`read_only`: the server started on a full or read-only disk.", body = ErrorBody),
+        (status = 507, description = "`disk_full`: the server's disk is full; `upload_quota`: the student's uploads \
+            already take what the server keeps per student.", body = ErrorBody),
     )
 )]
 async fn upload(
@@ -91,6 +103,9 @@ async fn upload(
     Query(q): Query<UploadQuery>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
+    state.rate_limits.check(Action::Upload, &student.owner)?;
+    // Every upload is kept whole: none while the disk is full.
+    state.jobs.disk_room()?;
     let bytes = body
         .map_err(|e| {
             if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
@@ -123,10 +138,28 @@ async fn upload(
         .unwrap_or_else(|| "modelo.zip".to_string());
     let (owner, version) = (student.owner.clone(), model.sb3_version.clone());
     let env = env_id.to_string();
+    let digest = sha256_hex(&bytes);
     let upload = state
         .jobs
-        .with_store(move |s| s.insert_upload(&owner, &env, &name, version.as_deref(), &bytes))
-        .await?;
+        .with_store(move |s| {
+            if s.upload_bytes(&owner)? + bytes.len() as u64 > MAX_UPLOAD_BYTES_PER_STUDENT {
+                return Ok(None);
+            }
+            s.insert_upload(&owner, &env, &name, version.as_deref(), &bytes, &digest)
+                .map(Some)
+        })
+        .await?
+        .ok_or_else(|| {
+            ApiError::new(
+                StatusCode::INSUFFICIENT_STORAGE,
+                "upload_quota",
+                format!(
+                    "os seus modelos enviados já somam quase {} MB, o que o servidor guarda por aluno; fale com o \
+                     instrutor",
+                    MAX_UPLOAD_BYTES_PER_STUDENT / (1024 * 1024)
+                ),
+            )
+        })?;
     let heldout = state
         .grader
         .evaluate_upload(&student.owner, upload.id, env_id, model.policy)
