@@ -290,7 +290,9 @@ async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
     let client = common::bearer_client(&token);
     let job: serde_json::Value = client
         .post(format!("{}/api/jobs", url))
-        .json(&json!({"env": "CartPole-v1", "total_timesteps": 40_000, "seed": 1}))
+        // A policy that barely learns keeps its episodes short: many of them in few steps.
+        .json(&json!({"env": "CartPole-v1", "hyperparameters": {"learning_rate": 1e-6, "n_epochs": 1},
+            "total_timesteps": 40_000, "seed": 1}))
         .send()
         .await
         .unwrap()
@@ -318,7 +320,7 @@ async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
             episodes += 1;
         }
     }
-    assert!(episodes >= 300, "a run worth copying: {episodes} episodes");
+    assert!(episodes >= 1000, "a run worth copying: {episodes} episodes");
     let (_, rss_before) = threads_and_rss_mib(pid);
 
     let viewers =
