@@ -276,8 +276,8 @@ async fn viewers_that_stop_reading_hold_little_and_give_it_back() {
 }
 
 /// 500 viewers of a finished job open its websocket at once, read their first message and leave. They
-/// share one reading of the stored run (each once read and held its own copy, and the memory stayed with
-/// the process after they left): memory stays within tens of MiB, and goes back down when they leave.
+/// share one reading of the stored run (each once read its own copy, and the memory stayed with the process
+/// after they left): memory grows by a few MiB, and goes back down when they leave.
 #[tokio::test(flavor = "multi_thread")]
 async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
     const VIEWERS: usize = 500;
@@ -335,14 +335,15 @@ async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
     let deadline = Instant::now() + Duration::from_secs(30);
     let after = loop {
         let now = threads_and_rss_mib(pid).1;
-        if now <= rss_before + 40 || Instant::now() > deadline {
+        if now <= rss_before + 12 || Instant::now() > deadline {
             break now;
         }
         tokio::time::sleep(Duration::from_millis(200)).await;
     };
     eprintln!("{VIEWERS} viewers of a finished job ({episodes} episodes): RSS {rss_before} → {peak} → {after} MiB");
-    assert!(peak <= rss_before + 150, "RSS: {rss_before} → {peak} MiB");
-    assert!(after <= rss_before + 40, "RSS after the viewers left: {rss_before} → {after} MiB");
+    // Each viewer with its own copy, kept by the allocator after they left: 26 → 60 → 60 MiB.
+    assert!(peak <= rss_before + 24, "RSS: {rss_before} → {peak} MiB");
+    assert!(after <= rss_before + 12, "RSS after the viewers left: {rss_before} → {after} MiB");
 }
 
 /// One worker, and Ana queues three jobs before Bia queues one: Bia's starts second, not fourth, and the
