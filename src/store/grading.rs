@@ -297,7 +297,16 @@ impl Store {
         self.conn.execute(
             "INSERT INTO uploads (owner, env_id, file_name, sb3_version, size_bytes, zip, created_ms, sha256)
              VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
-            params![owner, env_id, file_name, sb3_version, zip.len() as i64, zip, now_ms(), sha256],
+            params![
+                owner,
+                env_id,
+                file_name,
+                sb3_version,
+                zip.len() as i64,
+                zip,
+                now_ms(),
+                sha256
+            ],
         )?;
         let id = self.conn.last_insert_rowid();
         Ok(self.conn.query_row(
@@ -334,9 +343,7 @@ impl Store {
                  (SELECT sha256 FROM uploads WHERE sha256 IS NOT NULL GROUP BY sha256 HAVING count(DISTINCT owner) > 1)
              ORDER BY id"
         ))?;
-        let rows: Vec<Upload> = stmt
-            .query_map([], upload_from_row)?
-            .collect::<rusqlite::Result<_>>()?;
+        let rows: Vec<Upload> = stmt.query_map([], upload_from_row)?.collect::<rusqlite::Result<_>>()?;
         let mut shared: Vec<SharedUpload> = Vec::new();
         for upload in rows {
             let digest = upload.sha256.clone().expect("selected by digest");
@@ -679,7 +686,15 @@ impl Store {
 
     /// Records in the audit log something the instructor did that is not a grade (stopping or deleting
     /// a student's job).
-    pub fn record_audit(&self, actor: &str, owner: &str, item: &str, old: &str, new: &str, comment: &str) -> Result<()> {
+    pub fn record_audit(
+        &self,
+        actor: &str,
+        owner: &str,
+        item: &str,
+        old: &str,
+        new: &str,
+        comment: &str,
+    ) -> Result<()> {
         let tx = self.write_tx()?;
         insert_audit(&tx, actor, owner, item, old, new, comment)?;
         tx.commit()?;

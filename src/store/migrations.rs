@@ -441,7 +441,7 @@ mod tests {
                  VALUES (1, 'model', 'models/job-1.safetensors', 10, 5, 0);",
         )
         .unwrap();
-        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), 6);
+        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), SCHEMA_VERSION);
         let kept: (i64, String) = conn
             .query_row("SELECT id, path FROM files", [], |r| Ok((r.get(0)?, r.get(1)?)))
             .unwrap();
@@ -474,7 +474,7 @@ mod tests {
                  VALUES ('AAAA-BBBB-CCCC-DDDD', '1', 'Ana', 'Turma aberta', 5, 9, 'engano');",
         )
         .unwrap();
-        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), 7);
+        assert_eq!(migrate(&conn, Path::new(":memory:")).unwrap(), SCHEMA_VERSION);
         let kept: (String, i64, Option<i64>) = conn
             .query_row("SELECT id, revoked_ms, reissue_allowed_ms FROM certificates", [], |r| {
                 Ok((r.get(0)?, r.get(1)?, r.get(2)?))

@@ -538,7 +538,12 @@ mod tests {
                 .map(|s| s.instructor_token.unwrap())
         };
         assert_eq!(token(" 3f9c1a7e5b2d8046 ").unwrap(), "3f9c1a7e5b2d8046");
-        for weak in ["curto", "aaaaaaaaaaaaaaaaaaaa", "1234123412341234", "abcdefghi abcdefghi"] {
+        for weak in [
+            "curto",
+            "aaaaaaaaaaaaaaaaaaaa",
+            "1234123412341234",
+            "abcdefghi abcdefghi",
+        ] {
             let e = token(weak).unwrap_err();
             assert_eq!(e.source_name, ENV_INSTRUCTOR_TOKEN, "{weak}");
             assert_eq!(e.value, "(oculto)", "a refused secret is not printed");

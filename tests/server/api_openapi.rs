@@ -291,7 +291,8 @@ async fn probe(
     };
     // What only a browser session may do (making credentials), with the student's cookies and CSRF value.
     let schemes = op["security"].as_array().cloned().unwrap_or_default();
-    let session_only = schemes.iter().any(|r| r.get("session").is_some()) && !schemes.iter().any(|r| r.get("bearer").is_some());
+    let session_only =
+        schemes.iter().any(|r| r.get("session").is_some()) && !schemes.iter().any(|r| r.get("bearer").is_some());
     let method = method.to_uppercase().parse().unwrap();
     let mut req = if session_only {
         let student = app.student("openapi").await;

@@ -128,14 +128,35 @@ async fn no_cache_keeps_an_answer_that_depends_on_who_asks() {
             .map(|v| v.to_str().unwrap().to_string())
     };
     for (what, request) in [
-        ("/api/me by token", plain.get(format!("{}/api/me", app.url)).bearer_auth(&ana.token)),
-        ("/api/jobs by token", plain.get(format!("{}/api/jobs", app.url)).bearer_auth(&ana.token)),
-        ("/api/checklist by cookie", plain.get(format!("{}/api/checklist", app.url)).header("cookie", &cookies)),
-        ("/api/me/tokens by cookie", plain.get(format!("{}/api/me/tokens", app.url)).header("cookie", &cookies)),
-        ("/api/envs by token", plain.get(format!("{}/api/envs", app.url)).bearer_auth(&ana.token)),
+        (
+            "/api/me by token",
+            plain.get(format!("{}/api/me", app.url)).bearer_auth(&ana.token),
+        ),
+        (
+            "/api/jobs by token",
+            plain.get(format!("{}/api/jobs", app.url)).bearer_auth(&ana.token),
+        ),
+        (
+            "/api/checklist by cookie",
+            plain
+                .get(format!("{}/api/checklist", app.url))
+                .header("cookie", &cookies),
+        ),
+        (
+            "/api/me/tokens by cookie",
+            plain
+                .get(format!("{}/api/me/tokens", app.url))
+                .header("cookie", &cookies),
+        ),
+        (
+            "/api/envs by token",
+            plain.get(format!("{}/api/envs", app.url)).bearer_auth(&ana.token),
+        ),
         (
             "/api/instructor/grades",
-            plain.get(format!("{}/api/instructor/grades", app.url)).bearer_auth(INSTRUCTOR_TOKEN),
+            plain
+                .get(format!("{}/api/instructor/grades", app.url))
+                .bearer_auth(INSTRUCTOR_TOKEN),
         ),
         (
             "/api/instructor/students/{id}",
@@ -143,7 +164,10 @@ async fn no_cache_keeps_an_answer_that_depends_on_who_asks() {
                 .get(format!("{}/api/instructor/students/{}", app.url, ana.id))
                 .bearer_auth(INSTRUCTOR_TOKEN),
         ),
-        ("a 404 of a job by token", plain.get(format!("{}/api/jobs/999", app.url)).bearer_auth(&ana.token)),
+        (
+            "a 404 of a job by token",
+            plain.get(format!("{}/api/jobs/999", app.url)).bearer_auth(&ana.token),
+        ),
     ] {
         let r = request.send().await.unwrap();
         assert_eq!(cache_control(&r).as_deref(), Some("no-store"), "{what}: {}", r.status());
@@ -159,7 +183,10 @@ async fn a_public_certificate_names_the_student_and_holds_no_internal_id() {
     let app = spawn(1, None).await;
     let id = certify(&app, "Ana Souza").await;
     let student = app.student_id("Ana Souza").await;
-    for path in [format!("/api/certificates/{id}"), format!("/api/badges/assertions/{id}")] {
+    for path in [
+        format!("/api/certificates/{id}"),
+        format!("/api/badges/assertions/{id}"),
+    ] {
         let r = reqwest::get(format!("{}{path}", app.url)).await.unwrap();
         assert_eq!(r.status(), 200, "{path}");
         let body: Value = serde_json::from_str(&r.text().await.unwrap()).unwrap();
@@ -217,8 +244,16 @@ async fn a_csrf_cookie_the_client_brings_is_never_the_sessions() {
             .json(&json!({"body": "curto"}))
             .send()
     };
-    assert_eq!(report(planted).await.unwrap().status(), 403, "the planted value is refused");
-    assert_eq!(report(&issued).await.unwrap().status(), 422, "the issued one is the session's");
+    assert_eq!(
+        report(planted).await.unwrap().status(),
+        403,
+        "the planted value is refused"
+    );
+    assert_eq!(
+        report(&issued).await.unwrap().status(),
+        422,
+        "the issued one is the session's"
+    );
 
     // The instructor signing in in the same browser gets the value of the session already there,
     // which the server made, and never the planted one.
@@ -255,9 +290,24 @@ async fn links_come_from_the_settings_never_from_the_host_header() {
         .json()
         .await
         .unwrap();
-    let badge: Value = get(format!("{}/api/badges/badge", app.url)).await.unwrap().json().await.unwrap();
-    let issuer: Value = get(format!("{}/api/badges/issuer", app.url)).await.unwrap().json().await.unwrap();
-    let page = get(format!("{}/certificados/{id}", app.url)).await.unwrap().text().await.unwrap();
+    let badge: Value = get(format!("{}/api/badges/badge", app.url))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let issuer: Value = get(format!("{}/api/badges/issuer", app.url))
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let page = get(format!("{}/certificados/{id}", app.url))
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
     for (what, text) in [
         ("assertion", assertion.to_string()),
         ("badge", badge.to_string()),
@@ -290,7 +340,11 @@ async fn links_come_from_the_settings_never_from_the_host_header() {
     // certificate is issued (one nobody could verify), and the server says why.
     let app = spawn_with(1, None, |s| s.addr = "0.0.0.0:0".parse().unwrap()).await;
     let (s, e) = app.post("/api/certificate", json!({}), "caio").await;
-    assert_eq!((s, e["error"]["code"].as_str()), (503, Some("public_url_required")), "{e}");
+    assert_eq!(
+        (s, e["error"]["code"].as_str()),
+        (503, Some("public_url_required")),
+        "{e}"
+    );
     assert!(e["error"]["message"].as_str().unwrap().contains("--public-url"), "{e}");
     let r = reqwest::get(format!("{}/api/badges/issuer", app.url)).await.unwrap();
     assert_eq!(r.status(), 503);
@@ -322,7 +376,11 @@ async fn a_revoked_certificate_stays_revoked_until_the_instructor_allows_a_new_o
     // Every item still passes, yet asking again brings no new certificate.
     for _ in 0..2 {
         let (s, e) = app.post("/api/certificate", json!({}), "ana").await;
-        assert_eq!((s, e["error"]["code"].as_str()), (409, Some("certificate_revoked")), "{e}");
+        assert_eq!(
+            (s, e["error"]["code"].as_str()),
+            (409, Some("certificate_revoked")),
+            "{e}"
+        );
     }
     let (s, _) = app.get_as("/api/certificate", "ana").await;
     assert_eq!(s, 404, "the student has no valid certificate");
@@ -340,7 +398,10 @@ async fn a_revoked_certificate_stays_revoked_until_the_instructor_allows_a_new_o
         .await;
     assert_eq!(s, 200, "{allowed}");
     let allowed: Value = serde_json::from_str(&allowed).unwrap();
-    assert!(allowed["reissue_allowed_ms"].is_i64() && allowed["revoked_ms"].is_i64(), "{allowed}");
+    assert!(
+        allowed["reissue_allowed_ms"].is_i64() && allowed["revoked_ms"].is_i64(),
+        "{allowed}"
+    );
     let (_, audit) = app.instructor(Method::GET, "/api/instructor/audit", None).await;
     let audit: Value = serde_json::from_str(&audit).unwrap();
     let newest = &audit["entries"][0];
@@ -379,7 +440,11 @@ async fn a_revoked_certificate_stays_revoked_until_the_instructor_allows_a_new_o
     )
     .await;
     let (s, e) = app.post("/api/certificate", json!({}), "ana").await;
-    assert_eq!((s, e["error"]["code"].as_str()), (409, Some("certificate_revoked")), "{e}");
+    assert_eq!(
+        (s, e["error"]["code"].as_str()),
+        (409, Some("certificate_revoked")),
+        "{e}"
+    );
     app.shutdown().await;
 }
 
@@ -460,7 +525,10 @@ async fn wait_health(app: &App, what: &str, ready: impl Fn(&Value) -> bool) -> V
         if ready(&h) {
             return h;
         }
-        assert!(start.elapsed() < std::time::Duration::from_secs(30), "never {what}: {h}");
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(30),
+            "never {what}: {h}"
+        );
         tokio::time::sleep(std::time::Duration::from_millis(50)).await;
     }
 }
@@ -475,34 +543,62 @@ async fn public_health(app: &App) -> Value {
 async fn the_public_health_check_says_only_ok_and_the_instructor_sees_the_details() {
     let app = spawn(1, None).await;
     assert_eq!(public_health(&app).await, json!({"status": "ok"}));
-    let r = reqwest::get(format!("{}/api/instructor/health", app.url)).await.unwrap();
+    let r = reqwest::get(format!("{}/api/instructor/health", app.url))
+        .await
+        .unwrap();
     assert_eq!(r.status(), 401, "the details are the instructor's");
     let h = wait_health(&app, "read", |_| true).await;
-    assert_eq!((h["status"].as_str(), h["reasons"].as_array().map(Vec::len)), (Some("ok"), Some(0)), "{h}");
+    assert_eq!(
+        (h["status"].as_str(), h["reasons"].as_array().map(Vec::len)),
+        (Some("ok"), Some(0)),
+        "{h}"
+    );
     assert!(h["disk"]["free_bytes"].as_u64().is_some_and(|b| b > 0), "{h}");
-    assert_eq!((h["workers"]["capacity"].as_u64(), h["workers"]["engine"].is_null()), (Some(1), true), "{h}");
+    assert_eq!(
+        (h["workers"]["capacity"].as_u64(), h["workers"]["engine"].is_null()),
+        (Some(1), true),
+        "{h}"
+    );
     assert_eq!(h["queue"], json!({"queued": 0, "running": 0}));
     // One worker: a second long job waits behind the first.
     let first = app.create(common::small(2_000_000), "ana").await;
     let second = app.create(common::small(2_000_000), "bia").await;
-    wait_health(&app, "one running, one queued", |h| h["queue"] == json!({"queued": 1, "running": 1})).await;
+    wait_health(&app, "one running, one queued", |h| {
+        h["queue"] == json!({"queued": 1, "running": 1})
+    })
+    .await;
     for id in [second, first] {
-        let (s, _) = app.post(&format!("/api/jobs/{id}/stop"), json!({}), if id == first { "ana" } else { "bia" }).await;
+        let (s, _) = app
+            .post(
+                &format!("/api/jobs/{id}/stop"),
+                json!({}),
+                if id == first { "ana" } else { "bia" },
+            )
+            .await;
         assert_eq!(s, 200);
     }
-    wait_health(&app, "empty again", |h| h["queue"] == json!({"queued": 0, "running": 0})).await;
+    wait_health(&app, "empty again", |h| {
+        h["queue"] == json!({"queued": 0, "running": 0})
+    })
+    .await;
     app.shutdown().await;
 }
 
 #[tokio::test(flavor = "multi_thread")]
 async fn with_an_engine_and_no_worker_the_server_is_degraded_until_one_joins() {
-    let Some(nats) = common::engine::Nats::start() else { return };
+    let Some(nats) = common::engine::Nats::start() else {
+        return;
+    };
     let url = nats.url.clone();
     let app = spawn_with(1, None, move |s| s.engine = Some(url)).await;
     assert_eq!(public_health(&app).await, json!({"status": "degraded"}));
     let job = app.create(common::small(2048), "ana").await;
     let h = wait_health(&app, "queued", |h| h["queue"]["queued"] == 1).await;
-    assert_eq!((h["status"].as_str(), h["workers"]["capacity"].as_u64()), (Some("degraded"), Some(0)), "{h}");
+    assert_eq!(
+        (h["status"].as_str(), h["workers"]["capacity"].as_u64()),
+        (Some("degraded"), Some(0)),
+        "{h}"
+    );
     let reasons = h["reasons"].to_string();
     assert!(reasons.contains("reforco worker"), "{h}");
     let _worker = common::engine::Worker::start(&nats.url, "sala-1");
@@ -583,7 +679,12 @@ async fn only_a_browser_session_makes_credentials_and_a_new_resume_code_signs_ou
         let client = client.clone();
         let url = app.url.clone();
         async move {
-            let r = client.get(format!("{url}/api/me")).bearer_auth(token).send().await.unwrap();
+            let r = client
+                .get(format!("{url}/api/me"))
+                .bearer_auth(token)
+                .send()
+                .await
+                .unwrap();
             r.status().as_u16()
         }
     };
@@ -598,7 +699,11 @@ async fn only_a_browser_session_makes_credentials_and_a_new_resume_code_signs_ou
         .unwrap();
     assert_eq!(r.status(), 200);
     assert_eq!((me(browser.clone()).await, me(other).await), (200, 401));
-    assert_eq!(by_token(other_token).await, 401, "a token the ended session made ends with it");
+    assert_eq!(
+        by_token(other_token).await,
+        401,
+        "a token the ended session made ends with it"
+    );
     assert_eq!(
         by_token(ana.token.clone()).await,
         200,
@@ -652,7 +757,10 @@ async fn a_session_ends_on_the_server_when_idle_too_long_or_too_old() {
                 .unwrap();
             let cookies = set_cookies(&r);
             let token = cookie_value(&cookies, "reforco_session").to_string();
-            (format!("reforco_session={token}"), reforco::web::auth::sha256_hex(&token))
+            (
+                format!("reforco_session={token}"),
+                reforco::web::auth::sha256_hex(&token),
+            )
         }
     };
     let me = |cookie: String| {
@@ -703,7 +811,9 @@ async fn the_instructor_stops_and_deletes_a_students_job_on_the_record() {
     let app = spawn(1, None).await;
     let id = app.create(common::small(2_000_000), "ana").await;
     common::wait_steps(&app.client, &app.url, id, 256).await;
-    let (s, body) = app.instructor(Method::POST, &format!("/api/jobs/{id}/stop"), None).await;
+    let (s, body) = app
+        .instructor(Method::POST, &format!("/api/jobs/{id}/stop"), None)
+        .await;
     assert_eq!(s, 200, "{body}");
     app.wait_status(id, &["stopped"]).await;
     let (s, body) = app.instructor(Method::DELETE, &format!("/api/jobs/{id}"), None).await;
@@ -772,7 +882,10 @@ async fn quiz_attempts_reports_and_scripts_are_limited_per_student() {
     assert_eq!((s, code(&e).as_deref()), (429, Some("rate_limited")), "{e}");
     assert!(e["error"]["message"].as_str().unwrap().contains("quiz"), "{e}");
     assert_eq!(app.post("/api/quizzes/curvas/attempts", json!({}), "ana").await.0, 201);
-    assert_eq!(app.post("/api/quizzes/conceitos/attempts", json!({}), "bia").await.0, 201);
+    assert_eq!(
+        app.post("/api/quizzes/conceitos/attempts", json!({}), "bia").await.0,
+        201
+    );
 
     // Reports.
     let report = json!({"body": "r".repeat(MIN_REPORT_CHARS)});

@@ -163,7 +163,11 @@ async fn uploads_are_limited_per_student_and_a_shared_file_is_flagged() {
         .instructor(reqwest::Method::GET, "/api/instructor/shared-uploads", None)
         .await;
     let shared: Value = serde_json::from_str(&shared).unwrap();
-    assert_eq!(shared["shared"], serde_json::json!([]), "one student's own file twice is not shared");
+    assert_eq!(
+        shared["shared"],
+        serde_json::json!([]),
+        "one student's own file twice is not shared"
+    );
 
     // Bia hands in Ana's very file.
     let (s, bia) = upload(&app, "bia", "?name=meu_modelo.zip", zip.clone()).await;
@@ -181,7 +185,10 @@ async fn uploads_are_limited_per_student_and_a_shared_file_is_flagged() {
         .iter()
         .map(|u| u["owner"].as_str().unwrap().to_string())
         .collect();
-    let (ana, bia_id) = (app.student_id("ana").await.to_string(), app.student_id("bia").await.to_string());
+    let (ana, bia_id) = (
+        app.student_id("ana").await.to_string(),
+        app.student_id("bia").await.to_string(),
+    );
     assert_eq!(owners, [ana.clone(), ana, bia_id], "{shared}");
     assert_eq!(files[0]["sha256"], bia["upload"]["sha256"]);
     assert_eq!(files[0]["sha256"].as_str().unwrap().len(), 64);

@@ -291,8 +291,10 @@ async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
     let job: serde_json::Value = client
         .post(format!("{}/api/jobs", url))
         // A policy that barely learns keeps its episodes short: many of them in few steps.
-        .json(&json!({"env": "CartPole-v1", "hyperparameters": {"learning_rate": 1e-6, "n_epochs": 1},
-            "total_timesteps": 40_000, "seed": 1}))
+        .json(
+            &json!({"env": "CartPole-v1", "hyperparameters": {"learning_rate": 1e-6, "n_epochs": 1},
+            "total_timesteps": 40_000, "seed": 1}),
+        )
         .send()
         .await
         .unwrap()
@@ -323,9 +325,10 @@ async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
     assert!(episodes >= 1000, "a run worth copying: {episodes} episodes");
     let (_, rss_before) = threads_and_rss_mib(pid);
 
-    let viewers =
-        futures_util::future::join_all((0..VIEWERS).map(|_| open(ws_url.clone(), token.clone()))).await;
-    assert!(viewers.iter().all(|(_, first)| first.to_text().unwrap().contains("\"status\"")));
+    let viewers = futures_util::future::join_all((0..VIEWERS).map(|_| open(ws_url.clone(), token.clone()))).await;
+    assert!(viewers
+        .iter()
+        .all(|(_, first)| first.to_text().unwrap().contains("\"status\"")));
     let mut peak = threads_and_rss_mib(pid).1;
     for _ in 0..10 {
         tokio::time::sleep(Duration::from_millis(100)).await;
@@ -343,7 +346,10 @@ async fn viewers_of_a_finished_job_share_its_run_and_give_the_memory_back() {
     eprintln!("{VIEWERS} viewers of a finished job ({episodes} episodes): RSS {rss_before} → {peak} → {after} MiB");
     // Each viewer with its own copy, kept by the allocator after they left: 26 → 60 → 60 MiB.
     assert!(peak <= rss_before + 24, "RSS: {rss_before} → {peak} MiB");
-    assert!(after <= rss_before + 12, "RSS after the viewers left: {rss_before} → {after} MiB");
+    assert!(
+        after <= rss_before + 12,
+        "RSS after the viewers left: {rss_before} → {after} MiB"
+    );
 }
 
 /// One worker, and Ana queues three jobs before Bia queues one: Bia's starts second, not fourth, and the

@@ -852,7 +852,14 @@ mod tests {
 
     #[test]
     fn cells_that_start_like_a_formula_are_quoted_as_text() {
-        for cell in ["=HYPERLINK(\"http://x\")", "+cmd|' /C calc'!A0", "-2+3", "@SUM(A1)", "\tx", "\rx"] {
+        for cell in [
+            "=HYPERLINK(\"http://x\")",
+            "+cmd|' /C calc'!A0",
+            "-2+3",
+            "@SUM(A1)",
+            "\tx",
+            "\rx",
+        ] {
             assert_eq!(spreadsheet_safe(cell), format!("'{cell}"), "{cell:?}");
         }
         for cell in ["Ana", "11 de 11", "2026-12-15T19:07:08Z", "", "a=b", "'já citado"] {

@@ -342,7 +342,12 @@ async fn stop(
 
 /// When the instructor acts on a student's job, the audit log says so (a student acting on their own
 /// job is not audited: it is their work).
-async fn audit_instructor(state: &AppState, actor: &Reader, job: &store::Job, new: &'static str) -> Result<(), ApiError> {
+async fn audit_instructor(
+    state: &AppState,
+    actor: &Reader,
+    job: &store::Job,
+    new: &'static str,
+) -> Result<(), ApiError> {
     if !matches!(actor, Reader::Instructor) {
         return Ok(());
     }

@@ -261,7 +261,9 @@ async fn new_resume_code(
     State(state): State<AppState>,
     student: Student,
 ) -> Result<axum::Json<NewResumeCode>, ApiError> {
-    let keep = student.browser_session("um código de retomada novo se faz")?.to_string();
+    let keep = student
+        .browser_session("um código de retomada novo se faz")?
+        .to_string();
     let resume_code = random_code(RESUME_GROUPS);
     let hash = state.auth.resume_hash(&resume_code);
     let id = student.id();
