@@ -67,6 +67,7 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
     let step_flops = |p: Preset| flops::per_env_step(&cartpole_policy, &preset(p, "CartPole-v1"));
     let (course, tuned) = (step_flops(Preset::Course), step_flops(Preset::Tuned));
 
+    let join_class = reforco::web::rate_limit::RateLimitSettings::default().join_class;
     let quotes: Vec<(&str, String)> = vec![
         // The README's settings and errors.
         (
@@ -92,6 +93,65 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
             format!(
                 "| `--max-queued-per-class` | `REFORCO_MAX_QUEUED_PER_CLASS` | `{}` |",
                 limits.max_queued_per_class
+            ),
+        ),
+        // Students' code, out of the server's process.
+        (
+            "README.md",
+            format!(
+                "an address-space limit ({} MiB; {} MiB for a training job",
+                reforco::sandbox::SCRIPT_MEMORY_BYTES >> 20,
+                reforco::sandbox::TRAIN_MEMORY_BYTES >> 20
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "a CPU-time limit ({} s for a check or an export; {} s for a training job",
+                reforco::sandbox::TASK_CPU_SECONDS,
+                reforco::sandbox::TRAIN_CPU_SECONDS
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "A step of the script may take {} s",
+                reforco::rl::script::Limits::default().step_seconds
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "One class takes {} joins at once, then one every {} s",
+                join_class.burst,
+                (join_class.per / join_class.burst).as_secs()
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "A class may hold {} waiting jobs (`--max-queued-per-class`)",
+                limits.max_queued_per_class
+            ),
+        ),
+        (
+            "README.md",
+            format!("{} wait in all (`--max-queued`)", limits.max_queued),
+        ),
+        (
+            "README.md",
+            format!(
+                "a session ends on the server after {} days unused and {} days in all",
+                reforco::store::SESSION_IDLE_DAYS,
+                reforco::store::SESSION_MAX_AGE_DAYS
+            ),
+        ),
+        (
+            "README.md",
+            format!(
+                "the instructor token must have {} characters, {} of them different",
+                reforco::web::configuration::MIN_INSTRUCTOR_TOKEN_CHARS,
+                reforco::web::configuration::MIN_INSTRUCTOR_TOKEN_DISTINCT
             ),
         ),
         // The engine's bounds.

@@ -73,6 +73,10 @@ pub const TASK_CPU_SECONDS: u64 = 30;
 /// CPU seconds of a training job on a script env, PPO included (the course's script envs train
 /// 200,000 steps in well under a minute).
 pub const TRAIN_CPU_SECONDS: u64 = 900;
+/// What the server's own resident memory stays under while a class runs students' code, hostile
+/// or not (the README states it, the sandbox test holds the server to it): what a script
+/// allocates is its child's.
+pub const SERVER_RSS_BOUND_BYTES: u64 = 1 << 30;
 /// Largest file a training child writes (a checkpoint), in bytes.
 const TRAIN_FILE_BYTES: u64 = 256 << 20;
 /// Open files a child may hold.

@@ -1,7 +1,7 @@
 //! Students' scripted envs on the server: their ids (`meu/<name>-v<version>`), saving versions,
 //! resolving an env id to what builds it, and running the env checker on a version.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -67,8 +67,44 @@ pub async fn make_options(jobs: &JobsService, owner: &str, env_id: &str) -> Resu
     }
 }
 
-/// The env a script builds, as `GET /api/envs` shows it. Blocking: compiles the script and runs
-/// its `__init__`, in an env child.
+/// Descriptions of script versions already built, by [`described_key`]: a version never changes,
+/// so its script runs (in a child) once to describe it, when it is saved, and never to list it.
+static DESCRIBED: std::sync::LazyLock<std::sync::Mutex<HashMap<[u8; 32], Result<EnvInfo, env::EnvError>>>> =
+    std::sync::LazyLock::new(Default::default);
+
+/// Descriptions kept before the oldest are dropped (a student's versions are bounded by their quota).
+const DESCRIBED_LIMIT: usize = 10_000;
+
+fn described_key(source: &ScriptSource) -> [u8; 32] {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for part in [source.env_id.as_str(), source.kind.as_str(), source.source.as_str()] {
+        h.update((part.len() as u64).to_le_bytes());
+        h.update(part.as_bytes());
+    }
+    h.finalize().into()
+}
+
+/// The env a script builds, as `GET /api/envs` shows it, or why it does not build. Blocking: the
+/// first time, compiles the script and runs its `__init__` in an env child; then from memory.
+pub fn describe(source: ScriptSource) -> Result<EnvInfo, env::EnvError> {
+    let key = described_key(&source);
+    if let Some(known) = DESCRIBED.lock().expect("described lock").get(&key) {
+        return known.clone();
+    }
+    let info = info_of(source);
+    // A child that could not start, or died of something else than a limit, may say nothing of the
+    // script: not kept, so it is asked again.
+    if !matches!(&info, Err(env::EnvError::Script(e)) if e.code == "crashed") {
+        let mut described = DESCRIBED.lock().expect("described lock");
+        if described.len() >= DESCRIBED_LIMIT {
+            described.clear();
+        }
+        described.insert(key, info.clone());
+    }
+    info
+}
+
 fn info_of(source: ScriptSource) -> Result<EnvInfo, env::EnvError> {
     let (name, version) = parse_env_id(&source.env_id).ok_or_else(|| env::spec(&source.env_id).unwrap_err())?;
     let script = ScriptRef {
@@ -116,7 +152,7 @@ pub async fn env_infos(jobs: &JobsService, owner: &str) -> Result<Vec<EnvInfo>, 
         })
         .filter_map(|(_, v)| source_of(v).ok())
         .collect();
-    tokio::task::spawn_blocking(move || listed.into_iter().filter_map(|s| info_of(s).ok()).collect())
+    tokio::task::spawn_blocking(move || listed.into_iter().filter_map(|s| describe(s).ok()).collect())
         .await
         .map_err(ApiError::internal)
 }
@@ -128,7 +164,7 @@ pub async fn env_info(jobs: &JobsService, owner: &str, id: &str) -> Result<EnvIn
         .await?
         .script
         .ok_or_else(|| ApiError::internal("a script env id resolved to no script"))?;
-    tokio::task::spawn_blocking(move || info_of(source))
+    tokio::task::spawn_blocking(move || describe(source))
         .await
         .map_err(ApiError::internal)?
         .map_err(ApiError::from)

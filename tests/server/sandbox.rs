@@ -15,9 +15,7 @@ use crate::common;
 use common::hostile::{attack, job_failed_with_a_limit, HOSTILE};
 use common::spawn;
 
-/// What the README's reliability section states the server's resident memory stays under while a
-/// class runs hostile scripts.
-const SERVER_RSS_BOUND: u64 = 1 << 30;
+use reforco::sandbox::SERVER_RSS_BOUND_BYTES as SERVER_RSS_BOUND;
 
 fn rss_bytes() -> u64 {
     common::ProcStats::of(std::process::id()).unwrap().rss_kib << 10

@@ -146,6 +146,11 @@ async fn save(
             )
         })?;
     let status = if added { StatusCode::CREATED } else { StatusCode::OK };
+    if added {
+        // Described now, in a child, so that listing the student's envs runs nothing of it.
+        let source = scripts::source_of(&saved)?;
+        tokio::task::spawn_blocking(move || drop(scripts::describe(source)));
+    }
     Ok((status, axum::Json(ScriptVersionView::of(saved)?)).into_response())
 }
 
