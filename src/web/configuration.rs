@@ -301,8 +301,8 @@ impl Settings {
             )?,
         };
         let (engine, engine_auth) = match (&flags.engine, env(ENV_ENGINE)) {
-            (Some(v), _) => Some(engine_of(&flags.engine_auth, parse_engine_url("--engine", v)?, &env)?),
-            (None, Some(v)) => Some(engine_of(&flags.engine_auth, parse_engine_url(ENV_ENGINE, &v)?, &env)?),
+            (Some(v), _) => Some(engine_of(&flags.engine_auth, parse_engine_url("--engine", v)?, env)?),
+            (None, Some(v)) => Some(engine_of(&flags.engine_auth, parse_engine_url(ENV_ENGINE, &v)?, env)?),
             (None, None) => None,
         }
         .map_or((None, Default::default()), |(url, auth)| (Some(url), auth));

@@ -69,8 +69,10 @@ pub async fn make_options(jobs: &JobsService, owner: &str, env_id: &str) -> Resu
 
 /// Descriptions of script versions already built, by [`described_key`]: a version never changes,
 /// so its script runs (in a child) once to describe it, when it is saved, and never to list it.
-static DESCRIBED: std::sync::LazyLock<std::sync::Mutex<HashMap<[u8; 32], Result<EnvInfo, env::EnvError>>>> =
-    std::sync::LazyLock::new(Default::default);
+static DESCRIBED: std::sync::LazyLock<std::sync::Mutex<Descriptions>> = std::sync::LazyLock::new(Default::default);
+
+/// What each script version built to, or why it did not.
+type Descriptions = HashMap<[u8; 32], Result<EnvInfo, env::EnvError>>;
 
 /// Descriptions kept before the oldest are dropped (a student's versions are bounded by their quota).
 const DESCRIBED_LIMIT: usize = 10_000;

@@ -130,11 +130,12 @@ async fn a_flood_of_made_up_students_cannot_lock_out_a_real_one() {
     let id = rita["id"].as_i64().unwrap();
     app.wait_status(id, &["running", "finished"]).await;
     let started_after = asked.elapsed();
+    let real_owner = real.id.to_string();
     let flood_waiting = app
         .jobs("status=queued&limit=200")
         .await
         .iter()
-        .filter(|j| j["owner"] != real.id.to_string())
+        .filter(|j| j["owner"] != real_owner.as_str())
         .count();
     assert!(
         flood_waiting >= waiting - 2,
