@@ -48,10 +48,12 @@
 //! failure is a [`ScriptError`] that names the line and column of the student's code and quotes
 //! it; it fails the call (a check, a step of a session, a job), never the server.
 //!
-//! Known gap, stated where it applies: Starlark's heap limit is checked every so often, not on
-//! each allocation, so one call of a builtin that grows a value by a large factor in one go (a
-//! `str.replace` of a long string, an augmented `l *= n`) can allocate far more than the limit
-//! before it is caught. `+`, `*` and `range` are guarded for that reason.
+//! Starlark's heap limit is checked every so often, not on each allocation, so one call of a
+//! builtin that grows a value by a large factor in one go (a `str.replace` of a long string, an
+//! augmented `l *= n`) can allocate far more than the limit before it is caught; `+`, `*` and
+//! `range` are guarded for that reason. That is why the server runs scripts only in child
+//! processes with an address-space limit (`crate::sandbox`), and refuses to compile one in its own
+//! ([`forbid_in_process`]).
 
 mod error;
 pub mod export;

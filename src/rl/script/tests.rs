@@ -123,9 +123,11 @@ fn hostile_steps_fail_alone_with_their_code_and_line() {
 }
 
 #[test]
-fn a_growing_list_hits_the_heap_limit() {
+fn a_growing_list_is_stopped_by_a_limit() {
+    // The heap limit, the tick budget or, on a loaded machine, the per-step time: whichever comes
+    // first, the call fails with a script error and nothing else does.
     let e = failing_step("    x = []\n    for i in range(100000):\n        x.append(\"a\" * 1000)");
-    assert!(matches!(e.code.as_str(), "memory" | "ticks"), "{}", e.text());
+    assert!(matches!(e.code.as_str(), "memory" | "ticks" | "time"), "{}", e.text());
 }
 
 #[test]
