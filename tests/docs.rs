@@ -301,6 +301,14 @@ fn the_readme_lessons_and_api_docs_quote_the_code() {
             "README.md",
             "| `GET` | `/api/jobs` | `{\"jobs\": [...], \"next_before\"}`: the caller's jobs (the instructor's: everyone's, or `student=<id>`), newest first".into(),
         ),
+        // When a script env's heap is collected.
+        (
+            "docs/scripting.md",
+            format!(
+                "collected between calls once it holds {} MiB (or twice what the last collection kept)",
+                reforco::rl::script::COLLECT_AT >> 20
+            ),
+        ),
         // The scaling note's fault bounds.
         (
             "docs/scaling.md",

@@ -216,6 +216,16 @@ fn training_in_child(s: &Subject, p: Preset, steps: u64) -> Result<Row, Box<dyn 
 /// Rounds a kernel is timed in; its row is the fastest, so that a busy moment of the machine
 /// does not count against the kernel.
 const ROUNDS: usize = 5;
+
+/// Rounds of the three training rows that compare a script with its native env.
+const SCRIPT_ROUNDS: usize = 3;
+
+/// The row of the most steps per second.
+fn fastest(rows: Vec<Row>) -> Row {
+    rows.into_iter()
+        .max_by(|a, b| a.steps_per_second.total_cmp(&b.steps_per_second))
+        .expect("at least one round")
+}
 /// Wall time of one round (and of the warm-up that sizes it), in seconds.
 const ROUND_SECONDS: f64 = 0.02;
 
@@ -433,9 +443,17 @@ pub fn run(a: BenchArgs) -> CliResult {
     let course_row = rows.len();
     rows.push(training(&cartpole, Preset::Course, a.timesteps)?);
     rows.push(training(&cartpole, Preset::Tuned, a.timesteps)?);
-    let native_course = training(&Subject::native(SCRIPT_NATIVE), Preset::Course, a.timesteps)?;
-    let script_course = training(&script, Preset::Course, a.timesteps)?;
-    let child_course = training_in_child(&script, Preset::Course, a.timesteps)?;
+    // The rounds alternate native, script and child, so that a slow spell of the machine falls
+    // on all three alike; each keeps its fastest.
+    let native = Subject::native(SCRIPT_NATIVE);
+    let (mut native_course, mut script_course, mut child_course) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..SCRIPT_ROUNDS {
+        native_course.push(training(&native, Preset::Course, a.timesteps)?);
+        script_course.push(training(&script, Preset::Course, a.timesteps)?);
+        child_course.push(training_in_child(&script, Preset::Course, a.timesteps)?);
+    }
+    let (native_course, script_course, child_course) =
+        (fastest(native_course), fastest(script_course), fastest(child_course));
     let slowdown = native_course.steps_per_second / script_course.steps_per_second;
     let child_slowdown = native_course.steps_per_second / child_course.steps_per_second;
     rows.push(native_course);
@@ -478,7 +496,8 @@ pub fn run(a: BenchArgs) -> CliResult {
         }
         println!(
             "\nPPO course trains {slowdown:.2}× slower on {} than on {SCRIPT_NATIVE} in this process, \
-             {child_slowdown:.2}× in a training child (as the server runs it).",
+             {child_slowdown:.2}× in a training child (as the server runs it); each of the three rows is \
+             the fastest of {SCRIPT_ROUNDS} alternating rounds.",
             script.label
         );
         println!(

@@ -33,6 +33,20 @@ async fn wait_idle(app: &common::App) {
     }
 }
 
+/// Marks the page about to be left, so that a wait after the navigation cannot be answered by it:
+/// WebDriver may run the next script before the new document has replaced the old one.
+async fn leave(b: &Browser) {
+    b.eval("(document.documentElement.dataset.left = 'true', true)").await;
+}
+
+/// True once the lesson `slug` (a new document, not one [`leave`] marked) has mounted every widget.
+fn all_mounted(slug: &str) -> String {
+    format!(
+        "!document.documentElement.dataset.left && document.querySelector('article.lesson')?.dataset.slug === '{slug}' \
+         && [...document.querySelectorAll('[data-widget]')].every((w) => w.dataset.mounted)"
+    )
+}
+
 #[tokio::test(flavor = "multi_thread")]
 async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
     let Some(browser) = Browser::start(1280, 900).await else {
@@ -75,13 +89,11 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
 
     for lesson in course.lessons() {
         let url = format!("{}/lessons/{}", app.url, lesson.slug);
-        b.client.goto(&url).await.unwrap();
         let slug = &lesson.slug;
-        b.wait_for(
-            "[...document.querySelectorAll('[data-widget]')].every((w) => w.dataset.mounted)",
-            &format!("{slug}: every widget to mount"),
-        )
-        .await;
+        leave(b).await;
+        b.client.goto(&url).await.unwrap();
+        b.wait_for(&all_mounted(slug), &format!("{slug}: every widget to mount"))
+            .await;
         let widgets = b
             .eval(
                 "[...document.querySelectorAll('[data-widget]')].map((w) => ({kind: w.dataset.widget, env: w.dataset.env, \
@@ -156,12 +168,10 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
         assert!(errors.is_empty(), "{slug}: script errors: {errors:?}");
 
         // After a reload, the pieces that record work show it again, each its own.
+        leave(b).await;
         b.client.refresh().await.unwrap();
-        b.wait_for(
-            "[...document.querySelectorAll('[data-widget]')].every((w) => w.dataset.mounted)",
-            &format!("{slug}: every widget to mount again"),
-        )
-        .await;
+        b.wait_for(&all_mounted(slug), &format!("{slug}: every widget to mount again"))
+            .await;
         for (i, w) in widgets.iter().enumerate() {
             let root = format!("document.querySelectorAll('[data-widget]')[{i}]");
             let restored = match w["kind"].as_str().unwrap() {
@@ -188,9 +198,10 @@ async fn every_lesson_loads_and_every_piece_starts_without_a_script_error() {
     b.client.set_window_size(390, 844).await.unwrap();
     for lesson in course.lessons() {
         let slug = &lesson.slug;
+        leave(b).await;
         b.client.goto(&format!("{}/lessons/{slug}", app.url)).await.unwrap();
         b.wait_for(
-            "[...document.querySelectorAll('[data-widget]')].every((w) => w.dataset.mounted)",
+            &all_mounted(slug),
             &format!("{slug}: every widget to mount on the phone"),
         )
         .await;

@@ -25,7 +25,8 @@ use std::sync::Arc;
 use serde_json::Value as Json;
 
 use super::owned::Owned;
-use super::program::{Arg, Program, Sandbox};
+use super::program::Program;
+use super::session::{Arg, Session};
 use super::{Limits, Location};
 use crate::rl::env::layout::{self, EnvLayout};
 use crate::rl::env::obstacle_avoid::nearness;
@@ -97,7 +98,7 @@ impl Robot {
 pub struct HookEnv {
     program: Arc<Program>,
     robot: Robot,
-    sandbox: Sandbox,
+    session: Session,
     observation_space: Space,
     /// The native env's own observation, written and discarded.
     scratch: Vec<f32>,
@@ -124,9 +125,9 @@ impl HookEnv {
             .cloned()
             .expect("a hook program has an observation space");
         HookEnv {
+            session: Session::new(program.clone(), limits),
             program,
             robot,
-            sandbox: Sandbox::new(limits),
             observation_space,
             scratch,
             state: None,
@@ -135,15 +136,13 @@ impl HookEnv {
         }
     }
 
-    fn call(&mut self, function: &str, args: &[Arg]) -> Result<Owned, EnvError> {
-        self.program
-            .call(function, args, &[], None, &mut self.sandbox)
-            .map_err(EnvError::Script)
+    fn call(&mut self, function: &'static str, args: Vec<Arg>) -> Result<Owned, EnvError> {
+        self.session.call(function, args, vec![]).map_err(EnvError::Script)
     }
 
     /// Writes the script's observation of `state` and keeps `state` as the robot's now.
     fn observe(&mut self, state: Record, obs: &mut [f32]) -> Result<(), EnvError> {
-        let out = self.call("observation", &[Arg::Record(&state)])?;
+        let out = self.call("observation", vec![Arg::Record(state.clone())])?;
         self.state = Some(state);
         self.program.observation("observation", &out, obs)
     }
@@ -182,11 +181,11 @@ impl Env for HookEnv {
         };
         let reward = self.call(
             "reward",
-            &[Arg::Record(&before), Arg::Value(&action_arg), Arg::Record(&after)],
+            vec![Arg::Record(before), Arg::Value(action_arg), Arg::Record(after.clone())],
         )?;
         let reward = self.program.reward("reward", &reward)?;
         let terminated = if self.program.defines("terminated") {
-            match self.call("terminated", &[Arg::Record(&after)])? {
+            match self.call("terminated", vec![Arg::Record(after.clone())])? {
                 Owned::Bool(b) => b,
                 _ => {
                     return Err(EnvError::Script(
@@ -227,7 +226,7 @@ impl Env for HookEnv {
     }
 
     fn prints(&self) -> Vec<String> {
-        self.sandbox.prints()
+        self.session.prints()
     }
 
     fn observation_source(&self, _call: &str) -> Option<Location> {

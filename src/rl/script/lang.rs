@@ -28,7 +28,7 @@ use starlark::any::ProvidesStaticType;
 use starlark::environment::{Globals, GlobalsBuilder, LibraryExtension, Methods, MethodsBuilder};
 use starlark::eval::Evaluator;
 use starlark::starlark_module;
-use starlark::values::float::UnpackFloat;
+use starlark::values::float::{StarlarkFloat, UnpackFloat};
 use starlark::values::list::{AllocList, ListRef};
 use starlark::values::none::NoneType;
 use starlark::values::tuple::{AllocTuple, TupleRef};
@@ -37,6 +37,7 @@ use starlark::values::{
     NoSerialize, StarlarkPagable, StarlarkPagablePanic, StarlarkValue, Trace, Tracer, UnpackValue, Value, ValueLike,
 };
 use starlark_map::small_map::SmallMap;
+use starlark_map::Hashed;
 
 use super::{MAX_SEQUENCE, PRINT_LINES, PRINT_LINE_CHARS};
 use crate::rl::rng::EnvRng;
@@ -166,6 +167,9 @@ pub fn array_data(v: Value) -> Option<Vec<f64>> {
 
 /// A number (int or float) as `f64`.
 pub fn number(v: Value) -> Option<f64> {
+    if let Some(f) = v.downcast_ref::<StarlarkFloat>() {
+        return Some(f.0);
+    }
     if v.unpack_bool().is_some() {
         return None;
     }
@@ -253,7 +257,7 @@ macro_rules! array_value_methods {
 
 /// `op` element-wise between an array's elements and `rhs` (an array or a number).
 fn array_op<'v>(data: &[f64], rhs: Value<'v>, heap: Heap<'v>, op: fn(f64, f64) -> f64) -> SResult<Value<'v>> {
-    let out = zip_operands(Operand::Array(data.to_vec()), operand(rhs)?, op)?;
+    let out = zip_operands(Operand::Slice(data), operand(rhs)?, op)?;
     Ok(alloc_array(heap, out))
 }
 
@@ -303,21 +307,37 @@ fn elementwise<'v>(a: Value<'v>, b: Value<'v>, heap: Heap<'v>, op: fn(f64, f64) 
     Ok(alloc_array(heap, out))
 }
 
-fn operand(v: Value) -> SResult<Operand> {
-    if let Some(a) = array_data(v) {
-        Ok(Operand::Array(a))
+fn operand<'v>(v: Value<'v>) -> SResult<Operand<'v>> {
+    if let Some(a) = v.downcast_ref::<NdArray>() {
+        Ok(Operand::Shared(a.0.borrow()))
+    } else if let Some(a) = v.downcast_ref::<FrozenNdArray>() {
+        Ok(Operand::Slice(&a.0))
     } else if let Some(x) = number(v) {
         Ok(Operand::Scalar(x))
     } else if let Some(a) = floats(v) {
-        Ok(Operand::Array(a))
+        Ok(Operand::Owned(a))
     } else {
         Err(value_error(format!("operação entre um array e {}", v.get_type())))
     }
 }
 
-enum Operand {
+/// One side of an element-wise operation; an array is read where it is, not copied.
+enum Operand<'a> {
     Scalar(f64),
-    Array(Vec<f64>),
+    Shared(std::cell::Ref<'a, Vec<f64>>),
+    Slice(&'a [f64]),
+    Owned(Vec<f64>),
+}
+
+impl Operand<'_> {
+    fn array(&self) -> Option<&[f64]> {
+        match self {
+            Operand::Scalar(_) => None,
+            Operand::Shared(a) => Some(a),
+            Operand::Slice(a) => Some(a),
+            Operand::Owned(a) => Some(a),
+        }
+    }
 }
 
 fn zip_with(a: Value, b: Value, op: impl Fn(f64, f64) -> f64) -> SResult<Vec<f64>> {
@@ -325,8 +345,8 @@ fn zip_with(a: Value, b: Value, op: impl Fn(f64, f64) -> f64) -> SResult<Vec<f64
 }
 
 fn zip_operands(a: Operand, b: Operand, op: impl Fn(f64, f64) -> f64) -> SResult<Vec<f64>> {
-    Ok(match (a, b) {
-        (Operand::Array(x), Operand::Array(y)) => {
+    Ok(match (a.array(), b.array(), &a, &b) {
+        (Some(x), Some(y), _, _) => {
             if x.len() != y.len() {
                 return Err(value_error(format!(
                     "arrays de tamanhos diferentes: {} e {}",
@@ -334,11 +354,12 @@ fn zip_operands(a: Operand, b: Operand, op: impl Fn(f64, f64) -> f64) -> SResult
                     y.len()
                 )));
             }
-            x.iter().zip(&y).map(|(p, q)| op(*p, *q)).collect()
+            x.iter().zip(y).map(|(p, q)| op(*p, *q)).collect()
         }
-        (Operand::Array(x), Operand::Scalar(s)) => x.iter().map(|p| op(*p, s)).collect(),
-        (Operand::Scalar(s), Operand::Array(y)) => y.iter().map(|q| op(s, *q)).collect(),
-        (Operand::Scalar(s), Operand::Scalar(t)) => vec![op(s, t)],
+        (Some(x), None, _, Operand::Scalar(s)) => x.iter().map(|p| op(*p, *s)).collect(),
+        (None, Some(y), Operand::Scalar(s), _) => y.iter().map(|q| op(*s, *q)).collect(),
+        (_, _, Operand::Scalar(s), Operand::Scalar(t)) => vec![op(*s, *t)],
+        _ => unreachable!("an operand is a scalar or an array"),
     })
 }
 
@@ -402,6 +423,9 @@ fn compare<'v>(
     test: fn(std::cmp::Ordering) -> bool,
     float_test: fn(f64, f64) -> bool,
 ) -> SResult<Value<'v>> {
+    if let Some((x, y)) = float_pair(a, b) {
+        return Ok(Value::new_bool(float_test(x, y)));
+    }
     if is_array(a) || is_array(b) {
         let out = zip_with(a, b, |x, y| float_test(x, y) as i32 as f64)?;
         return Ok(heap.alloc(AllocList(out.into_iter().map(|v| v != 0.0))));
@@ -410,6 +434,18 @@ fn compare<'v>(
         return Ok(Value::new_bool(float_test(x, y)));
     }
     Ok(Value::new_bool(test(a.compare(b)?)))
+}
+
+/// Both operands as floats when one is a float and the other a float or an int: most of a
+/// step's arithmetic, answered before the checks for arrays and long sequences.
+fn float_pair(a: Value, b: Value) -> Option<(f64, f64)> {
+    let float = |v: Value| v.downcast_ref::<StarlarkFloat>().map(|f| f.0);
+    match (float(a), float(b)) {
+        (Some(x), Some(y)) => Some((x, y)),
+        (Some(x), None) => b.unpack_i32().map(|y| (x, y as f64)),
+        (None, Some(y)) => a.unpack_i32().map(|x| (x as f64, y)),
+        (None, None) => None,
+    }
 }
 
 fn sequence_len(v: Value) -> Option<usize> {
@@ -448,6 +484,10 @@ impl<'v> StarlarkValue<'v> for EnvSelf<'v> {
     fn get_attr(&self, attribute: &str, _heap: Heap<'v>) -> Option<Value<'v>> {
         self.0.borrow().get(attribute).copied()
     }
+    // `self.x` is read many times a step: the compiled code's hash of `x` spares hashing it again.
+    fn get_attr_hashed(&self, attribute: Hashed<&str>, _heap: Heap<'v>) -> Option<Value<'v>> {
+        self.0.borrow().get_hashed(attribute).copied()
+    }
     fn has_attr(&self, attribute: &str, _heap: Heap<'v>) -> bool {
         self.0.borrow().contains_key(attribute)
     }
@@ -460,7 +500,13 @@ impl<'v> StarlarkValue<'v> for EnvSelf<'v> {
                 "self.np_random é o gerador do ambiente e não pode ser trocado",
             ));
         }
-        self.0.borrow_mut().insert(attribute.to_owned(), new_value);
+        let mut attrs = self.0.borrow_mut();
+        match attrs.get_mut(attribute) {
+            Some(slot) => *slot = new_value,
+            None => {
+                attrs.insert(attribute.to_owned(), new_value);
+            }
+        }
         Ok(())
     }
 }
@@ -880,6 +926,9 @@ fn filled<'v>(shape: Value<'v>, value: f64, heap: Heap<'v>) -> SResult<Value<'v>
 #[starlark_module]
 fn operators(builder: &mut GlobalsBuilder) {
     fn __add<'v>(a: Value<'v>, b: Value<'v>, heap: Heap<'v>) -> starlark::Result<Value<'v>> {
+        if let Some((x, y)) = float_pair(a, b) {
+            return Ok(heap.alloc(x + y));
+        }
         if is_array(a) || is_array(b) {
             return elementwise(a, b, heap, |x, y| x + y);
         }
@@ -891,12 +940,18 @@ fn operators(builder: &mut GlobalsBuilder) {
         a.add(b, heap)
     }
     fn __sub<'v>(a: Value<'v>, b: Value<'v>, heap: Heap<'v>) -> starlark::Result<Value<'v>> {
+        if let Some((x, y)) = float_pair(a, b) {
+            return Ok(heap.alloc(x - y));
+        }
         if is_array(a) || is_array(b) {
             return elementwise(a, b, heap, |x, y| x - y);
         }
         a.sub(b, heap)
     }
     fn __mul<'v>(a: Value<'v>, b: Value<'v>, heap: Heap<'v>) -> starlark::Result<Value<'v>> {
+        if let Some((x, y)) = float_pair(a, b) {
+            return Ok(heap.alloc(x * y));
+        }
         if is_array(a) || is_array(b) {
             return elementwise(a, b, heap, |x, y| x * y);
         }
@@ -912,6 +967,10 @@ fn operators(builder: &mut GlobalsBuilder) {
         a.mul(b, heap)
     }
     fn __truediv<'v>(a: Value<'v>, b: Value<'v>, heap: Heap<'v>) -> starlark::Result<Value<'v>> {
+        // A zero divisor goes on to Starlark's own error.
+        if let Some((x, y)) = float_pair(a, b).filter(|(_, y)| *y != 0.0) {
+            return Ok(heap.alloc(x / y));
+        }
         if is_array(a) || is_array(b) {
             return elementwise(a, b, heap, |x, y| x / y);
         }

@@ -40,9 +40,12 @@
 //!
 //! # Sandbox
 //!
-//! Per call of a script function: at most [`Limits::ticks`] ticks (a function call or a loop
-//! iteration), [`Limits::heap_bytes`] of Starlark heap, [`Limits::call_depth`] nested calls, and
-//! [`Limits::call_seconds`] of wall clock; per env instance, [`Limits::total_seconds`] in all.
+//! Each env instance has its own interpreter, kept for its life (`session.rs`): one heap on which
+//! `self` lives between calls, collected between calls. Per call of a script function: at most
+//! [`Limits::ticks`] ticks (a function call or a loop iteration), [`Limits::call_depth`] nested
+//! calls, and [`Limits::call_seconds`] (or [`Limits::step_seconds`]) of wall clock; per env
+//! instance, [`Limits::heap_bytes`] of Starlark heap at any moment and [`Limits::total_seconds`]
+//! in all.
 //! `+` and `*` refuse to build a list or string longer than [`MAX_SEQUENCE`], and `range` longer
 //! than that. `print` is captured (the last [`PRINT_LINES`] lines) and shown on the page. Every
 //! failure is a [`ScriptError`] that names the line and column of the student's code and quotes
@@ -61,6 +64,7 @@ mod hooks;
 pub mod lang;
 mod owned;
 mod program;
+mod session;
 mod whole;
 
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -71,6 +75,7 @@ use serde::{Deserialize, Serialize};
 pub use error::{Location, ScriptError};
 pub use hooks::{HookEnv, RobotBase};
 pub use program::Program;
+pub use session::COLLECT_AT;
 pub use whole::ScriptEnv;
 
 use super::env::{Env, EnvError, EnvLayout, MakeOptions, TimeLimit};
@@ -139,7 +144,8 @@ pub struct ScriptSource {
 pub struct Limits {
     /// Ticks per call: one per function call and per loop iteration.
     pub ticks: u64,
-    /// Starlark heap per call, in bytes.
+    /// Starlark heap of one env instance at any moment, in bytes: what `self` keeps, what the
+    /// running call builds, and garbage not yet collected.
     pub heap_bytes: usize,
     /// Nested calls.
     pub call_depth: usize,

@@ -1,21 +1,17 @@
-//! [`Owned`]: a script value copied out of the interpreter, so that an env's `self` outlives the
-//! call that made it.
-//!
-//! Each call of a script runs on a fresh heap that is dropped when the call returns: nothing
-//! leaks from step to step, and the same `self` and seed always give the same call. Between
-//! calls, `self`'s attributes are held here.
+//! [`Owned`]: a script value copied out of the interpreter or into it: the arguments and results
+//! of a call, which cross into and out of an env's [`super::session::Session`] only this way.
 
 use starlark::values::dict::{AllocDict, DictRef};
+use starlark::values::float::StarlarkFloat;
 use starlark::values::list::{AllocList, ListRef};
 use starlark::values::tuple::{AllocTuple, TupleRef};
 use starlark::values::{Heap, Value, ValueLike};
-use starlark_map::small_map::SmallMap;
 
-use super::lang::{self, EnvSelf, NpRandom, SpaceValue};
+use super::lang::{self, NpRandom, SpaceValue};
 use super::MAX_SEQUENCE;
 use crate::rl::space::Space;
 
-/// A value that can live in `self` between calls.
+/// A value the host hands a call or reads back from one.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Owned {
     None,
@@ -31,9 +27,6 @@ pub enum Owned {
     Space(Space),
 }
 
-/// `self`'s attributes, in the order they were first set.
-pub type Attrs = Vec<(String, Owned)>;
-
 impl Owned {
     /// Copies `v` out; `Err` names the type that cannot be kept or says the value is too big.
     pub fn from_value(v: Value) -> Result<Owned, String> {
@@ -47,31 +40,19 @@ impl Owned {
         }
         *budget = budget
             .checked_sub(1)
-            .ok_or_else(|| format!("mais de {MAX_SEQUENCE} valores guardados em self"))?;
-        if v.is_none() {
-            return Ok(Owned::None);
+            .ok_or_else(|| format!("mais de {MAX_SEQUENCE} valores num só resultado"))?;
+        // In the order a step's results are most often of: floats, flags, the tuple, the array.
+        if let Some(f) = v.downcast_ref::<StarlarkFloat>() {
+            return Ok(Owned::Float(f.0));
         }
         if let Some(b) = v.unpack_bool() {
             return Ok(Owned::Bool(b));
         }
+        if v.is_none() {
+            return Ok(Owned::None);
+        }
         if let Some(i) = v.unpack_i32() {
             return Ok(Owned::Int(i));
-        }
-        if let Some(s) = v.unpack_str() {
-            return Ok(Owned::Str(s.to_string()));
-        }
-        if let Some(a) = lang::array_data(v) {
-            *budget = budget.saturating_sub(a.len());
-            return Ok(Owned::Array(a));
-        }
-        if let Some(x) = lang::number(v) {
-            return Ok(Owned::Float(x));
-        }
-        if v.downcast_ref::<NpRandom>().is_some() {
-            return Ok(Owned::Random);
-        }
-        if let Some(s) = lang::space_of(v) {
-            return Ok(Owned::Space(s));
         }
         let mut all = |items: &[Value]| {
             items
@@ -79,11 +60,15 @@ impl Owned {
                 .map(|x| Self::copy(*x, budget, depth + 1))
                 .collect::<Result<_, _>>()
         };
-        if let Some(l) = ListRef::from_value(v) {
-            return Ok(Owned::List(all(l.content())?));
-        }
         if let Some(t) = TupleRef::from_value(v) {
             return Ok(Owned::Tuple(all(t.content())?));
+        }
+        if let Some(a) = lang::array_data(v) {
+            *budget = budget.saturating_sub(a.len());
+            return Ok(Owned::Array(a));
+        }
+        if let Some(l) = ListRef::from_value(v) {
+            return Ok(Owned::List(all(l.content())?));
         }
         if let Some(d) = DictRef::from_value(v) {
             let mut out = Vec::with_capacity(d.len());
@@ -91,6 +76,19 @@ impl Owned {
                 out.push((Self::copy(k, budget, depth + 1)?, Self::copy(x, budget, depth + 1)?));
             }
             return Ok(Owned::Dict(out));
+        }
+        if let Some(s) = v.unpack_str() {
+            return Ok(Owned::Str(s.to_string()));
+        }
+        if v.downcast_ref::<NpRandom>().is_some() {
+            return Ok(Owned::Random);
+        }
+        if let Some(s) = lang::space_of(v) {
+            return Ok(Owned::Space(s));
+        }
+        // An int beyond 32 bits.
+        if let Some(x) = lang::number(v) {
+            return Ok(Owned::Float(x));
         }
         Err(format!("um valor do tipo {}", v.get_type()))
     }
@@ -104,12 +102,24 @@ impl Owned {
         }
     }
 
-    /// An array, or a list or tuple of numbers.
-    pub fn as_numbers(&self) -> Option<Vec<f64>> {
+    /// An array, or a list or tuple of numbers (an array is read in place).
+    pub fn as_numbers(&self) -> Option<std::borrow::Cow<'_, [f64]>> {
         match self {
-            Owned::Array(a) => Some(a.clone()),
-            Owned::List(xs) | Owned::Tuple(xs) => xs.iter().map(Owned::as_number).collect(),
+            Owned::Array(a) => Some(std::borrow::Cow::Borrowed(a)),
+            Owned::List(xs) | Owned::Tuple(xs) => xs
+                .iter()
+                .map(Owned::as_number)
+                .collect::<Option<Vec<_>>>()
+                .map(Into::into),
             _ => None,
+        }
+    }
+
+    /// Moves the value onto `heap` (an array's numbers are not copied again).
+    pub fn into_value(self, heap: Heap<'_>) -> Value<'_> {
+        match self {
+            Owned::Array(a) => lang::alloc_array(heap, a),
+            other => other.to_value(heap),
         }
     }
 
@@ -128,27 +138,4 @@ impl Owned {
             Owned::Space(s) => heap.alloc(SpaceValue(s.clone())),
         }
     }
-}
-
-/// A fresh `self` holding `attrs`.
-pub fn alloc_self<'v>(heap: Heap<'v>, attrs: &Attrs) -> Value<'v> {
-    let mut map = SmallMap::with_capacity(attrs.len());
-    for (k, v) in attrs {
-        map.insert(k.clone(), v.to_value(heap));
-    }
-    heap.alloc_complex_no_freeze(EnvSelf(std::cell::RefCell::new(map)))
-}
-
-/// `self`'s attributes copied out, or the attribute that cannot be kept and why.
-pub fn read_self(v: Value) -> Result<Attrs, (String, String)> {
-    let this = v.downcast_ref::<EnvSelf>().expect("self is an EnvSelf");
-    let attrs = this.0.borrow();
-    attrs
-        .iter()
-        .map(|(k, x)| {
-            Owned::from_value(*x)
-                .map(|o| (k.clone(), o))
-                .map_err(|e| (k.clone(), e))
-        })
-        .collect()
 }

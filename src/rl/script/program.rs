@@ -1,5 +1,6 @@
 //! [`Program`]: a script parsed, checked for the functions its kind needs, evaluated once at the
-//! top level and frozen; and the one way to call its functions, inside the sandbox's limits.
+//! top level and frozen; what its calls' errors say. Its functions are called in a
+//! [`super::session::Session`].
 
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -9,13 +10,13 @@ use starlark::environment::{Globals, Module};
 use starlark::eval::Evaluator;
 use starlark::syntax::ast::{AstExpr, AstStmt, ExprP, StmtP};
 use starlark::syntax::{AstModule, Dialect};
-use starlark::values::structs::AllocStruct;
-use starlark::values::{OwnedFrozenValue, Value};
+use starlark::values::OwnedFrozenValue;
 use starlark::ErrorKind;
 
 use super::error::{Location, ScriptError};
 use super::lang::{self, Host, Printer};
-use super::owned::{self, Attrs, Owned};
+use super::owned::Owned;
+use super::session::Stopped;
 use super::{Limits, ScriptKind, ScriptSource, DEFAULT_MAX_EPISODE_STEPS, MAX_SOURCE_BYTES};
 use crate::rl::env::EnvError;
 use crate::rl::space::Space;
@@ -46,38 +47,6 @@ impl std::fmt::Debug for Program {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Program").field("env_id", &self.source.env_id).finish()
     }
-}
-
-/// What an env instance spends its script calls against: the host state the calls reach, the
-/// limits, and the wall clock used so far.
-pub struct Sandbox {
-    pub host: Host,
-    pub limits: Limits,
-    pub spent: Duration,
-}
-
-impl Sandbox {
-    pub fn new(limits: Limits) -> Sandbox {
-        Sandbox {
-            host: Host::new(crate::rl::rng::from_entropy()),
-            limits,
-            spent: Duration::ZERO,
-        }
-    }
-
-    /// What the script printed (its last lines).
-    pub fn prints(&self) -> Vec<String> {
-        self.host.prints.borrow().iter().cloned().collect()
-    }
-}
-
-/// An argument of a call.
-pub enum Arg<'a> {
-    Value(&'a Owned),
-    /// The env's `self`, read back after the call.
-    This,
-    /// A read-only record (`state.x`).
-    Record(&'a [(&'static str, Owned)]),
 }
 
 fn globals() -> &'static Globals {
@@ -134,7 +103,7 @@ impl Program {
             ));
         }
         let mut ast = AstModule::parse(FILE_NAME, text.clone(), &Dialect::Extended)
-            .map_err(|e| Self::error_of(text, e, "syntax", None))?;
+            .map_err(|e| Self::error_of(text, e, "syntax", None, None))?;
         let defs = collect_defs(&ast);
         let operators = lang::OPERATORS
             .iter()
@@ -151,7 +120,7 @@ impl Program {
             set_limits(&mut eval, &limits, deadline);
             eval.set_print_handler(&printer);
             eval.eval_module(ast, globals())
-                .map_err(|e| Self::error_of(text, e, "exception", Some((TOP_LEVEL, deadline, &limits))))?;
+                .map_err(|e| Self::error_of(text, e, "exception", Some((TOP_LEVEL, deadline, &limits)), None))?;
             drop(eval);
             module
                 .freeze()
@@ -280,8 +249,8 @@ impl Program {
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             return Err(fail(format!("a observação tem {} na posição {i}", values[i])));
         }
-        for (o, v) in out.iter_mut().zip(values) {
-            *o = v as f32;
+        for (o, v) in out.iter_mut().zip(values.iter()) {
+            *o = *v as f32;
         }
         Ok(())
     }
@@ -299,78 +268,36 @@ impl Program {
         }
     }
 
-    /// Calls `function` with `args` (and keyword `named`) on a fresh heap, within the sandbox's
-    /// limits, charging its wall clock. With [`Arg::This`], `this` is `self` and is updated from
-    /// the call.
-    pub fn call(
-        &self,
-        function: &str,
-        args: &[Arg],
-        named: &[(&str, Arg)],
-        this: Option<&mut Attrs>,
-        sandbox: &mut Sandbox,
-    ) -> Result<Owned, ScriptError> {
-        let (host, limits, spent) = (&sandbox.host, &sandbox.limits, sandbox.spent);
-        let f = self
-            .functions
-            .get(function)
-            .ok_or_else(|| ScriptError::new("missing", missing_message(self.kind(), function)))?;
-        let left = Duration::from_secs_f64(limits.total_seconds).saturating_sub(spent);
-        if left.is_zero() {
-            return Err(ScriptError::new(
-                "time",
-                format!(
-                    "o código deste ambiente já rodou por {} s no total, o limite por treino",
-                    limits.total_seconds
-                ),
-            ));
-        }
-        let started = Instant::now();
-        let deadline = started + left.min(Duration::from_secs_f64(limits.seconds_of(function)));
-        super::set_current_call(function);
+    /// The compiled functions the host calls, by name.
+    pub(super) fn functions(&self) -> impl Iterator<Item = (&str, &OwnedFrozenValue)> {
+        self.functions.iter().map(|(k, f)| (k.as_str(), f))
+    }
+
+    /// The error of calling `function` where the script does not define it.
+    pub(super) fn missing(&self, function: &str) -> ScriptError {
+        ScriptError::new("missing", missing_message(self.kind(), function))
+    }
+
+    /// A failed call as the student reads it, pointed at its line; budget errors carry no
+    /// position, so they blame the function's loop, else its `def`.
+    pub(super) fn call_error(&self, f: CallFailure) -> ScriptError {
         let source = &self.source.source;
-        let result = Module::with_temp_heap(|module| {
-            let heap = module.heap();
-            let printer = Printer(host);
-            let mut eval = Evaluator::new(&module);
-            set_limits(&mut eval, limits, deadline);
-            eval.set_print_handler(&printer);
-            eval.extra = Some(host);
-            let this_value = this.as_ref().map(|attrs| owned::alloc_self(heap, attrs));
-            let to_value = |a: &Arg| -> Value {
-                match a {
-                    Arg::Value(o) => o.to_value(heap),
-                    Arg::This => this_value.unwrap_or_else(Value::new_none),
-                    Arg::Record(fields) => heap.alloc(AllocStruct(fields.iter().map(|(k, v)| (*k, v.to_value(heap))))),
-                }
-            };
-            let positional: Vec<Value> = args.iter().map(&to_value).collect();
-            let keywords: Vec<(&str, Value)> = named.iter().map(|(k, a)| (*k, to_value(a))).collect();
-            let fv = heap.access_owned_frozen_value(f);
-            let out = eval.eval_function(fv, &positional, &keywords).map_err(|e| {
-                // Budget errors carry no position: blame the function's loop, else its `def`.
-                let fallback = self.defs.get(function).map(|d| d.first_loop.unwrap_or(d.at));
-                Self::error_of(source, e, "exception", Some((function, deadline, limits))).located_or(source, fallback)
-            })?;
-            let result = Owned::from_value(out).map_err(|what| {
-                self.result_error(function, format!("devolveu {what}, que o ambiente não sabe usar"))
-            })?;
-            if let (Some(attrs), Some(v)) = (this, this_value) {
-                *attrs = owned::read_self(v).map_err(|(name, what)| {
-                    ScriptError::new(
-                        "state",
-                        format!(
-                            "self.{name} guarda {what}; self só guarda números, textos, listas, tuplas, \
-                             dicionários, arrays e espaços"
-                        ),
-                    )
-                    .at(source, self.defs.get(function).map(|d| d.at))
-                })?;
-            }
-            Ok(result)
-        });
-        sandbox.spent += started.elapsed();
-        result
+        let fallback = self.defs.get(f.function).map(|d| d.first_loop.unwrap_or(d.at));
+        Self::error_of(
+            source,
+            f.error,
+            "exception",
+            Some((f.function, f.deadline, f.limits)),
+            f.stopped,
+        )
+        .located_or(source, fallback)
+    }
+
+    /// The error of a call after which the env's heap holds more than its limit.
+    pub(super) fn memory_error(&self, function: &str, limits: &Limits) -> ScriptError {
+        let fallback = self.defs.get(function).map(|d| d.first_loop.unwrap_or(d.at));
+        ScriptError::new("memory", memory_message(function, limits.heap_bytes))
+            .located_or(&self.source.source, fallback)
     }
 
     fn error_of(
@@ -378,6 +305,7 @@ impl Program {
         e: starlark::Error,
         default_code: &str,
         call: Option<(&str, Instant, &Limits)>,
+        stopped: Option<Stopped>,
     ) -> ScriptError {
         let detail = e.without_diagnostic().to_string();
         let location = e
@@ -414,7 +342,7 @@ impl Program {
                 )
             }
             ErrorKind::Fail(err) => ("exception", format!("{function} chamou fail: {err}")),
-            _ if detail.contains("ticks has been exceeded") => {
+            _ if stopped == Some(Stopped::Ticks) || detail.contains("ticks has been exceeded") => {
                 let ticks = call.map(|c| c.2.ticks).unwrap_or(Limits::default().ticks);
                 (
                     "ticks",
@@ -424,13 +352,10 @@ impl Program {
                     ),
                 )
             }
-            _ if detail.contains("Heap memory limit") => {
-                let mib = call.map(|c| c.2.heap_bytes).unwrap_or(Limits::default().heap_bytes) >> 20;
-                (
-                    "memory",
-                    format!("{function} usou mais de {mib} MiB de memória numa só chamada: uma lista ou texto enorme?"),
-                )
-            }
+            _ if detail.contains("Heap memory limit") => (
+                "memory",
+                memory_message(function, call.map_or(Limits::default().heap_bytes, |c| c.2.heap_bytes)),
+            ),
             _ if detail.contains("Evaluation cancelled") => {
                 let secs = call.map_or(Limits::default().call_seconds, |c| c.2.seconds_of(c.0));
                 let late = call.is_some_and(|c| Instant::now() >= c.1);
@@ -451,6 +376,24 @@ impl Program {
         };
         ScriptError::new(code, message).at(source, location).with_detail(detail)
     }
+}
+
+fn memory_message(function: &str, heap_bytes: usize) -> String {
+    format!(
+        "{function} passou de {} MiB de memória (o que self guarda somado ao que a chamada cria): uma lista \
+         ou texto enorme?",
+        heap_bytes >> 20
+    )
+}
+
+/// A call that failed, and what it ran under.
+pub(super) struct CallFailure<'a> {
+    pub function: &'a str,
+    pub deadline: Instant,
+    pub limits: &'a Limits,
+    /// Whether the session's own check stopped it, and why.
+    pub stopped: Option<Stopped>,
+    pub error: starlark::Error,
 }
 
 fn first_line(s: &str) -> &str {

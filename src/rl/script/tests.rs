@@ -214,3 +214,78 @@ fn the_same_seed_gives_the_same_episode_and_print_is_captured() {
     }
     assert_eq!(p.prints(), vec!["passo 1", "passo 2", "passo 3"]);
 }
+
+/// A whole env with a 1-number observation, `max_episode_steps` long enough never to truncate,
+/// and `body` as `step`'s body before it returns `obs, reward, False, False, {}`.
+fn kept_env(init: &str, body: &str) -> Box<dyn Env> {
+    let text = format!(
+        "observation_space = spaces.Box(low=-1e9, high=1e9, shape=(1,))\n\
+         action_space = spaces.Discrete(2)\n\
+         max_episode_steps = 1000000\n\
+         def __init__(self):\n{init}\n\
+         def reset(self, seed=None, options=None):\n    return np.zeros(1), {{}}\n\
+         def step(self, action):\n{body}\n    return np.array([obs]), reward, False, False, {{}}\n"
+    );
+    let mut e = env(ScriptKind::Env, &text);
+    e.reset(Some(0), None).unwrap();
+    e
+}
+
+#[test]
+fn self_and_its_aliases_are_kept_from_step_to_step_through_collections() {
+    // Each step leaves ~20 KB of garbage, so the session's heap is collected every few dozen
+    // steps; what self keeps, and that two of its names are one list, survive each collection.
+    let mut e = kept_env(
+        "    self.n = 0\n    self.history = []\n    self.same = self.history",
+        "    garbage = [float(i) for i in range(2000)]\n    self.n += 1\n    self.history.append(self.n)\n    \
+         obs = len(self.same)\n    reward = float(self.history[-1] + garbage[1])",
+    );
+    let steps = 3 * (session::COLLECT_AT / 20_000);
+    for n in 1..=steps {
+        let s = e.step(Action::Discrete(0)).unwrap();
+        assert_eq!((s.obs[0], s.reward), (n as f32, n as f64 + 1.0), "step {n}");
+    }
+}
+
+#[test]
+fn ticks_are_a_budget_per_call_not_per_env() {
+    // 60 % of the tick budget in each step: a budget summed over calls would stop the second.
+    let loops = Limits::default().ticks * 6 / 10;
+    let mut e = kept_env(
+        "    self.n = 0",
+        &format!("    for i in range({loops}):\n        pass\n    self.n += 1\n    obs = self.n\n    reward = 0.0"),
+    );
+    for n in 1..=5 {
+        assert_eq!(e.step(Action::Discrete(0)).unwrap().obs[0], n as f32);
+    }
+}
+
+#[test]
+fn a_self_that_grows_every_step_is_stopped_at_the_heap_limit() {
+    let mut e = kept_env(
+        "    self.log = []",
+        "    self.log.append(\"x\" * 1000)\n    obs = len(self.log)\n    reward = 0.0",
+    );
+    // 1 KB a step: the limit is reached within twice its size in steps, whatever the overheads.
+    let most = 2 * Limits::default().heap_bytes / 1000;
+    let error = (0..most).find_map(|_| match e.step(Action::Discrete(0)) {
+        Ok(_) => None,
+        Err(EnvError::Script(s)) => Some(s),
+        Err(other) => panic!("{other}"),
+    });
+    let error = error.expect("the limit stops a self that grows without end");
+    assert_eq!(error.code, "memory", "{}", error.text());
+    assert!(error.message.contains("step"), "{}", error.message);
+}
+
+#[test]
+fn after_a_failed_step_the_env_resets_and_steps_again() {
+    let mut e = kept_env(
+        "    self.n = 0",
+        "    self.n += 1\n    if action == 1:\n        fail(\"ação recusada\")\n    obs = self.n\n    reward = 0.0",
+    );
+    assert!(matches!(e.step(Action::Discrete(1)), Err(EnvError::Script(s)) if s.code == "exception"));
+    e.reset(Some(1), None).unwrap();
+    // What the failed step changed before it failed stays, as a Python exception leaves it.
+    assert_eq!(e.step(Action::Discrete(0)).unwrap().obs[0], 2.0);
+}

@@ -5,8 +5,9 @@ use std::sync::Arc;
 use serde_json::Value as Json;
 
 use super::error::ScriptError;
-use super::owned::{Attrs, Owned};
-use super::program::{Arg, Program, Sandbox};
+use super::owned::Owned;
+use super::program::Program;
+use super::session::{Arg, Session};
 use super::{Limits, Location};
 use crate::rl::env::{invalid_action, Env, EnvError, Info, Transition};
 use crate::rl::rng::seeded;
@@ -15,8 +16,7 @@ use crate::rl::space::{Action, Space};
 /// A whole-env script as an [`Env`].
 pub struct ScriptEnv {
     program: Arc<Program>,
-    sandbox: Sandbox,
-    this: Attrs,
+    session: Session,
     observation_space: Space,
     action_space: Space,
     reset_done: bool,
@@ -26,20 +26,18 @@ impl ScriptEnv {
     /// Runs `__init__` (if defined) and reads the spaces from `self` or the top level.
     pub fn new(program: Arc<Program>, limits: Limits) -> Result<ScriptEnv, ScriptError> {
         let mut env = ScriptEnv {
-            sandbox: Sandbox::new(limits),
-            this: vec![("np_random".to_string(), Owned::Random)],
+            session: Session::new(program.clone(), limits),
             observation_space: Space::Discrete { n: 1 },
             action_space: Space::Discrete { n: 1 },
             reset_done: false,
             program,
         };
         if env.program.defines("__init__") {
-            env.call("__init__", &[Arg::This], &[])?;
+            env.session.call("__init__", vec![Arg::This], vec![])?;
         }
         let (top_obs, top_act) = env.program.top_level_spaces();
-        let find = |name: &str, top: Option<&Space>| -> Result<Space, ScriptError> {
-            let own = env.this.iter().find(|(k, _)| k == name).map(|(_, v)| v.clone());
-            match (own, top) {
+        let mut find = |name: &'static str, top: Option<&Space>| -> Result<Space, ScriptError> {
+            match (env.session.attr(name)?, top) {
                 (Some(Owned::Space(s)), _) => Ok(s),
                 (Some(_), _) => Err(ScriptError::new(
                     "state",
@@ -52,8 +50,10 @@ impl ScriptEnv {
                 )),
             }
         };
-        env.observation_space = find("observation_space", top_obs)?;
-        env.action_space = find("action_space", top_act)?;
+        let observation_space = find("observation_space", top_obs)?;
+        let action_space = find("action_space", top_act)?;
+        env.observation_space = observation_space;
+        env.action_space = action_space;
         if !matches!(env.observation_space, Space::Box { .. }) {
             return Err(ScriptError::new(
                 "state",
@@ -61,11 +61,6 @@ impl ScriptEnv {
             ));
         }
         Ok(env)
-    }
-
-    fn call(&mut self, function: &str, args: &[Arg], named: &[(&str, Arg)]) -> Result<Owned, ScriptError> {
-        self.program
-            .call(function, args, named, Some(&mut self.this), &mut self.sandbox)
     }
 }
 
@@ -112,15 +107,16 @@ impl Env for ScriptEnv {
 
     fn reset_into(&mut self, seed: Option<u64>, options: Option<&Json>, obs: &mut [f32]) -> Result<Info, EnvError> {
         if let Some(seed) = seed {
-            *self.sandbox.host.rng.borrow_mut() = seeded(seed);
+            *self.session.host().rng.borrow_mut() = seeded(seed);
         }
         let seed_arg = seed.and_then(|s| i32::try_from(s).ok()).map_or(Owned::None, Owned::Int);
         let options_arg = options.map_or(Owned::None, owned_json);
         let out = self
+            .session
             .call(
                 "reset",
-                &[Arg::This],
-                &[("seed", Arg::Value(&seed_arg)), ("options", Arg::Value(&options_arg))],
+                vec![Arg::This],
+                vec![("seed", Arg::Value(seed_arg)), ("options", Arg::Value(options_arg))],
             )
             .map_err(EnvError::Script)?;
         let (o, info) = match &out {
@@ -151,7 +147,8 @@ impl Env for ScriptEnv {
             _ => return Err(invalid_action(self.id(), action, &self.action_space)),
         };
         let out = self
-            .call("step", &[Arg::This, Arg::Value(&action_arg)], &[])
+            .session
+            .call("step", vec![Arg::This, Arg::Value(action_arg)], vec![])
             .map_err(EnvError::Script)?;
         let xs = match &out {
             Owned::Tuple(xs) if xs.len() == 5 => xs,
@@ -182,7 +179,7 @@ impl Env for ScriptEnv {
     }
 
     fn prints(&self) -> Vec<String> {
-        self.sandbox.prints()
+        self.session.prints()
     }
 
     fn observation_source(&self, call: &str) -> Option<Location> {
