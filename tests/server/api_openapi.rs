@@ -296,11 +296,10 @@ async fn probe(
     let method = method.to_uppercase().parse().unwrap();
     let mut req = if session_only {
         let student = app.student("openapi").await;
-        let cookies: Vec<String> = student.cookies.iter().map(|(k, v)| format!("{k}={v}")).collect();
         let csrf = &student.cookies.iter().find(|(k, _)| k == "reforco_csrf").unwrap().1;
         reqwest::Client::new()
             .request(method, format!("{}{url_path}", app.url))
-            .header("cookie", cookies.join("; "))
+            .header("cookie", common::cookie_header(&student.cookies))
             .header("x-csrf-token", csrf)
     } else {
         app.client

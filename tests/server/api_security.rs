@@ -115,12 +115,7 @@ async fn csv_cells_that_a_student_typed_never_run_as_formulas() {
 async fn no_cache_keeps_an_answer_that_depends_on_who_asks() {
     let app = spawn(1, None).await;
     let ana = app.student("ana").await;
-    let cookies = ana
-        .cookies
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect::<Vec<_>>()
-        .join("; ");
+    let cookies = common::cookie_header(&ana.cookies);
     let plain = reqwest::Client::new();
     let cache_control = |r: &reqwest::Response| {
         r.headers()
@@ -459,11 +454,7 @@ async fn a_new_instructor_token_ends_the_sessions_of_the_old_one_across_restarts
         .unwrap();
     assert_eq!(r.status(), 204);
     let cookies = set_cookies(&r);
-    let header = cookies
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect::<Vec<_>>()
-        .join("; ");
+    let header = common::cookie_header(&cookies);
     let csrf = cookie_value(&cookies, "reforco_csrf").to_string();
     let as_session = |url: String| {
         let (header, csrf) = (header.clone(), csrf.clone());
@@ -612,12 +603,7 @@ async fn with_an_engine_and_no_worker_the_server_is_degraded_until_one_joins() {
 async fn only_a_browser_session_makes_credentials_and_a_new_resume_code_signs_out_the_others() {
     let app = spawn(1, None).await;
     let ana = app.student("ana").await;
-    let browser = ana
-        .cookies
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect::<Vec<_>>()
-        .join("; ");
+    let browser = common::cookie_header(&ana.cookies);
     let csrf = cookie_value(&ana.cookies, "reforco_csrf").to_string();
     let client = reqwest::Client::new();
     // An API token can neither mint another nor change the resume code.
@@ -644,11 +630,7 @@ async fn only_a_browser_session_makes_credentials_and_a_new_resume_code_signs_ou
     assert_eq!(r.status(), 200);
     let other_cookies = set_cookies(&r);
     let other_csrf = cookie_value(&other_cookies, "reforco_csrf").to_string();
-    let other = other_cookies
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect::<Vec<_>>()
-        .join("; ");
+    let other = common::cookie_header(&other_cookies);
     let me = |cookies: String| {
         let client = client.clone();
         let url = app.url.clone();

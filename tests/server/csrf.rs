@@ -58,14 +58,6 @@ fn concrete(path: &str) -> String {
     out + rest
 }
 
-fn cookie_header(cookies: &[(String, String)]) -> String {
-    cookies
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
-        .collect::<Vec<_>>()
-        .join("; ")
-}
-
 #[derive(Clone, Copy, Debug)]
 enum Forgery {
     /// `fetch` with the cookie and a JSON body, no header.
@@ -104,7 +96,7 @@ async fn forge(url: &str, method: &str, path: &str, cookies: &str, how: Forgery)
 async fn every_state_changing_route_refuses_a_cookie_request_without_the_csrf_header() {
     let app = common::spawn(1, None).await;
     let ana = app.student("ana").await;
-    let student_cookies = cookie_header(&ana.cookies);
+    let student_cookies = common::cookie_header(&ana.cookies);
     let signed_in = reqwest::Client::new()
         .post(format!("{}/api/instructor/session", app.url))
         .json(&json!({"token": common::INSTRUCTOR_TOKEN}))

@@ -496,6 +496,21 @@ async fn take_dispatch(
     (message, dispatch)
 }
 
+/// `body` as `worker` would send it for the run of `generation` (claim `claim`), sealed with `secret`.
+fn sealed_as(secret: &str, generation: u64, worker: &str, claim: u64, body: engine::Body) -> Vec<u8> {
+    engine::seal(
+        secret,
+        &engine::Envelope {
+            generation,
+            worker: worker.into(),
+            claim,
+            seq: 0,
+            sent_ms: engine::unix_ms(),
+            body,
+        },
+    )
+}
+
 /// `events` of the run `dispatch` gave, sealed with its secret as `worker` (which never claimed it).
 fn events_as(
     worker: &str,
@@ -503,23 +518,26 @@ fn events_as(
     events: Vec<reforco::jobs::JobEvent>,
     digests: &[(&str, &[u8])],
 ) -> Vec<u8> {
-    engine::seal(
+    let digests = digests
+        .iter()
+        .map(|(name, bytes)| (name.to_string(), engine::digest(bytes)))
+        .collect();
+    sealed_as(
         &dispatch.secret,
-        &engine::Envelope {
-            generation: dispatch.generation,
-            worker: worker.into(),
-            claim: 0,
-            seq: 0,
-            sent_ms: engine::unix_ms(),
-            body: engine::Body::Events {
-                events,
-                digests: digests
-                    .iter()
-                    .map(|(name, bytes)| (name.to_string(), engine::digest(bytes)))
-                    .collect(),
-            },
-        },
+        dispatch.generation,
+        worker,
+        0,
+        engine::Body::Events { events, digests },
     )
+}
+
+/// Publishes `message` on job `id`'s event subject, as a worker does, and waits for the stream to take it.
+async fn publish_event(js: &async_nats::jetstream::Context, id: i64, message: Vec<u8>) {
+    js.publish(format!("reforco.events.{id}"), message.into())
+        .await
+        .unwrap()
+        .await
+        .unwrap();
 }
 
 #[tokio::test(flavor = "multi_thread")]
@@ -581,25 +599,17 @@ async fn a_locked_engine_refuses_strangers_and_forged_messages_change_nothing() 
     common::wait_steps(&app.client, &app.url, id, 2048).await;
     let stranger = intruder(&nats).await;
     pose_as_worker(&stranger, "falso", 64).await;
-    let forged = engine::seal(
+    let forged = sealed_as(
         "um segredo inventado",
-        &engine::Envelope {
-            generation: 1,
-            worker: "falso".into(),
-            claim: 0,
-            seq: 0,
-            sent_ms: engine::unix_ms(),
-            body: engine::Body::Ended {
-                outcome: engine::Ended::Finished,
-            },
+        1,
+        "falso",
+        0,
+        engine::Body::Ended {
+            outcome: engine::Ended::Finished,
         },
     );
     let js = async_nats::jetstream::new(stranger.clone());
-    js.publish(format!("reforco.events.{id}"), forged.into())
-        .await
-        .unwrap()
-        .await
-        .unwrap();
+    publish_event(&js, id, forged).await;
     assert!(refused(&app, "falso").await.contains("selo inválido"));
     let done = app.wait_status(id, &["finished", "failed"]).await;
     assert_eq!(done["status"], "finished", "{done}");
@@ -623,11 +633,7 @@ async fn a_locked_engine_refuses_strangers_and_forged_messages_change_nothing() 
         }],
         &[("../fora.safetensors", b"")],
     );
-    js.publish(format!("reforco.events.{id}"), escape.into())
-        .await
-        .unwrap()
-        .await
-        .unwrap();
+    publish_event(&js, id, escape).await;
     let failed = app.wait_status(id, &["finished", "failed"]).await;
     assert_eq!(failed["status"], "failed", "{failed}");
     assert!(failed["error"].as_str().unwrap().contains("fora do lugar"), "{failed}");
@@ -639,24 +645,16 @@ async fn a_locked_engine_refuses_strangers_and_forged_messages_change_nothing() 
     pose_as_worker(&stranger, "ladrao2", 1).await;
     let id = app.create(common::small(4096), "dani").await;
     let (message, dispatch) = take_dispatch(&js, id).await;
-    let claimed = engine::seal(
+    let claimed = sealed_as(
         "outro segredo inventado",
-        &engine::Envelope {
-            generation: dispatch.generation,
-            worker: "ladrao3".into(),
-            claim: 99,
-            seq: 0,
-            sent_ms: engine::unix_ms(),
-            body: engine::Body::Claimed { host: "laptop".into() },
-        },
+        dispatch.generation,
+        "ladrao3",
+        99,
+        engine::Body::Claimed { host: "laptop".into() },
     );
     // Listed (and so shown to the instructor), with no slot to take work.
     pose_as_worker(&stranger, "ladrao3", 0).await;
-    js.publish(format!("reforco.events.{id}"), claimed.into())
-        .await
-        .unwrap()
-        .await
-        .unwrap();
+    publish_event(&js, id, claimed).await;
     assert!(refused(&app, "ladrao3").await.contains("selo inválido"));
 
     // The run's holder announces a model, and the bucket holds other bytes under its name (its own,
@@ -676,11 +674,7 @@ async fn a_locked_engine_refuses_strangers_and_forged_messages_change_nothing() 
         }],
         &[(&path, b"o modelo que o treino salvou")],
     );
-    js.publish(format!("reforco.events.{id}"), model.into())
-        .await
-        .unwrap()
-        .await
-        .unwrap();
+    publish_event(&js, id, model).await;
     let failed = app.wait_status(id, &["finished", "failed"]).await;
     assert_eq!(failed["status"], "failed", "{failed}");
     assert!(

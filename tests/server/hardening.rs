@@ -537,10 +537,9 @@ async fn no_secret_reaches_a_log_line() {
         .await
         .unwrap();
     assert_eq!(r.status().as_u16(), 201);
-    let cookies: Vec<String> = ana.cookies.iter().map(|(k, v)| format!("{k}={v}")).collect();
     let r = reqwest::Client::new()
         .get(format!("{url}/api/me"))
-        .header("cookie", cookies.join("; "))
+        .header("cookie", common::cookie_header(&ana.cookies))
         .send()
         .await
         .unwrap();

@@ -45,6 +45,15 @@ pub struct Joined {
     pub resume_code: String,
 }
 
+/// `cookies` as one `Cookie` header, as a browser sends them.
+pub fn cookie_header(cookies: &[(String, String)]) -> String {
+    cookies
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 /// Joins the default class as `name` and creates an API token.
 pub async fn join(url: &str, name: &str) -> Joined {
     match join_from(url, None, name, "ABERTA").await {
