@@ -258,12 +258,7 @@ async fn create_stream_finish_evaluate_download_and_delete() {
         "same seeds"
     );
 
-    let resp = app
-        .client
-        .get(format!("{}/api/jobs/{id}/model", app.url))
-        .send()
-        .await
-        .unwrap();
+    let resp = app.model(id).await;
     assert_eq!(resp.status(), 200);
     assert!(resp.headers()["content-disposition"]
         .to_str()

@@ -172,12 +172,7 @@ async fn twenty_jobs_of_four_students_finish_on_two_workers_in_fair_turns() {
         assert_eq!(job["status"], "finished", "{job}");
         started.push((job["started_ms"].as_i64().unwrap(), *student));
         // The web node has the model (fetched from the worker) and the whole curve.
-        let model = app
-            .client
-            .get(format!("{}/api/jobs/{id}/model", app.url))
-            .send()
-            .await
-            .unwrap();
+        let model = app.model(*id).await;
         assert_eq!(model.status().as_u16(), 200);
         assert!(model.bytes().await.unwrap().len() > 1000);
         assert_continuous(&common::stored_curve(&app.client, &app.url, *id).await, 2048);
@@ -311,12 +306,7 @@ async fn a_remote_job_stops_within_a_second_and_keeps_its_model() {
     assert_eq!(job["status"], "stopped", "{job}");
     eprintln!("remote stop latency: {latency:?}");
     assert!(latency < Duration::from_secs(1), "stopped after {latency:?}");
-    let model = app
-        .client
-        .get(format!("{}/api/jobs/{id}/model", app.url))
-        .send()
-        .await
-        .unwrap();
+    let model = app.model(id).await;
     assert_eq!(model.status().as_u16(), 200, "the model trained so far is kept");
     // A stopped remote job resumes, on a worker, from the checkpoint its stop took.
     let (at_stop, ckpt) = app.stop_checkpoint(id, &job).await;
@@ -682,12 +672,7 @@ async fn a_locked_engine_refuses_strangers_and_forged_messages_change_nothing() 
         "{failed}"
     );
     assert!(!app.dir.path().join(&path).exists(), "the forged model is not kept");
-    let model = app
-        .client
-        .get(format!("{}/api/jobs/{id}/model", app.url))
-        .send()
-        .await
-        .unwrap();
+    let model = app.model(id).await;
     assert_eq!(model.status().as_u16(), 404, "no model to download");
     assert!(refused(&app, "ladrao2").await.contains("diferente do que anunciou"));
     let _ = message.ack().await;

@@ -271,6 +271,15 @@ impl App {
         (r.status().as_u16(), r.text().await.unwrap())
     }
 
+    /// `GET /api/jobs/{id}/model` with the app's client: the response, to read its status or bytes.
+    pub async fn model(&self, id: i64) -> reqwest::Response {
+        self.client
+            .get(format!("{}/api/jobs/{id}/model", self.url))
+            .send()
+            .await
+            .unwrap()
+    }
+
     pub async fn get(&self, path: &str) -> (u16, Value) {
         let r = self.client.get(format!("{}{path}", self.url)).send().await.unwrap();
         (r.status().as_u16(), r.json().await.unwrap())
